@@ -1,0 +1,72 @@
+#pragma once
+/// @file simulation.h
+/// Running one controller of a scenario: the run API (progress, cancellation, budgets), the
+/// recorded series and the result with metrics and the assumption report.
+
+#include <atomic>
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/metrics.h"
+#include "engine/scenario.h"
+
+namespace nonholo {
+
+/// How a run ended.
+enum class RunStatus { kSucceeded, kFailed, kCancelled };
+
+/// Why a run failed (kNone unless status is kFailed).
+enum class FailureReason { kNone, kNonFinite, kDiverged, kStepBudget, kWallTime, kStepSize };
+
+/// Stable machine names: "succeeded", "failed", "cancelled"; "non_finite", "diverged", ...
+std::string ToString(RunStatus s);
+std::string ToString(FailureReason r);
+
+/// Columnar time series on a uniform grid t_k = k / rate. Column 0 is "t" (s).
+struct Series {
+  double rate = 0.0;                         ///< samples per simulated second (Hz)
+  std::vector<std::string> names;            ///< column names, e.g. "t", "e_q.x", "tau.r"
+  std::vector<std::string> units;            ///< unit of each column, e.g. "s", "m", "N m"
+  std::vector<std::vector<double>> columns;  ///< columns[c][k]
+  std::size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
+};
+
+/// Counters and timings of one run.
+struct RunStats {
+  long rhs_evals = 0;       ///< right-hand-side evaluations (all integrator stages)
+  long steps = 0;           ///< accepted integrator steps
+  long rejected_steps = 0;  ///< rejected dopri5 steps
+  double wall_time = 0.0;   ///< wall-clock time of the run (s)
+};
+
+/// The result of one run. On failure or cancellation the series and metrics cover [0, t_reached].
+struct RunResult {
+  RunStatus status = RunStatus::kSucceeded;
+  FailureReason reason = FailureReason::kNone;
+  std::string message;     ///< human-readable reason (empty on success)
+  double t_reached = 0.0;  ///< last simulated time that was recorded (s)
+  Series series;
+  Metrics metrics;
+  AssumptionReport assumptions;
+  RunStats stats;
+};
+
+/// Hooks a caller gives a run. Both are optional.
+struct RunOptions {
+  /// Set to true (from any thread) to stop the run; it ends as kCancelled within one grid step.
+  const std::atomic<bool>* cancel = nullptr;
+  /// Called with the fraction of simulated time done, in [0, 1], at least every 1 % of the
+  /// horizon and at most every record-grid sample; runs on the simulating thread.
+  std::function<void(double)> progress;
+};
+
+/// Simulates controller `controller_index` of a valid scenario (see Validate) from t = 0 to
+/// simulation.duration. Throws std::invalid_argument for an invalid scenario; numerical failure
+/// is reported in the result, never thrown.
+RunResult Simulate(const Scenario& scenario, std::size_t controller_index,
+                   const RunOptions& options = {});
+
+}  // namespace nonholo

@@ -1,0 +1,18 @@
+#pragma once
+/// @file types.h
+/// Linear-algebra types of the engine. Every vector and matrix has a fixed maximum size, so
+/// that the closed-loop right-hand side never allocates on the heap.
+
+#include <Eigen/Dense>
+
+namespace nonholo {
+
+/// Largest number of generalized coordinates n (and of inputs r) a plant may have.
+inline constexpr int kMaxDof = 6;
+
+/// A vector of at most kMaxDof entries (generalized coordinates, velocities, inputs).
+using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+/// A matrix of at most kMaxDof x kMaxDof entries (M, C, B, A, S and the reduced terms).
+using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
+
+}  // namespace nonholo

@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest binary per module: tests/engine/<module>_test.cc and tests/server/<module>_test.cc.
+file(GLOB ENGINE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc)
+file(GLOB SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
+foreach(src IN LISTS ENGINE_TESTS SERVER_TESTS)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE nonholo_server GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE NONHOLO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# API tests: curl against a real `nonholo serve` process.
+file(GLOB API_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/*_test.sh)
+foreach(script IN LISTS API_TESTS)
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME api.${name} COMMAND bash ${script} $<TARGET_FILE:nonholo>)
+  set_tests_properties(api.${name} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+endforeach()
+
+# Browser tests: Debian's Chromium driven by playwright-core under node's test runner.
+file(GLOB WEB_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/*.test.mjs)
+foreach(script IN LISTS WEB_TESTS)
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME web.${name} COMMAND node --test ${script})
+  set_tests_properties(web.${name} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE
+                       ENVIRONMENT "NONHOLO_BIN=$<TARGET_FILE:nonholo>")
+endforeach()
+
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()
