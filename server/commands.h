@@ -1,0 +1,13 @@
+#pragma once
+/// @file commands.h
+/// The subcommands of the `nonholo` executable. Each returns the process exit status.
+
+namespace nonholo {
+
+/// `nonholo simulate FILE [--controller NAME] [--csv OUT] [--json]`: headless run of a scenario.
+int RunSimulateCommand(int argc, char** argv);
+
+/// `nonholo serve [--host H] [--port P] [--db FILE] [--workers N] [--web DIR] ...`: the service.
+int RunServeCommand(int argc, char** argv);
+
+}  // namespace nonholo

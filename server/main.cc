@@ -1,0 +1,33 @@
+// nonholo: one executable with subcommands, in the habit of git.
+#include <cstdio>
+#include <cstring>
+
+#include "server/commands.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: nonholo <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  serve      start the dashboard and REST API (default http://127.0.0.1:8080/)\n"
+    "  simulate   run a scenario file headless and print the Table I comparison\n"
+    "\n"
+    "`nonholo <command> --help` describes a command's options.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  if (std::strcmp(argv[1], "--version") == 0) {
+    std::printf("nonholo %s\n", NONHOLO_VERSION);
+    return 0;
+  }
+  if (std::strcmp(argv[1], "serve") == 0) return nonholo::RunServeCommand(argc - 1, argv + 1);
+  if (std::strcmp(argv[1], "simulate") == 0) return nonholo::RunSimulateCommand(argc - 1, argv + 1);
+  std::fprintf(stderr, "nonholo: unknown command '%s'\n\n%s", argv[1], kUsage);
+  return 2;
+}
