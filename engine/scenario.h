@@ -136,10 +136,4 @@ struct ScenarioIssue {
 /// Checks ranges, sizes and pairings (SPEC section 7). Returns every issue found (empty: valid).
 std::vector<ScenarioIssue> Validate(const Scenario& s);
 
-/// Names accepted for the type fields, for messages and for the API description.
-std::vector<std::string> PlantTypes();
-std::vector<std::string> ReferenceTypes();
-std::vector<std::string> ControllerTypes();
-std::vector<std::string> Integrators();
-
 }  // namespace nonholo
