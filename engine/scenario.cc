@@ -1,0 +1,284 @@
+// Validation of a scenario (SPEC section 7): ranges, sizes, type names and pairings.
+#include "engine/scenario.h"
+
+#include <charconv>
+#include <cmath>
+#include <string_view>
+
+#include "engine/registry.h"
+
+namespace nonholo {
+
+namespace {
+
+/// Shortest text that reads back as `v` ("-3", "0.1", "inf", "nan").
+std::string Num(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+bool Contains(const std::vector<std::string>& names, const std::string& name) {
+  for (const auto& n : names) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
+/// Collects issues; every check names the JSON pointer of the field it looks at.
+class Checker {
+ public:
+  explicit Checker(std::vector<ScenarioIssue>* issues) : issues_(issues) {}
+
+  void Fail(const std::string& pointer, std::string message) {
+    issues_->push_back({pointer, std::move(message)});
+  }
+
+  /// Reports a non-finite value; returns whether `v` is finite.
+  bool Finite(const std::string& pointer, double v) {
+    if (std::isfinite(v)) return true;
+    Fail(pointer, "must be a finite number (got " + Num(v) + ")");
+    return false;
+  }
+  void Positive(const std::string& pointer, double v, std::string_view why = {}) {
+    if (Finite(pointer, v) && !(v > 0)) {
+      Fail(pointer, "must be > 0 (got " + Num(v) + ")" + std::string(why));
+    }
+  }
+  void NonNegative(const std::string& pointer, double v) {
+    if (Finite(pointer, v) && !(v >= 0)) Fail(pointer, "must be >= 0 (got " + Num(v) + ")");
+  }
+  void NonZero(const std::string& pointer, double v) {
+    if (Finite(pointer, v) && v == 0) Fail(pointer, "must be != 0 (got 0)");
+  }
+  /// lo < v <= hi.
+  void InLeftOpen(const std::string& pointer, double v, double lo, double hi) {
+    if (Finite(pointer, v) && !(v > lo && v <= hi)) {
+      Fail(pointer, "must be in (" + Num(lo) + ", " + Num(hi) + "] (got " + Num(v) + ")");
+    }
+  }
+  /// lo <= v < hi.
+  void InRightOpen(const std::string& pointer, double v, double lo, double hi) {
+    if (Finite(pointer, v) && !(v >= lo && v < hi)) {
+      Fail(pointer, "must be in [" + Num(lo) + ", " + Num(hi) + ") (got " + Num(v) + ")");
+    }
+  }
+
+  /// Checks the size of `v` (when `size` is known, i.e. >= 0) and applies `each` to every entry
+  /// with its own pointer ("/initial/q/2").
+  template <class Check>
+  void Vector(const std::string& pointer, const std::vector<double>& v, int size,
+              std::string_view what, Check each) {
+    if (size >= 0 && v.size() != static_cast<std::size_t>(size)) {
+      Fail(pointer, "must have " + std::to_string(size) + " entries (" + std::string(what) +
+                        "), got " + std::to_string(v.size()));
+      return;
+    }
+    for (std::size_t i = 0; i < v.size(); ++i) each(pointer + "/" + std::to_string(i), v[i]);
+  }
+  void PositiveVector(const std::string& pointer, const std::vector<double>& v, int size,
+                      std::string_view what) {
+    Vector(pointer, v, size, what, [this](const std::string& p, double x) { Positive(p, x); });
+  }
+  void NonNegativeVector(const std::string& pointer, const std::vector<double>& v, int size,
+                         std::string_view what) {
+    Vector(pointer, v, size, what, [this](const std::string& p, double x) { NonNegative(p, x); });
+  }
+  void FiniteVector(const std::string& pointer, const std::vector<double>& v, int size,
+                    std::string_view what) {
+    Vector(pointer, v, size, what, [this](const std::string& p, double x) { Finite(p, x); });
+  }
+
+  /// Reports a name that is not in `allowed`; returns whether it is allowed.
+  bool Name(const std::string& pointer, const std::string& name,
+            const std::vector<std::string>& allowed) {
+    if (Contains(allowed, name)) return true;
+    Fail(pointer, "unknown type '" + name + "'; allowed: " + Join(allowed));
+    return false;
+  }
+
+  /// Number of issues found so far.
+  std::size_t count() const { return issues_->size(); }
+
+ private:
+  std::vector<ScenarioIssue>* issues_;
+};
+
+/// Sizes of the plant: n coordinates, r inputs; -1 when the plant type is unknown.
+struct Dimensions {
+  int n = -1;
+  int r = -1;
+};
+
+void CheckPlant(const Scenario& s, Checker& c) {
+  const PlantConfig& p = s.plant;
+  c.Name("/plant/type", p.type, PlantTypes());
+  c.Positive("/plant/m", p.m);
+  c.Positive("/plant/Ic", p.Ic);
+  c.NonNegative("/plant/d", p.d);
+  c.Positive("/plant/R", p.R);
+  c.Positive("/plant/L", p.L);
+  c.NonNegativeVector("/plant/friction", p.friction, 3, "cx, cy, cphi");
+
+  const NominalConfig& nom = s.nominal;
+  constexpr std::string_view kSingular =
+      "; it makes Bhat = (1/Rhat) [[1, 1], [Lhat, -Lhat]] singular";
+  c.Positive("/nominal/m", nom.m);
+  c.Positive("/nominal/Ic", nom.Ic);
+  c.NonNegative("/nominal/d", nom.d);
+  c.Positive("/nominal/R", nom.R, kSingular);
+  c.Positive("/nominal/L", nom.L, kSingular);
+}
+
+/// Initial conditions: sizes, finiteness and the constraint A(q) q' = 0.
+void CheckInitial(const Scenario& s, const Plant* plant, Checker& c) {
+  const InitialConfig& init = s.initial;
+  const int n = plant ? plant->n() : -1;
+  const std::size_t before = c.count();
+  c.FiniteVector("/initial/q", init.q, n, "generalized coordinates q");
+  c.FiniteVector("/initial/qdot", init.qdot, n, "generalized velocities q'");
+  if (!plant || c.count() != before) return;
+
+  const Vec q = Eigen::Map<const Eigen::VectorXd>(init.q.data(), n);
+  const Vec qdot = Eigen::Map<const Eigen::VectorXd>(init.qdot.data(), n);
+  const double residual = (plant->A(q) * qdot).norm();
+  if (residual > 1e-9 * (1.0 + qdot.norm())) {
+    c.Fail("/initial/qdot",
+           "violates the nonholonomic constraint A(q) q' = 0 at q(0) (|A(q) q'| = " +
+               Num(residual) + "); for the wmr, qdot_y cos(phi) - qdot_x sin(phi) must be 0");
+  }
+}
+
+void CheckReference(const ReferenceConfig& ref, Checker& c) {
+  if (!c.Name("/reference/type", ref.type, ReferenceTypes())) return;
+  if (ref.type == "circle") {
+    c.FiniteVector("/reference/center", ref.center, 2, "x, y");
+    c.Positive("/reference/radius", ref.radius);
+    c.NonZero("/reference/rate", ref.rate);
+  } else if (ref.type == "line") {
+    c.FiniteVector("/reference/start", ref.start, 2, "x, y");
+    c.Finite("/reference/heading", ref.heading);
+    c.Positive("/reference/speed", ref.speed);
+  } else if (ref.type == "figure_eight") {
+    c.FiniteVector("/reference/center", ref.center, 2, "x, y");
+    c.Positive("/reference/size", ref.size);
+    c.Positive("/reference/period", ref.period);
+  } else if (ref.type == "sinusoid") {
+    c.NonNegative("/reference/amplitude", ref.amplitude);
+    c.Positive("/reference/wavelength", ref.wavelength);
+    c.Positive("/reference/speed", ref.speed);
+  }
+}
+
+void CheckDisturbance(const DisturbanceConfig& dist, int n, Checker& c) {
+  c.FiniteVector("/disturbance/amplitude", dist.amplitude, n, "one per coordinate");
+  c.Finite("/disturbance/omega", dist.omega);
+  c.FiniteVector("/disturbance/phase", dist.phase, n, "one per coordinate");
+}
+
+void CheckController(const std::string& at, const SingleStageConfig& g, Dimensions dim,
+                     Checker& c) {
+  c.PositiveVector(at + "/K", g.K, dim.r, "diagonal of K, one per input");
+  c.PositiveVector(at + "/P", g.P, dim.n, "diagonal of P, one per coordinate");
+  c.PositiveVector(at + "/alpha", g.alpha, 2, "alpha_0, alpha_1");
+  c.Positive(at + "/eps0", g.eps0);
+  c.Positive(at + "/eps1", g.eps1);
+  c.Positive(at + "/eps", g.eps);
+  c.InRightOpen(at + "/Tbar", g.Tbar, 0.0, 1.0);
+  c.NonNegativeVector(at + "/theta0", g.theta0, 2, "th_0(0), th_1(0)");
+  c.NonNegative(at + "/gamma0", g.gamma0);
+}
+
+void CheckController(const std::string& at, const DoubleStageConfig& g, Dimensions dim,
+                     Checker& c) {
+  c.PositiveVector(at + "/k", g.k, 3, "k1, k2, k3");
+  c.PositiveVector(at + "/K4", g.K4, dim.r, "diagonal of K4, one per input");
+}
+
+void CheckControllers(const Scenario& s, Dimensions dim, Checker& c) {
+  if (s.controllers.empty()) {
+    c.Fail("/controllers",
+           "at least one controller is required; allowed types: " + Join(ControllerTypes()));
+    return;
+  }
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    const ControllerConfig& ctl = s.controllers[i];
+    const std::string at = "/controllers/" + std::to_string(i);
+    const std::string type = ControllerType(ctl);
+    if (!c.Name(at + "/type", type, ControllerTypes())) continue;
+    if (dim.n >= 0 && !ControllerAcceptsPlant(type, s.plant.type)) {
+      c.Fail(at + "/type", "controller '" + type + "' cannot drive plant '" + s.plant.type + "'");
+    }
+    std::visit([&](const auto& params) { CheckController(at, params, dim, c); }, ctl.params);
+  }
+}
+
+void CheckSimulation(const SimulationConfig& sim, Checker& c) {
+  c.InLeftOpen("/simulation/duration", sim.duration, 0.0, 3600.0);
+  c.Name("/simulation/integrator", sim.integrator, Integrators());
+  c.InLeftOpen("/simulation/rtol", sim.rtol, 0.0, 0.1);
+  c.Positive("/simulation/atol", sim.atol);
+  c.Positive("/simulation/dt", sim.dt);
+  if (std::isfinite(sim.dt) && std::isfinite(sim.duration) && sim.dt > sim.duration &&
+      sim.duration > 0) {
+    c.Fail("/simulation/dt", "must be <= duration (" + Num(sim.duration) + "), got " + Num(sim.dt));
+  }
+  c.NonNegative("/simulation/max_step", sim.max_step);
+  c.Positive("/simulation/record_rate", sim.record_rate);
+  c.Positive("/simulation/metrics_rate", sim.metrics_rate);
+  if (std::isfinite(sim.record_rate) && std::isfinite(sim.metrics_rate) && sim.record_rate > 0 &&
+      sim.metrics_rate > 0) {
+    const double ratio = sim.metrics_rate / sim.record_rate;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
+      c.Fail("/simulation/metrics_rate", "must be an integer multiple of record_rate (" +
+                                             Num(sim.record_rate) + "), got " +
+                                             Num(sim.metrics_rate));
+    } else if (sim.duration > 0 && sim.duration * sim.metrics_rate > 1e8) {
+      c.Fail("/simulation/metrics_rate",
+             "duration * metrics_rate must be <= 1e8 metric samples (got " +
+                 Num(sim.duration * sim.metrics_rate) + ")");
+    }
+  }
+  c.Positive("/simulation/settling_tol", sim.settling_tol);
+  c.Positive("/simulation/state_bound", sim.state_bound);
+  if (c.Finite("/simulation/max_rhs_evals", sim.max_rhs_evals) && !(sim.max_rhs_evals >= 1)) {
+    c.Fail("/simulation/max_rhs_evals", "must be >= 1 (got " + Num(sim.max_rhs_evals) + ")");
+  }
+  c.Positive("/simulation/wall_time_limit", sim.wall_time_limit);
+}
+
+}  // namespace
+
+std::string ControllerType(const ControllerConfig& c) {
+  return std::holds_alternative<SingleStageConfig>(c.params) ? "single_stage" : "double_stage";
+}
+
+std::vector<ScenarioIssue> Validate(const Scenario& s) {
+  std::vector<ScenarioIssue> issues;
+  Checker c(&issues);
+  CheckPlant(s, c);
+
+  // The dimensions come from the plant type alone (its parameters may still be invalid).
+  std::unique_ptr<Plant> plant;
+  if (Contains(PlantTypes(), s.plant.type)) {
+    PlantConfig probe;
+    probe.type = s.plant.type;
+    plant = MakePlant(probe);
+  }
+  const Dimensions dim = plant ? Dimensions{plant->n(), plant->r()} : Dimensions{};
+
+  CheckInitial(s, plant.get(), c);
+  CheckReference(s.reference, c);
+  CheckDisturbance(s.disturbance, dim.n, c);
+  CheckControllers(s, dim, c);
+  CheckSimulation(s.simulation, c);
+  return issues;
+}
+
+}  // namespace nonholo
