@@ -1,0 +1,621 @@
+// The scenario document <-> engine structs, and the result objects as JSON.
+#include "server/scenario_json.h"
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+#include "engine/registry.h"
+
+namespace nonholo {
+
+using nlohmann::json;
+
+namespace {
+
+using Issues = std::vector<ScenarioIssue>;
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+/// One reference token of a JSON pointer (RFC 6901): "~" -> "~0", "/" -> "~1".
+std::string EscapeToken(std::string_view key) {
+  std::string out;
+  for (char ch : key) {
+    if (ch == '~') {
+      out += "~0";
+    } else if (ch == '/') {
+      out += "~1";
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parsing with limits.
+
+/// A SAX handler that builds the DOM like nlohmann's own, and also tracks the JSON pointer of
+/// the value being read, limits the nesting depth and rejects duplicate keys.
+class LimitedDomBuilder {
+ public:
+  explicit LimitedDomBuilder(int max_depth) : max_depth_(max_depth) {}
+
+  bool null() { return Put(nullptr); }
+  bool boolean(bool v) { return Put(v); }
+  bool number_integer(json::number_integer_t v) { return Put(v); }
+  bool number_unsigned(json::number_unsigned_t v) { return Put(v); }
+  bool number_float(json::number_float_t v, const json::string_t&) { return Put(v); }
+  bool string(json::string_t& v) { return Put(std::move(v)); }
+  bool binary(json::binary_t& v) { return Put(std::move(v)); }
+  bool start_object(std::size_t) { return Open(json::object()); }
+  bool start_array(std::size_t) { return Open(json::array()); }
+  bool end_object() { return Close(); }
+  bool end_array() { return Close(); }
+
+  bool key(json::string_t& k) {
+    if (stack_.back().value->contains(k)) {
+      return Fail(PointerTo(stack_.size() - 1) + "/" + EscapeToken(k), "duplicate key '" + k + "'");
+    }
+    stack_.back().key = std::move(k);
+    return true;
+  }
+
+  bool parse_error(std::size_t position, const std::string&, const json::exception& ex) {
+    result_.position = position;
+    std::string what = ex.what();
+    // Drop the "[json.exception.parse_error.101] " prefix; the rest says line and column.
+    if (const auto end = what.find("] ");
+        what.starts_with("[json.exception") && end != std::string::npos) {
+      what.erase(0, end + 2);
+    }
+    if (ex.id == 406) {  // a number out of double range, e.g. 1e999
+      result_.pointer = NextPointer();
+      what = "number out of double range (" + what + ")";
+    }
+    result_.error = std::move(what);
+    return false;
+  }
+
+  ParseResult Take(bool ok) {
+    if (ok) result_.value = std::move(root_);
+    return std::move(result_);
+  }
+
+ private:
+  struct Frame {
+    json* value;
+    std::string key;  ///< the current key, for an object
+  };
+
+  /// The pointer of the open container at depth `depth` (0: the root; stack_.size(): the
+  /// value that the parser is about to produce).
+  std::string PointerTo(std::size_t depth) const {
+    std::string out;
+    for (std::size_t i = 0; i < depth; ++i) {
+      const json& v = *stack_[i].value;
+      // Inside an array, the open child is the last element; the next value goes after it.
+      const std::size_t index = v.size() - (i + 1 < stack_.size() ? 1 : 0);
+      out += '/';
+      out += v.is_array() ? std::to_string(index) : EscapeToken(stack_[i].key);
+    }
+    return out;
+  }
+  std::string NextPointer() const { return PointerTo(stack_.size()); }
+
+  bool Fail(std::string pointer, std::string message) {
+    result_.pointer = std::move(pointer);
+    result_.error = std::move(message);
+    return false;
+  }
+
+  json* Place(json&& v) {
+    if (stack_.empty()) {
+      root_ = std::move(v);
+      return &root_;
+    }
+    json& parent = *stack_.back().value;
+    if (parent.is_array()) {
+      parent.push_back(std::move(v));
+      return &parent.back();
+    }
+    json& slot = parent[stack_.back().key];
+    slot = std::move(v);
+    return &slot;
+  }
+
+  bool Put(json&& v) {
+    Place(std::move(v));
+    return true;
+  }
+
+  bool Open(json&& container) {
+    if (static_cast<int>(stack_.size()) >= max_depth_) {
+      return Fail(NextPointer(),
+                  "nesting deeper than " + std::to_string(max_depth_) + " arrays/objects");
+    }
+    stack_.push_back({Place(std::move(container)), {}});
+    return true;
+  }
+
+  bool Close() {
+    stack_.pop_back();
+    return true;
+  }
+
+  int max_depth_;
+  json root_;
+  std::vector<Frame> stack_;
+  ParseResult result_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Field tables: one per struct, used both to decode and to encode.
+
+template <class T>
+using Member = std::variant<double T::*, std::vector<double> T::*, std::string T::*, bool T::*,
+                            ModelKnowledge T::*>;
+
+template <class T>
+struct Field {
+  std::string_view name;
+  Member<T> member;
+};
+
+/// A field table; in function parameters, T is deduced from the struct argument.
+template <class T>
+using Fields = std::span<const Field<T>>;
+template <class T>
+using FieldsArg = std::type_identity_t<Fields<T>>;
+
+// The "type" fields of the plant, the reference and the controllers are read and written
+// separately: they are required and select the other fields.
+
+constexpr Field<PlantConfig> kPlantFields[] = {
+    {"m", &PlantConfig::m}, {"Ic", &PlantConfig::Ic}, {"d", &PlantConfig::d},
+    {"R", &PlantConfig::R}, {"L", &PlantConfig::L},   {"friction", &PlantConfig::friction}};
+
+constexpr Field<NominalConfig> kNominalFields[] = {{"m", &NominalConfig::m},
+                                                   {"Ic", &NominalConfig::Ic},
+                                                   {"d", &NominalConfig::d},
+                                                   {"R", &NominalConfig::R},
+                                                   {"L", &NominalConfig::L}};
+
+constexpr Field<InitialConfig> kInitialFields[] = {{"q", &InitialConfig::q},
+                                                   {"qdot", &InitialConfig::qdot}};
+
+constexpr Field<DisturbanceConfig> kDisturbanceFields[] = {
+    {"enabled", &DisturbanceConfig::enabled},
+    {"amplitude", &DisturbanceConfig::amplitude},
+    {"omega", &DisturbanceConfig::omega},
+    {"phase", &DisturbanceConfig::phase}};
+
+constexpr Field<SimulationConfig> kSimulationFields[] = {
+    {"duration", &SimulationConfig::duration},
+    {"integrator", &SimulationConfig::integrator},
+    {"rtol", &SimulationConfig::rtol},
+    {"atol", &SimulationConfig::atol},
+    {"dt", &SimulationConfig::dt},
+    {"max_step", &SimulationConfig::max_step},
+    {"record_rate", &SimulationConfig::record_rate},
+    {"metrics_rate", &SimulationConfig::metrics_rate},
+    {"settling_tol", &SimulationConfig::settling_tol},
+    {"state_bound", &SimulationConfig::state_bound},
+    {"max_rhs_evals", &SimulationConfig::max_rhs_evals},
+    {"wall_time_limit", &SimulationConfig::wall_time_limit}};
+
+constexpr Field<ReferenceConfig> kCircleFields[] = {{"center", &ReferenceConfig::center},
+                                                    {"radius", &ReferenceConfig::radius},
+                                                    {"rate", &ReferenceConfig::rate}};
+constexpr Field<ReferenceConfig> kLineFields[] = {{"start", &ReferenceConfig::start},
+                                                  {"heading", &ReferenceConfig::heading},
+                                                  {"speed", &ReferenceConfig::speed}};
+constexpr Field<ReferenceConfig> kFigureEightFields[] = {{"center", &ReferenceConfig::center},
+                                                         {"size", &ReferenceConfig::size},
+                                                         {"period", &ReferenceConfig::period}};
+constexpr Field<ReferenceConfig> kSinusoidFields[] = {{"amplitude", &ReferenceConfig::amplitude},
+                                                      {"wavelength", &ReferenceConfig::wavelength},
+                                                      {"speed", &ReferenceConfig::speed}};
+
+/// The fields of each reference type (besides "type").
+struct ReferenceShape {
+  std::string_view type;
+  Fields<ReferenceConfig> fields;
+};
+constexpr ReferenceShape kReferenceShapes[] = {{"circle", kCircleFields},
+                                               {"line", kLineFields},
+                                               {"figure_eight", kFigureEightFields},
+                                               {"sinusoid", kSinusoidFields}};
+
+const ReferenceShape* FindReferenceShape(std::string_view type) {
+  for (const auto& shape : kReferenceShapes) {
+    if (shape.type == type) return &shape;
+  }
+  return nullptr;
+}
+
+constexpr Field<SingleStageConfig> kSingleStageFields[] = {
+    {"K", &SingleStageConfig::K},          {"P", &SingleStageConfig::P},
+    {"alpha", &SingleStageConfig::alpha},  {"eps0", &SingleStageConfig::eps0},
+    {"eps1", &SingleStageConfig::eps1},    {"eps", &SingleStageConfig::eps},
+    {"Tbar", &SingleStageConfig::Tbar},    {"theta0", &SingleStageConfig::theta0},
+    {"gamma0", &SingleStageConfig::gamma0}};
+
+constexpr Field<DoubleStageConfig> kDoubleStageFields[] = {
+    {"k", &DoubleStageConfig::k},
+    {"K4", &DoubleStageConfig::K4},
+    {"knowledge", &DoubleStageConfig::knowledge}};
+
+Fields<SingleStageConfig> FieldsOf(const SingleStageConfig&) { return kSingleStageFields; }
+Fields<DoubleStageConfig> FieldsOf(const DoubleStageConfig&) { return kDoubleStageFields; }
+
+constexpr std::pair<ModelKnowledge, std::string_view> kKnowledgeNames[] = {
+    {ModelKnowledge::kNominal, "nominal"}, {ModelKnowledge::kExact, "exact"}};
+
+// ---------------------------------------------------------------------------------------------
+// Decoding.
+
+/// Reads one JSON value into a field of the matching C++ type, reporting type errors.
+class ValueReader {
+ public:
+  explicit ValueReader(Issues* issues) : issues_(issues) {}
+
+  void Fail(const std::string& pointer, std::string message) const {
+    issues_->push_back({pointer, std::move(message)});
+  }
+
+  bool Read(const json& v, const std::string& pointer, double* out) const {
+    if (!v.is_number()) return WrongType(v, pointer, "a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) {
+      Fail(pointer, "must be a finite number");
+      return false;
+    }
+    *out = x;
+    return true;
+  }
+
+  bool Read(const json& v, const std::string& pointer, std::vector<double>* out) const {
+    if (!v.is_array()) return WrongType(v, pointer, "an array of numbers");
+    std::vector<double> values(v.size());
+    bool ok = true;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      ok = Read(v[i], pointer + "/" + std::to_string(i), &values[i]) && ok;
+    }
+    if (ok) *out = std::move(values);
+    return ok;
+  }
+
+  bool Read(const json& v, const std::string& pointer, std::string* out) const {
+    if (!v.is_string()) return WrongType(v, pointer, "a string");
+    *out = v.get<std::string>();
+    return true;
+  }
+
+  bool Read(const json& v, const std::string& pointer, bool* out) const {
+    if (!v.is_boolean()) return WrongType(v, pointer, "true or false");
+    *out = v.get<bool>();
+    return true;
+  }
+
+  bool Read(const json& v, const std::string& pointer, ModelKnowledge* out) const {
+    std::string name;
+    if (!Read(v, pointer, &name)) return false;
+    std::vector<std::string> allowed;
+    for (const auto& [value, known] : kKnowledgeNames) {
+      if (known == name) {
+        *out = value;
+        return true;
+      }
+      allowed.emplace_back(known);
+    }
+    Fail(pointer, "unknown value '" + name + "'; allowed: " + Join(allowed));
+    return false;
+  }
+
+  Issues* issues() const { return issues_; }
+
+ private:
+  bool WrongType(const json& v, const std::string& pointer, std::string_view expected) const {
+    Fail(pointer, "must be " + std::string(expected) + " (got " + v.type_name() + ")");
+    return false;
+  }
+
+  Issues* issues_;
+};
+
+/// Walks one JSON object: reads its members by name, remembers which names are allowed and
+/// finally reports the members that were never asked for.
+class ObjectReader {
+ public:
+  /// Reports `value` not being an object (then nothing is read).
+  ObjectReader(const json& value, std::string pointer, Issues* issues)
+      : object_(value.is_object() ? &value : nullptr),
+        pointer_(std::move(pointer)),
+        values_(issues) {
+    if (!object_)
+      values_.Fail(pointer_, std::string("must be an object (got ") + value.type_name() + ")");
+  }
+
+  bool valid() const { return object_ != nullptr; }
+  std::string Pointer(std::string_view key) const { return pointer_ + "/" + EscapeToken(key); }
+  const ValueReader& values() const { return values_; }
+
+  /// The member `key` (now an allowed name), or null when it is absent; a missing required
+  /// member is reported, with `hint` saying what it may be.
+  const json* Get(std::string_view key, bool required = false, std::string_view hint = {}) {
+    allowed_.emplace_back(key);
+    if (!object_) return nullptr;
+    const auto it = object_->find(key);
+    if (it != object_->end()) return &*it;
+    if (required) {
+      values_.Fail(Pointer(key),
+                   "required field is missing" + (hint.empty() ? "" : "; " + std::string(hint)));
+    }
+    return nullptr;
+  }
+
+  /// Reads member `key` into `out` if present; returns whether it was present and valid.
+  template <class T>
+  bool Read(std::string_view key, T* out, bool required = false, std::string_view hint = {}) {
+    const json* v = Get(key, required, hint);
+    return v && values_.Read(*v, Pointer(key), out);
+  }
+
+  /// Reads the fields of a table into `out`.
+  template <class T>
+  void ReadFields(FieldsArg<T> fields, T* out) {
+    for (const auto& f : fields) {
+      std::visit([&](auto member) { Read(f.name, &(out->*member)); }, f.member);
+    }
+  }
+
+  /// Reads the object member `key` with `fn(ObjectReader&)`, then reports its unknown members
+  /// (unless `fn` gave up on it). A missing required member is reported.
+  template <class Fn>
+  void Object(std::string_view key, bool required, Fn fn) {
+    const json* v = Get(key, required);
+    if (!v) return;
+    ObjectReader sub(*v, Pointer(key), values_.issues());
+    if (!sub.valid()) return;
+    fn(sub);
+    sub.RejectUnknown();
+  }
+
+  /// Stops the check for unknown members (when the allowed names cannot be known).
+  void GiveUp() { gave_up_ = true; }
+  /// Words appended to the unknown-field message, e.g. " for reference type 'circle'".
+  void set_context(std::string context) { context_ = std::move(context); }
+
+  void RejectUnknown() const {
+    if (!object_ || gave_up_) return;
+    for (const auto& [key, value] : object_->items()) {
+      if (std::find(allowed_.begin(), allowed_.end(), key) != allowed_.end()) continue;
+      values_.Fail(Pointer(key),
+                   "unknown field '" + key + "'" + context_ + "; allowed: " + Join(allowed_));
+    }
+  }
+
+ private:
+  const json* object_;
+  std::string pointer_;
+  ValueReader values_;
+  std::vector<std::string> allowed_;
+  std::string context_;
+  bool gave_up_ = false;
+};
+
+void ReadReference(ObjectReader& r, ReferenceConfig* out) {
+  const std::string allowed = Join(ReferenceTypes());
+  const ReferenceShape* shape = nullptr;
+  if (r.Read("type", &out->type, true, "one of " + allowed)) {
+    shape = FindReferenceShape(out->type);
+    if (!shape)
+      r.values().Fail(r.Pointer("type"), "unknown type '" + out->type + "'; allowed: " + allowed);
+  }
+  if (!shape) {
+    r.GiveUp();  // without a type, the allowed fields are unknown
+    return;
+  }
+  r.ReadFields(shape->fields, out);
+  r.set_context(" for reference type '" + out->type + "'");
+}
+
+/// Makes `c->params` hold the alternative whose type name is `type`; false if there is none.
+template <std::size_t I = 0>
+bool EmplaceParams(const std::string& type, ControllerConfig* c) {
+  if constexpr (I < std::variant_size_v<decltype(c->params)>) {
+    c->params.emplace<I>();
+    return ControllerType(*c) == type || EmplaceParams<I + 1>(type, c);
+  } else {
+    return false;
+  }
+}
+
+void ReadControllers(const json& list, const std::string& pointer, Issues* issues,
+                     std::vector<ControllerConfig>* out) {
+  ValueReader values(issues);
+  if (!list.is_array()) {
+    values.Fail(pointer,
+                std::string("must be an array of controllers (got ") + list.type_name() + ")");
+    return;
+  }
+  const std::string allowed = Join(ControllerTypes());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    // A placeholder keeps the indices of the later controllers; it is never used when the
+    // decode reported an issue.
+    ControllerConfig& c = out->emplace_back();
+    ObjectReader r(list[i], pointer + "/" + std::to_string(i), issues);
+    if (!r.valid()) continue;
+    std::string type;
+    if (!r.Read("type", &type, true, "one of " + allowed)) continue;
+    if (!EmplaceParams(type, &c)) {
+      values.Fail(r.Pointer("type"), "unknown type '" + type + "'; allowed: " + allowed);
+      c = ControllerConfig{};
+      continue;
+    }
+    if (!r.Read("label", &c.label)) c.label = type;
+    std::visit([&](auto& params) { r.ReadFields(FieldsOf(params), &params); }, c.params);
+    r.set_context(" for controller type '" + type + "'");
+    r.RejectUnknown();
+  }
+}
+
+/// Whether pointer `a` equals `b` or one contains the other ("/plant" and "/plant/m").
+bool Overlaps(std::string_view a, std::string_view b) {
+  if (a.size() > b.size()) std::swap(a, b);
+  return b.starts_with(a) && (a.size() == b.size() || b[a.size()] == '/');
+}
+
+// ---------------------------------------------------------------------------------------------
+// Encoding.
+
+json ToJson(double v) { return v; }
+json ToJson(const std::vector<double>& v) { return v; }
+json ToJson(const std::string& v) { return v; }
+json ToJson(bool v) { return v; }
+json ToJson(ModelKnowledge v) {
+  for (const auto& [value, name] : kKnowledgeNames) {
+    if (value == v) return std::string(name);
+  }
+  return nullptr;
+}
+
+template <class T>
+void WriteFields(FieldsArg<T> fields, const T& in, json* out) {
+  for (const auto& f : fields) {
+    std::visit([&](auto member) { (*out)[std::string(f.name)] = ToJson(in.*member); }, f.member);
+  }
+}
+
+template <class T>
+json FieldsToJson(FieldsArg<T> fields, const T& in) {
+  json out = json::object();
+  WriteFields(fields, in, &out);
+  return out;
+}
+
+json EncodeSignal(const SignalMetrics& s) {
+  return {{"table_norm", s.table_norm},
+          {"l2", s.l2},
+          {"rms", s.rms},
+          {"max", s.max},
+          {"final", s.final},
+          {"iae", s.iae},
+          {"max_abs", s.max_abs},
+          {"settling_time", s.settling_time ? json(*s.settling_time) : json(nullptr)},
+          {"ultimate_bound", s.ultimate_bound}};
+}
+
+}  // namespace
+
+ParseResult ParseJsonLimited(std::string_view body, int max_depth) {
+  LimitedDomBuilder builder(max_depth);
+  const bool ok = json::sax_parse(body.begin(), body.end(), &builder);
+  return builder.Take(ok);
+}
+
+DecodeResult DecodeScenario(const json& doc) {
+  DecodeResult result;
+  Scenario& s = result.scenario;
+  Issues& issues = result.issues;
+  ObjectReader top(doc, "", &issues);
+  top.Read("name", &s.name);
+  top.Read("description", &s.description);
+  top.Object("plant", true, [&](ObjectReader& r) {
+    r.Read("type", &s.plant.type, true, "one of " + Join(PlantTypes()));
+    r.ReadFields(kPlantFields, &s.plant);
+  });
+  top.Object("nominal", false, [&](ObjectReader& r) { r.ReadFields(kNominalFields, &s.nominal); });
+  top.Object("initial", false, [&](ObjectReader& r) { r.ReadFields(kInitialFields, &s.initial); });
+  top.Object("reference", true, [&](ObjectReader& r) { ReadReference(r, &s.reference); });
+  top.Object("disturbance", false,
+             [&](ObjectReader& r) { r.ReadFields(kDisturbanceFields, &s.disturbance); });
+  if (const json* list = top.Get("controllers", true, "an array of controllers")) {
+    ReadControllers(*list, top.Pointer("controllers"), &issues, &s.controllers);
+  }
+  top.Object("simulation", false,
+             [&](ObjectReader& r) { r.ReadFields(kSimulationFields, &s.simulation); });
+  top.RejectUnknown();
+  if (!top.valid()) return result;
+
+  const std::size_t decode_issues = issues.size();
+  for (ScenarioIssue& issue : Validate(s)) {
+    const bool reported = std::any_of(
+        issues.begin(), issues.begin() + decode_issues,
+        [&](const ScenarioIssue& seen) { return Overlaps(seen.pointer, issue.pointer); });
+    if (!reported) issues.push_back(std::move(issue));
+  }
+  return result;
+}
+
+json EncodeScenario(const Scenario& s) {
+  json plant = {{"type", s.plant.type}};
+  WriteFields(kPlantFields, s.plant, &plant);
+  json reference = {{"type", s.reference.type}};
+  if (const ReferenceShape* shape = FindReferenceShape(s.reference.type)) {
+    WriteFields(shape->fields, s.reference, &reference);
+  }
+  json controllers = json::array();
+  for (const ControllerConfig& c : s.controllers) {
+    const std::string type = ControllerType(c);
+    json entry = {{"type", type}, {"label", c.label.empty() ? type : c.label}};
+    std::visit([&](const auto& params) { WriteFields(FieldsOf(params), params, &entry); },
+               c.params);
+    controllers.push_back(std::move(entry));
+  }
+  return {{"name", s.name},
+          {"description", s.description},
+          {"plant", std::move(plant)},
+          {"nominal", FieldsToJson(kNominalFields, s.nominal)},
+          {"initial", FieldsToJson(kInitialFields, s.initial)},
+          {"reference", std::move(reference)},
+          {"disturbance", FieldsToJson(kDisturbanceFields, s.disturbance)},
+          {"controllers", std::move(controllers)},
+          {"simulation", FieldsToJson(kSimulationFields, s.simulation)}};
+}
+
+json EncodeMetrics(const Metrics& m) {
+  return {
+      {"rate", m.rate},
+      {"samples", m.samples},
+      {"table1", {{"e_q", m.e_q.table_norm}, {"e_u", m.e_u.table_norm}, {"tau", m.tau.table_norm}}},
+      {"e_q", EncodeSignal(m.e_q)},
+      {"e_u", EncodeSignal(m.e_u)},
+      {"tau", EncodeSignal(m.tau)},
+      {"effort", m.effort}};
+}
+
+json EncodeAssumptions(const AssumptionReport& a) {
+  return {{"t_norm", a.t_norm},
+          {"tbar", a.tbar ? json(*a.tbar) : json(nullptr)},
+          {"assumption2_holds", a.assumption2_holds},
+          {"bbar_rank", a.bbar_rank},
+          {"r", a.r},
+          {"property3_residual", a.property3_residual},
+          {"constraint_residual", a.constraint_residual},
+          {"warnings", a.warnings}};
+}
+
+json EncodeRunStats(const RunStats& s) {
+  return {{"rhs_evals", s.rhs_evals},
+          {"steps", s.steps},
+          {"rejected_steps", s.rejected_steps},
+          {"wall_time", s.wall_time}};
+}
+
+json EncodeIssues(const std::vector<ScenarioIssue>& issues) {
+  json out = json::array();
+  for (const auto& issue : issues)
+    out.push_back({{"pointer", issue.pointer}, {"message", issue.message}});
+  return out;
+}
+
+}  // namespace nonholo

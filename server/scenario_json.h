@@ -1,0 +1,73 @@
+#pragma once
+/// @file scenario_json.h
+/// The JSON codec: the only code that knows the field names of the scenario document (SPEC
+/// section 7) and of the result objects (README, API contract). Everything else works on the
+/// engine's structs.
+
+#include <cstddef>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/metrics.h"
+#include "engine/scenario.h"
+#include "engine/simulation.h"
+
+namespace nonholo {
+
+/// The outcome of ParseJsonLimited: a value, or an error.
+struct ParseResult {
+  std::optional<nlohmann::json> value;  ///< the document; empty on error
+  std::string error;                    ///< what is wrong, with line and column; empty on success
+  std::size_t position = 0;             ///< byte offset of the error in the input
+  /// JSON pointer of the value being read when the error occurred (e.g. "/plant/m" for a number
+  /// out of double range); empty when the error is not inside a known value.
+  std::string pointer;
+};
+
+/// Parses `body` as one JSON document. Rejects malformed JSON (with line, column and byte
+/// offset), nesting deeper than `max_depth` arrays/objects, numbers out of double range
+/// (e.g. 1e999, reported with their pointer) and duplicate object keys. Never throws.
+ParseResult ParseJsonLimited(std::string_view body, int max_depth = 32);
+
+/// The outcome of DecodeScenario. `scenario` is meaningful only when `issues` is empty.
+struct DecodeResult {
+  Scenario scenario;
+  std::vector<ScenarioIssue> issues;
+};
+
+/// Reads a scenario document into a default-constructed Scenario (the defaults are those of
+/// engine/scenario.h). Reports, each with its JSON pointer: wrong types, non-finite numbers,
+/// unknown fields at every level (naming the allowed ones), missing required fields
+/// (plant.type, reference.type, controllers), unknown controller and reference types, an
+/// unknown `knowledge`. Then appends the issues of Validate(), except those whose pointer equals,
+/// contains or lies inside the pointer of an issue already reported (so that no field is
+/// reported twice). A controller without a label gets its type name as label. The reference
+/// object may carry only the fields of its type, a controller only those of its type.
+DecodeResult DecodeScenario(const nlohmann::json& doc);
+
+/// The full resolved document: every field with its value (defaults applied). The reference
+/// carries only the fields of its type; each controller carries "type", "label" and the fields
+/// of its type. DecodeScenario(EncodeScenario(s)) gives back `s`.
+nlohmann::json EncodeScenario(const Scenario& s);
+
+/// Metrics in the README shape: {"rate", "samples", "table1": {"e_q", "e_u", "tau"},
+/// "e_q": {...}, "e_u": {...}, "tau": {...}, "effort"}; each signal object has "table_norm",
+/// "l2", "rms", "max", "final", "iae", "max_abs", "settling_time" (null when it never settles)
+/// and "ultimate_bound".
+nlohmann::json EncodeMetrics(const Metrics& m);
+
+/// The assumption report in the README shape: {"t_norm", "tbar" (null when the controller has
+/// none), "assumption2_holds", "bbar_rank", "r", "property3_residual", "constraint_residual",
+/// "warnings"}.
+nlohmann::json EncodeAssumptions(const AssumptionReport& a);
+
+/// Run counters: {"rhs_evals", "steps", "rejected_steps", "wall_time"}.
+nlohmann::json EncodeRunStats(const RunStats& s);
+
+/// Issues as [{"pointer": "/plant/m", "message": "..."}, ...].
+nlohmann::json EncodeIssues(const std::vector<ScenarioIssue>& issues);
+
+}  // namespace nonholo
