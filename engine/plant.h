@@ -42,6 +42,12 @@ class Plant {
   virtual std::vector<std::string> velocity_names() const = 0;
   /// Names of the inputs tau (r entries, e.g. r, l).
   virtual std::vector<std::string> input_names() const = 0;
+  /// Units of q (n entries, e.g. m, m, rad); generalized forces have "N" per "m", "N m" per "rad".
+  virtual std::vector<std::string> coordinate_units() const = 0;
+  /// Units of u (r entries, e.g. m/s, rad/s).
+  virtual std::vector<std::string> velocity_units() const = 0;
+  /// Units of tau (r entries, e.g. N m).
+  virtual std::vector<std::string> input_units() const = 0;
 
   /// Inertia matrix M(q) (n x n), symmetric positive definite.
   virtual Mat M(const Vec& q) const = 0;

@@ -27,7 +27,8 @@ bool ControllerAcceptsPlant(const std::string& controller_type, const std::strin
 std::unique_ptr<Plant> MakePlant(const PlantConfig& config);
 
 /// The model a controller is told about: the nominal values, no friction, same plant type.
-std::unique_ptr<Plant> MakeNominalPlant(const std::string& plant_type, const NominalConfig& nominal);
+std::unique_ptr<Plant> MakeNominalPlant(const std::string& plant_type,
+                                        const NominalConfig& nominal);
 
 /// The reference trajectory. Throws std::invalid_argument for an unknown type.
 std::unique_ptr<Reference> MakeReference(const ReferenceConfig& config);

@@ -35,7 +35,7 @@ struct NominalConfig {
 
 /// Initial conditions; q' must satisfy the constraint A(q) q' = 0.
 struct InitialConfig {
-  std::vector<double> q = {2.5, -1.5, 0.5};     ///< q(0) (m, m, rad)
+  std::vector<double> q = {2.5, -1.5, 0.5};    ///< q(0) (m, m, rad)
   std::vector<double> qdot = {0.0, 0.0, 0.6};  ///< q'(0) (m/s, m/s, rad/s)
 };
 
@@ -45,7 +45,7 @@ struct InitialConfig {
 /// - "figure_eight": centre, size, period: p_d = c + [a sin(w t), (a/2) sin(2 w t)], w = 2 pi/T.
 /// - "sinusoid": amplitude, wavelength, speed: p_d = [v t, A sin(2 pi v t / lambda)].
 struct ReferenceConfig {
-  std::string type = "circle";               ///< reference type; required in the document
+  std::string type = "circle";              ///< reference type; required in the document
   std::vector<double> center = {0.0, 0.0};  ///< circle / figure-eight centre (m)
   double radius = 2.0;                      ///< circle radius rho (m)
   double rate = 1.0;                        ///< circle angular rate w (rad/s)
@@ -61,8 +61,8 @@ struct ReferenceConfig {
 /// External disturbance on the right-hand side of (1): tau_d,i = a_i sin(w t + p_i) (N, N, N m).
 struct DisturbanceConfig {
   bool enabled = true;
-  std::vector<double> amplitude = {0.1, 0.3, 0.01};  ///< a_i
-  double omega = 0.002;                               ///< w (rad/s)
+  std::vector<double> amplitude = {0.1, 0.3, 0.01};                           ///< a_i
+  double omega = 0.002;                                                       ///< w (rad/s)
   std::vector<double> phase = {0.0, 1.5707963267948966, 1.5707963267948966};  ///< p_i (rad)
 };
 
@@ -97,18 +97,18 @@ struct ControllerConfig {
 
 /// Integration and output settings.
 struct SimulationConfig {
-  double duration = 4.0;            ///< simulated horizon T (s)
+  double duration = 4.0;              ///< simulated horizon T (s)
   std::string integrator = "dopri5";  ///< "dopri5" (adaptive) or "rk4" (fixed step)
-  double rtol = 1e-8;               ///< dopri5 relative tolerance
-  double atol = 1e-10;              ///< dopri5 absolute tolerance
-  double dt = 1e-4;                 ///< rk4 fixed step h (s)
-  double max_step = 0.0;            ///< dopri5 largest step (s); 0 means unbounded
-  double record_rate = 1000.0;      ///< rate of the stored series (Hz); divides metrics_rate
-  double metrics_rate = 10000.0;    ///< rate of the metric grid f_s (Hz)
-  double settling_tol = 0.05;       ///< tube radius for settling times (units of the signal)
-  double state_bound = 1e6;         ///< a state entry beyond this magnitude means divergence
-  double max_rhs_evals = 5e7;       ///< right-hand-side evaluation budget
-  double wall_time_limit = 600.0;   ///< wall-clock budget (s)
+  double rtol = 1e-8;                 ///< dopri5 relative tolerance
+  double atol = 1e-10;                ///< dopri5 absolute tolerance
+  double dt = 1e-4;                   ///< rk4 fixed step h (s)
+  double max_step = 0.0;              ///< dopri5 largest step (s); 0 means unbounded
+  double record_rate = 1000.0;        ///< rate of the stored series (Hz); divides metrics_rate
+  double metrics_rate = 10000.0;      ///< rate of the metric grid f_s (Hz)
+  double settling_tol = 0.05;         ///< tube radius for settling times (units of the signal)
+  double state_bound = 1e6;           ///< a state entry beyond this magnitude means divergence
+  double max_rhs_evals = 5e7;         ///< right-hand-side evaluation budget
+  double wall_time_limit = 600.0;     ///< wall-clock budget (s)
 };
 
 /// A whole scenario document.

@@ -19,9 +19,13 @@ namespace nonholo {
 enum class RunStatus { kSucceeded, kFailed, kCancelled };
 
 /// Why a run failed (kNone unless status is kFailed).
-enum class FailureReason { kNone, kNonFinite, kDiverged, kStepBudget, kWallTime, kStepSize };
+/// kDiverged: the state became non-finite or left the state bound; kStepBudget: more
+/// right-hand-side evaluations than allowed; kWallTime: the wall-clock budget ran out;
+/// kStepSize: the adaptive step-size control found no acceptable step.
+enum class FailureReason { kNone, kDiverged, kStepBudget, kWallTime, kStepSize };
 
-/// Stable machine names: "succeeded", "failed", "cancelled"; "non_finite", "diverged", ...
+/// Stable machine names: "succeeded", "failed", "cancelled"; "", "diverged", "step_budget",
+/// "wall_time", "step_size".
 std::string ToString(RunStatus s);
 std::string ToString(FailureReason r);
 

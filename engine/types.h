@@ -4,6 +4,7 @@
 /// that the closed-loop right-hand side never allocates on the heap.
 
 #include <Eigen/Dense>
+#include <vector>
 
 namespace nonholo {
 
@@ -14,5 +15,12 @@ inline constexpr int kMaxDof = 6;
 using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
 /// A matrix of at most kMaxDof x kMaxDof entries (M, C, B, A, S and the reduced terms).
 using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
+
+/// Copies a configuration vector (at most kMaxDof entries) into a Vec.
+inline Vec ToVec(const std::vector<double>& v) {
+  Vec out(static_cast<Eigen::Index>(v.size()));
+  for (Eigen::Index i = 0; i < out.size(); ++i) out(i) = v[static_cast<std::size_t>(i)];
+  return out;
+}
 
 }  // namespace nonholo

@@ -1,0 +1,43 @@
+#include "engine/plant.h"
+
+namespace nonholo {
+
+ReducedDynamics GenericReduce(const Plant& plant, const Vec& q, const Vec& qdot) {
+  ReducedDynamics red;
+  red.S = plant.S(q);
+  const Mat M = plant.M(q);
+  const Mat St = red.S.transpose();
+  red.Mbar = St * M * red.S;
+  red.Cbar = St * (M * plant.Sdot(q, qdot) + plant.C(q, qdot) * red.S);
+  red.Gbar = St * plant.G(q);
+  red.Fbar = St * plant.F(q, qdot);
+  red.Bbar = St * plant.B(q);
+  return red;
+}
+
+ReducedDynamics Plant::Reduce(const Vec& q, const Vec& qdot) const {
+  return GenericReduce(*this, q, qdot);
+}
+
+Vec Plant::InternalVelocity(const Vec& q, const Vec& qdot) const {
+  const Mat s = S(q);
+  const Mat sts = s.transpose() * s;
+  return sts.ldlt().solve(s.transpose() * qdot);
+}
+
+Mat ReducedInertiaDot(const Plant& plant, const Vec& q, const Vec& qdot) {
+  const Mat s = plant.S(q);
+  const Mat sd = plant.Sdot(q, qdot);
+  const Mat M = plant.M(q);
+  return sd.transpose() * M * s + s.transpose() * plant.Mdot(q, qdot) * s + s.transpose() * M * sd;
+}
+
+double Property3Residual(const Plant& plant, const Vec& q, const Vec& qdot) {
+  const Mat N = ReducedInertiaDot(plant, q, qdot) - 2.0 * plant.Reduce(q, qdot).Cbar;
+  const Mat sym = 0.5 * (N + N.transpose());
+  // For a symmetric matrix the spectral norm is the largest absolute eigenvalue.
+  Eigen::SelfAdjointEigenSolver<Mat> eig(sym, Eigen::EigenvaluesOnly);
+  return eig.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+}  // namespace nonholo

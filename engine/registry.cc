@@ -1,0 +1,86 @@
+#include "engine/registry.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "engine/double_stage.h"
+#include "engine/single_stage.h"
+#include "engine/wmr.h"
+
+namespace nonholo {
+
+std::vector<std::string> PlantTypes() { return {"wmr"}; }
+std::vector<std::string> ReferenceTypes() { return {"circle", "line", "figure_eight", "sinusoid"}; }
+std::vector<std::string> ControllerTypes() { return {"single_stage", "double_stage"}; }
+std::vector<std::string> Integrators() { return {"dopri5", "rk4"}; }
+
+bool ControllerAcceptsPlant(const std::string& controller_type, const std::string& plant_type) {
+  const auto plants = PlantTypes();
+  if (std::find(plants.begin(), plants.end(), plant_type) == plants.end()) return false;
+  if (controller_type == "single_stage") return true;
+  // Kanayama's kinematic law is written for unicycle kinematics q = [x, y, phi].
+  if (controller_type == "double_stage") return plant_type == "wmr";
+  return false;
+}
+
+std::unique_ptr<Plant> MakePlant(const PlantConfig& config) {
+  if (config.type != "wmr") throw std::invalid_argument("unknown plant type '" + config.type + "'");
+  if (config.friction.size() != 3) throw std::invalid_argument("plant.friction needs 3 entries");
+  WmrParameters p;
+  p.m = config.m;
+  p.Ic = config.Ic;
+  p.d = config.d;
+  p.R = config.R;
+  p.L = config.L;
+  std::copy(config.friction.begin(), config.friction.end(), p.friction.begin());
+  return std::make_unique<WheeledMobileRobot>(p);
+}
+
+std::unique_ptr<Plant> MakeNominalPlant(const std::string& plant_type,
+                                        const NominalConfig& nominal) {
+  PlantConfig config;
+  config.type = plant_type;
+  config.m = nominal.m;
+  config.Ic = nominal.Ic;
+  config.d = nominal.d;
+  config.R = nominal.R;
+  config.L = nominal.L;
+  config.friction = {0.0, 0.0, 0.0};
+  return MakePlant(config);
+}
+
+std::unique_ptr<Reference> MakeReference(const ReferenceConfig& c) {
+  if (c.type == "circle") {
+    return std::make_unique<CircleReference>(c.center.at(0), c.center.at(1), c.radius, c.rate);
+  }
+  if (c.type == "line") {
+    return std::make_unique<LineReference>(c.start.at(0), c.start.at(1), c.heading, c.speed);
+  }
+  if (c.type == "figure_eight") {
+    return std::make_unique<FigureEightReference>(c.center.at(0), c.center.at(1), c.size, c.period);
+  }
+  if (c.type == "sinusoid") {
+    return std::make_unique<SinusoidReference>(c.amplitude, c.wavelength, c.speed);
+  }
+  throw std::invalid_argument("unknown reference type '" + c.type + "'");
+}
+
+std::unique_ptr<Controller> MakeController(const Scenario& scenario, std::size_t index) {
+  const ControllerConfig& c = scenario.controllers.at(index);
+  const std::string type = ControllerType(c);
+  if (!ControllerAcceptsPlant(type, scenario.plant.type)) {
+    throw std::invalid_argument("controller '" + type + "' does not accept plant '" +
+                                scenario.plant.type + "'");
+  }
+  if (const auto* single = std::get_if<SingleStageConfig>(&c.params)) {
+    return std::make_unique<SingleStageController>(
+        *single, MakeNominalPlant(scenario.plant.type, scenario.nominal));
+  }
+  const auto& dbl = std::get<DoubleStageConfig>(c.params);
+  return std::make_unique<DoubleStageController>(
+      dbl, dbl.knowledge == ModelKnowledge::kExact
+               ? MakePlant(scenario.plant)
+               : MakeNominalPlant(scenario.plant.type, scenario.nominal));
+}
+
+}  // namespace nonholo
