@@ -11,10 +11,10 @@ namespace nonholo {
 
 namespace {
 
-/// Shortest text that reads back as `v` ("-3", "0.1", "inf", "nan").
+/// Shortest text that reads back as `v`, in %g style ("-3", "0.0001", "1e-10", "inf").
 std::string Num(double v) {
   char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
   return std::string(buf, res.ptr);
 }
 
@@ -97,9 +97,9 @@ class Checker {
 
   /// Reports a name that is not in `allowed`; returns whether it is allowed.
   bool Name(const std::string& pointer, const std::string& name,
-            const std::vector<std::string>& allowed) {
+            const std::vector<std::string>& allowed, std::string_view what = "type") {
     if (Contains(allowed, name)) return true;
-    Fail(pointer, "unknown type '" + name + "'; allowed: " + Join(allowed));
+    Fail(pointer, "unknown " + std::string(what) + " '" + name + "'; allowed: " + Join(allowed));
     return false;
   }
 
@@ -221,7 +221,7 @@ void CheckControllers(const Scenario& s, Dimensions dim, Checker& c) {
 
 void CheckSimulation(const SimulationConfig& sim, Checker& c) {
   c.InLeftOpen("/simulation/duration", sim.duration, 0.0, 3600.0);
-  c.Name("/simulation/integrator", sim.integrator, Integrators());
+  c.Name("/simulation/integrator", sim.integrator, Integrators(), "integrator");
   c.InLeftOpen("/simulation/rtol", sim.rtol, 0.0, 0.1);
   c.Positive("/simulation/atol", sim.atol);
   c.Positive("/simulation/dt", sim.dt);
