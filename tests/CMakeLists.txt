@@ -1,15 +1,22 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One GoogleTest binary per module: tests/engine/<module>_test.cc and tests/server/<module>_test.cc.
-file(GLOB ENGINE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc)
-file(GLOB SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
-foreach(src IN LISTS ENGINE_TESTS SERVER_TESTS)
+# One GoogleTest binary per module: tests/engine/<module>_test.cc (linking only the engine) and
+# tests/server/<module>_test.cc (linking the server library).
+function(nonholo_gtest src library)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE nonholo_server GTest::gtest_main GTest::gmock)
+  target_link_libraries(${name} PRIVATE ${library} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE NONHOLO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+file(GLOB ENGINE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*_test.cc)
+file(GLOB SERVER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*_test.cc)
+foreach(src IN LISTS ENGINE_TESTS)
+  nonholo_gtest(${src} engine)
+endforeach()
+foreach(src IN LISTS SERVER_TESTS)
+  nonholo_gtest(${src} nonholo_server)
 endforeach()
 
 # API tests: curl against a real `nonholo serve` process.

@@ -1,0 +1,88 @@
+// References: analytic derivatives agree with finite differences, and A(q_d) q_d' = 0 (9).
+#include "engine/reference.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "engine/registry.h"
+#include "engine/wmr.h"
+
+namespace nonholo {
+namespace {
+
+ReferenceConfig ConfigOf(const std::string& type) {
+  ReferenceConfig c;
+  c.type = type;
+  c.center = {0.5, -0.3};
+  c.start = {1.0, 2.0};
+  c.heading = 2.5;
+  c.speed = 0.8;
+  c.period = 12.0;
+  c.amplitude = 1.5;
+  c.wavelength = 6.0;
+  return c;
+}
+
+class EveryReference : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryReference, DerivativesMatchFiniteDifferences) {
+  const auto ref = MakeReference(ConfigOf(GetParam()));
+  EXPECT_EQ(ref->type(), GetParam());
+  const double h = 1e-5;
+  for (double t = 0.05; t < 30.0; t += 0.37) {
+    const ReferenceSample a = ref->Evaluate(t - h), b = ref->Evaluate(t + h);
+    const ReferenceSample r = ref->Evaluate(t);
+    const Vec dq = (b.q - a.q) / (2 * h), du = (b.u - a.u) / (2 * h);
+    EXPECT_LT((dq - r.qdot).norm(), 1e-7 * (1 + r.qdot.norm())) << "t = " << t;
+    EXPECT_LT((du - r.udot).norm(), 1e-7 * (1 + r.udot.norm())) << "t = " << t;
+  }
+}
+
+TEST_P(EveryReference, SatisfiesTheNonholonomicConstraint) {
+  const auto ref = MakeReference(ConfigOf(GetParam()));
+  const WheeledMobileRobot kinematics{WmrParameters{}};
+  for (double t = 0.0; t < 30.0; t += 0.1) {
+    const ReferenceSample r = ref->Evaluate(t);
+    EXPECT_LT((kinematics.A(r.q) * r.qdot).norm(), 1e-12) << "t = " << t;
+    EXPECT_LT((kinematics.S(r.q) * r.u - r.qdot).norm(), 1e-12) << "t = " << t;
+  }
+}
+
+TEST_P(EveryReference, HeadingIsContinuous) {
+  const auto ref = MakeReference(ConfigOf(GetParam()));
+  double last = ref->Evaluate(0.0).q(2);
+  for (double t = 1e-3; t < 40.0; t += 1e-3) {
+    const double phi = ref->Evaluate(t).q(2);
+    EXPECT_LT(std::abs(phi - last), 0.05) << "t = " << t;
+    last = phi;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, EveryReference, ::testing::ValuesIn(ReferenceTypes()));
+
+TEST(CircleReference, IsThePapers) {
+  const CircleReference circle(0.0, 0.0, 2.0, 1.0);
+  for (double t : {0.0, 0.7, 3.9}) {
+    const ReferenceSample r = circle.Evaluate(t);
+    EXPECT_DOUBLE_EQ(r.q(0), 2 * std::sin(t));
+    EXPECT_DOUBLE_EQ(r.q(1), -2 * std::cos(t));
+    EXPECT_DOUBLE_EQ(r.q(2), t);
+    EXPECT_DOUBLE_EQ(r.u(0), 2.0);
+    EXPECT_DOUBLE_EQ(r.u(1), 1.0);
+    EXPECT_EQ(r.udot.norm(), 0.0);
+  }
+}
+
+TEST(LineReference, KeepsItsHeadingAndSpeed) {
+  const LineReference line(1.0, 2.0, 2.5, 0.8);
+  const ReferenceSample r = line.Evaluate(3.0);
+  EXPECT_NEAR(r.q(0), 1.0 + 2.4 * std::cos(2.5), 1e-14);
+  EXPECT_NEAR(r.q(2), 2.5, 1e-14);
+  EXPECT_NEAR(r.u(0), 0.8, 1e-14);
+  EXPECT_NEAR(r.u(1), 0.0, 1e-14);
+}
+
+}  // namespace
+}  // namespace nonholo
