@@ -1,0 +1,284 @@
+// uPlot wrappers: time charts that share a cursor and a zoom range, and an XY path chart with
+// equal axis scales and start/end markers. uPlot is loaded as a classic script (window.uPlot).
+import { num } from './format.js';
+
+const { uPlot } = window;
+
+const FONT = '12px system-ui, -apple-system, "Segoe UI", sans-serif';
+const LABEL_FONT = `600 ${FONT}`;
+const AXIS = {
+  stroke: '#374151',
+  font: FONT,
+  labelFont: LABEL_FONT,
+  labelSize: 20,
+  grid: { stroke: '#e5e7eb', width: 1 },
+  ticks: { stroke: '#d1d5db', width: 1, size: 4 },
+};
+
+/** Y axis width that fits its longest tick label (uPlot passes the formatted ticks). */
+function axisSize(u, values) {
+  if (!values) return 40;
+  const longest = values.reduce((n, v) => Math.max(n, String(v ?? '').length), 0);
+  return Math.max(32, Math.ceil(longest * 6.8) + 12);
+}
+
+/** Keeps a chart as wide as its container. */
+function followWidth(el, resize) {
+  let width = el.clientWidth;
+  const observer = new ResizeObserver(() => {
+    if (el.clientWidth > 0 && el.clientWidth !== width) {
+      width = el.clientWidth;
+      resize(width);
+    }
+  });
+  observer.observe(el);
+  return observer;
+}
+
+let groups = 0;
+
+/**
+ * The time range shared by the time charts of a page: a drag on any chart zooms all of them,
+ * a double-click on any chart resets all of them. Cursors are synced through uPlot.sync(key).
+ */
+export class TimeGroup {
+  constructor() {
+    this.key = `nonholo-time-${++groups}`;
+    this.range = null;
+    this.listeners = new Set();
+  }
+
+  subscribe(fn) {
+    this.listeners.add(fn);
+    return () => this.listeners.delete(fn);
+  }
+
+  zoom(t0, t1) {
+    this.range = [t0, t1];
+    for (const fn of this.listeners) fn(this.range);
+  }
+
+  reset() {
+    this.range = null;
+    for (const fn of this.listeners) fn(null);
+  }
+}
+
+/** One quantity against simulated time; one series per run. */
+export class TimeChart {
+  /**
+   * @param el container (its width is the chart's width)
+   * @param opts {group, label, unit, height, series: [{label, color}]}
+   */
+  constructor(el, { group, label, unit, height, series }) {
+    this.height = height;
+    const opts = {
+      width: el.clientWidth || 320,
+      height,
+      scales: { x: { time: false } },
+      series: [
+        { label: 't (s)', value: (u, v) => (v == null ? '—' : v.toFixed(3)) },
+        ...series.map((s) => ({
+          label: s.label, stroke: s.color, width: 1.5, spanGaps: true,
+          value: (u, v) => num(v),
+        })),
+      ],
+      axes: [
+        { ...AXIS, label: 'time (s)', size: 32 },
+        { ...AXIS, label: unit ? `${label} (${unit})` : label, size: axisSize },
+      ],
+      legend: { live: true },
+      cursor: {
+        // Cursor positions are shared; zoom and reset go through the group instead, so that
+        // every chart refetches its data for the new range.
+        sync: { key: group.key, filters: { pub: (type) => type === 'mousemove' } },
+        drag: { x: true, y: false, setScale: false },
+        bind: { dblclick: () => () => { group.reset(); return null; } },
+      },
+      hooks: {
+        setSelect: [(u) => {
+          const { left, width } = u.select;
+          if (width < 3) return;
+          const t0 = u.posToVal(left, 'x');
+          const t1 = u.posToVal(left + width, 'x');
+          u.setSelect({ left: 0, top: 0, width: 0, height: 0 }, false);
+          group.zoom(t0, t1);
+        }],
+      },
+    };
+    this.u = new uPlot(opts, [[], ...series.map(() => [])], el);
+    this.observer = followWidth(el, (width) => this.u.setSize({ width, height: this.height }));
+  }
+
+  /** Width of the plotting area in CSS pixels. */
+  get plotWidth() {
+    return this.u.bbox.width / uPlot.pxRatio;
+  }
+
+  /** Shows `data` ([t, ...ys]); over `range` [t0, t1] when zoomed, over all of t otherwise. */
+  setData(data, range) {
+    this.u.setData(data, !range);
+    if (range) this.u.setScale('x', { min: range[0], max: range[1] });
+  }
+
+  destroy() {
+    this.observer.disconnect();
+    this.u.destroy();
+  }
+}
+
+/** Expands [x0, x1] x [y0, y1] so that one metre spans as many pixels on both axes. */
+function equalAspect([x0, x1, y0, y1], width, height) {
+  const perPx = Math.max((x1 - x0) / width, (y1 - y0) / height) || 1 / Math.min(width, height);
+  const cx = (x0 + x1) / 2;
+  const cy = (y0 + y1) / 2;
+  return [cx - (perPx * width) / 2, cx + (perPx * width) / 2,
+    cy - (perPx * height) / 2, cy + (perPx * height) / 2];
+}
+
+function extentOf(data) {
+  const box = [Infinity, -Infinity, Infinity, -Infinity];
+  for (const [xs, ys] of data.slice(1)) {
+    for (let i = 0; i < xs.length; i++) {
+      if (xs[i] == null || ys[i] == null) continue;
+      box[0] = Math.min(box[0], xs[i]);
+      box[1] = Math.max(box[1], xs[i]);
+      box[2] = Math.min(box[2], ys[i]);
+      box[3] = Math.max(box[3], ys[i]);
+    }
+  }
+  if (!Number.isFinite(box[0])) return [-1, 1, -1, 1];
+  const pad = 0.05 * Math.max(box[1] - box[0], box[3] - box[2], 1e-6);
+  return [box[0] - pad, box[1] + pad, box[2] - pad, box[3] + pad];
+}
+
+function star(ctx, x, y, r) {
+  ctx.beginPath();
+  for (let k = 0; k < 10; k++) {
+    const a = -Math.PI / 2 + (k * Math.PI) / 5;
+    const rk = k % 2 ? r * 0.45 : r;
+    ctx.lineTo(x + rk * Math.cos(a), y + rk * Math.sin(a));
+  }
+  ctx.closePath();
+}
+
+function diamond(ctx, x, y, r) {
+  ctx.beginPath();
+  ctx.moveTo(x, y - r);
+  ctx.lineTo(x + r * 0.75, y);
+  ctx.lineTo(x, y + r);
+  ctx.lineTo(x - r * 0.75, y);
+  ctx.closePath();
+}
+
+/**
+ * Paths in the plane (uPlot mode 2): y against x with equal scales on both axes; series marked
+ * `markers` get a star at their first point and a diamond at their last. Drag zooms a box,
+ * double-click shows everything again.
+ */
+export class PathChart {
+  /** @param opts {maxSize, series: [{label, color, dash, markers}]} */
+  constructor(el, { maxSize, series }) {
+    this.maxSize = maxSize;
+    this.markers = series.map((s) => (s.markers ? s.color : null));
+    this.extent = [-1, 1, -1, 1];
+    this.view = null;
+    const size = Math.min(el.clientWidth || 320, maxSize);
+    const opts = {
+      mode: 2,
+      width: size,
+      height: size,
+      scales: { x: { time: false, auto: false }, y: { auto: false } },
+      series: [{}, ...series.map((s) => ({
+        label: s.label, stroke: s.color, width: s.markers ? 1.75 : 2.5, dash: s.dash,
+        points: { show: false },
+      }))],
+      axes: [{ ...AXIS, label: 'x (m)', size: 32 }, { ...AXIS, label: 'y (m)', size: axisSize }],
+      legend: { live: false },
+      cursor: {
+        drag: { x: true, y: true, setScale: false },
+        points: { show: false },
+        bind: { dblclick: () => () => { this.view = null; this.fit(); return null; } },
+      },
+      hooks: {
+        setSelect: [(u) => this.zoomToSelection(u)],
+        // The plotting area changes with the window and with the width of the tick labels.
+        setSize: [() => this.fit(true)],
+        draw: [(u) => this.drawMarkers(u)],
+      },
+    };
+    this.u = new uPlot(opts, [null, ...series.map(() => [[], []])], el);
+    this.observer = followWidth(el, (width) => {
+      const s = Math.min(width, this.maxSize);
+      this.u.setSize({ width: s, height: s });
+    });
+  }
+
+  get plotWidth() {
+    return this.u.bbox.width / uPlot.pxRatio;
+  }
+
+  /** data: [null, [xs, ys], ...] in the order of the series. */
+  setData(data) {
+    this.extent = extentOf(data);
+    this.u.setData(data, false);
+    this.fit();
+  }
+
+  /**
+   * Sets both scales for equal aspect. New ranges can change the tick labels and so the plotting
+   * area; a few passes settle it. `onResize` skips the work when the area is unchanged.
+   */
+  fit(onResize = false) {
+    if (this.fitting) return;
+    this.fitting = true;
+    for (let pass = 0; pass < 3; pass++) {
+      const { width, height } = this.u.bbox;
+      const size = `${width}x${height}`;
+      if (!width || !height || ((onResize || pass > 0) && size === this.fitted)) break;
+      this.fitted = size;
+      const [x0, x1, y0, y1] = equalAspect(this.view || this.extent, width, height);
+      this.u.batch(() => {
+        this.u.setScale('x', { min: x0, max: x1 });
+        this.u.setScale('y', { min: y0, max: y1 });
+      });
+    }
+    this.fitting = false;
+  }
+
+  zoomToSelection(u) {
+    const { left, top, width, height } = u.select;
+    if (width < 3 || height < 3) return;
+    this.view = [u.posToVal(left, 'x'), u.posToVal(left + width, 'x'),
+      u.posToVal(top + height, 'y'), u.posToVal(top, 'y')];
+    u.setSelect({ left: 0, top: 0, width: 0, height: 0 }, false);
+    this.fit();
+  }
+
+  drawMarkers(u) {
+    const { ctx } = u;
+    const r = 7 * uPlot.pxRatio;
+    ctx.save();
+    ctx.lineWidth = 1.5 * uPlot.pxRatio;
+    ctx.strokeStyle = '#ffffff';
+    u.series.forEach((s, i) => {
+      const color = this.markers[i - 1];
+      if (i === 0 || !s.show || !color) return;
+      const [xs, ys] = u.data[i];
+      if (!xs.length) return;
+      const last = xs.length - 1;
+      ctx.fillStyle = color;
+      for (const [shape, k] of [[star, 0], [diamond, last]]) {
+        shape(ctx, u.valToPos(xs[k], 'x', true), u.valToPos(ys[k], 'y', true), r);
+        ctx.fill();
+        ctx.stroke();
+      }
+    });
+    ctx.restore();
+  }
+
+  destroy() {
+    this.observer.disconnect();
+    this.u.destroy();
+  }
+}

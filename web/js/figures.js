@@ -1,0 +1,213 @@
+// The paper's figures for one or more runs: Fig. 2 (position errors), Fig. 3 (velocity errors),
+// Fig. 4 (wheel torques), Fig. 5 (the path in the plane), the adaptive gains and |xi|.
+// Every run is one series with its own colour. Data is fetched decimated to about twice the
+// chart's pixel width, and again for the visible range when the time charts are zoomed.
+import { api } from './api.js';
+import { PathChart, TimeChart, TimeGroup } from './charts.js';
+import { h } from './dom.js';
+import { DESIRED_COLOR, runTitle } from './runs.js';
+
+const { uPlot } = window;
+
+const TIME_FIGURES = [
+  {
+    id: 'fig2', title: 'Fig. 2 — position errors e_q', charts: [
+      { column: 'e_q.x', label: 'e_x', unit: 'm' },
+      { column: 'e_q.y', label: 'e_y', unit: 'm' },
+      { column: 'e_q.phi', label: 'e_φ', unit: 'rad' },
+    ],
+  },
+  {
+    id: 'fig3', title: 'Fig. 3 — velocity errors e_u', charts: [
+      { column: 'e_u.nu', label: 'e_ν', unit: 'm/s' },
+      { column: 'e_u.omega', label: 'e_ω', unit: 'rad/s' },
+    ],
+  },
+  {
+    id: 'fig4', title: 'Fig. 4 — wheel torques τ', charts: [
+      { column: 'tau.r', label: 'τ_r', unit: 'N m' },
+      { column: 'tau.l', label: 'τ_l', unit: 'N m' },
+    ],
+  },
+  {
+    id: 'gains', title: 'Adaptive gains of the single-stage controller', charts: [
+      { column: 'th0', label: 'θ̂_0' },
+      { column: 'th1', label: 'θ̂_1' },
+      { column: 'gamma', label: 'γ' },
+      { column: 'rho', label: 'ρ' },
+    ],
+  },
+  {
+    id: 'xi', title: '|ξ|, the norm of ξ = [e_u; e_q; ė_q]', charts: [
+      { column: 'xi_norm', label: '|ξ|' },
+    ],
+  },
+];
+const PATH_COLUMNS = ['q.x', 'q.y', 'q_d.x', 'q_d.y'];
+const CHART_HEIGHT = 210;
+const PATH_MAX_SIZE = 560;
+
+const hasColumn = (run, column) => run.series?.channels?.includes(column) ?? false;
+
+/** Points to ask for: about two per pixel of the plotting area. */
+const pointsFor = (chart) => Math.max(200, Math.round(2 * chart.plotWidth));
+
+/** One run's series for a set of columns; keeps the whole-run overview for resets. */
+class RunSeries {
+  constructor(run, columns, signal) {
+    this.run = run;
+    this.columns = columns.filter((c) => hasColumn(run, c));
+    this.signal = signal;
+    this.overview = null;
+  }
+
+  async get(range, maxPoints) {
+    // A full-resolution overview already holds every sample of any range.
+    if (this.overview && (!range || !this.overview.decimated)) return this.overview;
+    const res = await api.series(this.run.id, {
+      channels: this.columns, t0: range?.[0], t1: range?.[1], maxPoints,
+    }, { signal: this.signal });
+    if (!range) this.overview = res;
+    return res;
+  }
+}
+
+function column(res, name) {
+  return res.data[res.columns.indexOf(name)];
+}
+
+function figureSection(id, title, note) {
+  return h('section', { class: 'figure card', 'data-figure': id },
+    h('h3', {}, title), note && h('p', { class: 'figure-note' }, note));
+}
+
+/** A figure of time charts, one chart per quantity, sharing the page's time group. */
+class TimeFigure {
+  constructor(parent, def, entries, group, signal) {
+    this.entries = entries;
+    this.sources = new Map(entries.map((e) => [e.run.id,
+      new RunSeries(e.run, def.charts.map((c) => c.column), signal)]));
+    const cols = def.charts.length === 4 ? 2 : Math.min(def.charts.length, 3);
+    const grid = h('div', { class: `chart-grid cols-${cols}` });
+    const section = figureSection(def.id, def.title);
+    section.append(grid);
+    parent.append(section);
+    this.charts = def.charts.map((c) => {
+      const holder = h('div', { class: 'chart', 'data-column': c.column });
+      grid.append(holder);
+      const runs = entries.filter((e) => hasColumn(e.run, c.column));
+      return {
+        column: c.column,
+        runs,
+        chart: new TimeChart(holder, {
+          group, label: c.label, unit: c.unit, height: CHART_HEIGHT,
+          series: runs.map((e) => ({ label: runTitle(e.run), color: e.color })),
+        }),
+      };
+    });
+    this.seq = 0;
+  }
+
+  async load(range) {
+    const seq = ++this.seq;
+    const maxPoints = pointsFor(this.charts[0].chart);
+    const results = new Map(await Promise.all(this.entries.map(async (e) =>
+      [e.run.id, await this.sources.get(e.run.id).get(range, maxPoints)])));
+    if (seq !== this.seq) return;
+    for (const { column: name, runs, chart } of this.charts) {
+      const tables = runs.map((e) => {
+        const res = results.get(e.run.id);
+        return [res.data[0], column(res, name)];
+      });
+      chart.setData(tables.length === 1 ? tables[0] : uPlot.join(tables), range);
+    }
+  }
+
+  destroy() {
+    for (const { chart } of this.charts) chart.destroy();
+  }
+}
+
+/**
+ * Fig. 5: the desired path (solid green; one per distinct reference), each run's actual path
+ * (dashed, in the run's colour), a star where each run starts and a diamond where it ends.
+ */
+class PathFigure {
+  constructor(parent, entries, signal) {
+    const references = new Map();
+    for (const e of entries) {
+      const key = JSON.stringify([e.run.scenario?.reference, e.run.scenario?.simulation?.duration]);
+      if (!references.has(key)) references.set(key, e);
+    }
+    this.desired = [...references.values()];
+    this.entries = entries;
+    this.sources = new Map(entries.map((e) => [e.run.id, new RunSeries(e.run,
+      this.desired.includes(e) ? PATH_COLUMNS : PATH_COLUMNS.slice(0, 2), signal)]));
+    const section = figureSection('fig5', 'Fig. 5 — path in the plane',
+      'Desired path (solid green), actual paths (dashed); ★ start, ◆ end. Equal scales on both '
+      + 'axes; drag to zoom a box.');
+    const holder = h('div', { class: 'chart path-chart', 'data-column': 'path' });
+    section.append(holder);
+    parent.append(section);
+    const desiredLabel = (e) => (this.desired.length > 1 ? `desired path of #${e.run.id}` : 'desired path');
+    this.chart = new PathChart(holder, {
+      maxSize: PATH_MAX_SIZE,
+      series: [
+        ...this.desired.map((e) => ({ label: desiredLabel(e), color: DESIRED_COLOR })),
+        ...entries.map((e) => ({
+          label: runTitle(e.run), color: e.color, dash: [7, 4], markers: true,
+        })),
+      ],
+    });
+  }
+
+  async load() {
+    const maxPoints = pointsFor(this.chart);
+    const results = new Map(await Promise.all(this.entries.map(async (e) =>
+      [e.run.id, await this.sources.get(e.run.id).get(null, maxPoints)])));
+    const pair = (res, x, y) => [column(res, x), column(res, y)];
+    this.chart.setData([
+      null,
+      ...this.desired.map((e) => pair(results.get(e.run.id), 'q_d.x', 'q_d.y')),
+      ...this.entries.map((e) => pair(results.get(e.run.id), 'q.x', 'q.y')),
+    ]);
+  }
+
+  destroy() {
+    this.chart.destroy();
+  }
+}
+
+/**
+ * All figures for `entries` ([{run, color}], runs that have recorded samples), appended to
+ * `parent`. `ready` settles when every chart has drawn its first data.
+ */
+export class FigureBoard {
+  constructor(parent, entries, { signal }) {
+    parent.append(h('p', { class: 'hint' }, 'Drag across a chart to zoom in (the time charts '
+      + 'zoom together and fetch full detail), double-click to reset.'));
+    const group = new TimeGroup();
+    const usable = (def) => entries.filter((e) => def.charts.some((c) => hasColumn(e.run, c.column)));
+    this.time = [];
+    this.path = null;
+    for (const def of TIME_FIGURES) {
+      const members = usable(def);
+      if (members.length) this.time.push(new TimeFigure(parent, def, members, group, signal));
+      const withPath = entries.filter((e) => PATH_COLUMNS.every((c) => hasColumn(e.run, c)));
+      if (def.id === 'fig4' && withPath.length) this.path = new PathFigure(parent, withPath, signal);
+    }
+    this.unsubscribe = group.subscribe((range) => {
+      for (const f of this.time) f.load(range).catch(ignoreAbort);
+    });
+    this.ready = Promise.all([...this.time, this.path].filter(Boolean).map((f) => f.load(null)));
+  }
+
+  destroy() {
+    this.unsubscribe();
+    for (const f of [...this.time, this.path]) f?.destroy();
+  }
+}
+
+function ignoreAbort(err) {
+  if (err.name !== 'AbortError') throw err;
+}

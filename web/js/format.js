@@ -1,0 +1,40 @@
+// Number, time and status formatting shared by every page.
+
+/** A number with about `digits` significant digits; exponent form for very large or small. */
+export function num(x, digits = 4) {
+  if (x == null || Number.isNaN(x)) return '—';
+  if (!Number.isFinite(x)) return x > 0 ? '∞' : '−∞';
+  if (x === 0) return '0';
+  const a = Math.abs(x);
+  if (a >= 1e6 || a < 1e-3) return x.toExponential(digits - 1);
+  return String(Number(x.toPrecision(digits)));
+}
+
+/** A number with a fixed count of decimals (Table I norms use 2, like the paper). */
+export function fixed(x, decimals = 2) {
+  return x == null || !Number.isFinite(x) ? '—' : x.toFixed(decimals);
+}
+
+/** A wall-clock duration in seconds: "850 ms", "12.3 s", "4 min 05 s". */
+export function duration(s) {
+  if (s == null || !Number.isFinite(s)) return '—';
+  if (s < 1) return `${Math.round(s * 1000)} ms`;
+  if (s < 60) return `${s.toFixed(1)} s`;
+  const m = Math.floor(s / 60);
+  return `${m} min ${String(Math.round(s - 60 * m)).padStart(2, '0')} s`;
+}
+
+/** An ISO timestamp in the reader's locale, to the minute. */
+export function dateTime(iso) {
+  if (!iso) return '—';
+  const d = new Date(iso);
+  return Number.isNaN(d.getTime()) ? iso : d.toLocaleString(undefined, {
+    year: 'numeric', month: 'short', day: 'numeric', hour: '2-digit', minute: '2-digit',
+  });
+}
+
+/** Seconds between two ISO timestamps (to now when `to` is missing). */
+export function secondsBetween(from, to) {
+  if (!from) return null;
+  return ((to ? new Date(to) : new Date()) - new Date(from)) / 1000;
+}

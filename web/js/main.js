@@ -1,0 +1,29 @@
+// Entry point: routes of the dashboard (history API; the server answers index.html for each).
+import { h } from './dom.js';
+import { createRouter } from './router.js';
+import { comparePage } from './pages/compare.js';
+import { newRunPage } from './pages/new-run.js';
+import { runPage } from './pages/run.js';
+import { runsListPage } from './pages/runs-list.js';
+
+async function notFound(ctx) {
+  ctx.outlet.append(h('h1', {}, 'Page not found'),
+    h('p', {}, 'Nothing lives at this address. ', h('a', { href: '/' }, 'Go to the runs.')));
+}
+
+const routes = [
+  { pattern: /^\/$/, page: runsListPage, nav: 'runs', title: 'Runs' },
+  { pattern: /^\/new$/, page: newRunPage, nav: 'new', title: 'New run' },
+  { pattern: /^\/runs\/(\d+)$/, page: runPage, nav: 'runs', title: 'Run' },
+  { pattern: /^\/compare$/, page: comparePage, nav: 'runs', title: 'Compare' },
+  { pattern: /^/, page: notFound, title: 'Not found' },
+];
+
+createRouter(routes, document.getElementById('app'), {
+  onChange(url, route) {
+    document.title = `${route.title} · nonholo`;
+    for (const a of document.querySelectorAll('[data-nav]')) {
+      a.classList.toggle('current', a.dataset.nav === route.nav);
+    }
+  },
+}).start();

@@ -1,0 +1,255 @@
+// The scenario form of the New run page: the parameters users change most, each bound to the
+// JSON pointer of its field in the scenario document, so that the API's validation errors
+// ({pointer, message}) can be shown beside the field they name.
+import { h } from './dom.js';
+
+const decode = (token) => token.replaceAll('~1', '/').replaceAll('~0', '~');
+const tokens = (pointer) => pointer.split('/').slice(1).map(decode);
+
+function getAt(doc, pointer) {
+  return tokens(pointer).reduce((node, t) => (node == null ? undefined : node[t]), doc);
+}
+
+/** Sets the field at `pointer`, creating containers on the way; undefined removes it. */
+function setAt(doc, pointer, value) {
+  const path = tokens(pointer);
+  const last = path.pop();
+  let node = doc;
+  path.forEach((t, i) => {
+    if (node[t] == null || typeof node[t] !== 'object') node[t] = /^\d+$/.test(path[i + 1] ?? last) ? [] : {};
+    node = node[t];
+  });
+  if (value !== undefined) node[last] = value;
+  else if (Array.isArray(node)) node[last] = null;
+  else delete node[last];
+}
+
+const number = (pointer, label, unit) => ({ kind: 'number', pointer, label, unit });
+const vector = (pointer, label, parts, unit) => ({ kind: 'vector', pointer, label, parts, unit });
+const choice = (pointer, label, options) => ({ kind: 'select', pointer, label, options });
+const flag = (pointer, label) => ({ kind: 'checkbox', pointer, label });
+const text = (pointer, label) => ({ kind: 'text', pointer, label });
+
+const XYPHI = ['x', 'y', 'φ'];
+const REFERENCE_FIELDS = {
+  circle: [
+    vector('/reference/center', 'centre', ['x', 'y'], 'm'),
+    number('/reference/radius', 'radius', 'm'),
+    number('/reference/rate', 'angular rate', 'rad/s'),
+  ],
+  line: [
+    vector('/reference/start', 'start', ['x', 'y'], 'm'),
+    number('/reference/heading', 'heading', 'rad'),
+    number('/reference/speed', 'speed', 'm/s'),
+  ],
+  figure_eight: [
+    vector('/reference/center', 'centre', ['x', 'y'], 'm'),
+    number('/reference/size', 'half width a', 'm'),
+    number('/reference/period', 'period', 's'),
+  ],
+  sinusoid: [
+    number('/reference/amplitude', 'amplitude', 'm'),
+    number('/reference/wavelength', 'wavelength', 'm'),
+    number('/reference/speed', 'forward speed', 'm/s'),
+  ],
+};
+const CONTROLLER_FIELDS = {
+  single_stage: (p) => [
+    vector(`${p}/K`, 'K (diagonal)', ['ν', 'ω']),
+    vector(`${p}/P`, 'P (diagonal)', XYPHI),
+    vector(`${p}/alpha`, 'α', ['α₀', 'α₁'], '1/s'),
+    number(`${p}/eps0`, 'ε₀'),
+    number(`${p}/eps1`, 'ε₁'),
+    number(`${p}/eps`, 'ε (saturation width)'),
+    number(`${p}/Tbar`, 'T̄ (bound of Assumption 2)'),
+    vector(`${p}/theta0`, 'θ̂(0)', ['θ̂₀', 'θ̂₁']),
+    number(`${p}/gamma0`, 'γ(0)'),
+  ],
+  double_stage: (p) => [
+    vector(`${p}/k`, 'k (kinematic gains)', ['k₁', 'k₂', 'k₃']),
+    vector(`${p}/K4`, 'K₄ (diagonal)', ['ν', 'ω'], '1/s'),
+    choice(`${p}/knowledge`, 'model knowledge', [
+      ['nominal', 'nominal values'], ['exact', 'exact (true plant)']]),
+  ],
+};
+
+function sections(model) {
+  const sim = model.simulation ?? {};
+  const reference = model.reference?.type ?? 'circle';
+  return [
+    { title: 'Scenario', fields: [text('/name', 'name'), text('/description', 'description')] },
+    {
+      title: 'Simulation', fields: [
+        number('/simulation/duration', 'duration', 's'),
+        choice('/simulation/integrator', 'integrator', [
+          ['dopri5', 'dopri5 (adaptive)'], ['rk4', 'rk4 (fixed step)']]),
+        sim.integrator === 'rk4' ? number('/simulation/dt', 'step h', 's')
+          : number('/simulation/rtol', 'relative tolerance'),
+        number('/simulation/record_rate', 'record rate', 'Hz'),
+        number('/simulation/metrics_rate', 'metrics rate f_s', 'Hz'),
+      ],
+    },
+    {
+      title: 'Initial conditions', fields: [
+        vector('/initial/q', 'q(0)', XYPHI, 'm, m, rad'),
+        vector('/initial/qdot', 'q′(0)', XYPHI, 'm/s, m/s, rad/s'),
+      ],
+    },
+    {
+      title: 'Reference', fields: [
+        choice('/reference/type', 'shape', [['circle', 'circle'], ['line', 'line'],
+          ['figure_eight', 'figure-eight'], ['sinusoid', 'sinusoid']]),
+        ...(REFERENCE_FIELDS[reference] ?? []),
+      ],
+    },
+    {
+      title: 'Disturbance τ_d,i = a_i sin(ω t + p_i)', fields: [
+        flag('/disturbance/enabled', 'enabled'),
+        vector('/disturbance/amplitude', 'amplitude a', XYPHI, 'N, N, N m'),
+      ],
+    },
+    {
+      title: 'Nominal values (what the controllers are told)', fields: [
+        number('/nominal/m', 'mass m̂', 'kg'),
+        number('/nominal/Ic', 'inertia Î_c', 'kg m²'),
+        number('/nominal/d', 'mass-centre offset d̂', 'm'),
+        number('/nominal/R', 'wheel radius R̂', 'm'),
+        number('/nominal/L', 'half axle L̂', 'm'),
+      ],
+    },
+  ];
+}
+
+function numberInput(pointer, value, label) {
+  return h('input', {
+    type: 'number', step: 'any', inputmode: 'decimal', 'data-pointer': pointer,
+    value: value ?? '', placeholder: 'default', 'aria-label': label,
+  });
+}
+
+function control(spec, model) {
+  const value = getAt(model, spec.pointer);
+  switch (spec.kind) {
+    case 'number':
+      return numberInput(spec.pointer, value, spec.label);
+    case 'vector':
+      return h('div', { class: 'vector' }, spec.parts.map((part, i) => h('label', { class: 'part' },
+        h('span', {}, part), numberInput(`${spec.pointer}/${i}`, value?.[i], `${spec.label} ${part}`))));
+    case 'select':
+      return h('select', { 'data-pointer': spec.pointer, 'data-rerender': true, 'aria-label': spec.label },
+        spec.options.map(([v, t]) => h('option', { value: v, selected: v === value }, t)));
+    case 'checkbox':
+      return h('input', {
+        type: 'checkbox', 'data-pointer': spec.pointer, checked: value !== false, 'aria-label': spec.label,
+      });
+    default:
+      return h('input', { type: 'text', 'data-pointer': spec.pointer, value: value ?? '', 'aria-label': spec.label });
+  }
+}
+
+function field(spec, model) {
+  return h('div', { class: `field field-${spec.kind}`, 'data-field': spec.pointer },
+    h('span', { class: 'field-label' }, spec.label, spec.unit && h('span', { class: 'unit' }, ` (${spec.unit})`)),
+    control(spec, model),
+    h('div', { class: 'field-error' }));
+}
+
+function readInput(input) {
+  if (input.type === 'checkbox') return input.checked;
+  if (input.type === 'number') return input.value === '' ? undefined : Number(input.value);
+  return input.value;
+}
+
+/**
+ * `el` is the form; `set(doc)` loads a scenario; `scenario()` is the document to submit (the
+ * controllers the reader left out removed); `showErrors(errors)` places each error beside its
+ * field and returns those that name no field of the form.
+ */
+export class ScenarioForm {
+  constructor({ onChange }) {
+    this.onChange = onChange;
+    this.model = {};
+    this.excluded = new Set();
+    this.el = h('div', { class: 'scenario-form' });
+    this.el.addEventListener('input', (e) => this.edit(e.target));
+    this.el.addEventListener('change', (e) => {
+      if (e.target.dataset.rerender !== undefined || e.target.dataset.include !== undefined) this.render();
+    });
+  }
+
+  set(doc) {
+    this.model = structuredClone(doc);
+    this.excluded.clear();
+    this.render();
+  }
+
+  edit(input) {
+    if (input.dataset.include !== undefined) {
+      const i = Number(input.dataset.include);
+      if (input.checked) this.excluded.delete(i);
+      else this.excluded.add(i);
+    } else if (input.dataset.pointer) {
+      setAt(this.model, input.dataset.pointer, readInput(input));
+      input.removeAttribute('aria-invalid');
+      input.closest('.field')?.querySelector('.field-error')?.replaceChildren();
+    } else {
+      return;
+    }
+    this.onChange();
+  }
+
+  /** Indices in the model of the controllers that are submitted. */
+  included() {
+    return (this.model.controllers ?? []).map((_, i) => i).filter((i) => !this.excluded.has(i));
+  }
+
+  scenario() {
+    const doc = structuredClone(this.model);
+    if (Array.isArray(doc.controllers)) doc.controllers = this.included().map((i) => doc.controllers[i]);
+    return doc;
+  }
+
+  render() {
+    const controllers = (this.model.controllers ?? []).map((c, i) => {
+      const p = `/controllers/${i}`;
+      const off = this.excluded.has(i);
+      return h('fieldset', { class: `section controller${off ? ' off' : ''}`, 'data-controller': c.type },
+        h('legend', {}, h('label', {}, h('input', {
+          type: 'checkbox', checked: !off, 'data-include': i, 'aria-label': `run controller ${i + 1}`,
+        }), ` Controller ${i + 1}: ${c.type}`)),
+        [text(`${p}/label`, 'label'), ...(CONTROLLER_FIELDS[c.type]?.(p) ?? [])].map((s) => field(s, this.model)));
+    });
+    this.el.replaceChildren(...sections(this.model).map((s) => h('fieldset', { class: 'section' },
+      h('legend', {}, s.title), s.fields.map((f) => field(f, this.model)))), ...controllers);
+  }
+
+  clearErrors() {
+    for (const el of this.el.querySelectorAll('.field-error')) el.replaceChildren();
+    for (const el of this.el.querySelectorAll('[aria-invalid]')) el.removeAttribute('aria-invalid');
+  }
+
+  /** Errors of the submitted document, whose controller indices differ when some are left out. */
+  showErrors(errors) {
+    const included = this.included();
+    const unplaced = [];
+    for (const error of errors) {
+      const pointer = (error.pointer ?? '').replace(/^\/controllers\/(\d+)/,
+        (m, j) => `/controllers/${included[Number(j)] ?? j}`);
+      if (!this.place(pointer, error.message)) unplaced.push(error);
+    }
+    return unplaced;
+  }
+
+  /** Shows `message` beside the input of `pointer`, or of its nearest parent on the form. */
+  place(pointer, message) {
+    for (let p = pointer; p; p = p.slice(0, p.lastIndexOf('/'))) {
+      const input = this.el.querySelector(`[data-pointer="${CSS.escape(p)}"]`);
+      const holder = input?.closest('.field') ?? this.el.querySelector(`[data-field="${CSS.escape(p)}"]`);
+      if (!holder) continue;
+      input?.setAttribute('aria-invalid', 'true');
+      holder.querySelector('.field-error').append(h('p', { 'data-pointer': pointer }, message));
+      return true;
+    }
+    return false;
+  }
+}
