@@ -502,6 +502,11 @@ json FieldsToJson(FieldsArg<T> fields, const T& in) {
   return out;
 }
 
+/// The label of a controller; a struct built without one shows its type.
+std::string LabelOf(const ControllerConfig& c) {
+  return c.label.empty() ? ControllerType(c) : c.label;
+}
+
 json EncodeSignal(const SignalMetrics& s) {
   return {{"table_norm", s.table_norm},
           {"l2", s.l2},
@@ -566,7 +571,7 @@ json EncodeScenario(const Scenario& s) {
   json controllers = json::array();
   for (const ControllerConfig& c : s.controllers) {
     const std::string type = ControllerType(c);
-    json entry = {{"type", type}, {"label", c.label.empty() ? type : c.label}};
+    json entry = {{"type", type}, {"label", LabelOf(c)}};
     std::visit([&](const auto& params) { WriteFields(FieldsOf(params), params, &entry); },
                c.params);
     controllers.push_back(std::move(entry));
@@ -609,6 +614,19 @@ json EncodeRunStats(const RunStats& s) {
           {"steps", s.steps},
           {"rejected_steps", s.rejected_steps},
           {"wall_time", s.wall_time}};
+}
+
+json EncodeRunSummary(const Scenario& s, std::size_t index, const RunResult& r) {
+  const ControllerConfig& c = s.controllers.at(index);
+  return {{"controller", ControllerType(c)},
+          {"label", LabelOf(c)},
+          {"status", ToString(r.status)},
+          {"reason", r.reason == FailureReason::kNone ? json(nullptr) : json(ToString(r.reason))},
+          {"message", r.message.empty() ? json(nullptr) : json(r.message)},
+          {"t_reached", r.t_reached},
+          {"metrics", EncodeMetrics(r.metrics)},
+          {"assumptions", EncodeAssumptions(r.assumptions)},
+          {"stats", EncodeRunStats(r.stats)}};
 }
 
 json EncodeIssues(const std::vector<ScenarioIssue>& issues) {

@@ -67,6 +67,11 @@ nlohmann::json EncodeAssumptions(const AssumptionReport& a);
 /// Run counters: {"rhs_evals", "steps", "rejected_steps", "wall_time"}.
 nlohmann::json EncodeRunStats(const RunStats& s);
 
+/// One finished run of controller `index` of `s`, as `nonholo simulate --json` prints it:
+/// {"controller" (type), "label", "status", "reason" (null unless failed), "message" (null when
+/// empty), "t_reached", "metrics", "assumptions", "stats"}.
+nlohmann::json EncodeRunSummary(const Scenario& s, std::size_t index, const RunResult& r);
+
 /// Issues as [{"pointer": "/plant/m", "message": "..."}, ...].
 nlohmann::json EncodeIssues(const std::vector<ScenarioIssue>& issues);
 
