@@ -340,8 +340,9 @@ class ObjectReader {
       : object_(value.is_object() ? &value : nullptr),
         pointer_(std::move(pointer)),
         values_(issues) {
-    if (!object_)
+    if (!object_) {
       values_.Fail(pointer_, std::string("must be an object (got ") + value.type_name() + ")");
+    }
   }
 
   bool valid() const { return object_ != nullptr; }
@@ -417,8 +418,9 @@ void ReadReference(ObjectReader& r, ReferenceConfig* out) {
   const ReferenceShape* shape = nullptr;
   if (r.Read("type", &out->type, true, "one of " + allowed)) {
     shape = FindReferenceShape(out->type);
-    if (!shape)
+    if (!shape) {
       r.values().Fail(r.Pointer("type"), "unknown type '" + out->type + "'; allowed: " + allowed);
+    }
   }
   if (!shape) {
     r.GiveUp();  // without a type, the allowed fields are unknown
