@@ -1,0 +1,198 @@
+#include "server/run_json.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <ctime>
+#include <map>
+#include <set>
+
+namespace nonholo {
+namespace {
+
+using nlohmann::json;
+
+json Timestamp(const std::optional<std::int64_t>& ms) {
+  return ms ? json(FormatTimestamp(*ms)) : json(nullptr);
+}
+
+json ParsedOrNull(const std::string& text) {
+  return text.empty() ? json(nullptr) : json::parse(text);
+}
+
+std::string EscapePointerToken(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') {
+      out += "~0";
+    } else if (c == '/') {
+      out += "~1";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+void Flatten(const json& value, const std::string& pointer,
+             std::vector<std::pair<std::string, json>>& out) {
+  if (value.is_object()) {
+    for (const auto& [key, child] : value.items()) {
+      Flatten(child, pointer + "/" + EscapePointerToken(key), out);
+    }
+  } else if (value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      Flatten(value[i], pointer + "/" + std::to_string(i), out);
+    }
+  } else {
+    out.emplace_back(pointer, value);
+  }
+}
+
+}  // namespace
+
+std::string FormatTimestamp(std::int64_t ms) {
+  const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char buffer[40];
+  const std::size_t n = std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%S", &utc);
+  char millis[8];
+  std::snprintf(millis, sizeof millis, ".%03dZ", static_cast<int>(ms % 1000));
+  return std::string(buffer, n) + millis;
+}
+
+double RunProgress(const RunRecord& run, std::optional<double> live) {
+  switch (run.state) {
+    case RunState::kQueued:
+      return 0.0;
+    case RunState::kRunning:
+      return live.value_or(0.0);
+    case RunState::kSucceeded:
+      return 1.0;
+    default:
+      if (run.duration <= 0 || !run.t_reached) return 0.0;
+      return std::clamp(*run.t_reached / run.duration, 0.0, 1.0);
+  }
+}
+
+json EncodeRun(const RunRecord& run, std::optional<double> live_progress,
+               const std::string* scenario_json) {
+  json j = {{"id", run.id},
+            {"job_id", run.job_id},
+            {"name", run.name},
+            {"controller", run.controller},
+            {"label", run.label},
+            {"controller_index", run.controller_index},
+            {"status", ToString(run.state)},
+            {"progress", RunProgress(run, live_progress)},
+            {"created_at", FormatTimestamp(run.created_ms)},
+            {"started_at", Timestamp(run.started_ms)},
+            {"finished_at", Timestamp(run.finished_ms)}};
+  if (scenario_json) j["scenario"] = json::parse(*scenario_json);
+  j["metrics"] = ParsedOrNull(run.metrics_json);
+  j["assumptions"] = ParsedOrNull(run.assumptions_json);
+  if (run.error_reason.empty()) {
+    j["error"] = nullptr;
+  } else {
+    j["error"] = {{"reason", run.error_reason},
+                  {"message", run.error_message},
+                  {"t_reached", run.t_reached ? json(*run.t_reached) : json(nullptr)}};
+  }
+  const auto seconds = [](std::optional<std::int64_t> from, std::optional<std::int64_t> to) {
+    return from && to ? json(static_cast<double>(*to - *from) / 1000.0) : json(nullptr);
+  };
+  j["timings"] = {{"queued_s", seconds(run.created_ms, run.started_ms)},
+                  {"run_s", seconds(run.started_ms, run.finished_ms)},
+                  {"wall_time", run.stats.wall_time},
+                  {"rhs_evals", run.stats.rhs_evals},
+                  {"steps", run.stats.steps},
+                  {"rejected_steps", run.stats.rejected_steps}};
+  if (scenario_json) {
+    j["series"] = {{"rate", run.series_rate},
+                   {"rows", run.series_rows},
+                   {"channels", run.series_names},
+                   {"units", run.series_units}};
+  }
+  return j;
+}
+
+std::string CompareLink(const std::vector<std::int64_t>& run_ids) {
+  std::string link = "/compare?runs=";
+  for (std::size_t i = 0; i < run_ids.size(); ++i) {
+    if (i) link += ',';
+    link += std::to_string(run_ids[i]);
+  }
+  return link;
+}
+
+json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
+               const std::vector<json>& summaries) {
+  const bool any_running = std::any_of(
+      runs.begin(), runs.end(), [](const RunRecord& r) { return r.state == RunState::kRunning; });
+  const bool all_done =
+      std::all_of(runs.begin(), runs.end(), [](const RunRecord& r) { return IsTerminal(r.state); });
+  return {{"id", job.id},
+          {"name", job.name},
+          {"created_at", FormatTimestamp(job.created_ms)},
+          {"status", all_done      ? "finished"
+                     : any_running ? "running"
+                                   : "queued"},
+          {"run_ids", job.run_ids},
+          {"compare", CompareLink(job.run_ids)},
+          {"runs", summaries}};
+}
+
+std::vector<std::pair<std::string, json>> RunParameters(const json& scenario,
+                                                        int controller_index) {
+  std::vector<std::pair<std::string, json>> out;
+  for (const auto& [key, value] : scenario.items()) {
+    if (key != "controllers") Flatten(value, "/" + EscapePointerToken(key), out);
+  }
+  const json& controllers = scenario.at("controllers");
+  if (controller_index >= 0 && static_cast<std::size_t>(controller_index) < controllers.size()) {
+    Flatten(controllers[static_cast<std::size_t>(controller_index)], "/controller", out);
+  }
+  return out;
+}
+
+json CompareParameters(const std::vector<std::vector<std::pair<std::string, json>>>& per_run,
+                       bool all) {
+  std::vector<std::string> order;
+  std::vector<std::map<std::string, json>> lookup(per_run.size());
+  std::set<std::string> seen;
+  for (std::size_t r = 0; r < per_run.size(); ++r) {
+    for (const auto& [pointer, value] : per_run[r]) {
+      lookup[r].emplace(pointer, value);
+      if (seen.insert(pointer).second) order.push_back(pointer);
+    }
+  }
+  json rows = json::array();
+  for (const std::string& pointer : order) {
+    json values = json::array();
+    bool differs = false;
+    for (std::size_t r = 0; r < per_run.size(); ++r) {
+      auto it = lookup[r].find(pointer);
+      values.push_back(it == lookup[r].end() ? json(nullptr) : it->second);
+      if (r > 0 && values[r] != values[0]) differs = true;
+    }
+    if (all || differs) {
+      rows.push_back({{"pointer", pointer}, {"values", std::move(values)}, {"differs", differs}});
+    }
+  }
+  return rows;
+}
+
+void AppendJsonNumber(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
+  out.append(buffer, result.ptr);
+}
+
+void AppendJsonString(std::string& out, const std::string& s) { out += json(s).dump(); }
+
+}  // namespace nonholo

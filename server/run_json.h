@@ -1,0 +1,55 @@
+#pragma once
+/// @file run_json.h
+/// JSON shapes of the API's resources (README, "API contract"): run objects, job objects,
+/// compare parameter tables, and the fast columnar/CSV writers of series. The scenario,
+/// metrics and assumption shapes come from the codec (scenario_json.h); here they are embedded.
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "server/store.h"
+
+namespace nonholo {
+
+/// "2026-12-14T10:00:00.123Z" for milliseconds since the Unix epoch.
+std::string FormatTimestamp(std::int64_t ms);
+
+/// Fraction of simulated time done: live progress for a running run, 0 when queued, 1 when
+/// succeeded, t_reached / duration otherwise.
+double RunProgress(const RunRecord& run, std::optional<double> live);
+
+/// A run object. With `scenario_json` (the job's resolved scenario) the full object of
+/// GET /api/runs/{id}, including "scenario" and "series"; without it, the summary used in
+/// listings, jobs and comparisons.
+nlohmann::json EncodeRun(const RunRecord& run, std::optional<double> live_progress,
+                         const std::string* scenario_json);
+
+/// "/compare?runs=7,8".
+std::string CompareLink(const std::vector<std::int64_t>& run_ids);
+
+/// A job object: {"id", "name", "created_at", "status" (queued | running | finished),
+/// "run_ids", "compare", "runs": [summaries]}.
+nlohmann::json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
+                         const std::vector<nlohmann::json>& summaries);
+
+/// One run's resolved parameters for comparison: the scenario's shared fields at their own
+/// JSON pointers ("/plant/m", "/simulation/duration", ...) and the run's own controller under
+/// "/controller/..." ("/controller/K/0"). Arrays are flattened to their elements.
+std::vector<std::pair<std::string, nlohmann::json>> RunParameters(const nlohmann::json& scenario,
+                                                                  int controller_index);
+
+/// The compare table: for every pointer of any run, the value per run (null where a run has
+/// none) and whether they differ; only differing rows unless `all`.
+nlohmann::json CompareParameters(
+    const std::vector<std::vector<std::pair<std::string, nlohmann::json>>>& per_run, bool all);
+
+/// Appends the shortest round-trip decimal form of v, or "null" for a non-finite value.
+void AppendJsonNumber(std::string& out, double v);
+
+/// Appends a JSON string literal.
+void AppendJsonString(std::string& out, const std::string& s);
+
+}  // namespace nonholo

@@ -1,0 +1,312 @@
+#include "server/run_service.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <sstream>
+#include <utility>
+
+#include "engine/simulation.h"
+#include "server/scenario_json.h"
+
+namespace nonholo {
+namespace {
+
+std::string FormatNumber(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+}  // namespace
+
+std::int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+RunService::RunService(Store& store, ServiceOptions options)
+    : store_(store), options_(std::move(options)) {
+  options_.workers = std::max(1, options_.workers);
+}
+
+RunService::~RunService() { Shutdown(); }
+
+StartReport RunService::Start() {
+  StartReport report;
+  report.recovery = store_.Recover(options_.limits.max_attempts, NowMs());
+  const std::vector<std::int64_t> queued = store_.QueuedRunIds();
+  std::lock_guard lock(mutex_);
+  if (started_ || stopping_) return report;
+  started_ = true;
+  for (std::int64_t id : queued) {
+    if (pending_.insert(id).second) queue_.push_back(id);
+  }
+  std::sort(queue_.begin(), queue_.end());
+  report.queued = queue_.size();
+  for (int i = 0; i < options_.workers; ++i) threads_.emplace_back([this] { WorkerLoop(); });
+  return report;
+}
+
+void RunService::Shutdown() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+    for (auto& [id, active] : active_) active->cancel = true;
+  }
+  work_cv_.notify_all();
+  for (std::thread& t : threads_) t.join();
+  threads_.clear();
+  done_cv_.notify_all();
+}
+
+std::vector<ScenarioIssue> RunService::CheckLimits(const Scenario& scenario) const {
+  std::vector<ScenarioIssue> issues;
+  const SimulationConfig& sim = scenario.simulation;
+  const ServiceLimits& lim = options_.limits;
+  if (sim.duration > lim.max_duration) {
+    issues.push_back({"/simulation/duration", "duration " + FormatNumber(sim.duration) +
+                                                  " s exceeds the limit of " +
+                                                  FormatNumber(lim.max_duration) + " s"});
+  }
+  const double rows = std::floor(sim.duration * sim.record_rate) + 1;
+  if (rows > lim.max_samples) {
+    issues.push_back(
+        {"/simulation/record_rate", "duration * record_rate gives " + FormatNumber(rows) +
+                                        " recorded samples, over the limit of " +
+                                        FormatNumber(lim.max_samples) + " samples per run"});
+  }
+  const double grid = std::floor(sim.duration * sim.metrics_rate) + 1;
+  if (grid > lim.max_metric_samples) {
+    issues.push_back({"/simulation/metrics_rate",
+                      "duration * metrics_rate gives " + FormatNumber(grid) +
+                          " metric samples, over the limit of " +
+                          FormatNumber(lim.max_metric_samples) + " samples per run"});
+  }
+  return issues;
+}
+
+SubmitOutcome RunService::Submit(const Scenario& scenario, const std::string& idempotency_key) {
+  SubmitOutcome out;
+  out.issues = CheckLimits(scenario);
+  if (!out.issues.empty()) {
+    out.kind = SubmitOutcome::Kind::kOverLimit;
+    return out;
+  }
+  NewJob job;
+  job.name = scenario.name;
+  job.scenario_json = EncodeScenario(scenario).dump();
+  job.duration = scenario.simulation.duration;
+  job.idempotency_key = idempotency_key;
+  for (std::size_t i = 0; i < scenario.controllers.size(); ++i) {
+    const ControllerConfig& c = scenario.controllers[i];
+    job.runs.push_back({static_cast<int>(i), ControllerType(c), c.label});
+  }
+
+  std::lock_guard admission(submit_mutex_);
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) {
+      out.kind = SubmitOutcome::Kind::kStopping;
+      return out;
+    }
+    if (queue_.size() + job.runs.size() > options_.limits.max_queue) {
+      out.kind = SubmitOutcome::Kind::kQueueFull;
+      out.message = "the queue holds at most " + std::to_string(options_.limits.max_queue) +
+                    " runs; " + std::to_string(queue_.size()) + " are queued and this job adds " +
+                    std::to_string(job.runs.size());
+      return out;
+    }
+  }
+  const CreateJobOutcome created = store_.CreateJob(job, NowMs());
+  out.job_id = created.job_id;
+  out.run_ids = created.run_ids;
+  switch (created.kind) {
+    case CreateJobOutcome::Kind::kKeyConflict:
+      out.kind = SubmitOutcome::Kind::kKeyConflict;
+      return out;
+    case CreateJobOutcome::Kind::kReplayed:
+      out.kind = SubmitOutcome::Kind::kReplayed;
+      return out;
+    case CreateJobOutcome::Kind::kCreated:
+      break;
+  }
+  {
+    std::lock_guard lock(mutex_);
+    for (std::int64_t id : created.run_ids) {
+      pending_.insert(id);
+      queue_.push_back(id);
+    }
+  }
+  work_cv_.notify_all();
+  out.kind = SubmitOutcome::Kind::kAccepted;
+  return out;
+}
+
+std::optional<double> RunService::Progress(std::int64_t run_id) const {
+  std::lock_guard lock(mutex_);
+  auto it = active_.find(run_id);
+  if (it == active_.end()) return std::nullopt;
+  return it->second->progress.load(std::memory_order_relaxed);
+}
+
+CancelOutcome RunService::Cancel(std::int64_t run_id, std::chrono::milliseconds wait) {
+  std::shared_ptr<Active> active;
+  bool was_queued = false;
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = active_.find(run_id); it != active_.end()) {
+      active = it->second;
+      active->cancel = true;
+    } else if (auto q = std::find(queue_.begin(), queue_.end(), run_id); q != queue_.end()) {
+      queue_.erase(q);
+      pending_.erase(run_id);
+      was_queued = true;
+    }
+  }
+  if (active) {
+    std::unique_lock lock(mutex_);
+    if (!done_cv_.wait_for(lock, wait, [&] { return !pending_.contains(run_id); })) {
+      return CancelOutcome::kPending;
+    }
+    lock.unlock();
+    const std::optional<RunRecord> run = store_.GetRun(run_id);
+    if (!run) return CancelOutcome::kNotFound;
+    return run->state == RunState::kCancelled ? CancelOutcome::kCancelled
+                                              : CancelOutcome::kFinished;
+  }
+  if (store_.CancelQueued(run_id, NowMs())) {
+    done_cv_.notify_all();
+    return CancelOutcome::kCancelled;
+  }
+  if (was_queued) return CancelOutcome::kNotFound;  // deleted meanwhile
+  const std::optional<RunRecord> run = store_.GetRun(run_id);
+  if (!run) return CancelOutcome::kNotFound;
+  return CancelOutcome::kFinished;
+}
+
+bool RunService::Delete(std::int64_t run_id) {
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = active_.find(run_id); it != active_.end()) {
+      it->second->cancel = true;
+    }
+    if (auto q = std::find(queue_.begin(), queue_.end(), run_id); q != queue_.end()) {
+      queue_.erase(q);
+    }
+    pending_.erase(run_id);
+  }
+  const bool deleted = store_.DeleteRun(run_id);
+  done_cv_.notify_all();
+  return deleted;
+}
+
+bool RunService::WaitForRuns(const std::vector<std::int64_t>& run_ids,
+                             std::chrono::milliseconds timeout) {
+  const auto all_ended = [&] {
+    return std::none_of(run_ids.begin(), run_ids.end(),
+                        [&](std::int64_t id) { return pending_.contains(id); });
+  };
+  std::unique_lock lock(mutex_);
+  done_cv_.wait_for(lock, timeout, [&] { return stopping_ || all_ended(); });
+  return all_ended();
+}
+
+void RunService::WorkerLoop() {
+  while (true) {
+    std::int64_t run_id = 0;
+    std::shared_ptr<Active> active;
+    {
+      std::unique_lock lock(mutex_);
+      work_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      run_id = queue_.front();
+      queue_.pop_front();
+      active = std::make_shared<Active>();
+      active_[run_id] = active;
+    }
+    try {
+      Execute(run_id, *active);
+    } catch (const std::exception& e) {
+      // The run stays as the store has it; a later start recovers a run left running.
+      std::fprintf(stderr, "nonholo: run %lld: %s\n", static_cast<long long>(run_id), e.what());
+    }
+    Finished(run_id);
+  }
+}
+
+void RunService::Execute(std::int64_t run_id, Active& active) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return;  // not started yet: it stays queued for the next start
+  }
+  if (!store_.MarkRunning(run_id, NowMs())) return;  // cancelled or deleted while queued
+  const std::optional<RunRecord> run = store_.GetRun(run_id);
+  const std::optional<JobRecord> job = run ? store_.GetJob(run->job_id) : std::nullopt;
+  if (!job) return;  // deleted meanwhile
+
+  FinishedRun end;
+  RunResult result;
+  try {
+    const ParseResult parsed = ParseJsonLimited(job->scenario_json);
+    if (!parsed.value) throw std::runtime_error("stored scenario unreadable: " + parsed.error);
+    const DecodeResult decoded = DecodeScenario(*parsed.value);
+    if (!decoded.issues.empty()) {
+      throw std::runtime_error("stored scenario invalid at " + decoded.issues[0].pointer + ": " +
+                               decoded.issues[0].message);
+    }
+    RunOptions options;
+    options.cancel = &active.cancel;
+    options.progress = [&active](double f) { active.progress.store(f, std::memory_order_relaxed); };
+    result = Simulate(decoded.scenario, static_cast<std::size_t>(run->controller_index), options);
+    end.metrics_json = EncodeMetrics(result.metrics).dump();
+    end.assumptions_json = EncodeAssumptions(result.assumptions).dump();
+    end.t_reached = result.t_reached;
+    end.stats = result.stats;
+    end.series = &result.series;
+    switch (result.status) {
+      case RunStatus::kSucceeded:
+        end.state = RunState::kSucceeded;
+        break;
+      case RunStatus::kFailed:
+        end.state = RunState::kFailed;
+        end.error_reason = ToString(result.reason);
+        end.error_message = result.message;
+        break;
+      case RunStatus::kCancelled: {
+        std::lock_guard lock(mutex_);
+        const std::string at = "at t = " + FormatNumber(result.t_reached) + " s";
+        if (stopping_) {
+          end.state = RunState::kInterrupted;
+          end.error_reason = "interrupted";
+          end.error_message = "the server shut down " + at;
+        } else {
+          end.state = RunState::kCancelled;
+          end.error_reason = "cancelled";
+          end.error_message = "cancelled " + at;
+        }
+        break;
+      }
+    }
+  } catch (const std::exception& e) {
+    end = FinishedRun{};
+    end.state = RunState::kFailed;
+    end.error_reason = "setup";
+    end.error_message = e.what();
+  }
+  end.finished_ms = NowMs();
+  store_.FinishRun(run_id, end);
+}
+
+void RunService::Finished(std::int64_t run_id) {
+  {
+    std::lock_guard lock(mutex_);
+    active_.erase(run_id);
+    pending_.erase(run_id);
+  }
+  done_cv_.notify_all();
+}
+
+}  // namespace nonholo

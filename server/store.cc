@@ -1,0 +1,670 @@
+#include "server/store.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <array>
+#include <span>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
+
+#include "server/series_codec.h"
+
+namespace nonholo {
+
+// ---------------------------------------------------------------------------------------------
+// Connections and statements
+
+/// A prepared statement borrowed from a connection's cache; reset when it goes out of scope.
+class Statement {
+ public:
+  Statement(sqlite3* db, sqlite3_stmt* stmt) : db_(db), stmt_(stmt) {}
+  ~Statement() {
+    sqlite3_reset(stmt_);
+    sqlite3_clear_bindings(stmt_);
+  }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& Bind(int i, std::int64_t v) { return Check(sqlite3_bind_int64(stmt_, i, v)); }
+  Statement& Bind(int i, int v) { return Bind(i, static_cast<std::int64_t>(v)); }
+  Statement& Bind(int i, double v) { return Check(sqlite3_bind_double(stmt_, i, v)); }
+  Statement& Bind(int i, std::string_view v) {
+    return Check(
+        sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+  }
+  Statement& Bind(int i, const std::string& v) { return Bind(i, std::string_view(v)); }
+  Statement& Bind(int i, const char* v) { return Bind(i, std::string_view(v)); }
+  /// Binds text, or NULL when empty.
+  Statement& BindTextOrNull(int i, const std::string& v) {
+    return v.empty() ? Check(sqlite3_bind_null(stmt_, i)) : Bind(i, v);
+  }
+  Statement& BindNull(int i) { return Check(sqlite3_bind_null(stmt_, i)); }
+  Statement& BindBlob(int i, std::string_view v) {
+    return Check(sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_STATIC));
+  }
+
+  /// Advances; true while there is a row.
+  bool Step() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw StoreError(std::string("database error: ") + sqlite3_errmsg(db_));
+  }
+  /// Runs a statement that returns no rows.
+  void Run() {
+    while (Step()) {
+    }
+  }
+
+  bool IsNull(int c) const { return sqlite3_column_type(stmt_, c) == SQLITE_NULL; }
+  std::int64_t Int(int c) const { return sqlite3_column_int64(stmt_, c); }
+  double Double(int c) const { return sqlite3_column_double(stmt_, c); }
+  std::string Text(int c) const {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, c));
+    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, c)))
+             : std::string();
+  }
+  std::string_view Blob(int c) const {
+    const auto* p = static_cast<const char*>(sqlite3_column_blob(stmt_, c));
+    return p ? std::string_view(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, c)))
+             : std::string_view();
+  }
+  std::optional<std::int64_t> OptInt(int c) const {
+    return IsNull(c) ? std::nullopt : std::optional<std::int64_t>(Int(c));
+  }
+
+ private:
+  Statement& Check(int rc) {
+    if (rc != SQLITE_OK) throw StoreError(std::string("database error: ") + sqlite3_errmsg(db_));
+    return *this;
+  }
+  sqlite3* db_;
+  sqlite3_stmt* stmt_;
+};
+
+/// One SQLite connection with its cache of prepared statements. Used by one thread at a time.
+class Connection {
+ public:
+  Connection(const std::string& path, bool reader) {
+    const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
+    if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+      const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
+      sqlite3_close(db_);
+      throw StoreError("cannot open database " + path + ": " + message);
+    }
+    sqlite3_extended_result_codes(db_, 1);
+    Exec("PRAGMA busy_timeout = 10000");
+    Exec("PRAGMA foreign_keys = ON");
+    Exec("PRAGMA synchronous = FULL");
+    if (reader) Exec("PRAGMA query_only = ON");
+  }
+  ~Connection() {
+    for (auto& [sql, stmt] : cache_) sqlite3_finalize(stmt);
+    sqlite3_close(db_);
+  }
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+
+  /// Runs one or more statements without parameters.
+  void Exec(const char* sql) {
+    char* error = nullptr;
+    if (sqlite3_exec(db_, sql, nullptr, nullptr, &error) != SQLITE_OK) {
+      const std::string message = error ? error : sqlite3_errmsg(db_);
+      sqlite3_free(error);
+      throw StoreError("database error: " + message);
+    }
+  }
+
+  /// A cached prepared statement for `sql`.
+  Statement Prepare(const std::string& sql) {
+    auto it = cache_.find(sql);
+    if (it == cache_.end()) {
+      sqlite3_stmt* stmt = nullptr;
+      if (sqlite3_prepare_v3(db_, sql.c_str(), static_cast<int>(sql.size()),
+                             SQLITE_PREPARE_PERSISTENT, &stmt, nullptr) != SQLITE_OK) {
+        throw StoreError(std::string("database error: ") + sqlite3_errmsg(db_));
+      }
+      it = cache_.emplace(sql, stmt).first;
+    }
+    return Statement(db_, it->second);
+  }
+
+  /// Single text value of a pragma or query.
+  std::string QueryText(const std::string& sql) {
+    Statement s = Prepare(sql);
+    return s.Step() ? s.Text(0) : std::string();
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+  std::unordered_map<std::string, sqlite3_stmt*> cache_;
+};
+
+namespace {
+
+/// A transaction that rolls back unless committed.
+class Transaction {
+ public:
+  Transaction(Connection& c, const char* begin) : c_(c) { c_.Exec(begin); }
+  ~Transaction() {
+    if (!done_) {
+      try {
+        c_.Exec("ROLLBACK");
+      } catch (const StoreError&) {
+        // The transaction is already gone (SQLite rolled it back itself).
+      }
+    }
+  }
+  void Commit() {
+    c_.Exec("COMMIT");
+    done_ = true;
+  }
+
+ private:
+  Connection& c_;
+  bool done_ = false;
+};
+
+/// Write transaction: takes the write lock at BEGIN (busy_timeout applies there).
+class WriteTransaction : public Transaction {
+ public:
+  explicit WriteTransaction(Connection& c) : Transaction(c, "BEGIN IMMEDIATE") {}
+};
+
+/// Read transaction: one consistent snapshot across several statements.
+class ReadTransaction : public Transaction {
+ public:
+  explicit ReadTransaction(Connection& c) : Transaction(c, "BEGIN") {}
+};
+
+// The numbered migrations; migration i (1-based) brings the schema to user_version i.
+constexpr std::array<const char*, 1> kMigrations = {
+    R"sql(
+CREATE TABLE jobs (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  name TEXT NOT NULL,
+  scenario TEXT NOT NULL,
+  idempotency_key TEXT UNIQUE,
+  created_ms INTEGER NOT NULL
+);
+CREATE TABLE runs (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  job_id INTEGER NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  controller_index INTEGER NOT NULL,
+  name TEXT NOT NULL,
+  controller TEXT NOT NULL,
+  label TEXT NOT NULL,
+  state TEXT NOT NULL CHECK (state IN
+    ('queued', 'running', 'succeeded', 'failed', 'cancelled', 'interrupted')),
+  duration REAL NOT NULL,
+  created_ms INTEGER NOT NULL,
+  started_ms INTEGER,
+  finished_ms INTEGER,
+  attempts INTEGER NOT NULL DEFAULT 0,
+  metrics TEXT,
+  assumptions TEXT,
+  error_reason TEXT,
+  error_message TEXT,
+  t_reached REAL,
+  rhs_evals INTEGER NOT NULL DEFAULT 0,
+  steps INTEGER NOT NULL DEFAULT 0,
+  rejected_steps INTEGER NOT NULL DEFAULT 0,
+  wall_time REAL NOT NULL DEFAULT 0,
+  series_rate REAL NOT NULL DEFAULT 0,
+  series_rows INTEGER NOT NULL DEFAULT 0
+);
+CREATE INDEX runs_by_job ON runs(job_id);
+CREATE INDEX runs_by_state ON runs(state, id);
+CREATE TABLE series_columns (
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  col INTEGER NOT NULL,
+  name TEXT NOT NULL,
+  unit TEXT NOT NULL,
+  PRIMARY KEY (run_id, col)
+) WITHOUT ROWID;
+CREATE TABLE series_chunks (
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  col INTEGER NOT NULL,
+  chunk INTEGER NOT NULL,
+  format INTEGER NOT NULL,
+  data BLOB NOT NULL,
+  PRIMARY KEY (run_id, col, chunk)
+) WITHOUT ROWID;
+)sql",
+};
+
+constexpr std::array<std::pair<RunState, const char*>, 6> kStateNames = {{
+    {RunState::kQueued, "queued"},
+    {RunState::kRunning, "running"},
+    {RunState::kSucceeded, "succeeded"},
+    {RunState::kFailed, "failed"},
+    {RunState::kCancelled, "cancelled"},
+    {RunState::kInterrupted, "interrupted"},
+}};
+
+constexpr const char* kRunColumns =
+    "id, job_id, controller_index, name, controller, label, state, duration, created_ms, "
+    "started_ms, finished_ms, attempts, metrics, assumptions, error_reason, error_message, "
+    "t_reached, rhs_evals, steps, rejected_steps, wall_time, series_rate, series_rows";
+
+RunRecord ReadRunRow(const Statement& s) {
+  RunRecord r;
+  r.id = s.Int(0);
+  r.job_id = s.Int(1);
+  r.controller_index = static_cast<int>(s.Int(2));
+  r.name = s.Text(3);
+  r.controller = s.Text(4);
+  r.label = s.Text(5);
+  r.state = ParseRunState(s.Text(6)).value_or(RunState::kInterrupted);
+  r.duration = s.Double(7);
+  r.created_ms = s.Int(8);
+  r.started_ms = s.OptInt(9);
+  r.finished_ms = s.OptInt(10);
+  r.attempts = static_cast<int>(s.Int(11));
+  r.metrics_json = s.Text(12);
+  r.assumptions_json = s.Text(13);
+  r.error_reason = s.Text(14);
+  r.error_message = s.Text(15);
+  if (!s.IsNull(16)) r.t_reached = s.Double(16);
+  r.stats.rhs_evals = s.Int(17);
+  r.stats.steps = s.Int(18);
+  r.stats.rejected_steps = s.Int(19);
+  r.stats.wall_time = s.Double(20);
+  r.series_rate = s.Double(21);
+  r.series_rows = s.Int(22);
+  return r;
+}
+
+void DeleteSeries(Connection& c, std::int64_t run_id) {
+  c.Prepare("DELETE FROM series_chunks WHERE run_id = ?").Bind(1, run_id).Run();
+  c.Prepare("DELETE FROM series_columns WHERE run_id = ?").Bind(1, run_id).Run();
+}
+
+}  // namespace
+
+std::string ToString(RunState s) {
+  for (const auto& [state, name] : kStateNames) {
+    if (state == s) return name;
+  }
+  return "interrupted";
+}
+
+std::optional<RunState> ParseRunState(const std::string& name) {
+  for (const auto& [state, n] : kStateNames) {
+    if (name == n) return state;
+  }
+  return std::nullopt;
+}
+
+bool IsTerminal(RunState s) { return s != RunState::kQueued && s != RunState::kRunning; }
+
+// ---------------------------------------------------------------------------------------------
+// Store
+
+/// A reader connection borrowed from the pool; returned on destruction.
+class Store::Lease {
+ public:
+  Lease(Store& store, std::unique_ptr<Connection> c) : store_(store), c_(std::move(c)) {}
+  ~Lease() {
+    std::lock_guard lock(store_.pool_mutex_);
+    store_.readers_.push_back(std::move(c_));
+  }
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+  Connection& operator*() { return *c_; }
+  Connection* operator->() { return c_.get(); }
+
+ private:
+  Store& store_;
+  std::unique_ptr<Connection> c_;
+};
+
+Store::Store(const std::string& path) : path_(path) {
+  writer_ = std::make_unique<Connection>(path_, false);
+  Connection& w = *writer_;
+  if (w.QueryText("PRAGMA journal_mode = WAL") != "wal") {
+    throw StoreError("cannot switch database " + path_ + " to WAL mode");
+  }
+  const std::string check = w.QueryText("PRAGMA quick_check");
+  if (check != "ok") throw StoreError("database " + path_ + " failed quick_check: " + check);
+  const int version = SchemaVersion();
+  if (version > static_cast<int>(kMigrations.size())) {
+    throw StoreError("database " + path_ + " has schema version " + std::to_string(version) +
+                     ", newer than this nonholo (" + std::to_string(kMigrations.size()) + ")");
+  }
+  for (int v = version; v < static_cast<int>(kMigrations.size()); ++v) {
+    WriteTransaction tx(w);
+    w.Exec(kMigrations[v]);
+    w.Exec(("PRAGMA user_version = " + std::to_string(v + 1)).c_str());
+    tx.Commit();
+  }
+}
+
+Store::~Store() = default;
+
+std::unique_ptr<Connection> Store::Open() { return std::make_unique<Connection>(path_, true); }
+
+Store::Lease Store::Reader() {
+  {
+    std::lock_guard lock(pool_mutex_);
+    if (!readers_.empty()) {
+      std::unique_ptr<Connection> c = std::move(readers_.back());
+      readers_.pop_back();
+      return Lease(*this, std::move(c));
+    }
+  }
+  return Lease(*this, Open());
+}
+
+int Store::SchemaVersion() {
+  Lease c = Reader();
+  return std::stoi(c->QueryText("PRAGMA user_version"));
+}
+
+CreateJobOutcome Store::CreateJob(const NewJob& job, std::int64_t now_ms) {
+  std::lock_guard lock(write_mutex_);
+  Connection& w = *writer_;
+  WriteTransaction tx(w);
+  CreateJobOutcome out;
+  if (!job.idempotency_key.empty()) {
+    Statement s = w.Prepare("SELECT id, scenario FROM jobs WHERE idempotency_key = ?");
+    s.Bind(1, job.idempotency_key);
+    if (s.Step()) {
+      out.job_id = s.Int(0);
+      if (s.Text(1) != job.scenario_json) {
+        out.kind = CreateJobOutcome::Kind::kKeyConflict;
+        return out;
+      }
+      out.kind = CreateJobOutcome::Kind::kReplayed;
+      Statement runs = w.Prepare("SELECT id FROM runs WHERE job_id = ? ORDER BY id");
+      runs.Bind(1, out.job_id);
+      while (runs.Step()) out.run_ids.push_back(runs.Int(0));
+      return out;
+    }
+  }
+  {
+    Statement s = w.Prepare(
+        "INSERT INTO jobs (name, scenario, idempotency_key, created_ms) VALUES (?, ?, ?, ?) "
+        "RETURNING id");
+    s.Bind(1, job.name).Bind(2, job.scenario_json).BindTextOrNull(3, job.idempotency_key);
+    s.Bind(4, now_ms).Step();
+    out.job_id = s.Int(0);
+    s.Run();
+  }
+  for (const NewRun& run : job.runs) {
+    Statement s = w.Prepare(
+        "INSERT INTO runs (job_id, controller_index, name, controller, label, state, duration, "
+        "created_ms) VALUES (?, ?, ?, ?, ?, 'queued', ?, ?) RETURNING id");
+    s.Bind(1, out.job_id).Bind(2, run.controller_index).Bind(3, job.name);
+    s.Bind(4, run.controller).Bind(5, run.label).Bind(6, job.duration).Bind(7, now_ms);
+    s.Step();
+    out.run_ids.push_back(s.Int(0));
+    s.Run();
+  }
+  tx.Commit();
+  out.kind = CreateJobOutcome::Kind::kCreated;
+  return out;
+}
+
+std::optional<JobRecord> Store::GetJob(std::int64_t id) {
+  Lease c = Reader();
+  ReadTransaction tx(*c);
+  JobRecord job;
+  {
+    Statement s = c->Prepare("SELECT id, name, scenario, created_ms FROM jobs WHERE id = ?");
+    s.Bind(1, id);
+    if (!s.Step()) return std::nullopt;
+    job.id = s.Int(0);
+    job.name = s.Text(1);
+    job.scenario_json = s.Text(2);
+    job.created_ms = s.Int(3);
+  }
+  Statement runs = c->Prepare("SELECT id FROM runs WHERE job_id = ? ORDER BY id");
+  runs.Bind(1, id);
+  while (runs.Step()) job.run_ids.push_back(runs.Int(0));
+  return job;
+}
+
+std::optional<RunRecord> Store::GetRun(std::int64_t id) {
+  Lease c = Reader();
+  ReadTransaction tx(*c);
+  RunRecord run;
+  {
+    Statement s = c->Prepare(std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?");
+    s.Bind(1, id);
+    if (!s.Step()) return std::nullopt;
+    run = ReadRunRow(s);
+  }
+  Statement cols =
+      c->Prepare("SELECT name, unit FROM series_columns WHERE run_id = ? ORDER BY col");
+  cols.Bind(1, id);
+  while (cols.Step()) {
+    run.series_names.push_back(cols.Text(0));
+    run.series_units.push_back(cols.Text(1));
+  }
+  return run;
+}
+
+std::vector<RunRecord> Store::ListRuns(const RunQuery& query) {
+  std::string sql = std::string("SELECT ") + kRunColumns + " FROM runs WHERE 1 = 1";
+  if (query.before_id) sql += " AND id < ?";
+  if (!query.states.empty()) {
+    sql += " AND state IN (?";
+    for (std::size_t i = 1; i < query.states.size(); ++i) sql += ", ?";
+    sql += ")";
+  }
+  if (!query.controller.empty()) sql += " AND controller = ?";
+  if (!query.name_contains.empty()) sql += " AND name LIKE ? ESCAPE '\\'";
+  sql += " ORDER BY id DESC LIMIT ?";
+
+  std::string pattern;
+  if (!query.name_contains.empty()) {
+    pattern = "%";
+    for (char ch : query.name_contains) {
+      if (ch == '%' || ch == '_' || ch == '\\') pattern += '\\';
+      pattern += ch;
+    }
+    pattern += "%";
+  }
+
+  Lease c = Reader();
+  Statement s = c->Prepare(sql);
+  int i = 1;
+  if (query.before_id) s.Bind(i++, *query.before_id);
+  for (RunState st : query.states) s.Bind(i++, ToString(st));
+  if (!query.controller.empty()) s.Bind(i++, query.controller);
+  if (!pattern.empty()) s.Bind(i++, pattern);
+  s.Bind(i, static_cast<std::int64_t>(query.limit));
+  std::vector<RunRecord> runs;
+  while (s.Step()) runs.push_back(ReadRunRow(s));
+  return runs;
+}
+
+std::vector<std::int64_t> Store::QueuedRunIds() {
+  Lease c = Reader();
+  Statement s = c->Prepare("SELECT id FROM runs WHERE state = 'queued' ORDER BY id");
+  std::vector<std::int64_t> ids;
+  while (s.Step()) ids.push_back(s.Int(0));
+  return ids;
+}
+
+StateCounts Store::CountStates() {
+  Lease c = Reader();
+  Statement s = c->Prepare("SELECT state, COUNT(*) FROM runs GROUP BY state");
+  StateCounts counts;
+  while (s.Step()) {
+    const std::string state = s.Text(0);
+    const std::int64_t n = s.Int(1);
+    if (state == "queued") counts.queued = n;
+    if (state == "running") counts.running = n;
+    counts.total += n;
+  }
+  return counts;
+}
+
+bool Store::MarkRunning(std::int64_t run_id, std::int64_t now_ms) {
+  std::lock_guard lock(write_mutex_);
+  Connection& w = *writer_;
+  WriteTransaction tx(w);
+  Statement s = w.Prepare(
+      "UPDATE runs SET state = 'running', started_ms = ?, attempts = attempts + 1 "
+      "WHERE id = ? AND state = 'queued' RETURNING id");
+  s.Bind(1, now_ms).Bind(2, run_id);
+  const bool updated = s.Step();
+  s.Run();
+  tx.Commit();
+  return updated;
+}
+
+bool Store::FinishRun(std::int64_t run_id, const FinishedRun& end) {
+  std::lock_guard lock(write_mutex_);
+  Connection& w = *writer_;
+  WriteTransaction tx(w);
+  {
+    Statement check = w.Prepare("SELECT 1 FROM runs WHERE id = ? AND state = 'running'");
+    check.Bind(1, run_id);
+    if (!check.Step()) return false;
+  }
+  DeleteSeries(w, run_id);
+  const Series* series = end.series;
+  const std::size_t rows = series ? series->rows() : 0;
+  if (series && rows > 0) {
+    for (std::size_t col = 0; col < series->columns.size(); ++col) {
+      Statement s =
+          w.Prepare("INSERT INTO series_columns (run_id, col, name, unit) VALUES (?, ?, ?, ?)");
+      s.Bind(1, run_id).Bind(2, static_cast<std::int64_t>(col)).Bind(3, series->names[col]);
+      s.Bind(4, col < series->units.size() ? series->units[col] : std::string()).Run();
+      const std::vector<double>& data = series->columns[col];
+      for (std::size_t chunk = 0; chunk * kChunkRows < rows; ++chunk) {
+        const std::size_t begin = chunk * kChunkRows;
+        const std::size_t count = std::min(kChunkRows, rows - begin);
+        const std::string blob = EncodeChunk(std::span<const double>(data.data() + begin, count));
+        Statement c = w.Prepare(
+            "INSERT INTO series_chunks (run_id, col, chunk, format, data) VALUES (?, ?, ?, ?, ?)");
+        c.Bind(1, run_id).Bind(2, static_cast<std::int64_t>(col));
+        c.Bind(3, static_cast<std::int64_t>(chunk)).Bind(4, kChunkFormat).BindBlob(5, blob).Run();
+      }
+    }
+  }
+  Statement s = w.Prepare(
+      "UPDATE runs SET state = ?, finished_ms = ?, metrics = ?, assumptions = ?, "
+      "error_reason = ?, error_message = ?, t_reached = ?, rhs_evals = ?, steps = ?, "
+      "rejected_steps = ?, wall_time = ?, series_rate = ?, series_rows = ? WHERE id = ?");
+  s.Bind(1, ToString(end.state)).Bind(2, end.finished_ms);
+  s.BindTextOrNull(3, end.metrics_json).BindTextOrNull(4, end.assumptions_json);
+  s.BindTextOrNull(5, end.error_reason).BindTextOrNull(6, end.error_message);
+  s.Bind(7, end.t_reached).Bind(8, static_cast<std::int64_t>(end.stats.rhs_evals));
+  s.Bind(9, static_cast<std::int64_t>(end.stats.steps));
+  s.Bind(10, static_cast<std::int64_t>(end.stats.rejected_steps));
+  s.Bind(11, end.stats.wall_time).Bind(12, series ? series->rate : 0.0);
+  s.Bind(13, static_cast<std::int64_t>(rows)).Bind(14, run_id).Run();
+  tx.Commit();
+  return true;
+}
+
+bool Store::CancelQueued(std::int64_t run_id, std::int64_t now_ms) {
+  std::lock_guard lock(write_mutex_);
+  Connection& w = *writer_;
+  WriteTransaction tx(w);
+  Statement s = w.Prepare(
+      "UPDATE runs SET state = 'cancelled', finished_ms = ?, t_reached = 0, "
+      "error_reason = 'cancelled', error_message = 'cancelled before it started' "
+      "WHERE id = ? AND state = 'queued' RETURNING id");
+  s.Bind(1, now_ms).Bind(2, run_id);
+  const bool updated = s.Step();
+  s.Run();
+  tx.Commit();
+  return updated;
+}
+
+bool Store::DeleteRun(std::int64_t run_id) {
+  std::lock_guard lock(write_mutex_);
+  Connection& w = *writer_;
+  WriteTransaction tx(w);
+  std::int64_t job_id = 0;
+  {
+    Statement s = w.Prepare("DELETE FROM runs WHERE id = ? RETURNING job_id");
+    s.Bind(1, run_id);
+    if (!s.Step()) return false;
+    job_id = s.Int(0);
+    s.Run();
+  }
+  w.Prepare("DELETE FROM jobs WHERE id = ? AND NOT EXISTS (SELECT 1 FROM runs WHERE job_id = ?)")
+      .Bind(1, job_id)
+      .Bind(2, job_id)
+      .Run();
+  tx.Commit();
+  return true;
+}
+
+RecoveryReport Store::Recover(int max_attempts, std::int64_t now_ms) {
+  std::lock_guard lock(write_mutex_);
+  Connection& w = *writer_;
+  WriteTransaction tx(w);
+  RecoveryReport report;
+  {
+    Statement s = w.Prepare("SELECT id, attempts FROM runs WHERE state = 'running' ORDER BY id");
+    while (s.Step()) {
+      (s.Int(1) < max_attempts ? report.requeued : report.interrupted).push_back(s.Int(0));
+    }
+  }
+  for (std::int64_t id : report.requeued) {
+    DeleteSeries(w, id);
+    w.Prepare("UPDATE runs SET state = 'queued', started_ms = NULL WHERE id = ?").Bind(1, id).Run();
+  }
+  for (std::int64_t id : report.interrupted) {
+    DeleteSeries(w, id);
+    w.Prepare(
+         "UPDATE runs SET state = 'interrupted', finished_ms = ?, t_reached = 0, "
+         "series_rows = 0, error_reason = 'interrupted', error_message = 'the server stopped "
+         "while this run was running, ' || attempts || ' times; it is not retried again' "
+         "WHERE id = ?")
+        .Bind(1, now_ms)
+        .Bind(2, id)
+        .Run();
+  }
+  tx.Commit();
+  return report;
+}
+
+std::vector<std::vector<double>> Store::ReadSeries(std::int64_t run_id,
+                                                   const std::vector<int>& columns,
+                                                   std::size_t row_begin, std::size_t row_end) {
+  std::vector<std::vector<double>> out(columns.size());
+  if (row_end <= row_begin) return out;
+  const std::size_t first_chunk = row_begin / kChunkRows;
+  const std::size_t last_chunk = (row_end - 1) / kChunkRows;
+  const std::size_t offset = row_begin - first_chunk * kChunkRows;
+  Lease c = Reader();
+  ReadTransaction tx(*c);
+  std::vector<double> decoded;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    decoded.clear();
+    Statement s = c->Prepare(
+        "SELECT format, data FROM series_chunks WHERE run_id = ? AND col = ? "
+        "AND chunk BETWEEN ? AND ? ORDER BY chunk");
+    s.Bind(1, run_id).Bind(2, columns[i]).Bind(3, static_cast<std::int64_t>(first_chunk));
+    s.Bind(4, static_cast<std::int64_t>(last_chunk));
+    while (s.Step()) {
+      try {
+        DecodeChunk(static_cast<int>(s.Int(0)), s.Blob(1), decoded);
+      } catch (const std::runtime_error& e) {
+        throw StoreError("run " + std::to_string(run_id) + ": " + e.what());
+      }
+    }
+    const std::size_t begin = std::min(offset, decoded.size());
+    const std::size_t end = std::min(offset + (row_end - row_begin), decoded.size());
+    out[i].assign(decoded.begin() + static_cast<std::ptrdiff_t>(begin),
+                  decoded.begin() + static_cast<std::ptrdiff_t>(end));
+  }
+  return out;
+}
+
+std::string Store::IntegrityCheck() {
+  Lease c = Reader();
+  return c->QueryText("PRAGMA integrity_check");
+}
+
+}  // namespace nonholo

@@ -1,0 +1,200 @@
+#pragma once
+/// @file store.h
+/// The SQLite store: jobs, runs and their series. The only code that speaks SQL. Every
+/// statement is prepared with bound parameters. One writer at a time (BEGIN IMMEDIATE behind a
+/// mutex) and a pool of reader connections; WAL, synchronous=FULL, busy_timeout, foreign keys.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/simulation.h"
+
+struct sqlite3;
+
+namespace nonholo {
+
+/// Lifecycle of a stored run.
+enum class RunState { kQueued, kRunning, kSucceeded, kFailed, kCancelled, kInterrupted };
+
+/// "queued", "running", "succeeded", "failed", "cancelled", "interrupted".
+std::string ToString(RunState s);
+/// Inverse of ToString; empty for an unknown name.
+std::optional<RunState> ParseRunState(const std::string& name);
+/// Whether a run in this state will not change any more.
+bool IsTerminal(RunState s);
+
+/// A database error (open, migrate, corrupt, I/O). Messages name the database, not the client.
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A run as stored. Timestamps are milliseconds since the Unix epoch.
+struct RunRecord {
+  std::int64_t id = 0;
+  std::int64_t job_id = 0;
+  int controller_index = 0;
+  std::string name;        ///< scenario name
+  std::string controller;  ///< controller type, e.g. "single_stage"
+  std::string label;       ///< controller label
+  RunState state = RunState::kQueued;
+  double duration = 0.0;  ///< simulated horizon of the scenario (s)
+  std::int64_t created_ms = 0;
+  std::optional<std::int64_t> started_ms;
+  std::optional<std::int64_t> finished_ms;
+  int attempts = 0;                       ///< how many times a worker started it
+  std::string metrics_json;               ///< encoded Metrics; empty before the run ends
+  std::string assumptions_json;           ///< encoded AssumptionReport; empty before the run ends
+  std::string error_reason;               ///< failure reason or "interrupted"; empty if none
+  std::string error_message;              ///< human-readable reason; empty if none
+  std::optional<double> t_reached;        ///< last recorded time of an ended run (s)
+  RunStats stats;                         ///< counters and wall time of the simulation
+  double series_rate = 0.0;               ///< record rate of the stored series (Hz)
+  std::int64_t series_rows = 0;           ///< stored rows
+  std::vector<std::string> series_names;  ///< stored column names, "t" first
+  std::vector<std::string> series_units;  ///< their units
+};
+
+/// A job as stored: the resolved scenario and its runs, one per controller.
+struct JobRecord {
+  std::int64_t id = 0;
+  std::string name;
+  std::string scenario_json;  ///< the resolved scenario document (all defaults applied)
+  std::int64_t created_ms = 0;
+  std::vector<std::int64_t> run_ids;  ///< ascending (controller order)
+};
+
+/// One run to create with a job.
+struct NewRun {
+  int controller_index = 0;
+  std::string controller;
+  std::string label;
+};
+
+/// A job to create.
+struct NewJob {
+  std::string name;
+  std::string scenario_json;
+  double duration = 0.0;
+  std::string idempotency_key;  ///< empty: none
+  std::vector<NewRun> runs;
+};
+
+/// What CreateJob did.
+struct CreateJobOutcome {
+  enum class Kind {
+    kCreated,      ///< a new job and its runs were committed
+    kReplayed,     ///< the key was used before with the same scenario: that job is returned
+    kKeyConflict,  ///< the key was used before with another scenario: nothing was written
+  };
+  Kind kind = Kind::kCreated;
+  std::int64_t job_id = 0;
+  std::vector<std::int64_t> run_ids;
+};
+
+/// The end of a run, written in one transaction with its series.
+struct FinishedRun {
+  RunState state = RunState::kSucceeded;  ///< a terminal state
+  std::int64_t finished_ms = 0;
+  std::string metrics_json;
+  std::string assumptions_json;
+  std::string error_reason;
+  std::string error_message;
+  double t_reached = 0.0;
+  RunStats stats;
+  const Series* series = nullptr;  ///< may be null or empty
+};
+
+/// Filter and page of a run listing (newest first).
+struct RunQuery {
+  std::optional<std::int64_t> before_id;  ///< only ids below this (the cursor)
+  std::vector<RunState> states;           ///< any of these; empty: all
+  std::string controller;                 ///< exact controller type; empty: all
+  std::string name_contains;              ///< substring of the scenario name; empty: all
+  std::size_t limit = 50;
+};
+
+/// What start-up recovery did with runs found `running`.
+struct RecoveryReport {
+  std::vector<std::int64_t> requeued;     ///< set back to queued, to be re-run
+  std::vector<std::int64_t> interrupted;  ///< started too often: marked interrupted
+};
+
+/// Numbers of runs per state, for the health route.
+struct StateCounts {
+  std::int64_t queued = 0;
+  std::int64_t running = 0;
+  std::int64_t total = 0;
+};
+
+class Connection;
+
+/// The database. Thread-safe: any thread may call any method.
+class Store {
+ public:
+  /// Opens (creating if needed) the database at `path`, sets the pragmas, runs `PRAGMA
+  /// quick_check` (throws StoreError unless "ok") and applies the numbered migrations.
+  explicit Store(const std::string& path);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  /// The path given to the constructor.
+  const std::string& path() const { return path_; }
+  /// Schema version after migrations (PRAGMA user_version).
+  int SchemaVersion();
+
+  /// Creates a job with its runs (all queued) in one transaction, honouring the idempotency key.
+  CreateJobOutcome CreateJob(const NewJob& job, std::int64_t now_ms);
+  /// The job, or nothing.
+  std::optional<JobRecord> GetJob(std::int64_t id);
+  /// The run, or nothing.
+  std::optional<RunRecord> GetRun(std::int64_t id);
+  /// Runs matching the query, newest first, at most query.limit.
+  std::vector<RunRecord> ListRuns(const RunQuery& query);
+  /// Ids of the queued runs, oldest first.
+  std::vector<std::int64_t> QueuedRunIds();
+  /// Run counts by state.
+  StateCounts CountStates();
+
+  /// queued -> running (attempts + 1). False if the run is not queued (cancelled, deleted).
+  bool MarkRunning(std::int64_t run_id, std::int64_t now_ms);
+  /// running -> a terminal state with series, metrics and status in one transaction. False if
+  /// the run is no longer running (deleted meanwhile); then nothing is written.
+  bool FinishRun(std::int64_t run_id, const FinishedRun& end);
+  /// queued -> cancelled. False if the run is not queued.
+  bool CancelQueued(std::int64_t run_id, std::int64_t now_ms);
+  /// Deletes the run and its series (and its job when it was the job's last run). False if
+  /// there is no such run.
+  bool DeleteRun(std::int64_t run_id);
+  /// Start-up recovery: runs found `running` go back to queued if they were started fewer
+  /// than `max_attempts` times, else they are marked interrupted.
+  RecoveryReport Recover(int max_attempts, std::int64_t now_ms);
+
+  /// Reads rows [row_begin, row_end) of the stored columns `columns` (indices into
+  /// series_names) of a run. Returns one vector per requested column.
+  std::vector<std::vector<double>> ReadSeries(std::int64_t run_id, const std::vector<int>& columns,
+                                              std::size_t row_begin, std::size_t row_end);
+
+  /// Result of `PRAGMA integrity_check` ("ok" when healthy).
+  std::string IntegrityCheck();
+
+ private:
+  class Lease;
+  std::unique_ptr<Connection> Open();
+  Lease Reader();
+
+  std::string path_;
+  std::mutex write_mutex_;                            // one writer at a time
+  std::unique_ptr<Connection> writer_;                // guarded by write_mutex_
+  std::mutex pool_mutex_;                             // guards readers_
+  std::vector<std::unique_ptr<Connection>> readers_;  // idle reader connections
+};
+
+}  // namespace nonholo
