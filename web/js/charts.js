@@ -15,6 +15,21 @@ const AXIS = {
   ticks: { stroke: '#d1d5db', width: 1, size: 4 },
 };
 
+/**
+ * Tick labels with as many decimals as the tick spacing needs (uPlot's default shows tiny
+ * errors such as 3e-7 as "0"), in exponent form for very small or large values.
+ */
+function tickValues(u, splits, axisIdx, space, incr) {
+  const top = Math.max(...splits.map(Math.abs));
+  if (incr > 0 && (incr < 1e-4 || top >= 1e5)) {
+    const mantissaStep = incr / 10 ** Math.floor(Math.log10(top));
+    const digits = Math.max(0, Math.min(6, -Math.floor(Math.log10(mantissaStep) + 1e-9)));
+    return splits.map((v) => (v === 0 ? '0' : v.toExponential(digits)));
+  }
+  const decimals = incr > 0 ? Math.max(0, Math.min(8, -Math.floor(Math.log10(incr) + 1e-9))) : 0;
+  return splits.map((v) => v.toFixed(decimals).replace(/^-(0\.?0*)$/, '$1'));
+}
+
 /** Y axis width that fits its longest tick label (uPlot passes the formatted ticks). */
 function axisSize(u, values) {
   if (!values) return 40;
@@ -84,8 +99,8 @@ export class TimeChart {
         })),
       ],
       axes: [
-        { ...AXIS, label: 'time (s)', size: 32 },
-        { ...AXIS, label: unit ? `${label} (${unit})` : label, size: axisSize },
+        { ...AXIS, label: 'time (s)', size: 32, values: tickValues },
+        { ...AXIS, label: unit ? `${label} (${unit})` : label, size: axisSize, values: tickValues },
       ],
       legend: { live: true },
       cursor: {
@@ -193,7 +208,8 @@ export class PathChart {
         label: s.label, stroke: s.color, width: s.markers ? 1.75 : 2.5, dash: s.dash,
         points: { show: false },
       }))],
-      axes: [{ ...AXIS, label: 'x (m)', size: 32 }, { ...AXIS, label: 'y (m)', size: axisSize }],
+      axes: [{ ...AXIS, label: 'x (m)', size: 32, values: tickValues },
+        { ...AXIS, label: 'y (m)', size: axisSize, values: tickValues }],
       legend: { live: false },
       cursor: {
         drag: { x: true, y: true, setScale: false },

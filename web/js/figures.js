@@ -197,12 +197,24 @@ export class FigureBoard {
       if (def.id === 'fig4' && withPath.length) this.path = new PathFigure(parent, withPath, signal);
     }
     this.unsubscribe = group.subscribe((range) => {
+      if (range) parent.dataset.range = range.map((t) => t.toFixed(4)).join(',');
+      else delete parent.dataset.range;
       for (const f of this.time) f.load(range).catch(ignoreAbort);
     });
-    this.ready = Promise.all([...this.time, this.path].filter(Boolean).map((f) => f.load(null)));
+    // `data-ready` and the performance mark tell readers (and the browser tests) that every
+    // chart has drawn.
+    delete parent.dataset.ready;
+    this.ready = Promise.all([...this.time, this.path].filter(Boolean).map((f) => f.load(null)))
+      .then(() => {
+        parent.dataset.ready = 'true';
+        performance.mark('nonholo:figures-ready');
+      });
+    this.parent = parent;
   }
 
   destroy() {
+    delete this.parent.dataset.ready;
+    delete this.parent.dataset.range;
     this.unsubscribe();
     for (const f of [...this.time, this.path]) f?.destroy();
   }

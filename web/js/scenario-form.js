@@ -247,7 +247,7 @@ export class ScenarioForm {
       const holder = input?.closest('.field') ?? this.el.querySelector(`[data-field="${CSS.escape(p)}"]`);
       if (!holder) continue;
       input?.setAttribute('aria-invalid', 'true');
-      holder.querySelector('.field-error').append(h('p', { 'data-pointer': pointer }, message));
+      holder.querySelector('.field-error').append(h('p', { 'data-error-for': pointer }, message));
       return true;
     }
     return false;

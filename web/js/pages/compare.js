@@ -44,7 +44,16 @@ export async function comparePage(ctx) {
   replace(ctx.outlet, head, notice, figures, tables);
   let board = null;
   let plotted = '';
+  const ended = new Map();
   ctx.onLeave(() => board?.destroy());
+
+  // The compare summaries carry no scenario or series description: read each run once it
+  // has ended (it never changes after that).
+  async function withDetails(runs) {
+    await Promise.all(runs.filter((r) => !isActive(r) && ended.get(r.id)?.status !== r.status)
+      .map(async (r) => ended.set(r.id, await api.run(r.id, { signal: ctx.signal }))));
+    return runs.map((r) => (isActive(r) ? r : ended.get(r.id)));
+  }
 
   function render({ runs, parameters }) {
     const byId = new Map(runs.map((r) => [r.id, r]));
@@ -70,9 +79,9 @@ export async function comparePage(ctx) {
   }
 
   await poll(ctx, POLL_MS, async () => {
-    const data = await api.compare(ids, { signal: ctx.signal });
+    const { runs, parameters } = await api.compare(ids, { signal: ctx.signal });
     notice.replaceChildren();
-    render(data);
-    return data.runs.some(isActive);
+    render({ runs: await withDetails(runs), parameters });
+    return runs.some(isActive);
   }, (err) => replace(notice, errorBox(err)))();
 }

@@ -68,9 +68,8 @@ export async function newRunPage(ctx) {
       general.replaceChildren();
       submit.disabled = true;
       try {
-        const res = await api.submit(form.scenario(), { signal: ctx.signal });
-        const ids = (res.runs ?? []).map((r) => r.id ?? r);
-        ctx.navigate(res.links?.compare ?? `/compare?runs=${ids.join(',')}`);
+        const job = await api.submit(form.scenario(), { signal: ctx.signal });
+        ctx.navigate(job.compare ?? `/compare?runs=${job.run_ids.join(',')}`);
       } catch (err) {
         if (err.name === 'AbortError') return;
         submit.disabled = false;
