@@ -11,7 +11,8 @@ ClosedLoop::ClosedLoop(const Plant& plant, const Reference& reference, const Con
       controller_(controller),
       disturbed_(disturbance.enabled),
       amplitude_(ToVec(disturbance.amplitude)),
-      phase_(ToVec(disturbance.phase)),
+      cos_phase_(ToVec(disturbance.phase).array().cos().matrix()),
+      sin_phase_(ToVec(disturbance.phase).array().sin().matrix()),
       omega_(disturbance.omega),
       n_(plant.n()),
       r_(plant.r()),
@@ -29,9 +30,9 @@ std::vector<double> ClosedLoop::InitialState(const InitialConfig& initial) const
 
 Vec ClosedLoop::Disturbance(double t) const {
   if (!disturbed_) return Vec::Zero(n_);
-  Vec tau_d(n_);
-  for (int i = 0; i < n_; ++i) tau_d(i) = amplitude_(i) * std::sin(omega_ * t + phase_(i));
-  return tau_d;
+  // a_i sin(w t + p_i) = a_i (sin(w t) cos p_i + cos(w t) sin p_i): one sin and one cos.
+  const double s = std::sin(omega_ * t), c = std::cos(omega_ * t);
+  return amplitude_.cwiseProduct(s * cos_phase_ + c * sin_phase_);
 }
 
 void ClosedLoop::Derivative(double t, const double* x, double* dxdt) const {
@@ -46,7 +47,7 @@ void ClosedLoop::Derivative(double t, const double* x, double* dxdt) const {
   const Vec force = red.Bbar * control.tau + red.S.transpose() * Disturbance(t) - red.Cbar * u -
                     red.Gbar - red.Fbar;
   Eigen::Map<Eigen::VectorXd> dx(dxdt, state_size());
-  dx << qdot, red.Mbar.llt().solve(force), control.zdot;
+  dx << qdot, SolveSmall(red.Mbar, force), control.zdot;
 }
 
 void ClosedLoop::Observe(double t, const double* x, LoopSample* s) const {

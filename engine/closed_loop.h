@@ -53,7 +53,7 @@ class ClosedLoop {
   const Reference& reference_;
   const Controller& controller_;
   bool disturbed_;
-  Vec amplitude_, phase_;
+  Vec amplitude_, cos_phase_, sin_phase_;
   double omega_;
   int n_, r_, nz_;
 };

@@ -9,8 +9,8 @@ DoubleStageController::DoubleStageController(const DoubleStageConfig& config,
                                              std::unique_ptr<Plant> model)
     : config_(config), model_(std::move(model)), k4_(ToVec(config.K4)) {}
 
-Mat DoubleStageController::NominalInputMatrix(const Vec& q, const Vec& qdot) const {
-  return model_->Reduce(q, qdot).Bbar;
+Mat DoubleStageController::NominalInputMatrix(const Vec& q, const Vec& /*qdot*/) const {
+  return model_->ReducedInputMatrix(q);
 }
 
 void DoubleStageController::Evaluate(double /*t*/, const Measurement& y, const ReferenceSample& ref,
@@ -21,6 +21,7 @@ void DoubleStageController::Evaluate(double /*t*/, const Measurement& y, const R
   const double e1 = c * dx + s * dy, e2 = -s * dx + c * dy, e3 = ref.q(2) - phi;
   const double nu_d = ref.u(0), w_d = ref.u(1), nu_dd = ref.udot(0), w_dd = ref.udot(1);
 
+  const ReducedDynamics red = model_->Reduce(y.q, y.qdot);
   const Vec u = model_->InternalVelocity(y.q, y.qdot);
   const double nu = u(0), w = u(1);
   const double ce3 = std::cos(e3), se3 = std::sin(e3);
@@ -33,10 +34,9 @@ void DoubleStageController::Evaluate(double /*t*/, const Measurement& y, const R
   v_c_dot << nu_dd * ce3 - nu_d * se3 * e3dot + k1 * e1dot,
       w_dd + k2 * (nu_dd * e2 + nu_d * e2dot) + k3 * (nu_dd * se3 + nu_d * ce3 * e3dot);
 
-  const ReducedDynamics red = model_->Reduce(y.q, y.qdot);
   const Vec rhs =
       red.Mbar * (v_c_dot + k4_.cwiseProduct(v_c - u)) + red.Cbar * u + red.Gbar + red.Fbar;
-  out->tau = red.Bbar.partialPivLu().solve(rhs);
+  out->tau = SolveSmall(red.Bbar, rhs);
   out->zdot.resize(0);
   out->diag = v_c;
 }

@@ -19,10 +19,14 @@ ReducedDynamics Plant::Reduce(const Vec& q, const Vec& qdot) const {
   return GenericReduce(*this, q, qdot);
 }
 
+Mat Plant::ReducedInputMatrix(const Vec& q) const { return S(q).transpose() * B(q); }
+
 Vec Plant::InternalVelocity(const Vec& q, const Vec& qdot) const {
-  const Mat s = S(q);
-  const Mat sts = s.transpose() * s;
-  return sts.ldlt().solve(s.transpose() * qdot);
+  return GenericInternalVelocity(S(q), qdot);
+}
+
+Vec GenericInternalVelocity(const Mat& S, const Vec& qdot) {
+  return SolveSmall(S.transpose() * S, S.transpose() * qdot);
 }
 
 Mat ReducedInertiaDot(const Plant& plant, const Vec& q, const Vec& qdot) {

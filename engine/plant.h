@@ -72,9 +72,16 @@ class Plant {
   /// a plant may override it with closed forms (tests check that both agree).
   virtual ReducedDynamics Reduce(const Vec& q, const Vec& qdot) const;
 
-  /// Internal velocities from measured velocities (8): u = (S^T S)^-1 S^T q'.
+  /// The reduced input matrix Bbar(q) = S^T B alone (the default computes it generically).
+  virtual Mat ReducedInputMatrix(const Vec& q) const;
+
+  /// Internal velocities from measured velocities (8), u = (S^T S)^-1 S^T q' (the default
+  /// computes it generically; a plant may give the closed form).
   virtual Vec InternalVelocity(const Vec& q, const Vec& qdot) const;
 };
+
+/// The generic form of (8): u = (S^T S)^-1 S^T q', given S = S(q).
+Vec GenericInternalVelocity(const Mat& S, const Vec& qdot);
 
 /// The generic reduction (5) from M, C, G, F, B, S and S':
 ///   Mbar = S^T M S, Cbar = S^T (M S' + C S), Gbar = S^T G, Fbar = S^T F, Bbar = S^T B.

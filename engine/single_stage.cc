@@ -17,8 +17,8 @@ Vec SingleStageController::initial_state() const {
   return z;
 }
 
-Mat SingleStageController::NominalInputMatrix(const Vec& q, const Vec& qdot) const {
-  return model_->Reduce(q, qdot).Bbar;
+Mat SingleStageController::NominalInputMatrix(const Vec& q, const Vec& /*qdot*/) const {
+  return model_->ReducedInputMatrix(q);
 }
 
 void SingleStageController::Evaluate(double /*t*/, const Measurement& y, const ReferenceSample& ref,
@@ -35,8 +35,7 @@ void SingleStageController::Evaluate(double /*t*/, const Measurement& y, const R
   const double th0 = z(0), th1 = z(1), gamma = z(2);
   const double rho = (th0 + th1 * xi + gamma) / (1.0 - config_.Tbar);
   const Vec sat = eu_norm >= config_.eps ? Vec(e_u / eu_norm) : Vec(e_u / config_.eps);
-  const Mat Bhat = model_->Reduce(y.q, y.qdot).Bbar;
-  out->tau = Bhat.partialPivLu().solve(-delta - rho * sat);
+  out->tau = SolveSmall(model_->ReducedInputMatrix(y.q), -delta - rho * sat);
 
   out->zdot.resize(3);
   out->zdot << -config_.alpha[0] * th0 + eu_norm, -config_.alpha[1] * th1 + eu_norm * xi,

@@ -23,4 +23,17 @@ inline Vec ToVec(const std::vector<double>& v) {
   return out;
 }
 
+/// Solves A x = b for a small square, invertible A: Cramer's rule for 1 x 1 and 2 x 2 (the
+/// robot's r = 2, on the hot path), LU with partial pivoting otherwise.
+inline Vec SolveSmall(const Mat& A, const Vec& b) {
+  if (A.rows() == 1) return b / A(0, 0);
+  if (A.rows() == 2) {
+    const double det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
+    Vec x(2);
+    x << (A(1, 1) * b(0) - A(0, 1) * b(1)) / det, (A(0, 0) * b(1) - A(1, 0) * b(0)) / det;
+    return x;
+  }
+  return A.partialPivLu().solve(b);
+}
+
 }  // namespace nonholo

@@ -66,7 +66,10 @@ Mat WheeledMobileRobot::Sdot(const Vec& q, const Vec& qdot) const {
 ReducedDynamics WheeledMobileRobot::Reduce(const Vec& q, const Vec& qdot) const {
   ReducedDynamics red;
   const double s = std::sin(q(2)), c = std::cos(q(2)), mdw = p_.m * p_.d * qdot(2);
-  red.S = S(q);
+  red.S = Mat::Zero(3, 2);
+  red.S(0, 0) = c;
+  red.S(1, 0) = s;
+  red.S(2, 1) = 1.0;
   red.Mbar = Mat::Zero(2, 2);
   red.Mbar(0, 0) = p_.m;
   red.Mbar(1, 1) = p_.Ic;
@@ -76,11 +79,15 @@ ReducedDynamics WheeledMobileRobot::Reduce(const Vec& q, const Vec& qdot) const 
   red.Gbar = Vec::Zero(2);
   red.Fbar.resize(2);
   red.Fbar << p_.friction[0] * (qdot(0) + std::sin(q(0))) * c + p_.friction[1] * qdot(1) * s,
-      p_.friction[2] * (qdot(2) - std::sin(q(2)));
-  red.Bbar.resize(2, 2);
-  red.Bbar << 1.0, 1.0, p_.L, -p_.L;
-  red.Bbar /= p_.R;
+      p_.friction[2] * (qdot(2) - s);
+  red.Bbar = ReducedInputMatrix(q);
   return red;
+}
+
+Mat WheeledMobileRobot::ReducedInputMatrix(const Vec& /*q*/) const {
+  Mat bbar(2, 2);
+  bbar << 1.0, 1.0, p_.L, -p_.L;
+  return bbar / p_.R;
 }
 
 Vec WheeledMobileRobot::InternalVelocity(const Vec& q, const Vec& qdot) const {

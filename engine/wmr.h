@@ -51,6 +51,7 @@ class WheeledMobileRobot final : public Plant {
   Mat S(const Vec& q) const override;
   Mat Sdot(const Vec& q, const Vec& qdot) const override;
   ReducedDynamics Reduce(const Vec& q, const Vec& qdot) const override;
+  Mat ReducedInputMatrix(const Vec& q) const override;
   /// u = [x' cos phi + y' sin phi, phi'].
   Vec InternalVelocity(const Vec& q, const Vec& qdot) const override;
 

@@ -59,6 +59,8 @@ TEST_F(RandomStates, GenericReductionEqualsWmrClosedForms) {
     EXPECT_LT((generic.Fbar - closed.Fbar).norm(), kRoundOff * (1 + closed.Fbar.norm()));
     EXPECT_LT((generic.Bbar - closed.Bbar).norm(), kRoundOff * (1 + closed.Bbar.norm()));
     EXPECT_LT((generic.S - closed.S).norm(), kRoundOff);
+    const Mat bbar = robot.S(q).transpose() * robot.B(q);
+    EXPECT_LT((robot.ReducedInputMatrix(q) - bbar).norm(), kRoundOff * (1 + bbar.norm()));
   }
 }
 
@@ -110,8 +112,7 @@ TEST_F(RandomStates, KinematicsSpanTheNullSpaceOfTheConstraint) {
       EXPECT_LT((plant->A(q) * S).norm(), kRoundOff);  // S^T A^T = 0 (3)
       const Vec qdot = S * u;
       EXPECT_LT((plant->InternalVelocity(q, qdot) - u).norm(), kRoundOff);  // (8)
-      const Vec generic = (S.transpose() * S).ldlt().solve(S.transpose() * qdot);
-      EXPECT_LT((generic - u).norm(), kRoundOff);
+      EXPECT_LT((GenericInternalVelocity(S, qdot) - u).norm(), kRoundOff);
     }
   }
 }

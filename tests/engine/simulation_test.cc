@@ -138,10 +138,10 @@ TEST(Series, RecordsEveryChannelOnTheRecordGrid) {
   ASSERT_EQ(r.series.names.size(), r.series.columns.size());
   ASSERT_EQ(r.series.units.size(), r.series.columns.size());
   const std::vector<std::string> expected = {
-      "t",       "q.x",     "q.y",     "q.phi",   "q_d.x",     "q_d.y",      "q_d.phi",
-      "e_q.x",   "e_q.y",   "e_q.phi", "u.nu",    "u.omega",   "u_d.nu",     "u_d.omega",
-      "e_u.nu",  "e_u.omega", "tau.r", "tau.l",   "tau_d.x",   "tau_d.y",    "tau_d.phi",
-      "xi_norm", "constraint", "th0",  "th1",     "gamma",     "rho"};
+      "t",       "q.x",        "q.y",     "q.phi", "q_d.x",   "q_d.y",   "q_d.phi",
+      "e_q.x",   "e_q.y",      "e_q.phi", "u.nu",  "u.omega", "u_d.nu",  "u_d.omega",
+      "e_u.nu",  "e_u.omega",  "tau.r",   "tau.l", "tau_d.x", "tau_d.y", "tau_d.phi",
+      "xi_norm", "constraint", "th0",     "th1",   "gamma",   "rho"};
   EXPECT_EQ(r.series.names, expected);
   EXPECT_EQ(r.series.units[1], "m");
   EXPECT_EQ(r.series.units[3], "rad");
