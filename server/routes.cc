@@ -1,7 +1,11 @@
 #include "server/routes.h"
 
-// Before httplib.h: it pulls in <resolv.h>, whose _res macro breaks Eigen's headers.
+// clang-format off
+// Eigen (through the engine's headers) must come before httplib.h: httplib.h pulls in
+// <resolv.h>, whose _res macro breaks Eigen's headers.
+#include "engine/registry.h"
 #include <httplib.h>
+// clang-format on
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -17,7 +21,6 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "engine/registry.h"
 #include "server/problem.h"
 #include "server/run_json.h"
 #include "server/run_service.h"

@@ -20,8 +20,10 @@ json ParsedOrNull(const std::string& text) {
   return text.empty() ? json(nullptr) : json::parse(text);
 }
 
-std::string EscapePointerToken(const std::string& key) {
-  std::string out;
+/// `pointer` extended by the reference token `key` (RFC 6901 escaping).
+std::string Child(const std::string& pointer, const std::string& key) {
+  std::string out = pointer;
+  out += '/';
   for (char c : key) {
     if (c == '~') {
       out += "~0";
@@ -38,11 +40,11 @@ void Flatten(const json& value, const std::string& pointer,
              std::vector<std::pair<std::string, json>>& out) {
   if (value.is_object()) {
     for (const auto& [key, child] : value.items()) {
-      Flatten(child, pointer + "/" + EscapePointerToken(key), out);
+      Flatten(child, Child(pointer, key), out);
     }
   } else if (value.is_array()) {
     for (std::size_t i = 0; i < value.size(); ++i) {
-      Flatten(value[i], pointer + "/" + std::to_string(i), out);
+      Flatten(value[i], Child(pointer, std::to_string(i)), out);
     }
   } else {
     out.emplace_back(pointer, value);
@@ -147,7 +149,7 @@ std::vector<std::pair<std::string, json>> RunParameters(const json& scenario,
                                                         int controller_index) {
   std::vector<std::pair<std::string, json>> out;
   for (const auto& [key, value] : scenario.items()) {
-    if (key != "controllers") Flatten(value, "/" + EscapePointerToken(key), out);
+    if (key != "controllers") Flatten(value, Child("", key), out);
   }
   const json& controllers = scenario.at("controllers");
   if (controller_index >= 0 && static_cast<std::size_t>(controller_index) < controllers.size()) {
