@@ -45,6 +45,22 @@ TEST(TableOne, Rk4AndDopri5AgreeOnEveryNorm) {
   }
 }
 
+TEST(TableOne, TwentySecondDopri5RunMatchesRk4WithFewEvaluations) {
+  Scenario dopri5 = PaperScenario();
+  dopri5.simulation.duration = 20.0;
+  Scenario rk4 = dopri5;
+  rk4.simulation.integrator = "rk4";
+  rk4.simulation.dt = 1e-4;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const RunResult a = Simulate(dopri5, i), b = Simulate(rk4, i);
+    EXPECT_LE(a.stats.rhs_evals, 20000);
+    EXPECT_EQ(b.stats.rhs_evals, 800000);
+    EXPECT_LT(RelDiff(a.metrics.e_q.table_norm, b.metrics.e_q.table_norm), 1e-6);
+    EXPECT_LT(RelDiff(a.metrics.e_u.table_norm, b.metrics.e_u.table_norm), 1e-6);
+    EXPECT_LT(RelDiff(a.metrics.tau.table_norm, b.metrics.tau.table_norm), 1e-6);
+  }
+}
+
 TEST(Failure, Rk4WithTooLargeAStepDivergesAndKeepsItsSamples) {
   Scenario s = PaperScenario();
   s.simulation.integrator = "rk4";
