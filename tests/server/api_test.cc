@@ -1,0 +1,523 @@
+// The HTTP API in-process: every route and status code, problem documents, pagination, ETags,
+// decimation, idempotency, cancellation timing, security defaults and static files.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "test_server.h"
+
+namespace nonholo {
+namespace {
+
+using nlohmann::json;
+using testing::RawRequest;
+using testing::RawStatus;
+using testing::TempDir;
+using testing::TestServer;
+
+/// The paper preset with a shorter horizon (and fewer controllers when asked).
+std::string Paper(double duration, int only_controller = -1) {
+  json doc = json::parse(testing::PaperPreset());
+  doc["simulation"]["duration"] = duration;
+  if (only_controller >= 0) doc["controllers"] = json::array({doc["controllers"][only_controller]});
+  return doc.dump();
+}
+
+json Body(const httplib::Result& r) { return json::parse(r->body); }
+
+/// A response is a problem document with the given status and type slug.
+void ExpectProblem(const httplib::Result& r, int status, const std::string& slug) {
+  ASSERT_TRUE(r) << "no answer";
+  EXPECT_EQ(r->status, status) << r->body;
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/problem+json");
+  const json p = json::parse(r->body, nullptr, false);
+  ASSERT_TRUE(p.is_object()) << r->body;
+  EXPECT_EQ(p.value("type", ""), "urn:nonholo:problem:" + slug) << r->body;
+  EXPECT_EQ(p.value("status", 0), status);
+  EXPECT_FALSE(p.value("title", "").empty());
+  EXPECT_FALSE(p.value("detail", "").empty());
+}
+
+class ApiTest : public ::testing::Test {
+ protected:
+  TempDir dir_;
+  std::unique_ptr<TestServer> server_ =
+      std::make_unique<TestServer>(dir_.path() / "api.db", HttpOptions{});
+  httplib::Client client_ = server_->Client();
+
+  httplib::Result Post(const std::string& path, const std::string& body,
+                       const httplib::Headers& headers = {}) {
+    return client_.Post(path.c_str(), headers, body, "application/json");
+  }
+  /// Submits with ?wait=true and returns the job.
+  json SubmitAndWait(const std::string& body) {
+    const httplib::Result r = Post("/api/runs?wait=true", body);
+    EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no answer");
+    return Body(r);
+  }
+  std::int64_t CountRuns() { return server_->store().CountStates().total; }
+  void WaitUntilRunning(std::int64_t id) {
+    for (int i = 0; i < 3000 && !server_->service().Progress(id); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    ASSERT_TRUE(server_->service().Progress(id));
+  }
+};
+
+TEST_F(ApiTest, HealthAndHead) {
+  const httplib::Result r = client_.Get("/api/health");
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+  EXPECT_EQ(Body(r)["status"], "ok");
+  EXPECT_EQ(Body(r)["version"], NONHOLO_VERSION);
+  const httplib::Result head = client_.Head("/api/health");
+  EXPECT_EQ(head->status, 200);
+  EXPECT_TRUE(head->body.empty());
+  EXPECT_FALSE(r->has_header("Access-Control-Allow-Origin"));  // no CORS
+}
+
+TEST_F(ApiTest, OpenApiDescribesExactlyTheRoutesTheServerAnswers) {
+  const httplib::Result r = client_.Get("/api/openapi.json");
+  ASSERT_EQ(r->status, 200);
+  const json doc = Body(r);
+  EXPECT_TRUE(doc["openapi"].get<std::string>().starts_with("3."));
+  std::set<std::pair<std::string, std::string>> documented, served;
+  for (const auto& [path, item] : doc["paths"].items()) {
+    for (const auto& [method, op] : item.items()) {
+      std::string m = method;
+      std::transform(m.begin(), m.end(), m.begin(), ::toupper);
+      documented.insert({m, path});
+      EXPECT_TRUE(op.contains("responses")) << m << " " << path;
+    }
+  }
+  for (const RouteInfo& route : HttpServer::Routes()) served.insert({route.method, route.path});
+  EXPECT_EQ(documented, served);
+  // Every route the description lists answers something other than 404/405.
+  for (const auto& [method, path] : served) {
+    std::string concrete = path;
+    if (auto p = concrete.find("{id}"); p != std::string::npos) concrete.replace(p, 4, "1");
+    if (auto p = concrete.find("{name}"); p != std::string::npos) {
+      concrete.replace(p, 6, "paper-cdc2022");
+    }
+    const std::string answer =
+        RawRequest(server_->port(), method + " " + concrete +
+                                        " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n"
+                                        "Connection: close\r\n\r\n");
+    EXPECT_NE(RawStatus(answer), 405) << method << " " << concrete;
+    if (concrete.find("/1") == std::string::npos) {
+      EXPECT_NE(RawStatus(answer), 404) << method << " " << concrete;
+    }
+  }
+}
+
+TEST_F(ApiTest, Presets) {
+  const json list = Body(client_.Get("/api/presets"));
+  ASSERT_FALSE(list["presets"].empty());
+  EXPECT_EQ(list["presets"][0]["name"], "paper-cdc2022");
+  EXPECT_FALSE(list["presets"][0]["description"].get<std::string>().empty());
+  const httplib::Result one = client_.Get("/api/presets/paper-cdc2022");
+  ASSERT_EQ(one->status, 200);
+  EXPECT_EQ(Body(one)["name"], "paper-cdc2022");
+  ExpectProblem(client_.Get("/api/presets/nope"), 404, "not-found");
+  ExpectProblem(client_.Get("/api/presets/..%2Fpaper"), 404, "not-found");
+}
+
+TEST_F(ApiTest, SubmitWaitReadSeriesAndCsv) {
+  const httplib::Result r = Post("/api/runs?wait=true", Paper(1.0));
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json job = Body(r);
+  EXPECT_EQ(r->get_header_value("Location"), "/api/jobs/" + std::to_string(job["id"].get<int>()));
+  ASSERT_EQ(job["run_ids"].size(), 2u);
+  const int id = job["run_ids"][0];
+  EXPECT_EQ(job["compare"], "/compare?runs=" + std::to_string(id) + "," +
+                                std::to_string(job["run_ids"][1].get<int>()));
+  EXPECT_EQ(job["status"], "finished");
+  EXPECT_EQ(Body(client_.Get(("/api/jobs/" + std::to_string(job["id"].get<int>())).c_str()))["id"],
+            job["id"]);
+
+  const httplib::Result got = client_.Get(("/api/runs/" + std::to_string(id)).c_str());
+  ASSERT_EQ(got->status, 200);
+  const json run = Body(got);
+  EXPECT_EQ(run["status"], "succeeded");
+  EXPECT_EQ(run["progress"], 1.0);
+  EXPECT_EQ(run["controller"], "single_stage");
+  EXPECT_EQ(run["scenario"]["simulation"]["duration"], 1.0);
+  EXPECT_TRUE(run["metrics"]["table1"].contains("e_q"));
+  EXPECT_TRUE(run["assumptions"].contains("t_norm"));
+  EXPECT_TRUE(run["error"].is_null());
+  EXPECT_EQ(run["series"]["rows"], 1001);
+  EXPECT_GT(run["timings"]["rhs_evals"].get<int>(), 0);
+  EXPECT_FALSE(run["finished_at"].is_null());
+
+  // A finished run is immutable: strong ETag, 304 on If-None-Match.
+  const std::string etag = got->get_header_value("ETag");
+  ASSERT_FALSE(etag.empty());
+  EXPECT_FALSE(etag.starts_with("W/"));
+  const httplib::Result again =
+      client_.Get(("/api/runs/" + std::to_string(id)).c_str(), {{"If-None-Match", etag}});
+  EXPECT_EQ(again->status, 304);
+  EXPECT_TRUE(again->body.empty());
+  EXPECT_EQ(
+      client_.Get(("/api/runs/" + std::to_string(id)).c_str(), {{"If-None-Match", "\"other\""}})
+          ->status,
+      200);
+
+  const std::string base = "/api/runs/" + std::to_string(id) + "/series";
+  const httplib::Result s =
+      client_.Get((base + "?channels=e_q,tau.r&max_points=100&t0=0.1&t1=0.9").c_str());
+  ASSERT_EQ(s->status, 200) << s->body;
+  const json series = Body(s);
+  EXPECT_EQ(series["columns"], json({"t", "e_q.x", "e_q.y", "e_q.phi", "tau.r"}));
+  EXPECT_EQ(series["units"].size(), 5u);
+  EXPECT_EQ(series["decimated"], true);
+  EXPECT_EQ(series["window_rows"], 801);
+  EXPECT_LE(series["rows"].get<int>(), 100);
+  EXPECT_EQ(series["data"].size(), 5u);
+  EXPECT_EQ(series["data"][0].size(), series["rows"].get<std::size_t>());
+  EXPECT_DOUBLE_EQ(series["data"][0].front().get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(series["data"][0].back().get<double>(), 0.9);
+  const std::string series_etag = s->get_header_value("ETag");
+  EXPECT_EQ(client_
+                .Get((base + "?channels=e_q,tau.r&max_points=100&t0=0.1&t1=0.9").c_str(),
+                     {{"If-None-Match", series_etag}})
+                ->status,
+            304);
+  const json full = Body(client_.Get((base + "?channels=xi_norm&max_points=5000").c_str()));
+  EXPECT_EQ(full["decimated"], false);
+  EXPECT_EQ(full["rows"], 1001);
+
+  const httplib::Result csv = client_.Get((base + "?format=csv").c_str());
+  ASSERT_EQ(csv->status, 200);
+  EXPECT_TRUE(csv->get_header_value("Content-Type").starts_with("text/csv"));
+  EXPECT_TRUE(csv->body.starts_with("t,q.x,q.y,q.phi,"));
+  EXPECT_EQ(std::count(csv->body.begin(), csv->body.end(), '\n'), 1002);  // header + rows
+
+  ExpectProblem(client_.Get((base + "?channels=e_q,bogus").c_str()), 400, "invalid-parameter");
+  EXPECT_EQ(Body(client_.Get((base + "?channels=bogus").c_str()))["errors"][0]["parameter"],
+            "channels");
+  ExpectProblem(client_.Get((base + "?t0=2&t1=1").c_str()), 400, "invalid-parameter");
+  ExpectProblem(client_.Get((base + "?t0=nan").c_str()), 400, "invalid-parameter");
+  ExpectProblem(client_.Get((base + "?max_points=1").c_str()), 400, "invalid-parameter");
+  ExpectProblem(client_.Get((base + "?max_points=abc").c_str()), 400, "invalid-parameter");
+  ExpectProblem(client_.Get((base + "?format=xml").c_str()), 400, "invalid-parameter");
+  ExpectProblem(client_.Get("/api/runs/999/series"), 404, "not-found");
+}
+
+TEST_F(ApiTest, PostAnswers202AtOnceAndSeriesWaitForTheEnd) {
+  const httplib::Result r = Post("/api/runs", Paper(600, 0));
+  ASSERT_EQ(r->status, 202) << r->body;
+  const json job = Body(r);
+  const int id = job["run_ids"][0];
+  EXPECT_EQ(job["runs"][0]["status"], "queued");
+  WaitUntilRunning(id);
+  const json running = Body(client_.Get(("/api/runs/" + std::to_string(id)).c_str()));
+  EXPECT_EQ(running["status"], "running");
+  EXPECT_GE(running["progress"].get<double>(), 0.0);
+  EXPECT_LT(running["progress"].get<double>(), 1.0);
+  EXPECT_FALSE(client_.Get(("/api/runs/" + std::to_string(id)).c_str())->has_header("ETag"));
+  ExpectProblem(client_.Get(("/api/runs/" + std::to_string(id) + "/series").c_str()), 409,
+                "run-not-finished");
+
+  // Cancel stops it within 100 ms; a second cancel is a conflict; DELETE removes it.
+  const auto start = std::chrono::steady_clock::now();
+  const httplib::Result c = client_.Post(("/api/runs/" + std::to_string(id) + "/cancel").c_str());
+  const auto elapsed = std::chrono::steady_clock::now() - start;
+  ASSERT_EQ(c->status, 200) << c->body;
+  EXPECT_EQ(Body(c)["status"], "cancelled");
+  EXPECT_LT(elapsed, std::chrono::milliseconds(100));
+  ExpectProblem(client_.Post(("/api/runs/" + std::to_string(id) + "/cancel").c_str()), 409,
+                "run-finished");
+  EXPECT_EQ(client_.Delete(("/api/runs/" + std::to_string(id)).c_str())->status, 204);
+  ExpectProblem(client_.Get(("/api/runs/" + std::to_string(id)).c_str()), 404, "not-found");
+  ExpectProblem(client_.Delete(("/api/runs/" + std::to_string(id)).c_str()), 404, "not-found");
+  ExpectProblem(client_.Post("/api/runs/999/cancel"), 404, "not-found");
+  ExpectProblem(client_.Get("/api/jobs/999"), 404, "not-found");
+}
+
+TEST_F(ApiTest, IdempotencyKey) {
+  const httplib::Headers key = {{"Idempotency-Key", "retry-me-1"}};
+  const httplib::Result a = Post("/api/runs", Paper(0.2), key);
+  const httplib::Result b = Post("/api/runs", Paper(0.2), key);
+  ASSERT_EQ(a->status, 202);
+  ASSERT_EQ(b->status, 202);
+  EXPECT_EQ(Body(a)["id"], Body(b)["id"]);
+  EXPECT_EQ(Body(a)["run_ids"], Body(b)["run_ids"]);
+  EXPECT_EQ(b->get_header_value("Idempotent-Replayed"), "true");
+  ExpectProblem(Post("/api/runs", Paper(0.3), key), 422, "idempotency-key-reused");
+  ExpectProblem(Post("/api/runs", Paper(0.2), {{"Idempotency-Key", "bad key"}}), 400,
+                "bad-request");
+  EXPECT_EQ(CountRuns(), 2);
+}
+
+TEST_F(ApiTest, BadScenariosAreRefusedWithPointersAndNothingIsStored) {
+  ExpectProblem(Post("/api/runs", "{\"plant\":"), 400, "malformed-json");
+  ExpectProblem(Post("/api/runs", std::string(40, '[') + std::string(40, ']')), 400,
+                "malformed-json");
+  ExpectProblem(Post("/api/runs", "[1,2]"), 422, "invalid-scenario");
+  json doc = json::parse(Paper(1.0));
+  doc["plant"]["m"] = "heavy";
+  doc["bogus"] = 1;
+  doc["controllers"][0]["type"] = "nope";
+  const httplib::Result r = Post("/api/runs", doc.dump());
+  ExpectProblem(r, 422, "invalid-scenario");
+  std::set<std::string> pointers;
+  const json problem = Body(r);
+  for (const json& e : problem["errors"]) pointers.insert(e["pointer"]);
+  EXPECT_TRUE(pointers.contains("/plant/m"));
+  EXPECT_TRUE(pointers.contains("/bogus"));
+  EXPECT_TRUE(pointers.contains("/controllers/0/type"));
+  const httplib::Result big_number =
+      Post("/api/runs", R"({"plant":{"type":"wmr","m":1e999},"reference":{"type":"circle"},)"
+                        R"("controllers":[{"type":"single_stage"}]})");
+  ExpectProblem(big_number, 400, "malformed-json");
+  EXPECT_EQ(Body(big_number)["errors"][0]["pointer"], "/plant/m");
+  // Limits: 422 with the limit named.
+  const httplib::Result too_long = Post("/api/runs", Paper(1000));
+  ExpectProblem(too_long, 422, "limit-exceeded");
+  EXPECT_NE(Body(too_long)["detail"].get<std::string>().find("600"), std::string::npos);
+  EXPECT_EQ(CountRuns(), 0);
+}
+
+TEST_F(ApiTest, TransportErrors) {
+  const int port = server_->port();
+  const std::string host = "Host: 127.0.0.1\r\nConnection: close\r\n";
+  // Wrong media type, content coding, length, chunked and oversized bodies.
+  ExpectProblem(client_.Post("/api/runs", Paper(1), "text/plain"), 415, "unsupported-media-type");
+  EXPECT_EQ(
+      RawStatus(RawRequest(port, "POST /api/runs HTTP/1.1\r\n" + host +
+                                     "Content-Type: application/json\r\n"
+                                     "Content-Encoding: gzip\r\nContent-Length: 2\r\n\r\n{}")),
+      415);
+  EXPECT_EQ(
+      RawStatus(RawRequest(port, "POST /api/runs HTTP/1.1\r\n" + host +
+                                     "Content-Type: application/json\r\n"
+                                     "Transfer-Encoding: chunked\r\n\r\n2\r\n{}\r\n0\r\n\r\n")),
+      413);
+  // Refused on the header alone: the body is never read.
+  EXPECT_EQ(RawStatus(RawRequest(port, "POST /api/runs HTTP/1.1\r\n" + host +
+                                           "Content-Type: application/json\r\n"
+                                           "Content-Length: 1048577\r\n\r\n{")),
+            413);
+  EXPECT_EQ(RawStatus(RawRequest(port, "POST /api/runs HTTP/1.1\r\n" + host +
+                                           "Content-Type: application/json\r\n\r\n{}")),
+            411);
+  EXPECT_EQ(RawStatus(RawRequest(port, "GARBAGE\r\n\r\n")), 400);
+  EXPECT_EQ(RawStatus(RawRequest(
+                port, "GET /api/health HTTP/1.1\r\n" + host + "Content-Length: x\r\n\r\n")),
+            400);
+  // Routes and methods.
+  ExpectProblem(client_.Get("/api/nothing"), 404, "not-found");
+  ExpectProblem(client_.Get("/api/runs/abc"), 404, "not-found");
+  const httplib::Result put = client_.Put("/api/runs", "{}", "application/json");
+  ExpectProblem(put, 405, "method-not-allowed");
+  EXPECT_EQ(put->get_header_value("Allow"), "POST, GET, HEAD");
+  ExpectProblem(client_.Delete("/api/health"), 405, "method-not-allowed");
+  ExpectProblem(client_.Post("/index.html", "x", "text/plain"), 405, "method-not-allowed");
+  // The server still answers after all of that.
+  EXPECT_EQ(client_.Get("/api/health")->status, 200);
+}
+
+TEST_F(ApiTest, ListingPaginatesNewestFirstAndFilters) {
+  json doc = json::parse(Paper(0.2));
+  for (int i = 0; i < 3; ++i) {
+    doc["name"] = i == 1 ? "special_run" : "plain";
+    SubmitAndWait(doc.dump());
+  }
+  std::vector<int> ids;
+  std::string cursor;
+  for (int page = 0; page < 10; ++page) {
+    const json body = Body(client_.Get(("/api/runs?limit=4&cursor=" + cursor).c_str()));
+    for (const json& run : body["runs"]) ids.push_back(run["id"]);
+    EXPECT_FALSE(body["runs"][0].contains("scenario"));
+    if (body["next_cursor"].is_null()) break;
+    cursor = body["next_cursor"];
+  }
+  EXPECT_EQ(ids, std::vector<int>({6, 5, 4, 3, 2, 1}));
+  EXPECT_EQ(Body(client_.Get("/api/runs?controller=double_stage"))["runs"].size(), 3u);
+  EXPECT_EQ(Body(client_.Get("/api/runs?q=special"))["runs"].size(), 2u);
+  EXPECT_EQ(Body(client_.Get("/api/runs?status=succeeded,failed"))["runs"].size(), 6u);
+  EXPECT_EQ(Body(client_.Get("/api/runs?status=queued"))["runs"].size(), 0u);
+  ExpectProblem(client_.Get("/api/runs?limit=0"), 400, "invalid-parameter");
+  ExpectProblem(client_.Get("/api/runs?limit=201"), 400, "invalid-parameter");
+  ExpectProblem(client_.Get("/api/runs?cursor=zzz"), 400, "invalid-parameter");
+  ExpectProblem(client_.Get("/api/runs?status=done"), 400, "invalid-parameter");
+  ExpectProblem(client_.Get("/api/runs?controller=pid"), 400, "invalid-parameter");
+}
+
+TEST_F(ApiTest, CompareShowsMetricsAndTheParametersThatDiffer) {
+  const json job = SubmitAndWait(Paper(0.3));
+  const std::string ids = std::to_string(job["run_ids"][0].get<int>()) + "," +
+                          std::to_string(job["run_ids"][1].get<int>());
+  const json diff = Body(client_.Get(("/api/compare?runs=" + ids).c_str()));
+  ASSERT_EQ(diff["runs"].size(), 2u);
+  EXPECT_TRUE(diff["runs"][1]["metrics"]["table1"].contains("tau"));
+  ASSERT_FALSE(diff["parameters"].empty());
+  for (const json& p : diff["parameters"]) {
+    EXPECT_TRUE(p["differs"].get<bool>());
+    EXPECT_TRUE(p["pointer"].get<std::string>().starts_with("/controller/")) << p;
+  }
+  const json all = Body(client_.Get(("/api/compare?all=true&runs=" + ids).c_str()));
+  EXPECT_GT(all["parameters"].size(), diff["parameters"].size());
+  bool has_mass = false;
+  for (const json& p : all["parameters"]) {
+    if (p["pointer"] == "/plant/m") {
+      has_mass = true;
+      EXPECT_EQ(p["values"], json({3.0, 3.0}));
+      EXPECT_FALSE(p["differs"].get<bool>());
+    }
+  }
+  EXPECT_TRUE(has_mass);
+  ExpectProblem(client_.Get("/api/compare"), 400, "invalid-parameter");
+  ExpectProblem(client_.Get("/api/compare?runs=1,x"), 400, "invalid-parameter");
+  ExpectProblem(client_.Get("/api/compare?runs=1,999"), 404, "not-found");
+}
+
+TEST_F(ApiTest, AHandlerThatFailsAnswers500WithoutInternals) {
+  const json job = SubmitAndWait(Paper(0.2, 0));
+  const int id = job["run_ids"][0];
+  {  // Corrupt the stored series behind the server's back.
+    sqlite3* db = nullptr;
+    sqlite3_open((dir_.path() / "api.db").c_str(), &db);
+    sqlite3_exec(db, "UPDATE series_chunks SET data = x'ff'", nullptr, nullptr, nullptr);
+    sqlite3_close(db);
+  }
+  const httplib::Result r = client_.Get(("/api/runs/" + std::to_string(id) + "/series").c_str());
+  ExpectProblem(r, 500, "internal-error");
+  EXPECT_EQ(r->body.find("corrupt"), std::string::npos);
+  EXPECT_EQ(r->body.find("chunk"), std::string::npos);
+  EXPECT_EQ(client_.Get("/api/health")->status, 200);
+}
+
+TEST_F(ApiTest, DnsRebindingIsRefusedOnLoopback) {
+  const std::string get = "GET /api/health HTTP/1.1\r\nConnection: close\r\n";
+  EXPECT_EQ(RawStatus(RawRequest(server_->port(), get + "Host: evil.example:80\r\n\r\n")), 403);
+  EXPECT_EQ(RawStatus(RawRequest(server_->port(), get + "\r\n")), 403);
+  for (const char* ok : {"localhost", "localhost:8080", "127.0.0.1:1", "[::1]:8080", "127.1.2.3"}) {
+    EXPECT_EQ(RawStatus(RawRequest(server_->port(), get + "Host: " + ok + "\r\n\r\n")), 200) << ok;
+  }
+  EXPECT_TRUE(IsLoopbackHost("127.0.0.1"));
+  EXPECT_FALSE(IsLoopbackHost("0.0.0.0"));
+  EXPECT_FALSE(IsLoopbackHost("127.0.0.1.evil.example"));
+}
+
+TEST(ApiSecurity, ATokenGuardsEveryMutatingRequest) {
+  TempDir dir;
+  HttpOptions http;
+  http.token = "s3cret";
+  TestServer server(dir.path() / "t.db", http);
+  httplib::Client c = server.Client();
+  const httplib::Result refused = c.Post("/api/runs", Paper(0.2), "application/json");
+  ExpectProblem(refused, 401, "unauthorized");
+  EXPECT_TRUE(refused->get_header_value("WWW-Authenticate").starts_with("Bearer"));
+  ExpectProblem(
+      c.Post("/api/runs", {{"Authorization", "Bearer wrong"}}, Paper(0.2), "application/json"), 401,
+      "unauthorized");
+  ExpectProblem(c.Delete("/api/runs/1"), 401, "unauthorized");
+  EXPECT_EQ(
+      c.Post("/api/runs", {{"Authorization", "Bearer s3cret"}}, Paper(0.2), "application/json")
+          ->status,
+      202);
+  EXPECT_EQ(c.Get("/api/runs")->status, 200);  // reading needs no token
+}
+
+TEST(ApiSecurity, NonLoopbackNeedsAToken) {
+  TempDir dir;
+  Store store((dir.path() / "x.db").string());
+  RunService service(store, {});
+  HttpOptions http;
+  http.host = "0.0.0.0";
+  HttpServer server(service, store, http);
+  EXPECT_THROW(server.Bind(), std::runtime_error);  // refused before anything is bound
+}
+
+TEST(ApiLimits, AFullQueueAnswers429) {
+  TempDir dir;
+  ServiceOptions service;
+  service.workers = 1;
+  service.limits.max_queue = 1;
+  TestServer server(dir.path() / "q.db", {}, service);
+  httplib::Client c = server.Client();
+  const json first = json::parse(c.Post("/api/runs", Paper(600, 0), "application/json")->body);
+  const httplib::Result full = c.Post("/api/runs", Paper(1), "application/json");
+  ExpectProblem(full, 429, "queue-full");
+  EXPECT_FALSE(full->get_header_value("Retry-After").empty());
+  c.Post(("/api/runs/" + std::to_string(first["run_ids"][0].get<int>()) + "/cancel").c_str());
+}
+
+TEST(ApiStatic, ServesTheDashboardAndNothingElse) {
+  TempDir dir;
+  const std::filesystem::path web = dir.path() / "web";
+  std::filesystem::create_directories(web / "js");
+  std::filesystem::create_directories(web / "node_modules/uplot/dist");
+  std::ofstream(web / "index.html") << "<!doctype html><title>nonholo</title>";
+  std::ofstream(web / "js/app.js") << "export {};";
+  std::ofstream(web / "node_modules/uplot/dist/uPlot.iife.min.js") << "var uPlot;";
+  std::ofstream(web / "node_modules/uplot/package.json") << "{}";
+  std::ofstream(dir.path() / "secret.txt") << "secret";
+  std::filesystem::create_symlink(dir.path() / "secret.txt", web / "link.txt");
+  HttpOptions http;
+  http.web_dir = web.string();
+  TestServer server(dir.path() / "s.db", http);
+  httplib::Client c = server.Client();
+  const httplib::Result index = c.Get("/");
+  ASSERT_EQ(index->status, 200);
+  EXPECT_TRUE(index->get_header_value("Content-Type").starts_with("text/html"));
+  EXPECT_EQ(c.Get("/runs/7")->body, index->body);  // dashboard routes get the page
+  EXPECT_EQ(c.Get("/compare?runs=1,2")->body, index->body);
+  EXPECT_TRUE(c.Get("/js/app.js")->get_header_value("Content-Type").starts_with("text/javascript"));
+  EXPECT_EQ(c.Get("/vendor/uplot/uPlot.iife.min.js")->body, "var uPlot;");
+  ExpectProblem(c.Get("/vendor/uplot/package.json"), 404, "not-found");
+  ExpectProblem(c.Get("/node_modules/uplot/package.json"), 404, "not-found");
+  ExpectProblem(c.Get("/link.txt"), 404, "not-found");  // symlinks are never followed
+  ExpectProblem(c.Get("/js/missing.js"), 404, "not-found");
+  ExpectProblem(c.Get("/.hidden"), 404, "not-found");
+  for (const char* path : {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt",
+                           "/js/%2E%2E/%2E%2E/secret.txt", "/..%2fsecret.txt"}) {
+    const std::string answer =
+        RawRequest(server.port(), std::string("GET ") + path +
+                                      " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+    EXPECT_TRUE(RawStatus(answer) == 404 || RawStatus(answer) == 400) << path;
+    EXPECT_EQ(answer.find("secret\n"), std::string::npos) << path;
+    EXPECT_EQ(answer.find("\r\n\r\nsecret"), std::string::npos) << path;
+  }
+}
+
+TEST(ApiLoad, TwoHundredPostsFromEightClientsAllComplete) {
+  TempDir dir;
+  TestServer server(dir.path() / "load.db");
+  const std::string body = Paper(0.05, 1);
+  std::atomic<int> accepted = 0;
+  std::vector<std::thread> clients;
+  std::mutex ids_mutex;
+  std::vector<std::int64_t> run_ids;
+  for (int t = 0; t < 8; ++t) {
+    clients.emplace_back([&] {
+      httplib::Client c = server.Client();
+      for (int i = 0; i < 25; ++i) {
+        const httplib::Result r = c.Post("/api/runs", body, "application/json");
+        if (r && r->status == 202) {
+          ++accepted;
+          std::lock_guard lock(ids_mutex);
+          run_ids.push_back(json::parse(r->body)["run_ids"][0].get<std::int64_t>());
+        }
+      }
+    });
+  }
+  for (std::thread& t : clients) t.join();
+  EXPECT_EQ(accepted, 200);
+  ASSERT_TRUE(server.service().WaitForRuns(run_ids, std::chrono::minutes(5)));
+  RunQuery q;
+  q.limit = 1000;
+  q.states = {RunState::kSucceeded};
+  EXPECT_EQ(server.store().ListRuns(q).size(), 200u);
+  EXPECT_EQ(server.store().IntegrityCheck(), "ok");
+}
+
+}  // namespace
+}  // namespace nonholo
