@@ -23,8 +23,9 @@ if ((${#missing[@]})); then
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-# Front-end packages (uPlot, and playwright-core for the browser tests), pinned by package-lock.json.
-for dir in "$top/web" "$top/tests/web"; do
+# Front-end packages (uPlot, playwright-core for the browser tests, @redocly/cli for the OpenAPI
+# lint of the API tests), pinned by package-lock.json.
+for dir in "$top/web" "$top/tests/web" "$top/tests/api"; do
   if [ -f "$dir/package.json" ] && { [ ! -d "$dir/node_modules" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules" ]; }; then
     echo "nonholo: installing npm packages in ${dir#"$top"/}" >&2
     (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null && touch node_modules)

@@ -1,0 +1,72 @@
+# Helpers for the curl API tests (sourced, not run): start and stop a real `nonholo serve` on a
+# free loopback port with a temporary database, and count checks.
+#   NONHOLO   the nonholo executable (first argument of each test script)
+#   WORK      a temporary directory removed on exit
+set -euo pipefail
+NONHOLO="$(realpath "${1:?usage: $0 path/to/nonholo}")"
+TOP="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+WORK="$(mktemp -d "${TMPDIR:-/tmp}/nonholo-api.XXXXXX")"
+SERVER_PID=""
+BASE=""
+PASSED=0
+FAILED=0
+
+cleanup() {
+  if [ -n "$SERVER_PID" ] && kill -0 "$SERVER_PID" 2>/dev/null; then kill -9 "$SERVER_PID"; fi
+  rm -rf "$WORK"
+}
+trap cleanup EXIT
+
+# start_server DB [serve options...]: starts the server, sets SERVER_PID and BASE (its URL).
+start_server() {
+  local db="$1"
+  shift
+  : >"$WORK/serve.out"
+  "$NONHOLO" serve --port 0 --db "$db" --web "$TOP/web" --presets "$TOP/data/presets" "$@" \
+    >"$WORK/serve.out" 2>>"$WORK/serve.err" &
+  SERVER_PID=$!
+  for _ in $(seq 1 200); do
+    BASE="$(sed -n 's|.*serving \(http://[^ ]*\)/ .*|\1|p' "$WORK/serve.out")"
+    if [ -n "$BASE" ] && curl -fsS "$BASE/api/health" >/dev/null 2>&1; then return 0; fi
+    kill -0 "$SERVER_PID" 2>/dev/null || break
+    sleep 0.05
+  done
+  echo "server did not start:" >&2
+  cat "$WORK/serve.out" "$WORK/serve.err" >&2
+  exit 1
+}
+
+# stop_server [SIGNAL]: stops the server (default SIGTERM) and waits for it.
+stop_server() {
+  kill "-${1:-TERM}" "$SERVER_PID"
+  wait "$SERVER_PID" 2>/dev/null || true
+  SERVER_PID=""
+}
+
+# check NAME COMMAND...: runs the command, counts it as passed or failed.
+check() {
+  local name="$1"
+  shift
+  if "$@"; then
+    PASSED=$((PASSED + 1))
+  else
+    FAILED=$((FAILED + 1))
+    echo "FAILED: $name" >&2
+  fi
+}
+
+# finish: prints the closing line and exits non-zero on any failure.
+finish() {
+  echo "$PASSED passed, $FAILED failed"
+  [ "$FAILED" -eq 0 ]
+}
+
+# post_json PATH FILE [curl options...]: POSTs a JSON file and prints the body; the status
+# goes to $WORK/status and the headers to $WORK/headers.
+post_json() {
+  local path="$1" file="$2"
+  shift 2
+  curl -sS -o "$WORK/body" -D "$WORK/headers" -w '%{http_code}' -X POST \
+    -H 'Content-Type: application/json' --data-binary "@$file" "$@" "$BASE$path" >"$WORK/status"
+  cat "$WORK/body"
+}
