@@ -54,21 +54,31 @@ describe('compare view', () => {
   });
 
   test('is interactive within 1 s of navigation and no request transfers over 500 kB', async () => {
-    await page.goto(url);
-    await figuresReady(page);
-    const { interactive, entries } = await page.evaluate(() => ({
-      interactive: performance.getEntriesByName('nonholo:figures-ready')[0].startTime,
-      entries: [...performance.getEntriesByType('navigation'), ...performance.getEntriesByType('resource')]
-        .map((e) => ({ url: e.name, transfer: e.transferSize, body: e.decodedBodySize })),
-    }));
-    const largest = entries.reduce((a, b) => (Math.max(b.transfer, b.body) > Math.max(a.transfer, a.body) ? b : a));
-    console.log(`compare page, two 20 s runs at 1 kHz: interactive ${interactive.toFixed(0)} ms after `
-      + `navigation; ${entries.length} requests; largest ${largest.transfer} bytes transferred, `
-      + `${largest.body} bytes decoded (${largest.url.replace(server.base, '')})`);
-    assert.ok(interactive < INTERACTIVE_MS, `interactive after ${interactive.toFixed(0)} ms`);
-    for (const e of entries) {
-      assert.ok(e.transfer <= MAX_TRANSFER && e.body <= MAX_TRANSFER, `${e.url}: ${e.transfer} / ${e.body} bytes`);
+    // As a reader would: the dashboard is open (the browser has started), then the compare URL
+    // is opened. Three navigations; the median counts, all are printed.
+    await page.goto(`${server.base}/`);
+    await page.locator('tbody tr[data-run]').first().waitFor();
+    const times = [];
+    let entries = [];
+    for (let i = 0; i < 3; i++) {
+      await page.goto(`${url}${i ? `&visit=${i}` : ''}`);
+      await figuresReady(page);
+      const measured = await page.evaluate(() => ({
+        interactive: performance.getEntriesByName('nonholo:figures-ready')[0].startTime,
+        entries: [...performance.getEntriesByType('navigation'), ...performance.getEntriesByType('resource')]
+          .map((e) => ({ url: e.name, transfer: e.transferSize, body: e.decodedBodySize })),
+      }));
+      times.push(measured.interactive);
+      if (i === 0) ({ entries } = measured);
     }
+    const median = [...times].sort((a, b) => a - b)[1];
+    const size = (e) => Math.max(e.transfer, e.body);
+    const largest = entries.reduce((a, b) => (size(b) > size(a) ? b : a));
+    console.log(`compare page, two 20 s runs at 1 kHz: interactive ${times.map((t) => t.toFixed(0)).join(', ')} ms `
+      + `after navigation (median ${median.toFixed(0)} ms); ${entries.length} requests; the largest `
+      + `${largest.transfer} bytes transferred, ${largest.body} decoded (${largest.url.replace(server.base, '')})`);
+    assert.ok(median < INTERACTIVE_MS, `interactive after ${median.toFixed(0)} ms`);
+    for (const e of entries) assert.ok(size(e) <= MAX_TRANSFER, `${e.url}: ${e.transfer} / ${e.body} bytes`);
   });
 
   test('names both runs in every legend and the metrics table; shows only the differing gains', async () => {

@@ -142,14 +142,17 @@ describe('dashboard', () => {
     // A run submitted now is shown while it runs and updates in place.
     const preset = await server.get('/api/presets/long-20s');
     const job = await server.api('/api/runs', {
-      method: 'POST', body: { ...preset, name: 'live-progress', controllers: [preset.controllers[0]] },
+      method: 'POST',
+      body: {
+        ...preset, name: 'live-progress', controllers: [preset.controllers[0]],
+        simulation: { ...preset.simulation, duration: 60 },
+      },
     });
     assert.equal(job.status, 202);
     const live = job.body.run_ids[0];
     await page.goto(`${server.base}/`);
     await page.evaluate(() => { window.sameDocument = true; });
-    const row = page.locator(`tr[data-run="${live}"]`);
-    await row.waitFor();
+    await page.locator(`tr[data-run="${live}"] progress`).waitFor();
     await screenshot(page, 'runs-live');
     await page.locator(`tr[data-run="${live}"][data-status="succeeded"]`).waitFor({ timeout: 180000 });
     assert.ok(await page.evaluate(() => window.sameDocument), 'updated without a reload');

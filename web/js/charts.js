@@ -26,7 +26,8 @@ function tickValues(u, splits, axisIdx, space, incr) {
     const digits = Math.max(0, Math.min(6, -Math.floor(Math.log10(mantissaStep) + 1e-9)));
     return splits.map((v) => (v === 0 ? '0' : v.toExponential(digits)));
   }
-  const decimals = incr > 0 ? Math.max(0, Math.min(8, -Math.floor(Math.log10(incr) + 1e-9))) : 0;
+  let decimals = incr > 0 ? Math.max(0, -Math.floor(Math.log10(incr) + 1e-9)) : 0;
+  while (decimals < 8 && Math.abs(incr * 10 ** decimals - Math.round(incr * 10 ** decimals)) > 1e-6) decimals++;
   return splits.map((v) => v.toFixed(decimals).replace(/^-(0\.?0*)$/, '$1'));
 }
 
@@ -37,13 +38,14 @@ function axisSize(u, values) {
   return Math.max(32, Math.ceil(longest * 6.8) + 12);
 }
 
-/** Keeps a chart as wide as its container. */
-function followWidth(el, resize) {
-  let width = el.clientWidth;
-  const observer = new ResizeObserver(() => {
-    if (el.clientWidth > 0 && el.clientWidth !== width) {
-      width = el.clientWidth;
-      resize(width);
+/** Keeps a chart as wide as its container, created `width` pixels wide. */
+function followWidth(el, width, resize) {
+  let current = width;
+  const observer = new ResizeObserver(([entry]) => {
+    const w = Math.floor(entry.contentRect.width);
+    if (w > 0 && w !== current) {
+      current = w;
+      resize(w);
     }
   });
   observer.observe(el);
@@ -82,13 +84,13 @@ export class TimeGroup {
 /** One quantity against simulated time; one series per run. */
 export class TimeChart {
   /**
-   * @param el container (its width is the chart's width)
-   * @param opts {group, label, unit, height, series: [{label, color}]}
+   * @param el container; the chart follows its width
+   * @param opts {width, height, group, label, unit, series: [{label, color}], data: [t, ...ys]}
    */
-  constructor(el, { group, label, unit, height, series }) {
+  constructor(el, { width, height, group, label, unit, series, data }) {
     this.height = height;
     const opts = {
-      width: el.clientWidth || 320,
+      width,
       height,
       scales: { x: { time: false } },
       series: [
@@ -121,8 +123,8 @@ export class TimeChart {
         }],
       },
     };
-    this.u = new uPlot(opts, [[], ...series.map(() => [])], el);
-    this.observer = followWidth(el, (width) => this.u.setSize({ width, height: this.height }));
+    this.u = new uPlot(opts, data, el);
+    this.observer = followWidth(el, width, (w) => this.u.setSize({ width: w, height: this.height }));
   }
 
   /** Width of the plotting area in CSS pixels. */
@@ -192,13 +194,16 @@ function diamond(ctx, x, y, r) {
  * double-click shows everything again.
  */
 export class PathChart {
-  /** @param opts {maxSize, series: [{label, color, dash, markers}]} */
-  constructor(el, { maxSize, series }) {
+  /**
+   * @param opts {width, maxSize, series: [{label, color, dash, markers}]
+   *   data: [null, [xs, ys], ...] in the order of the series}
+   */
+  constructor(el, { width, maxSize, series, data }) {
     this.maxSize = maxSize;
     this.markers = series.map((s) => (s.markers ? s.color : null));
-    this.extent = [-1, 1, -1, 1];
+    this.extent = extentOf(data);
     this.view = null;
-    const size = Math.min(el.clientWidth || 320, maxSize);
+    const size = Math.min(width, maxSize);
     const opts = {
       mode: 2,
       width: size,
@@ -223,22 +228,12 @@ export class PathChart {
         draw: [(u) => this.drawMarkers(u)],
       },
     };
-    this.u = new uPlot(opts, [null, ...series.map(() => [[], []])], el);
-    this.observer = followWidth(el, (width) => {
-      const s = Math.min(width, this.maxSize);
+    this.u = new uPlot(opts, data, el);
+    this.fit();
+    this.observer = followWidth(el, width, (w) => {
+      const s = Math.min(w, this.maxSize);
       this.u.setSize({ width: s, height: s });
     });
-  }
-
-  get plotWidth() {
-    return this.u.bbox.width / uPlot.pxRatio;
-  }
-
-  /** data: [null, [xs, ys], ...] in the order of the series. */
-  setData(data) {
-    this.extent = extentOf(data);
-    this.u.setData(data, false);
-    this.fit();
   }
 
   /**
@@ -246,7 +241,7 @@ export class PathChart {
    * area; a few passes settle it. `onResize` skips the work when the area is unchanged.
    */
   fit(onResize = false) {
-    if (this.fitting) return;
+    if (!this.u || this.fitting) return;
     this.fitting = true;
     for (let pass = 0; pass < 3; pass++) {
       const { width, height } = this.u.bbox;

@@ -49,8 +49,10 @@ const PATH_MAX_SIZE = 560;
 
 const hasColumn = (run, column) => run.series?.channels?.includes(column) ?? false;
 
-/** Points to ask for: about two per pixel of the plotting area. */
-const pointsFor = (chart) => Math.max(200, Math.round(2 * chart.plotWidth));
+/** Points per channel to ask for: about two per pixel of a plotting area `width` pixels wide. */
+const pointsFor = (width) => Math.max(200, Math.round(2 * width));
+/** Room the y axis takes from a chart's width, before the chart exists to say exactly. */
+const Y_AXIS_ALLOWANCE = 60;
 
 /** One run's series for a set of columns; keeps the whole-run overview for resets. */
 class RunSeries {
@@ -61,11 +63,16 @@ class RunSeries {
     this.overview = null;
   }
 
-  async get(range, maxPoints) {
+  /**
+   * The series over `range` (null: all of it) with about `points` samples of each channel. The
+   * server keeps, in each of max_points / (2 * channels) buckets, the rows where a channel is
+   * lowest and highest: so many buckets need max_points = points * channels.
+   */
+  async get(range, points) {
     // A full-resolution overview already holds every sample of any range.
     if (this.overview && (!range || !this.overview.decimated)) return this.overview;
     const res = await api.series(this.run.id, {
-      channels: this.columns, t0: range?.[0], t1: range?.[1], maxPoints,
+      channels: this.columns, t0: range?.[0], t1: range?.[1], maxPoints: points * this.columns.length,
     }, { signal: this.signal });
     if (!range) this.overview = res;
     return res;
@@ -81,50 +88,85 @@ function figureSection(id, title, note) {
     h('h3', {}, title), note && h('p', { class: 'figure-note' }, note));
 }
 
-/** A figure of time charts, one chart per quantity, sharing the page's time group. */
-class TimeFigure {
-  constructor(parent, def, entries, group, signal) {
+/**
+ * What the time figures and the path figure share: the runs' series sources and the order of
+ * work that makes a page interactive soon. The empty figure is laid out first (its width says
+ * how many points to ask for, and it keeps its place on the page), then the data is fetched,
+ * and each chart is created with its data, so that it draws once.
+ */
+class Figure {
+  constructor(entries, columnsOf, signal) {
     this.entries = entries;
-    this.sources = new Map(entries.map((e) => [e.run.id,
-      new RunSeries(e.run, def.charts.map((c) => c.column), signal)]));
-    const cols = def.charts.length === 4 ? 2 : Math.min(def.charts.length, 3);
-    const grid = h('div', { class: `chart-grid cols-${cols}` });
-    const section = figureSection(def.id, def.title);
-    section.append(grid);
-    parent.append(section);
-    this.charts = def.charts.map((c) => {
-      const holder = h('div', { class: 'chart', 'data-column': c.column });
-      grid.append(holder);
-      const runs = entries.filter((e) => hasColumn(e.run, c.column));
-      return {
-        column: c.column,
-        runs,
-        chart: new TimeChart(holder, {
-          group, label: c.label, unit: c.unit, height: CHART_HEIGHT,
-          series: runs.map((e) => ({ label: runTitle(e.run), color: e.color })),
-        }),
-      };
-    });
-    this.seq = 0;
+    this.sources = new Map(entries.map((e) => [e.run.id, new RunSeries(e.run, columnsOf(e), signal)]));
+    this.widths = [];
   }
 
-  async load(range) {
-    const seq = ++this.seq;
-    const maxPoints = pointsFor(this.charts[0].chart);
-    const results = new Map(await Promise.all(this.entries.map(async (e) =>
-      [e.run.id, await this.sources.get(e.run.id).get(range, maxPoints)])));
-    if (seq !== this.seq) return;
-    for (const { column: name, runs, chart } of this.charts) {
-      const tables = runs.map((e) => {
-        const res = results.get(e.run.id);
-        return [res.data[0], column(res, name)];
-      });
-      chart.setData(tables.length === 1 ? tables[0] : uPlot.join(tables), range);
-    }
+  /** Reads the widths of the laid-out figure (call for all figures before changing the page). */
+  measure() {
+    this.widths = this.holders.map((el) => el.clientWidth);
+  }
+
+  /** Fetches every run for `range` (null: all of it); resolves to a Map run id -> response. */
+  async fetch(range, points) {
+    return new Map(await Promise.all(this.entries.map(async (e) =>
+      [e.run.id, await this.sources.get(e.run.id).get(range, points)])));
+  }
+
+  /** Fetches and shows the whole run. */
+  async first() {
+    this.show(await this.fetch(null, this.firstPoints()), null);
   }
 
   destroy() {
-    for (const { chart } of this.charts) chart.destroy();
+    for (const chart of this.charts) chart?.destroy();
+  }
+}
+
+/** A figure of time charts, one chart per quantity, sharing the page's time group. */
+class TimeFigure extends Figure {
+  constructor(parent, def, entries, group, signal) {
+    super(entries, () => def.charts.map((c) => c.column), signal);
+    this.group = group;
+    this.specs = def.charts.map((c) => ({ ...c, runs: entries.filter((e) => hasColumn(e.run, c.column)) }));
+    this.holders = def.charts.map((c) => h('div', {
+      class: 'chart', 'data-column': c.column, style: `min-height:${CHART_HEIGHT}px`,
+    }));
+    const cols = def.charts.length === 4 ? 2 : Math.min(def.charts.length, 3);
+    const section = figureSection(def.id, def.title);
+    section.append(h('div', { class: `chart-grid cols-${cols}` }, this.holders));
+    parent.append(section);
+    this.charts = [];
+    this.seq = 0;
+  }
+
+  firstPoints() {
+    return pointsFor(this.widths[0] - Y_AXIS_ALLOWANCE);
+  }
+
+  /** Fetches and shows `range` (null: the whole run), for as many points as the chart is wide. */
+  async load(range) {
+    const seq = ++this.seq;
+    const results = await this.fetch(range, pointsFor(this.charts[0].plotWidth));
+    if (seq === this.seq) this.show(results, range);
+  }
+
+  show(results, range) {
+    this.specs.forEach((spec, i) => {
+      const tables = spec.runs.map((e) => {
+        const res = results.get(e.run.id);
+        return [res.data[0], column(res, spec.column)];
+      });
+      const data = tables.length === 1 ? tables[0] : uPlot.join(tables);
+      if (this.charts[i]) {
+        this.charts[i].setData(data, range);
+        return;
+      }
+      this.charts[i] = new TimeChart(this.holders[i], {
+        width: this.widths[i], height: CHART_HEIGHT, group: this.group, data,
+        label: spec.label, unit: spec.unit,
+        series: spec.runs.map((e) => ({ label: runTitle(e.run), color: e.color })),
+      });
+    });
   }
 }
 
@@ -132,49 +174,52 @@ class TimeFigure {
  * Fig. 5: the desired path (solid green; one per distinct reference), each run's actual path
  * (dashed, in the run's colour), a star where each run starts and a diamond where it ends.
  */
-class PathFigure {
+class PathFigure extends Figure {
   constructor(parent, entries, signal) {
     const references = new Map();
     for (const e of entries) {
       const key = JSON.stringify([e.run.scenario?.reference, e.run.scenario?.simulation?.duration]);
       if (!references.has(key)) references.set(key, e);
     }
-    this.desired = [...references.values()];
-    this.entries = entries;
-    this.sources = new Map(entries.map((e) => [e.run.id, new RunSeries(e.run,
-      this.desired.includes(e) ? PATH_COLUMNS : PATH_COLUMNS.slice(0, 2), signal)]));
+    const desired = [...references.values()];
+    super(entries, (e) => (desired.includes(e) ? PATH_COLUMNS : PATH_COLUMNS.slice(0, 2)), signal);
+    this.desired = desired;
     const section = figureSection('fig5', 'Fig. 5 — path in the plane',
       'Desired path (solid green), actual paths (dashed); ★ start, ◆ end. Equal scales on both '
       + 'axes; drag to zoom a box.');
-    const holder = h('div', { class: 'chart path-chart', 'data-column': 'path' });
-    section.append(holder);
+    this.holders = [h('div', { class: 'chart path-chart', 'data-column': 'path' })];
+    section.append(this.holders[0]);
     parent.append(section);
+    this.charts = [];
+  }
+
+  measure() {
+    super.measure();
+    this.holders[0].style.minHeight = `${Math.min(this.widths[0], PATH_MAX_SIZE)}px`;
+  }
+
+  firstPoints() {
+    return pointsFor(Math.min(this.widths[0], PATH_MAX_SIZE) - Y_AXIS_ALLOWANCE);
+  }
+
+  show(results) {
+    const pair = (res, x, y) => [column(res, x), column(res, y)];
     const desiredLabel = (e) => (this.desired.length > 1 ? `desired path of #${e.run.id}` : 'desired path');
-    this.chart = new PathChart(holder, {
+    this.charts = [new PathChart(this.holders[0], {
+      width: this.widths[0],
       maxSize: PATH_MAX_SIZE,
       series: [
         ...this.desired.map((e) => ({ label: desiredLabel(e), color: DESIRED_COLOR })),
-        ...entries.map((e) => ({
+        ...this.entries.map((e) => ({
           label: runTitle(e.run), color: e.color, dash: [7, 4], markers: true,
         })),
       ],
-    });
-  }
-
-  async load() {
-    const maxPoints = pointsFor(this.chart);
-    const results = new Map(await Promise.all(this.entries.map(async (e) =>
-      [e.run.id, await this.sources.get(e.run.id).get(null, maxPoints)])));
-    const pair = (res, x, y) => [column(res, x), column(res, y)];
-    this.chart.setData([
-      null,
-      ...this.desired.map((e) => pair(results.get(e.run.id), 'q_d.x', 'q_d.y')),
-      ...this.entries.map((e) => pair(results.get(e.run.id), 'q.x', 'q.y')),
-    ]);
-  }
-
-  destroy() {
-    this.chart.destroy();
+      data: [
+        null,
+        ...this.desired.map((e) => pair(results.get(e.run.id), 'q_d.x', 'q_d.y')),
+        ...this.entries.map((e) => pair(results.get(e.run.id), 'q.x', 'q.y')),
+      ],
+    })];
   }
 }
 
@@ -188,14 +233,17 @@ export class FigureBoard {
       + 'zoom together and fetch full detail), double-click to reset.'));
     const group = new TimeGroup();
     const usable = (def) => entries.filter((e) => def.charts.some((c) => hasColumn(e.run, c.column)));
+    const withPath = entries.filter((e) => PATH_COLUMNS.every((c) => hasColumn(e.run, c)));
     this.time = [];
     this.path = null;
     for (const def of TIME_FIGURES) {
       const members = usable(def);
       if (members.length) this.time.push(new TimeFigure(parent, def, members, group, signal));
-      const withPath = entries.filter((e) => PATH_COLUMNS.every((c) => hasColumn(e.run, c)));
       if (def.id === 'fig4' && withPath.length) this.path = new PathFigure(parent, withPath, signal);
     }
+    this.figures = [...this.time, this.path].filter(Boolean);
+    for (const f of this.figures) f.measure();
+
     this.unsubscribe = group.subscribe((range) => {
       if (range) parent.dataset.range = range.map((t) => t.toFixed(4)).join(',');
       else delete parent.dataset.range;
@@ -204,11 +252,10 @@ export class FigureBoard {
     // `data-ready` and the performance mark tell readers (and the browser tests) that every
     // chart has drawn.
     delete parent.dataset.ready;
-    this.ready = Promise.all([...this.time, this.path].filter(Boolean).map((f) => f.load(null)))
-      .then(() => {
-        parent.dataset.ready = 'true';
-        performance.mark('nonholo:figures-ready');
-      });
+    this.ready = Promise.all(this.figures.map((f) => f.first())).then(() => {
+      parent.dataset.ready = 'true';
+      performance.mark('nonholo:figures-ready');
+    });
     this.parent = parent;
   }
 
@@ -216,7 +263,7 @@ export class FigureBoard {
     delete this.parent.dataset.ready;
     delete this.parent.dataset.range;
     this.unsubscribe();
-    for (const f of [...this.time, this.path]) f?.destroy();
+    for (const f of this.figures) f.destroy();
   }
 }
 

@@ -47,13 +47,15 @@ export async function comparePage(ctx) {
   const ended = new Map();
   ctx.onLeave(() => board?.destroy());
 
-  // The compare summaries carry no scenario or series description: read each run once it
-  // has ended (it never changes after that).
-  async function withDetails(runs) {
-    await Promise.all(runs.filter((r) => !isActive(r) && ended.get(r.id)?.status !== r.status)
-      .map(async (r) => ended.set(r.id, await api.run(r.id, { signal: ctx.signal }))));
+  // The compare summaries carry no scenario or series description: read each run in full
+  // (once it has ended it never changes). The first time, alongside the comparison.
+  async function details(runs) {
+    const stale = runs.filter((r) => !isActive(r) && ended.get(r.id)?.status !== r.status);
+    await Promise.all(stale.map(async (r) => ended.set(r.id, await api.run(r.id, { signal: ctx.signal }))));
     return runs.map((r) => (isActive(r) ? r : ended.get(r.id)));
   }
+  const prefetch = (id) => api.run(id, { signal: ctx.signal })
+    .then((run) => { if (!isActive(run)) ended.set(id, run); });
 
   function render({ runs, parameters }) {
     const byId = new Map(runs.map((r) => [r.id, r]));
@@ -78,10 +80,13 @@ export async function comparePage(ctx) {
         parameterTable(entries, parameters ?? [])));
   }
 
+  let first = true;
   await poll(ctx, POLL_MS, async () => {
-    const { runs, parameters } = await api.compare(ids, { signal: ctx.signal });
+    const [{ runs, parameters }] = await Promise.all([
+      api.compare(ids, { signal: ctx.signal }), ...(first ? ids.map(prefetch) : [])]);
+    first = false;
     notice.replaceChildren();
-    render({ runs: await withDetails(runs), parameters });
+    render({ runs: await details(runs), parameters });
     return runs.some(isActive);
   }, (err) => replace(notice, errorBox(err)))();
 }

@@ -10,6 +10,7 @@ import { confirmDialog, errorBox, poll } from '../ui.js';
 
 const PAGE_SIZE = 20;
 const POLL_MS = 1000;
+const NORMS = [['e_q', '‖e_q‖'], ['e_u', '‖e_u‖'], ['tau', '‖τ‖']];
 
 function runDuration(run) {
   return run.timings?.run_s ?? secondsBetween(run.started_at, run.finished_at);
@@ -47,7 +48,7 @@ export async function runsListPage(ctx) {
     h('thead', {}, h('tr', {},
       h('th', { scope: 'col' }, h('span', { class: 'sr-only' }, 'select')),
       ['run', 'controller', 'status', 'created', 'duration'].map((t) => h('th', { scope: 'col' }, t)),
-      ['‖e_q‖', '‖e_u‖', '‖τ‖'].map((t) => h('th', { scope: 'col', class: 'num', title: 'Table I norm' }, t)),
+      NORMS.map(([, label]) => h('th', { scope: 'col', class: 'num', title: 'Table I norm' }, label)),
       h('th', { scope: 'col' }, h('span', { class: 'sr-only' }, 'actions')))),
     tbody));
 
@@ -72,14 +73,15 @@ export async function runsListPage(ctx) {
       },
     });
     return h('tr', { 'data-run': run.id, 'data-status': run.status },
-      h('td', {}, box),
-      h('td', {}, h('a', { href: `/runs/${run.id}` }, `#${run.id} ${run.name}`)),
-      h('td', {}, controllerName(run)),
-      h('td', {}, statusCell(run)),
-      h('td', { class: 'nowrap' }, dateTime(run.created_at)),
-      h('td', { class: 'nowrap' }, duration(runDuration(run))),
-      ['e_q', 'e_u', 'tau'].map((k) => h('td', { class: 'num', 'data-metric': `table1.${k}` }, fixed(t1?.[k]))),
-      h('td', {}, h('button', {
+      h('td', { class: 'select' }, box),
+      h('td', { class: 'name' }, h('a', { href: `/runs/${run.id}` }, `#${run.id} ${run.name}`)),
+      h('td', { class: 'controller' }, controllerName(run)),
+      h('td', { class: 'status' }, statusCell(run)),
+      h('td', { class: 'created nowrap' }, dateTime(run.created_at)),
+      h('td', { class: 'duration nowrap' }, duration(runDuration(run))),
+      NORMS.map(([k, label]) => h('td', { class: 'num', 'data-metric': `table1.${k}`, 'data-label': label },
+        fixed(t1?.[k]))),
+      h('td', { class: 'actions' }, h('button', {
         type: 'button', class: 'danger small', onclick: () => removeRun(run),
       }, 'Delete')));
   }
