@@ -45,6 +45,7 @@ export const api = {
   /** {runs: [...], next_cursor} newest first; filters: limit, cursor, status, controller, q. */
   runs: (filters, opts) => request('GET', `/api/runs${query(filters)}`, opts),
   run: (id, opts) => request('GET', `/api/runs/${id}`, opts),
+  job: (id, opts) => request('GET', `/api/jobs/${id}`, opts),
   /** Columnar series; `channels` is a list of column or group names. */
   series: (id, { channels, t0, t1, maxPoints }, opts) => request('GET', `/api/runs/${id}/series${
     query({ channels: channels.join(','), t0, t1, max_points: maxPoints })}`, opts),

@@ -35,7 +35,7 @@ function tickValues(u, splits, axisIdx, space, incr) {
 function axisSize(u, values) {
   if (!values) return 40;
   const longest = values.reduce((n, v) => Math.max(n, String(v ?? '').length), 0);
-  return Math.max(32, Math.ceil(longest * 6.8) + 12);
+  return Math.max(36, Math.ceil(longest * 7) + 18);
 }
 
 /** Keeps a chart as wide as its container, created `width` pixels wide. */

@@ -60,9 +60,11 @@ export async function comparePage(ctx) {
   function render({ runs, parameters }) {
     const byId = new Map(runs.map((r) => [r.id, r]));
     const entries = ids.filter((id) => byId.has(id)).map((id, i) => ({ run: byId.get(id), color: runColor(i) }));
-    replace(head, h('div', { class: 'page-head' }, h('h1', {}, `Compare ${entries.length} runs`)),
-      runList(entries));
     const done = entries.filter((e) => !isActive(e.run));
+    replace(head, h('div', { class: 'page-head' }, h('h1', {}, `Compare ${entries.length} runs`)),
+      runList(entries), done.length < entries.length
+        && h('p', { class: 'card muted' }, 'The figures and metrics fill in as the runs finish.'));
+    document.title = `Compare ${entries.map((e) => `#${e.run.id}`).join(', ')} · nonholo`;
     const key = done.map((e) => `${e.run.id}:${e.run.status}`).join(',');
     if (key === plotted) return;
     plotted = key;

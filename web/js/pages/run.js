@@ -37,8 +37,10 @@ export async function runPage(ctx) {
   let shownStatus = null;
   ctx.onLeave(() => board?.destroy());
 
+  let jobRuns = null;
   const actions = (run) => h('div', { class: 'actions' },
-    h('a', { class: 'button', href: `/compare?runs=${run.id}` }, 'Compare…'),
+    jobRuns?.length > 1 && h('a', { class: 'button', href: `/compare?runs=${jobRuns.join(',')}` },
+      `Compare the ${jobRuns.length} runs of its job`),
     h('a', { class: 'button', href: downloads.csv(run.id), download: `run-${run.id}.csv` }, 'CSV'),
     h('a', { class: 'button', href: downloads.json(run.id), download: `run-${run.id}.json` }, 'JSON'),
     isActive(run) && h('button', { type: 'button', onclick: () => cancel(run) }, 'Cancel'),
@@ -63,12 +65,12 @@ export async function runPage(ctx) {
       isActive(run) && h('p', { class: 'card muted' },
         `This run is ${run.status}; its figures and metrics appear when it finishes.`),
       figures,
+      h('section', { class: 'card' }, h('h2', {}, 'Metrics'),
+        run.metrics ? metricsTable([{ run, color: runColor(0) }])
+          : h('p', { class: 'muted' }, 'No metrics for this run.')),
       h('div', { class: 'columns' },
-        h('section', { class: 'card' }, h('h2', {}, 'Metrics'),
-          run.metrics ? metricsTable([{ run, color: runColor(0) }])
-            : h('p', { class: 'muted' }, 'No metrics for this run.')),
-        h('section', { class: 'card' }, h('h2', {}, 'Assumptions'), assumptionReport(run),
-          h('h2', {}, 'Timings'), timings(run))),
+        h('section', { class: 'card' }, h('h2', {}, 'Assumptions'), assumptionReport(run)),
+        h('section', { class: 'card' }, h('h2', {}, 'Timings'), timings(run))),
       h('section', { class: 'card' }, scenarioBlock(run)));
     if (hasSeries(run)) {
       board = new FigureBoard(figures, [{ run, color: runColor(0) }], { signal: ctx.signal });
@@ -98,6 +100,8 @@ export async function runPage(ctx) {
 
   const refresh = poll(ctx, POLL_MS, async () => {
     const run = await api.run(id, { signal: ctx.signal });
+    jobRuns ??= (await api.job(run.job_id, { signal: ctx.signal })).runs.map((r) => r.id);
+    document.title = `#${run.id} ${run.name} · nonholo`;
     renderHead(run);
     if (run.status !== shownStatus) {
       shownStatus = run.status;

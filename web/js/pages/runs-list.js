@@ -86,6 +86,18 @@ export async function runsListPage(ctx) {
       }, 'Delete')));
   }
 
+  // Rows whose run has not changed are kept, so that a poll does not swap a row under the
+  // reader's pointer; those of running runs are drawn again.
+  const rows = new Map();
+  function currentRow(run) {
+    const key = JSON.stringify([run.status, run.progress, run.metrics?.table1, run.timings]);
+    const kept = rows.get(run.id);
+    if (kept?.key === key) return kept.el;
+    const el = row(run);
+    rows.set(run.id, { key, el });
+    return el;
+  }
+
   function render() {
     const filtered = Object.values(filters).some(Boolean);
     if (!runs.length) {
@@ -101,7 +113,7 @@ export async function runsListPage(ctx) {
     } else {
       table.hidden = false;
       message.replaceChildren();
-      tbody.replaceChildren(...runs.map(row));
+      tbody.replaceChildren(...runs.map(currentRow));
     }
     replace(pager,
       h('button', { type: 'button', disabled: !cursor, onclick: () => goTo(newer.pop() ?? '') }, '← Newer'),
