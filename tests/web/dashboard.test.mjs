@@ -47,6 +47,14 @@ describe('dashboard', () => {
     assert.match(await empty.innerText(), /No runs yet/);
     assert.equal(await empty.getByRole('link', { name: 'New run' }).getAttribute('href'), '/new');
     await screenshot(page, 'runs-empty');
+    // index.html preloads every module the dashboard loads, so they arrive in one round.
+    const { loaded, preloaded } = await page.evaluate(() => ({
+      loaded: performance.getEntriesByType('resource').map((e) => new URL(e.name).pathname)
+        .filter((p) => p.startsWith('/js/') && p !== '/js/main.js').sort(),
+      preloaded: [...document.querySelectorAll('link[rel="modulepreload"]')]
+        .map((l) => new URL(l.href).pathname).sort(),
+    }));
+    assert.deepEqual(loaded, preloaded);
   });
 
   test('the paper preset submitted from New run: figures, metrics and the assumption warning', async () => {

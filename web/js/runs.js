@@ -44,10 +44,9 @@ export function runChip(run, color) {
     h('span', { class: 'swatch', style: `background:${color}` }), runTitle(run));
 }
 
-/** Why a run failed and how far it got, or null. */
+/** Why a run ended early and how far it got ("diverged at t = 0.0920 s"), or null. */
 export function failureText(run) {
   if (!run.error) return null;
-  const { reason, message, t_reached: t } = run.error;
-  const at = Number.isFinite(t) ? ` at t = ${t.toFixed(4)} s` : '';
-  return `${reason || run.status}${at}${message ? `: ${message}` : ''}`;
+  const { reason, t_reached: t } = run.error;
+  return `${reason || run.status}${Number.isFinite(t) ? ` at t = ${t.toFixed(4)} s` : ''}`;
 }

@@ -59,8 +59,9 @@ export async function runPage(ctx) {
     const failure = failureText(run);
     const figures = h('div', { class: 'figures' });
     replace(body,
-      failure && h('div', { class: 'error-box', role: 'alert', 'data-failure': run.error?.reason },
-        h('strong', {}, `This run ${run.status}: `), failure,
+      failure && h('div', { class: 'error-box', role: 'alert', 'data-failure': run.error.reason },
+        h('strong', {}, `This run ${run.status === 'failed' ? 'failed' : `was ${run.status}`}: ${failure}.`),
+        run.error.message && h('p', {}, run.error.message),
         hasSeries(run) && h('p', {}, 'The figures show what was recorded up to that time.')),
       isActive(run) && h('p', { class: 'card muted' },
         `This run is ${run.status}; its figures and metrics appear when it finishes.`),
