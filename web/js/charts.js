@@ -26,8 +26,9 @@ function tickValues(u, splits, axisIdx, space, incr) {
     const digits = Math.max(0, Math.min(6, -Math.floor(Math.log10(mantissaStep) + 1e-9)));
     return splits.map((v) => (v === 0 ? '0' : v.toExponential(digits)));
   }
+  const exact = (d) => Math.abs(incr * 10 ** d - Math.round(incr * 10 ** d)) < 1e-6;
   let decimals = incr > 0 ? Math.max(0, -Math.floor(Math.log10(incr) + 1e-9)) : 0;
-  while (decimals < 8 && Math.abs(incr * 10 ** decimals - Math.round(incr * 10 ** decimals)) > 1e-6) decimals++;
+  while (decimals < 8 && !exact(decimals)) decimals++;
   return splits.map((v) => v.toFixed(decimals).replace(/^-(0\.?0*)$/, '$1'));
 }
 
@@ -61,7 +62,6 @@ let groups = 0;
 export class TimeGroup {
   constructor() {
     this.key = `nonholo-time-${++groups}`;
-    this.range = null;
     this.listeners = new Set();
   }
 
@@ -71,12 +71,10 @@ export class TimeGroup {
   }
 
   zoom(t0, t1) {
-    this.range = [t0, t1];
-    for (const fn of this.listeners) fn(this.range);
+    for (const fn of this.listeners) fn([t0, t1]);
   }
 
   reset() {
-    this.range = null;
     for (const fn of this.listeners) fn(null);
   }
 }
@@ -110,7 +108,7 @@ export class TimeChart {
         // every chart refetches its data for the new range.
         sync: { key: group.key, filters: { pub: (type) => type === 'mousemove' } },
         drag: { x: true, y: false, setScale: false },
-        bind: { dblclick: () => () => { group.reset(); return null; } },
+        bind: { dblclick: () => () => group.reset() },
       },
       hooks: {
         setSelect: [(u) => {
@@ -219,7 +217,7 @@ export class PathChart {
       cursor: {
         drag: { x: true, y: true, setScale: false },
         points: { show: false },
-        bind: { dblclick: () => () => { this.view = null; this.fit(); return null; } },
+        bind: { dblclick: () => () => { this.view = null; this.fit(); } },
       },
       hooks: {
         setSelect: [(u) => this.zoomToSelection(u)],
