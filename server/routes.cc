@@ -863,8 +863,10 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
       end = static_cast<std::size_t>(std::min(last, static_cast<double>(rows - 1))) + 1;
     }
   }
-  const std::vector<std::vector<double>> data = store.ReadSeries(run.id, columns, begin, end);
-  const std::size_t got = data.empty() ? 0 : data[0].size();
+  const std::vector<Store::Column> data = store.ReadColumns(run.id, rows, columns);
+  end = std::min(end, data.empty() ? 0 : data[0]->size());
+  begin = std::min(begin, end);
+  const std::size_t got = end - begin;
 
   std::string body;
   if (csv) {
@@ -873,13 +875,14 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
       body += (i ? "," : "") + run.series_names[columns[i]];
     }
     body += '\n';
-    for (std::size_t r = 0; r < got; ++r) {
+    for (std::size_t r = begin; r < end; ++r) {
       for (std::size_t i = 0; i < data.size(); ++i) {
         if (i) body += ',';
-        if (std::isfinite(data[i][r])) {
-          AppendJsonNumber(body, data[i][r]);
+        const double v = (*data[i])[r];
+        if (std::isfinite(v)) {
+          AppendJsonNumber(body, v);
         } else {
-          body += std::isnan(data[i][r]) ? "nan" : data[i][r] > 0 ? "inf" : "-inf";
+          body += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
         }
       }
       body += '\n';
@@ -890,15 +893,16 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
   }
 
   std::vector<const std::vector<double>*> channel_data;
-  for (std::size_t i = 1; i < data.size(); ++i) channel_data.push_back(&data[i]);
-  const std::vector<std::size_t> keep = DecimateMinMax(channel_data, 0, got, max_points);
+  for (std::size_t i = 1; i < data.size(); ++i) channel_data.push_back(data[i].get());
+  const std::vector<std::size_t> keep = DecimateMinMax(channel_data, begin, end, max_points);
+  const std::vector<double>& t = *data[0];
   body.reserve(keep.size() * columns.size() * 22 + 512);
   body += "{\"run\":" + std::to_string(run.id) + ",\"rate\":";
   AppendJsonNumber(body, rate);
   body += ",\"t0\":";
-  AppendJsonNumber(body, got ? data[0].front() : 0.0);
+  AppendJsonNumber(body, got ? t[begin] : 0.0);
   body += ",\"t1\":";
-  AppendJsonNumber(body, got ? data[0].back() : 0.0);
+  AppendJsonNumber(body, got ? t[end - 1] : 0.0);
   body += ",\"window_rows\":" + std::to_string(got) + ",\"rows\":" + std::to_string(keep.size());
   body += std::string(",\"decimated\":") + (keep.size() < got ? "true" : "false");
   body += ",\"columns\":[";
@@ -919,7 +923,7 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
     body += '[';
     for (std::size_t k = 0; k < keep.size(); ++k) {
       if (k) body += ',';
-      AppendJsonNumber(body, data[i][keep[k]]);
+      AppendJsonNumber(body, (*data[i])[keep[k]]);
     }
     body += ']';
   }

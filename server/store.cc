@@ -98,7 +98,12 @@ class Connection {
     Exec("PRAGMA busy_timeout = 10000");
     Exec("PRAGMA foreign_keys = ON");
     Exec("PRAGMA synchronous = FULL");
-    if (reader) Exec("PRAGMA query_only = ON");
+    if (reader) {
+      Exec("PRAGMA query_only = ON");
+      // Series chunks are read in bulk: map the file instead of one pread per page.
+      Exec("PRAGMA mmap_size = 1073741824");
+      Exec("PRAGMA cache_size = -16384");
+    }
   }
   ~Connection() {
     for (auto& [sql, stmt] : cache_) sqlite3_finalize(stmt);
@@ -580,6 +585,19 @@ bool Store::CancelQueued(std::int64_t run_id, std::int64_t now_ms) {
 }
 
 bool Store::DeleteRun(std::int64_t run_id) {
+  {
+    std::lock_guard lock(cache_mutex_);
+    for (auto it = cache_order_.begin(); it != cache_order_.end();) {
+      if (it->first != run_id) {
+        ++it;
+        continue;
+      }
+      auto entry = cache_.find(*it);
+      cache_bytes_ -= entry->second.column->size() * sizeof(double);
+      cache_.erase(entry);
+      it = cache_order_.erase(it);
+    }
+  }
   std::lock_guard lock(write_mutex_);
   Connection& w = *writer_;
   WriteTransaction tx(w);
@@ -639,9 +657,9 @@ std::vector<std::vector<double>> Store::ReadSeries(std::int64_t run_id,
   const std::size_t offset = row_begin - first_chunk * kChunkRows;
   Lease c = Reader();
   ReadTransaction tx(*c);
-  std::vector<double> decoded;
   for (std::size_t i = 0; i < columns.size(); ++i) {
-    decoded.clear();
+    std::vector<double>& decoded = out[i];
+    decoded.reserve((last_chunk - first_chunk + 1) * kChunkRows);
     Statement s = c->Prepare(
         "SELECT format, data FROM series_chunks WHERE run_id = ? AND col = ? "
         "AND chunk BETWEEN ? AND ? ORDER BY chunk");
@@ -656,8 +674,47 @@ std::vector<std::vector<double>> Store::ReadSeries(std::int64_t run_id,
     }
     const std::size_t begin = std::min(offset, decoded.size());
     const std::size_t end = std::min(offset + (row_end - row_begin), decoded.size());
-    out[i].assign(decoded.begin() + static_cast<std::ptrdiff_t>(begin),
-                  decoded.begin() + static_cast<std::ptrdiff_t>(end));
+    decoded.resize(end);
+    decoded.erase(decoded.begin(), decoded.begin() + static_cast<std::ptrdiff_t>(begin));
+  }
+  return out;
+}
+
+std::vector<Store::Column> Store::ReadColumns(std::int64_t run_id, std::size_t rows,
+                                              const std::vector<int>& columns) {
+  std::vector<Column> out(columns.size());
+  std::vector<int> missing;
+  {
+    std::lock_guard lock(cache_mutex_);
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      auto it = cache_.find({run_id, columns[i]});
+      if (it == cache_.end()) {
+        missing.push_back(columns[i]);
+        continue;
+      }
+      cache_order_.splice(cache_order_.begin(), cache_order_, it->second.age);
+      out[i] = it->second.column;
+    }
+  }
+  if (missing.empty()) return out;
+  std::vector<std::vector<double>> read = ReadSeries(run_id, missing, 0, rows);
+  std::lock_guard lock(cache_mutex_);
+  for (std::size_t m = 0; m < missing.size(); ++m) {
+    auto column = std::make_shared<const std::vector<double>>(std::move(read[m]));
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      if (columns[i] == missing[m]) out[i] = column;
+    }
+    const ColumnKey key{run_id, missing[m]};
+    if (cache_.contains(key)) continue;
+    cache_order_.push_front(key);
+    cache_.emplace(key, CacheEntry{column, cache_order_.begin()});
+    cache_bytes_ += column->size() * sizeof(double);
+  }
+  while (cache_bytes_ > kColumnCacheBytes && !cache_order_.empty()) {
+    auto it = cache_.find(cache_order_.back());
+    cache_bytes_ -= it->second.column->size() * sizeof(double);
+    cache_.erase(it);
+    cache_order_.pop_back();
   }
   return out;
 }

@@ -6,11 +6,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <list>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "engine/simulation.h"
@@ -182,6 +184,17 @@ class Store {
   std::vector<std::vector<double>> ReadSeries(std::int64_t run_id, const std::vector<int>& columns,
                                               std::size_t row_begin, std::size_t row_end);
 
+  /// A whole stored column, decoded; shared and immutable.
+  using Column = std::shared_ptr<const std::vector<double>>;
+  /// The whole stored columns `columns` of an ended run with `rows` stored rows (its
+  /// series_rows). Decoded columns are kept in a cache of at most kColumnCacheBytes (least
+  /// recently used first out), since ended runs never change; DeleteRun drops a run's entries.
+  std::vector<Column> ReadColumns(std::int64_t run_id, std::size_t rows,
+                                  const std::vector<int>& columns);
+
+  /// Bytes of decoded columns the cache keeps.
+  static constexpr std::size_t kColumnCacheBytes = 128u << 20;
+
   /// Result of `PRAGMA integrity_check` ("ok" when healthy).
   std::string IntegrityCheck();
 
@@ -195,6 +208,21 @@ class Store {
   std::unique_ptr<Connection> writer_;                // guarded by write_mutex_
   std::mutex pool_mutex_;                             // guards readers_
   std::vector<std::unique_ptr<Connection>> readers_;  // idle reader connections
+
+  using ColumnKey = std::pair<std::int64_t, int>;  // run id, column
+  struct ColumnKeyHash {
+    std::size_t operator()(const ColumnKey& k) const {
+      return std::hash<std::int64_t>()(k.first * 1024 + k.second);
+    }
+  };
+  struct CacheEntry {
+    Column column;
+    std::list<ColumnKey>::iterator age;
+  };
+  std::mutex cache_mutex_;            // guards the three below
+  std::list<ColumnKey> cache_order_;  // most recently used first
+  std::unordered_map<ColumnKey, CacheEntry, ColumnKeyHash> cache_;
+  std::size_t cache_bytes_ = 0;
 };
 
 }  // namespace nonholo

@@ -63,10 +63,11 @@ class ApiTest : public ::testing::Test {
   }
   std::int64_t CountRuns() { return server_->store().CountStates().total; }
   void WaitUntilRunning(std::int64_t id) {
-    for (int i = 0; i < 3000 && !server_->service().Progress(id); ++i) {
+    const auto running = [&] { return server_->store().GetRun(id)->state == RunState::kRunning; };
+    for (int i = 0; i < 3000 && !running(); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    ASSERT_TRUE(server_->service().Progress(id));
+    ASSERT_TRUE(running());
   }
 };
 

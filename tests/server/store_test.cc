@@ -151,6 +151,14 @@ TEST(Store, FinishWritesSeriesMetricsAndStatusTogether) {
   // Past the end: clipped.
   EXPECT_EQ(store.ReadSeries(id, {1}, series.rows() - 2, series.rows() + 50)[0].size(), 2u);
   EXPECT_FALSE(store.FinishRun(id, end));  // already finished
+
+  // Whole decoded columns, served from the cache the second time; gone with the run.
+  const std::vector<Store::Column> cols = store.ReadColumns(id, series.rows(), {1, 0});
+  EXPECT_EQ(*cols[0], series.columns[1]);
+  EXPECT_EQ(*cols[1], series.columns[0]);
+  EXPECT_EQ(store.ReadColumns(id, series.rows(), {1})[0], cols[0]);  // the same object
+  ASSERT_TRUE(store.DeleteRun(id));
+  EXPECT_TRUE(store.ReadColumns(id, series.rows(), {1})[0]->empty());
 }
 
 TEST(Store, DeleteRemovesRunSeriesAndFinallyTheJob) {
