@@ -50,7 +50,7 @@ void ClosedLoop::Derivative(double t, const double* x, double* dxdt) const {
   dx << qdot, SolveSmall(red.Mbar, force), control.zdot;
 }
 
-void ClosedLoop::Observe(double t, const double* x, LoopSample* s) const {
+void ClosedLoop::Observe(double t, const double* x, bool all, LoopSample* s) const {
   s->t = t;
   s->q = Eigen::Map<const Eigen::VectorXd>(x, n_);
   s->u = Eigen::Map<const Eigen::VectorXd>(x + n_, r_);
@@ -62,6 +62,7 @@ void ClosedLoop::Observe(double t, const double* x, LoopSample* s) const {
   s->e_u = s->u - s->ref.u;
   s->xi_norm = std::sqrt(s->e_u.squaredNorm() + s->e_q.squaredNorm() + s->e_qdot.squaredNorm());
   controller_.Evaluate(t, Measurement{s->q, s->qdot}, s->ref, s->z, &s->control);
+  if (!all) return;
   s->tau_d = Disturbance(t);
   s->constraint = (plant_.A(s->q) * s->qdot).norm();
 }

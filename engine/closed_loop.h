@@ -42,8 +42,10 @@ class ClosedLoop {
   Vec Disturbance(double t) const;
   /// x' = f(t, x). x and dxdt point to state_size() doubles. No heap allocation.
   void Derivative(double t, const double* x, double* dxdt) const;
-  /// Evaluates every observable quantity at (t, x).
-  void Observe(double t, const double* x, LoopSample* s) const;
+  /// Evaluates the observable quantities at (t, x): with `all` false only what the metrics need
+  /// (q, q', u, the reference, e_q, e_q', e_u, |xi|, the control output and z), with `all` true
+  /// also tau_d and the constraint residual.
+  void Observe(double t, const double* x, bool all, LoopSample* s) const;
 
   const Plant& plant() const { return plant_; }
   const Controller& controller() const { return controller_; }

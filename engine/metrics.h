@@ -35,7 +35,9 @@ struct Metrics {
   double effort = 0.0;      ///< control effort integral |tau|^2 dt (N^2 m^2 s)
 };
 
-/// Check of the paper's assumptions along a run.
+/// Check of the paper's assumptions along a run: |T|, rank(Bbar) and Property 3' at 100 Hz (or
+/// the record rate if lower) and at the last recorded sample; the constraint at every recorded
+/// sample.
 struct AssumptionReport {
   double t_norm = 0.0;            ///< max over the run of |T| = |Bbar Bhat^-1 - I| (spectral norm)
   std::optional<double> tbar;     ///< the controller's Tbar, if it has one (single-stage)

@@ -62,6 +62,9 @@ std::string FormatTime(double t) {
   return out.str();
 }
 
+/// Rate of the assumption checks along a run (Hz); the record rate if that is lower.
+constexpr double kAssumptionRate = 100.0;
+
 /// One column of the recorded series: its name, unit and how to read it from a sample.
 struct Column {
   std::string name;
@@ -143,6 +146,8 @@ class Run {
         grid_dt_(1.0 / sim_.metrics_rate),
         grid_last_(static_cast<std::size_t>(std::floor(sim_.duration * sim_.metrics_rate + 1e-9))),
         stride_(static_cast<std::size_t>(std::llround(sim_.metrics_rate / sim_.record_rate))),
+        assumption_stride_(static_cast<std::size_t>(
+            std::max(1.0, std::floor(sim_.record_rate / kAssumptionRate)))),
         e_q_(plant_->n(), grid_dt_, grid_last_ + 1),
         e_u_(plant_->r(), grid_dt_, grid_last_ + 1),
         tau_(plant_->r(), grid_dt_, grid_last_ + 1),
@@ -249,16 +254,19 @@ class Run {
       throw StopRun{RunStatus::kCancelled, FailureReason::kNone,
                     "cancelled at t = " + FormatTime(t), t};
     }
-    loop_.Observe(t, x.data(), &sample_);
+    const bool record = k % stride_ == 0;
+    loop_.Observe(t, x.data(), record, &sample_);
     e_q_.Add(sample_.e_q);
     e_u_.Add(sample_.e_u);
     tau_.Add(sample_.control.tau);
     last_observed_ = t;
-    if (k % stride_ != 0) return;
+    if (!record) return;
     for (std::size_t c = 0; c < columns_.size(); ++c) {
       result_.series.columns[c].push_back(columns_[c].read(sample_));
     }
-    CheckAssumptions();
+    result_.assumptions.constraint_residual =
+        std::max(result_.assumptions.constraint_residual, sample_.constraint);
+    if (k % (stride_ * assumption_stride_) == 0 || k == grid_last_) CheckAssumptions();
     const double fraction = static_cast<double>(k) / static_cast<double>(grid_last_);
     if (options_.progress && (fraction - reported_ >= 0.001 || k == grid_last_)) {
       reported_ = fraction;
@@ -275,7 +283,6 @@ class Run {
     a.bbar_rank = std::min(a.bbar_rank, Summarize(red.Bbar).rank);
     a.property3_residual =
         std::max(a.property3_residual, Property3Residual(*plant_, sample_.q, sample_.qdot));
-    a.constraint_residual = std::max(a.constraint_residual, sample_.constraint);
   }
 
   void Finish() {
@@ -316,6 +323,7 @@ class Run {
   double grid_dt_;
   std::size_t grid_last_;
   std::size_t stride_;
+  std::size_t assumption_stride_;  ///< record samples between assumption checks
   SignalRecorder e_q_, e_u_, tau_;
   State x0_;
   LoopSample sample_;
