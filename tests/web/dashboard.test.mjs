@@ -107,7 +107,17 @@ describe('dashboard', () => {
     watcher.allow(/HTTP 422 POST .*\/api\/runs$|status of 422/);
     const before = (await server.get('/api/runs?limit=200')).runs.length;
     await openNewRun();
+    // The raw JSON editor and the form edit the same document.
+    await page.locator('details.advanced summary').click();
+    const raw = page.locator('textarea.raw-json');
+    const doc = JSON.parse(await raw.inputValue());
+    await raw.fill('{"name": ');
+    assert.match(await page.locator('.json-status').innerText(), /Not valid JSON/);
+    assert.ok(await page.getByRole('button', { name: 'Run simulation' }).isDisabled());
+    await raw.fill(JSON.stringify({ ...doc, name: 'edited-as-json' }));
+    assert.equal(await page.inputValue('[data-pointer="/name"]'), 'edited-as-json');
     await page.fill('[data-pointer="/nominal/m"]', '-3');
+    assert.equal(JSON.parse(await raw.inputValue()).nominal.m, -3);
     await page.getByRole('button', { name: 'Run simulation' }).click();
     const error = page.locator('[data-field="/nominal/m"] .field-error');
     await error.locator('p').waitFor();
