@@ -4,8 +4,14 @@
 import assert from 'node:assert/strict';
 import { after, afterEach, before, beforeEach, describe, test } from 'node:test';
 import {
-  PHONE, assertFiguresDrawn, assertNoHorizontalOverflow, figuresReady, launchBrowser, screenshot,
-  startServer, watch,
+  PHONE,
+  assertFiguresDrawn,
+  assertNoHorizontalOverflow,
+  figuresReady,
+  launchBrowser,
+  screenshot,
+  startServer,
+  watch,
 } from './harness.mjs';
 
 const INTERACTIVE_MS = 1000;
@@ -32,7 +38,10 @@ describe('compare view', () => {
       body: {
         ...preset,
         name: 'gains-20s',
-        controllers: [{ ...single, label: 'single-stage' }, { ...single, label: 'single-stage', K: [7.25, 72.5] }],
+        controllers: [
+          { ...single, label: 'single-stage' },
+          { ...single, label: 'single-stage', K: [7.25, 72.5] },
+        ],
       },
     });
     assert.equal(job.status, 202, JSON.stringify(job.body));
@@ -65,8 +74,10 @@ describe('compare view', () => {
       await figuresReady(page);
       const measured = await page.evaluate(() => ({
         interactive: performance.getEntriesByName('nonholo:figures-ready')[0].startTime,
-        entries: [...performance.getEntriesByType('navigation'), ...performance.getEntriesByType('resource')]
-          .map((e) => ({ url: e.name, transfer: e.transferSize, body: e.decodedBodySize })),
+        entries: [
+          ...performance.getEntriesByType('navigation'),
+          ...performance.getEntriesByType('resource'),
+        ].map((e) => ({ url: e.name, transfer: e.transferSize, body: e.decodedBodySize })),
       }));
       times.push(measured.interactive);
       if (i === 0) ({ entries } = measured);
@@ -74,11 +85,14 @@ describe('compare view', () => {
     const median = [...times].sort((a, b) => a - b)[1];
     const size = (e) => Math.max(e.transfer, e.body);
     const largest = entries.reduce((a, b) => (size(b) > size(a) ? b : a));
-    console.log(`compare page, two 20 s runs at 1 kHz: interactive ${times.map((t) => t.toFixed(0)).join(', ')} ms `
-      + `after navigation (median ${median.toFixed(0)} ms); ${entries.length} requests; the largest `
-      + `${largest.transfer} bytes transferred, ${largest.body} decoded (${largest.url.replace(server.base, '')})`);
+    console.log(
+      `compare page, two 20 s runs at 1 kHz: interactive ${times.map((t) => t.toFixed(0)).join(', ')} ms ` +
+        `after navigation (median ${median.toFixed(0)} ms); ${entries.length} requests; the largest ` +
+        `${largest.transfer} bytes transferred, ${largest.body} decoded (${largest.url.replace(server.base, '')})`,
+    );
     assert.ok(median < INTERACTIVE_MS, `interactive after ${median.toFixed(0)} ms`);
-    for (const e of entries) assert.ok(size(e) <= MAX_TRANSFER, `${e.url}: ${e.transfer} / ${e.body} bytes`);
+    for (const e of entries)
+      assert.ok(size(e) <= MAX_TRANSFER, `${e.url}: ${e.transfer} / ${e.body} bytes`);
   });
 
   test('names both runs in every legend and the metrics table; shows only the differing gains', async () => {
@@ -88,16 +102,27 @@ describe('compare view', () => {
     const legends = await page.$$eval('.figures .u-legend', (ls) => ls.map((l) => l.innerText));
     assert.equal(legends.length, 13, '12 time charts and the path');
     for (const legend of legends) {
-      for (const run of runs) assert.ok(legend.includes(`#${run.id} gains-20s · single-stage`), legend);
+      for (const run of runs)
+        assert.ok(legend.includes(`#${run.id} gains-20s · single-stage`), legend);
     }
     for (const run of runs) {
       assert.equal(await page.locator(`table.metrics th[data-run="${run.id}"]`).count(), 1);
-      assert.equal(await page.locator(`table.metrics td[data-run="${run.id}"][data-metric="table1.e_q"]`).innerText(),
-        run.metrics.table1.e_q.toFixed(2));
+      assert.equal(
+        await page
+          .locator(`table.metrics td[data-run="${run.id}"][data-metric="table1.e_q"]`)
+          .innerText(),
+        run.metrics.table1.e_q.toFixed(2),
+      );
     }
-    const pointers = () => page.$$eval('table.parameters tbody tr[data-pointer]', (rows) => rows.map((r) => r.dataset.pointer));
+    const pointers = () =>
+      page.$$eval('table.parameters tbody tr[data-pointer]', (rows) =>
+        rows.map((r) => r.dataset.pointer),
+      );
     assert.deepEqual(await pointers(), ['/controller/K/0', '/controller/K/1']);
-    const values = await page.$$eval('table.parameters tr[data-pointer="/controller/K/0"] td', (tds) => tds.map((td) => td.innerText));
+    const values = await page.$$eval(
+      'table.parameters tr[data-pointer="/controller/K/0"] td',
+      (tds) => tds.map((td) => td.innerText),
+    );
     assert.deepEqual(values, ['14.5', '7.25']);
     await screenshot(page, 'compare-gains');
     await page.check('input[name="all-parameters"]');
@@ -120,14 +145,22 @@ describe('compare view', () => {
     await page.mouse.move(box.x + 0.215 * box.width, y, { steps: 4 });
     await page.mouse.up();
     await page.waitForFunction(() => document.querySelector('.figures').dataset.range);
-    const [t0, t1] = (await page.locator('.figures').getAttribute('data-range')).split(',').map(Number);
+    const [t0, t1] = (await page.locator('.figures').getAttribute('data-range'))
+      .split(',')
+      .map(Number);
     assert.ok(t0 > 3 && t1 < 5 && t1 > t0, `zoomed to [${t0}, ${t1}]`);
     // Every time figure refetches each run for the range, at full detail this narrow.
-    await page.waitForFunction((n) => performance.getEntriesByType('resource')
-      .filter((e) => /\/series\?.*t0=/.test(e.name)).length >= n, TIME_FIGURES.length * runs.length);
+    await page.waitForFunction(
+      (n) =>
+        performance.getEntriesByType('resource').filter((e) => /\/series\?.*t0=/.test(e.name))
+          .length >= n,
+      TIME_FIGURES.length * runs.length,
+    );
     await figuresReady(page);
     assert.ok(zoomed.length >= TIME_FIGURES.length * runs.length);
-    assert.ok(zoomed.every((res) => res.decimated === false && res.t0 >= t0 - 1e-3 && res.t1 <= t1 + 1e-3));
+    assert.ok(
+      zoomed.every((res) => res.decimated === false && res.t0 >= t0 - 1e-3 && res.t1 <= t1 + 1e-3),
+    );
     await screenshot(page, 'compare-zoomed');
 
     await over.dblclick();
@@ -137,7 +170,10 @@ describe('compare view', () => {
   test('charts follow the window down to phone width', async () => {
     await page.goto(url);
     await figuresReady(page);
-    const wide = await page.locator('[data-figure="fig3"] canvas').first().evaluate((c) => c.clientWidth);
+    const wide = await page
+      .locator('[data-figure="fig3"] canvas')
+      .first()
+      .evaluate((c) => c.clientWidth);
     await page.setViewportSize(PHONE);
     await page.waitForFunction((w) => {
       const c = document.querySelector('[data-figure="fig3"] canvas');

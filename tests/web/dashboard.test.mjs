@@ -4,8 +4,14 @@
 import assert from 'node:assert/strict';
 import { after, afterEach, before, beforeEach, describe, test } from 'node:test';
 import {
-  PHONE, assertFiguresDrawn, assertNoHorizontalOverflow, figuresReady, launchBrowser, screenshot,
-  startServer, watch,
+  PHONE,
+  assertFiguresDrawn,
+  assertNoHorizontalOverflow,
+  figuresReady,
+  launchBrowser,
+  screenshot,
+  startServer,
+  watch,
 } from './harness.mjs';
 
 const PAPER_FIGURES = ['fig2', 'fig3', 'fig4', 'fig5', 'gains'];
@@ -36,8 +42,10 @@ describe('dashboard', () => {
 
   async function openNewRun(preset = 'paper-cdc2022') {
     await page.goto(`${server.base}/new?preset=${preset}`);
-    await page.waitForFunction((name) =>
-      document.querySelector('[data-pointer="/name"]')?.value === name, preset);
+    await page.waitForFunction(
+      (name) => document.querySelector('[data-pointer="/name"]')?.value === name,
+      preset,
+    );
   }
 
   test('an empty database shows how to start', async () => {
@@ -49,10 +57,14 @@ describe('dashboard', () => {
     await screenshot(page, 'runs-empty');
     // index.html preloads every module the dashboard loads, so they arrive in one round.
     const { loaded, preloaded } = await page.evaluate(() => ({
-      loaded: performance.getEntriesByType('resource').map((e) => new URL(e.name).pathname)
-        .filter((p) => p.startsWith('/js/') && p !== '/js/main.js').sort(),
+      loaded: performance
+        .getEntriesByType('resource')
+        .map((e) => new URL(e.name).pathname)
+        .filter((p) => p.startsWith('/js/') && p !== '/js/main.js')
+        .sort(),
       preloaded: [...document.querySelectorAll('link[rel="modulepreload"]')]
-        .map((l) => new URL(l.href).pathname).sort(),
+        .map((l) => new URL(l.href).pathname)
+        .sort(),
     }));
     assert.deepEqual(loaded, preloaded);
   });
@@ -66,20 +78,28 @@ describe('dashboard', () => {
     Object.assign(ids, { single, double });
 
     // The compare view fills in as the runs finish.
-    await page.waitForFunction(() =>
-      document.querySelectorAll('.run-list [data-status="succeeded"]').length === 2, null, { timeout: 180000 });
+    await page.waitForFunction(
+      () => document.querySelectorAll('.run-list [data-status="succeeded"]').length === 2,
+      null,
+      { timeout: 180000 },
+    );
     await figuresReady(page);
     await assertFiguresDrawn(page, PAPER_FIGURES);
     for (const id of [single, double]) {
       const run = await server.get(`/api/runs/${id}`);
       assert.equal(run.status, 'succeeded');
       for (const key of ['e_q', 'e_u', 'tau']) {
-        const shown = await page.locator(`td[data-run="${id}"][data-metric="table1.${key}"]`).innerText();
+        const shown = await page
+          .locator(`td[data-run="${id}"][data-metric="table1.${key}"]`)
+          .innerText();
         assert.equal(shown, run.metrics.table1[key].toFixed(2), `run ${id} ${key}`);
       }
     }
     assert.equal(await page.locator('th.paper').count(), 2, 'paper Table I beside each paper run');
-    assert.match(await page.locator('.assumptions .warning').first().innerText(), /Assumption 2 does not hold/);
+    assert.match(
+      await page.locator('.assumptions .warning').first().innerText(),
+      /Assumption 2 does not hold/,
+    );
     await screenshot(page, 'compare-paper');
 
     // The run view of the single-stage run: the same figures, metrics and the warning.
@@ -91,10 +111,14 @@ describe('dashboard', () => {
     assert.ok(await warning.isVisible());
     assert.match(await warning.innerText(), /Assumption 2 does not hold/);
     const run = await server.get(`/api/runs/${single}`);
-    assert.equal(await page.locator(`td[data-metric="table1.e_q"]`).innerText(),
-      run.metrics.table1.e_q.toFixed(2));
-    assert.equal(await page.locator('a', { hasText: 'CSV' }).getAttribute('href'),
-      `/api/runs/${single}/series?format=csv`);
+    assert.equal(
+      await page.locator(`td[data-metric="table1.e_q"]`).innerText(),
+      run.metrics.table1.e_q.toFixed(2),
+    );
+    assert.equal(
+      await page.locator('a', { hasText: 'CSV' }).getAttribute('href'),
+      `/api/runs/${single}/series?format=csv`,
+    );
     await screenshot(page, 'run-single-stage');
 
     // Reloading a shared URL shows the same page.
@@ -122,7 +146,10 @@ describe('dashboard', () => {
     const error = page.locator('[data-field="/nominal/m"] .field-error');
     await error.locator('p').waitFor();
     assert.match(await error.innerText(), /\S/);
-    assert.equal(await page.locator('[data-pointer="/nominal/m"]').getAttribute('aria-invalid'), 'true');
+    assert.equal(
+      await page.locator('[data-pointer="/nominal/m"]').getAttribute('aria-invalid'),
+      'true',
+    );
     assert.match(page.url(), /\/new/);
     assert.equal((await server.get('/api/runs?limit=200')).runs.length, before);
     await screenshot(page, 'new-run-invalid');
@@ -148,7 +175,10 @@ describe('dashboard', () => {
     await failure.waitFor();
     const text = await failure.innerText();
     assert.ok(text.includes(run.error.reason), `shows the reason: ${text}`);
-    assert.ok(text.includes(`t = ${run.error.t_reached.toFixed(4)} s`), `shows the time reached: ${text}`);
+    assert.ok(
+      text.includes(`t = ${run.error.t_reached.toFixed(4)} s`),
+      `shows the time reached: ${text}`,
+    );
     if (run.series?.rows > 1) {
       await figuresReady(page);
       await assertFiguresDrawn(page, ['fig2', 'fig4']);
@@ -163,30 +193,41 @@ describe('dashboard', () => {
     const job = await server.api('/api/runs', {
       method: 'POST',
       body: {
-        ...preset, name: 'live-progress', controllers: [preset.controllers[0]],
+        ...preset,
+        name: 'live-progress',
+        controllers: [preset.controllers[0]],
         simulation: { ...preset.simulation, integrator: 'rk4', dt: 2.5e-5 },
       },
     });
     assert.equal(job.status, 202);
     const live = job.body.run_ids[0];
     await page.goto(`${server.base}/`);
-    await page.evaluate(() => { window.sameDocument = true; });
+    await page.evaluate(() => {
+      window.sameDocument = true;
+    });
     await page.locator(`tr[data-run="${live}"] progress`).waitFor();
     await screenshot(page, 'runs-live');
-    await page.locator(`tr[data-run="${live}"][data-status="succeeded"]`).waitFor({ timeout: 180000 });
+    await page
+      .locator(`tr[data-run="${live}"][data-status="succeeded"]`)
+      .waitFor({ timeout: 180000 });
     assert.ok(await page.evaluate(() => window.sameDocument), 'updated without a reload');
 
     const runs = (await server.get('/api/runs?limit=200')).runs;
     assert.equal(await page.locator('tbody tr[data-run]').count(), runs.length);
     const single = runs.find((r) => r.id === ids.single);
-    assert.equal(await page.locator(`tr[data-run="${ids.single}"] [data-metric="table1.tau"]`).innerText(),
-      single.metrics.table1.tau.toFixed(2));
+    assert.equal(
+      await page.locator(`tr[data-run="${ids.single}"] [data-metric="table1.tau"]`).innerText(),
+      single.metrics.table1.tau.toFixed(2),
+    );
     await screenshot(page, 'runs');
 
     // Filters are part of the URL.
     await page.selectOption('select[name="status"]', 'failed');
-    await page.waitForFunction(() => [...document.querySelectorAll('tbody tr[data-run]')]
-      .every((tr) => tr.dataset.status === 'failed'));
+    await page.waitForFunction(() =>
+      [...document.querySelectorAll('tbody tr[data-run]')].every(
+        (tr) => tr.dataset.status === 'failed',
+      ),
+    );
     assert.match(page.url(), /status=failed/);
     await page.reload();
     await page.locator(`tr[data-run="${ids.failed}"]`).waitFor();
@@ -204,7 +245,9 @@ describe('dashboard', () => {
     await page.check(`tr[data-run="${ids.single}"] input[type="checkbox"]`);
     await page.check(`tr[data-run="${ids.double}"] input[type="checkbox"]`);
     await page.getByRole('button', { name: 'Compare selected (2)' }).click();
-    await page.waitForURL(new RegExp(`/compare\\?runs=(${ids.single},${ids.double}|${ids.double},${ids.single})$`));
+    await page.waitForURL(
+      new RegExp(`/compare\\?runs=(${ids.single},${ids.double}|${ids.double},${ids.single})$`),
+    );
     await figuresReady(page);
     await page.goBack();
 
@@ -220,7 +263,9 @@ describe('dashboard', () => {
   test('every page fits a phone screen', async () => {
     await page.setViewportSize(PHONE);
     const pages = [
-      ['/', 'runs'], ['/new', 'new-run'], [`/runs/${ids.single}`, 'run-single-stage'],
+      ['/', 'runs'],
+      ['/new', 'new-run'],
+      [`/runs/${ids.single}`, 'run-single-stage'],
       [`/compare?runs=${ids.single},${ids.double}`, 'compare-paper'],
     ];
     for (const [route, name] of pages) {

@@ -16,20 +16,41 @@ const CHROMIUM = process.env.CHROMIUM_PATH || '/usr/bin/chromium';
 export const DESKTOP = { width: 1280, height: 800 };
 export const PHONE = { width: 390, height: 844 };
 
-const sleep = (ms) => new Promise((resolve) => { setTimeout(resolve, ms); });
+const sleep = (ms) =>
+  new Promise((resolve) => {
+    setTimeout(resolve, ms);
+  });
 
 /** Starts `nonholo serve` ($NONHOLO_BIN) and resolves once /api/health answers. */
 export async function startServer() {
   const bin = process.env.NONHOLO_BIN;
   assert.ok(bin, 'set NONHOLO_BIN to the nonholo executable');
   const dir = mkdtempSync(path.join(tmpdir(), 'nonholo-web-'));
-  const child = spawn(bin, ['serve', '--port', '0', '--db', path.join(dir, 'test.db'),
-    '--web', path.join(ROOT, 'web'), '--presets', path.join(ROOT, 'data/presets'), '--quiet'],
-  { stdio: ['ignore', 'pipe', 'pipe'] });
+  const child = spawn(
+    bin,
+    [
+      'serve',
+      '--port',
+      '0',
+      '--db',
+      path.join(dir, 'test.db'),
+      '--web',
+      path.join(ROOT, 'web'),
+      '--presets',
+      path.join(ROOT, 'data/presets'),
+      '--quiet',
+    ],
+    { stdio: ['ignore', 'pipe', 'pipe'] },
+  );
   let output = '';
-  child.stderr.on('data', (d) => { output += d; });
+  child.stderr.on('data', (d) => {
+    output += d;
+  });
   const base = await new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error(`nonholo serve did not start:\n${output}`)), 30000);
+    const timer = setTimeout(
+      () => reject(new Error(`nonholo serve did not start:\n${output}`)),
+      30000,
+    );
     child.stdout.on('data', (d) => {
       output += d;
       const m = output.match(/serving (http:\/\/[^\s/]+)\//);
@@ -98,8 +119,15 @@ export async function launchBrowser() {
     executablePath: CHROMIUM,
     headless: true,
     viewport: DESKTOP,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic'],
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--disable-sync',
+      '--no-first-run',
+      '--disable-quic',
+    ],
   });
   return {
     context,
@@ -118,7 +146,9 @@ export async function launchBrowser() {
 export function watch(page) {
   const problems = [];
   const allowed = [];
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console error: ${m.text()}`); });
+  page.on('console', (m) => {
+    if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
+  });
   page.on('pageerror', (e) => problems.push(`uncaught: ${e.message}`));
   page.on('requestfailed', (r) => {
     const reason = r.failure()?.errorText ?? '';
@@ -128,7 +158,9 @@ export function watch(page) {
     if (r.status() >= 400) problems.push(`HTTP ${r.status()} ${r.request().method()} ${r.url()}`);
   });
   return {
-    allow(pattern) { allowed.push(pattern); },
+    allow(pattern) {
+      allowed.push(pattern);
+    },
     assertClean() {
       const left = problems.filter((p) => !allowed.some((a) => a.test(p)));
       assert.deepEqual(left, [], 'no console errors or failed requests');
@@ -152,16 +184,18 @@ export async function figuresReady(page, timeout = 30000) {
  * coloured while axes, grid and background are grey or white, so zero means a blank chart.
  */
 export function drawnPixels(page, figure) {
-  return page.$$eval(`[data-figure="${figure}"] canvas`, (canvases) => canvases.map((c) => {
-    const { data } = c.getContext('2d').getImageData(0, 0, c.width, c.height);
-    let n = 0;
-    for (let i = 0; i < data.length; i += 4) {
-      const hi = Math.max(data[i], data[i + 1], data[i + 2]);
-      const lo = Math.min(data[i], data[i + 1], data[i + 2]);
-      if (data[i + 3] > 128 && hi - lo > 60) n++;
-    }
-    return n;
-  }));
+  return page.$$eval(`[data-figure="${figure}"] canvas`, (canvases) =>
+    canvases.map((c) => {
+      const { data } = c.getContext('2d').getImageData(0, 0, c.width, c.height);
+      let n = 0;
+      for (let i = 0; i < data.length; i += 4) {
+        const hi = Math.max(data[i], data[i + 1], data[i + 2]);
+        const lo = Math.min(data[i], data[i + 1], data[i + 2]);
+        if (data[i + 3] > 128 && hi - lo > 60) n++;
+      }
+      return n;
+    }),
+  );
 }
 
 /** Asserts that every chart of each figure has drawn something. */
@@ -178,7 +212,8 @@ export async function assertFiguresDrawn(page, figures) {
 /** Checks that nothing sticks out sideways: the page is no wider than the viewport. */
 export async function assertNoHorizontalOverflow(page) {
   const { scroll, width } = await page.evaluate(() => ({
-    scroll: document.documentElement.scrollWidth, width: window.innerWidth,
+    scroll: document.documentElement.scrollWidth,
+    width: window.innerWidth,
   }));
   assert.ok(scroll <= width, `page is ${scroll} px wide in a ${width} px window`);
 }

@@ -15,8 +15,10 @@ async function request(method, path, { body, signal } = {}) {
     res = await fetch(path, {
       method,
       signal,
-      headers: body === undefined ? { Accept: 'application/json' }
-        : { Accept: 'application/json', 'Content-Type': 'application/json' },
+      headers:
+        body === undefined
+          ? { Accept: 'application/json' }
+          : { Accept: 'application/json', 'Content-Type': 'application/json' },
       body: body === undefined ? undefined : JSON.stringify(body),
     });
   } catch (err) {
@@ -26,8 +28,10 @@ async function request(method, path, { body, signal } = {}) {
   const type = res.headers.get('Content-Type') || '';
   const data = type.includes('json') ? await res.json() : await res.text();
   if (!res.ok) {
-    throw new ApiError(res.status, typeof data === 'object' && data
-      ? data : { title: res.statusText, detail: String(data) });
+    throw new ApiError(
+      res.status,
+      typeof data === 'object' && data ? data : { title: res.statusText, detail: String(data) },
+    );
   }
   return data;
 }
@@ -47,12 +51,22 @@ export const api = {
   run: (id, opts) => request('GET', `/api/runs/${id}`, opts),
   job: (id, opts) => request('GET', `/api/jobs/${id}`, opts),
   /** Columnar series; `channels` is a list of column or group names. */
-  series: (id, { channels, t0, t1, maxPoints }, opts) => request('GET', `/api/runs/${id}/series${
-    query({ channels: channels.join(','), t0, t1, max_points: maxPoints })}`, opts),
+  series: (id, { channels, t0, t1, maxPoints }, opts) =>
+    request(
+      'GET',
+      `/api/runs/${id}/series${query({
+        channels: channels.join(','),
+        t0,
+        t1,
+        max_points: maxPoints,
+      })}`,
+      opts,
+    ),
   submit: (scenario, opts) => request('POST', '/api/runs', { ...opts, body: scenario }),
   cancel: (id, opts) => request('POST', `/api/runs/${id}/cancel`, opts),
   remove: (id, opts) => request('DELETE', `/api/runs/${id}`, opts),
-  compare: (ids, opts) => request('GET', `/api/compare${query({ runs: ids.join(','), all: 'true' })}`, opts),
+  compare: (ids, opts) =>
+    request('GET', `/api/compare${query({ runs: ids.join(','), all: 'true' })}`, opts),
 };
 
 /** Download links (plain navigations, not fetches). */

@@ -94,7 +94,10 @@ export class TimeChart {
       series: [
         { label: 't (s)', value: (u, v) => (v == null ? '—' : v.toFixed(3)) },
         ...series.map((s) => ({
-          label: s.label, stroke: s.color, width: 1.5, spanGaps: true,
+          label: s.label,
+          stroke: s.color,
+          width: 1.5,
+          spanGaps: true,
           value: (u, v) => num(v),
         })),
       ],
@@ -111,18 +114,22 @@ export class TimeChart {
         bind: { dblclick: () => () => group.reset() },
       },
       hooks: {
-        setSelect: [(u) => {
-          const { left, width } = u.select;
-          if (width < 3) return;
-          const t0 = u.posToVal(left, 'x');
-          const t1 = u.posToVal(left + width, 'x');
-          u.setSelect({ left: 0, top: 0, width: 0, height: 0 }, false);
-          group.zoom(t0, t1);
-        }],
+        setSelect: [
+          (u) => {
+            const { left, width } = u.select;
+            if (width < 3) return;
+            const t0 = u.posToVal(left, 'x');
+            const t1 = u.posToVal(left + width, 'x');
+            u.setSelect({ left: 0, top: 0, width: 0, height: 0 }, false);
+            group.zoom(t0, t1);
+          },
+        ],
       },
     };
     this.u = new uPlot(opts, data, el);
-    this.observer = followWidth(el, width, (w) => this.u.setSize({ width: w, height: this.height }));
+    this.observer = followWidth(el, width, (w) =>
+      this.u.setSize({ width: w, height: this.height }),
+    );
   }
 
   /** Width of the plotting area in CSS pixels. */
@@ -147,8 +154,12 @@ function equalAspect([x0, x1, y0, y1], width, height) {
   const perPx = Math.max((x1 - x0) / width, (y1 - y0) / height) || 1 / Math.min(width, height);
   const cx = (x0 + x1) / 2;
   const cy = (y0 + y1) / 2;
-  return [cx - (perPx * width) / 2, cx + (perPx * width) / 2,
-    cy - (perPx * height) / 2, cy + (perPx * height) / 2];
+  return [
+    cx - (perPx * width) / 2,
+    cx + (perPx * width) / 2,
+    cy - (perPx * height) / 2,
+    cy + (perPx * height) / 2,
+  ];
 }
 
 function extentOf(data) {
@@ -207,17 +218,30 @@ export class PathChart {
       width: size,
       height: size,
       scales: { x: { time: false, auto: false }, y: { auto: false } },
-      series: [{}, ...series.map((s) => ({
-        label: s.label, stroke: s.color, width: s.markers ? 1.75 : 2.5, dash: s.dash,
-        points: { show: false },
-      }))],
-      axes: [{ ...AXIS, label: 'x (m)', size: 32, values: tickValues },
-        { ...AXIS, label: 'y (m)', size: axisSize, values: tickValues }],
+      series: [
+        {},
+        ...series.map((s) => ({
+          label: s.label,
+          stroke: s.color,
+          width: s.markers ? 1.75 : 2.5,
+          dash: s.dash,
+          points: { show: false },
+        })),
+      ],
+      axes: [
+        { ...AXIS, label: 'x (m)', size: 32, values: tickValues },
+        { ...AXIS, label: 'y (m)', size: axisSize, values: tickValues },
+      ],
       legend: { live: false },
       cursor: {
         drag: { x: true, y: true, setScale: false },
         points: { show: false },
-        bind: { dblclick: () => () => { this.view = null; this.fit(); } },
+        bind: {
+          dblclick: () => () => {
+            this.view = null;
+            this.fit();
+          },
+        },
       },
       hooks: {
         setSelect: [(u) => this.zoomToSelection(u)],
@@ -258,8 +282,12 @@ export class PathChart {
   zoomToSelection(u) {
     const { left, top, width, height } = u.select;
     if (width < 3 || height < 3) return;
-    this.view = [u.posToVal(left, 'x'), u.posToVal(left + width, 'x'),
-      u.posToVal(top + height, 'y'), u.posToVal(top, 'y')];
+    this.view = [
+      u.posToVal(left, 'x'),
+      u.posToVal(left + width, 'x'),
+      u.posToVal(top + height, 'y'),
+      u.posToVal(top, 'y'),
+    ];
     u.setSelect({ left: 0, top: 0, width: 0, height: 0 }, false);
     this.fit();
   }
@@ -277,7 +305,10 @@ export class PathChart {
       if (!xs.length) return;
       const last = xs.length - 1;
       ctx.fillStyle = color;
-      for (const [shape, k] of [[star, 0], [diamond, last]]) {
+      for (const [shape, k] of [
+        [star, 0],
+        [diamond, last],
+      ]) {
         shape(ctx, u.valToPos(xs[k], 'x', true), u.valToPos(ys[k], 'y', true), r);
         ctx.fill();
         ctx.stroke();

@@ -1,6 +1,14 @@
 // Tiny DOM helpers: element creation without a framework.
 
-const PROPERTIES = new Set(['value', 'checked', 'disabled', 'selected', 'hidden', 'open', 'indeterminate']);
+const PROPERTIES = new Set([
+  'value',
+  'checked',
+  'disabled',
+  'selected',
+  'hidden',
+  'open',
+  'indeterminate',
+]);
 
 /**
  * Creates an element. `attrs` keys: `class`, `on<event>` listeners, properties in PROPERTIES,

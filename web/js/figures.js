@@ -11,26 +11,34 @@ const { uPlot } = window;
 
 const TIME_FIGURES = [
   {
-    id: 'fig2', title: 'Fig. 2 — position errors e_q', charts: [
+    id: 'fig2',
+    title: 'Fig. 2 — position errors e_q',
+    charts: [
       { column: 'e_q.x', label: 'e_x', unit: 'm' },
       { column: 'e_q.y', label: 'e_y', unit: 'm' },
       { column: 'e_q.phi', label: 'e_φ', unit: 'rad' },
     ],
   },
   {
-    id: 'fig3', title: 'Fig. 3 — velocity errors e_u', charts: [
+    id: 'fig3',
+    title: 'Fig. 3 — velocity errors e_u',
+    charts: [
       { column: 'e_u.nu', label: 'e_ν', unit: 'm/s' },
       { column: 'e_u.omega', label: 'e_ω', unit: 'rad/s' },
     ],
   },
   {
-    id: 'fig4', title: 'Fig. 4 — wheel torques τ', charts: [
+    id: 'fig4',
+    title: 'Fig. 4 — wheel torques τ',
+    charts: [
       { column: 'tau.r', label: 'τ_r', unit: 'N m' },
       { column: 'tau.l', label: 'τ_l', unit: 'N m' },
     ],
   },
   {
-    id: 'gains', title: 'Adaptive gains of the single-stage controller', charts: [
+    id: 'gains',
+    title: 'Adaptive gains of the single-stage controller',
+    charts: [
       { column: 'th0', label: 'θ̂_0' },
       { column: 'th1', label: 'θ̂_1' },
       { column: 'gamma', label: 'γ' },
@@ -38,9 +46,9 @@ const TIME_FIGURES = [
     ],
   },
   {
-    id: 'xi', title: '|ξ|, the norm of ξ = [e_u; e_q; ė_q]', charts: [
-      { column: 'xi_norm', label: '|ξ|' },
-    ],
+    id: 'xi',
+    title: '|ξ|, the norm of ξ = [e_u; e_q; ė_q]',
+    charts: [{ column: 'xi_norm', label: '|ξ|' }],
   },
 ];
 const PATH_COLUMNS = ['q.x', 'q.y', 'q_d.x', 'q_d.y'];
@@ -71,9 +79,16 @@ class RunSeries {
   async get(range, points) {
     // A full-resolution overview already holds every sample of any range.
     if (this.overview && (!range || !this.overview.decimated)) return this.overview;
-    const res = await api.series(this.run.id, {
-      channels: this.columns, t0: range?.[0], t1: range?.[1], maxPoints: points * this.columns.length,
-    }, { signal: this.signal });
+    const res = await api.series(
+      this.run.id,
+      {
+        channels: this.columns,
+        t0: range?.[0],
+        t1: range?.[1],
+        maxPoints: points * this.columns.length,
+      },
+      { signal: this.signal },
+    );
     if (!range) this.overview = res;
     return res;
   }
@@ -84,8 +99,12 @@ function column(res, name) {
 }
 
 function figureSection(id, title, note) {
-  return h('section', { class: 'figure card', 'data-figure': id },
-    h('h3', {}, title), note && h('p', { class: 'figure-note' }, note));
+  return h(
+    'section',
+    { class: 'figure card', 'data-figure': id },
+    h('h3', {}, title),
+    note && h('p', { class: 'figure-note' }, note),
+  );
 }
 
 /**
@@ -97,7 +116,9 @@ function figureSection(id, title, note) {
 class Figure {
   constructor(entries, columnsOf, signal) {
     this.entries = entries;
-    this.sources = new Map(entries.map((e) => [e.run.id, new RunSeries(e.run, columnsOf(e), signal)]));
+    this.sources = new Map(
+      entries.map((e) => [e.run.id, new RunSeries(e.run, columnsOf(e), signal)]),
+    );
     this.widths = [];
   }
 
@@ -108,8 +129,14 @@ class Figure {
 
   /** Fetches every run for `range` (null: all of it); resolves to a Map run id -> response. */
   async fetch(range, points) {
-    return new Map(await Promise.all(this.entries.map(async (e) =>
-      [e.run.id, await this.sources.get(e.run.id).get(range, points)])));
+    return new Map(
+      await Promise.all(
+        this.entries.map(async (e) => [
+          e.run.id,
+          await this.sources.get(e.run.id).get(range, points),
+        ]),
+      ),
+    );
   }
 
   /** Fetches and shows the whole run. */
@@ -127,10 +154,17 @@ class TimeFigure extends Figure {
   constructor(parent, def, entries, group, signal) {
     super(entries, () => def.charts.map((c) => c.column), signal);
     this.group = group;
-    this.specs = def.charts.map((c) => ({ ...c, runs: entries.filter((e) => hasColumn(e.run, c.column)) }));
-    this.holders = def.charts.map((c) => h('div', {
-      class: 'chart', 'data-column': c.column, style: `min-height:${CHART_HEIGHT}px`,
+    this.specs = def.charts.map((c) => ({
+      ...c,
+      runs: entries.filter((e) => hasColumn(e.run, c.column)),
     }));
+    this.holders = def.charts.map((c) =>
+      h('div', {
+        class: 'chart',
+        'data-column': c.column,
+        style: `min-height:${CHART_HEIGHT}px`,
+      }),
+    );
     const cols = def.charts.length === 4 ? 2 : Math.min(def.charts.length, 3);
     const section = figureSection(def.id, def.title);
     section.append(h('div', { class: `chart-grid cols-${cols}` }, this.holders));
@@ -162,8 +196,12 @@ class TimeFigure extends Figure {
         return;
       }
       this.charts[i] = new TimeChart(this.holders[i], {
-        width: this.widths[i], height: CHART_HEIGHT, group: this.group, data,
-        label: spec.label, unit: spec.unit,
+        width: this.widths[i],
+        height: CHART_HEIGHT,
+        group: this.group,
+        data,
+        label: spec.label,
+        unit: spec.unit,
         series: spec.runs.map((e) => ({ label: runTitle(e.run), color: e.color })),
       });
     });
@@ -184,9 +222,12 @@ class PathFigure extends Figure {
     const desired = [...references.values()];
     super(entries, (e) => (desired.includes(e) ? PATH_COLUMNS : PATH_COLUMNS.slice(0, 2)), signal);
     this.desired = desired;
-    const section = figureSection('fig5', 'Fig. 5 — path in the plane',
-      'Desired path (solid green), actual paths (dashed); ★ start, ◆ end. Equal scales on both '
-      + 'axes; drag to zoom a box.');
+    const section = figureSection(
+      'fig5',
+      'Fig. 5 — path in the plane',
+      'Desired path (solid green), actual paths (dashed); ★ start, ◆ end. Equal scales on both ' +
+        'axes; drag to zoom a box.',
+    );
     this.holders = [h('div', { class: 'chart path-chart', 'data-column': 'path' })];
     section.append(this.holders[0]);
     parent.append(section);
@@ -204,22 +245,28 @@ class PathFigure extends Figure {
 
   show(results) {
     const pair = (res, x, y) => [column(res, x), column(res, y)];
-    const desiredLabel = (e) => (this.desired.length > 1 ? `desired path of #${e.run.id}` : 'desired path');
-    this.charts = [new PathChart(this.holders[0], {
-      width: this.widths[0],
-      maxSize: PATH_MAX_SIZE,
-      series: [
-        ...this.desired.map((e) => ({ label: desiredLabel(e), color: DESIRED_COLOR })),
-        ...this.entries.map((e) => ({
-          label: runTitle(e.run), color: e.color, dash: [7, 4], markers: true,
-        })),
-      ],
-      data: [
-        null,
-        ...this.desired.map((e) => pair(results.get(e.run.id), 'q_d.x', 'q_d.y')),
-        ...this.entries.map((e) => pair(results.get(e.run.id), 'q.x', 'q.y')),
-      ],
-    })];
+    const desiredLabel = (e) =>
+      this.desired.length > 1 ? `desired path of #${e.run.id}` : 'desired path';
+    this.charts = [
+      new PathChart(this.holders[0], {
+        width: this.widths[0],
+        maxSize: PATH_MAX_SIZE,
+        series: [
+          ...this.desired.map((e) => ({ label: desiredLabel(e), color: DESIRED_COLOR })),
+          ...this.entries.map((e) => ({
+            label: runTitle(e.run),
+            color: e.color,
+            dash: [7, 4],
+            markers: true,
+          })),
+        ],
+        data: [
+          null,
+          ...this.desired.map((e) => pair(results.get(e.run.id), 'q_d.x', 'q_d.y')),
+          ...this.entries.map((e) => pair(results.get(e.run.id), 'q.x', 'q.y')),
+        ],
+      }),
+    ];
   }
 }
 
@@ -229,17 +276,25 @@ class PathFigure extends Figure {
  */
 export class FigureBoard {
   constructor(parent, entries, { signal }) {
-    parent.append(h('p', { class: 'hint' }, 'Drag across a chart to zoom in (the time charts '
-      + 'zoom together and fetch full detail), double-click to reset.'));
+    parent.append(
+      h(
+        'p',
+        { class: 'hint' },
+        'Drag across a chart to zoom in (the time charts ' +
+          'zoom together and fetch full detail), double-click to reset.',
+      ),
+    );
     const group = new TimeGroup();
-    const usable = (def) => entries.filter((e) => def.charts.some((c) => hasColumn(e.run, c.column)));
+    const usable = (def) =>
+      entries.filter((e) => def.charts.some((c) => hasColumn(e.run, c.column)));
     const withPath = entries.filter((e) => PATH_COLUMNS.every((c) => hasColumn(e.run, c)));
     this.time = [];
     this.path = null;
     for (const def of TIME_FIGURES) {
       const members = usable(def);
       if (members.length) this.time.push(new TimeFigure(parent, def, members, group, signal));
-      if (def.id === 'fig4' && withPath.length) this.path = new PathFigure(parent, withPath, signal);
+      if (def.id === 'fig4' && withPath.length)
+        this.path = new PathFigure(parent, withPath, signal);
     }
     this.figures = [...this.time, this.path].filter(Boolean);
     for (const f of this.figures) f.measure();

@@ -7,8 +7,10 @@ import { runPage } from './pages/run.js';
 import { runsListPage } from './pages/runs-list.js';
 
 async function notFound(ctx) {
-  ctx.outlet.append(h('h1', {}, 'Page not found'),
-    h('p', {}, 'Nothing lives at this address. ', h('a', { href: '/' }, 'Go to the runs.')));
+  ctx.outlet.append(
+    h('h1', {}, 'Page not found'),
+    h('p', {}, 'Nothing lives at this address. ', h('a', { href: '/' }, 'Go to the runs.')),
+  );
 }
 
 const routes = [

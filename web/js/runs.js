@@ -9,7 +9,16 @@ export const CONTROLLERS = {
 export const STATUSES = ['queued', 'running', 'succeeded', 'failed', 'cancelled', 'interrupted'];
 
 /** One fixed colour per run of a page, by its position (blue, red, then a readable palette). */
-const PALETTE = ['#1f6fd1', '#d62f2f', '#8e44ad', '#e08a00', '#0f9fb0', '#8c5a3c', '#d6458f', '#5f6b7a'];
+const PALETTE = [
+  '#1f6fd1',
+  '#d62f2f',
+  '#8e44ad',
+  '#e08a00',
+  '#0f9fb0',
+  '#8c5a3c',
+  '#d6458f',
+  '#5f6b7a',
+];
 export const DESIRED_COLOR = '#2a9d3a';
 export const runColor = (index) => PALETTE[index % PALETTE.length];
 
@@ -33,15 +42,23 @@ export function statusBadge(run) {
 export function statusCell(run) {
   if (!isActive(run)) return statusBadge(run);
   const pct = Math.round(100 * (run.progress ?? 0));
-  return h('span', { class: 'status-live' }, statusBadge(run),
+  return h(
+    'span',
+    { class: 'status-live' },
+    statusBadge(run),
     h('progress', { max: 100, value: pct, 'aria-label': `progress ${pct}%` }),
-    h('span', { class: 'pct' }, `${pct}%`));
+    h('span', { class: 'pct' }, `${pct}%`),
+  );
 }
 
 /** A coloured swatch followed by the run's title, linking to its run view. */
 export function runChip(run, color) {
-  return h('a', { class: 'run-chip', href: `/runs/${run.id}` },
-    h('span', { class: 'swatch', style: `background:${color}` }), runTitle(run));
+  return h(
+    'a',
+    { class: 'run-chip', href: `/runs/${run.id}` },
+    h('span', { class: 'swatch', style: `background:${color}` }),
+    runTitle(run),
+  );
 }
 
 /** Why a run ended early and how far it got ("diverged at t = 0.0920 s"), or null. */

@@ -16,7 +16,8 @@ function setAt(doc, pointer, value) {
   const last = path.pop();
   let node = doc;
   path.forEach((t, i) => {
-    if (node[t] == null || typeof node[t] !== 'object') node[t] = /^\d+$/.test(path[i + 1] ?? last) ? [] : {};
+    if (node[t] == null || typeof node[t] !== 'object')
+      node[t] = /^\d+$/.test(path[i + 1] ?? last) ? [] : {};
     node = node[t];
   });
   if (value !== undefined) node[last] = value;
@@ -69,7 +70,9 @@ const CONTROLLER_FIELDS = {
     vector(`${p}/k`, 'k (kinematic gains)', ['k₁', 'k₂', 'k₃']),
     vector(`${p}/K4`, 'K₄ (diagonal)', ['ν', 'ω'], '1/s'),
     choice(`${p}/knowledge`, 'model knowledge', [
-      ['nominal', 'nominal values'], ['exact', 'exact (true plant)']]),
+      ['nominal', 'nominal values'],
+      ['exact', 'exact (true plant)'],
+    ]),
   ],
 };
 
@@ -79,37 +82,49 @@ function sections(model) {
   return [
     { title: 'Scenario', fields: [text('/name', 'name'), text('/description', 'description')] },
     {
-      title: 'Simulation', fields: [
+      title: 'Simulation',
+      fields: [
         number('/simulation/duration', 'duration', 's'),
         choice('/simulation/integrator', 'integrator', [
-          ['dopri5', 'dopri5 (adaptive)'], ['rk4', 'rk4 (fixed step)']]),
-        sim.integrator === 'rk4' ? number('/simulation/dt', 'step h', 's')
+          ['dopri5', 'dopri5 (adaptive)'],
+          ['rk4', 'rk4 (fixed step)'],
+        ]),
+        sim.integrator === 'rk4'
+          ? number('/simulation/dt', 'step h', 's')
           : number('/simulation/rtol', 'relative tolerance'),
         number('/simulation/record_rate', 'record rate', 'Hz'),
         number('/simulation/metrics_rate', 'metrics rate f_s', 'Hz'),
       ],
     },
     {
-      title: 'Initial conditions', fields: [
+      title: 'Initial conditions',
+      fields: [
         vector('/initial/q', 'q(0)', XYPHI, 'm, m, rad'),
         vector('/initial/qdot', 'q′(0)', XYPHI, 'm/s, m/s, rad/s'),
       ],
     },
     {
-      title: 'Reference', fields: [
-        choice('/reference/type', 'shape', [['circle', 'circle'], ['line', 'line'],
-          ['figure_eight', 'figure-eight'], ['sinusoid', 'sinusoid']]),
+      title: 'Reference',
+      fields: [
+        choice('/reference/type', 'shape', [
+          ['circle', 'circle'],
+          ['line', 'line'],
+          ['figure_eight', 'figure-eight'],
+          ['sinusoid', 'sinusoid'],
+        ]),
         ...(REFERENCE_FIELDS[reference] ?? []),
       ],
     },
     {
-      title: 'Disturbance τ_d,i = a_i sin(ω t + p_i)', fields: [
+      title: 'Disturbance τ_d,i = a_i sin(ω t + p_i)',
+      fields: [
         flag('/disturbance/enabled', 'enabled'),
         vector('/disturbance/amplitude', 'amplitude a', XYPHI, 'N, N, N m'),
       ],
     },
     {
-      title: 'Nominal values (what the controllers are told)', fields: [
+      title: 'Nominal values (what the controllers are told)',
+      fields: [
         number('/nominal/m', 'mass m̂', 'kg'),
         number('/nominal/Ic', 'inertia Î_c', 'kg m²'),
         number('/nominal/d', 'mass-centre offset d̂', 'm'),
@@ -122,8 +137,13 @@ function sections(model) {
 
 function numberInput(pointer, value, label) {
   return h('input', {
-    type: 'number', step: 'any', inputmode: 'decimal', 'data-pointer': pointer,
-    value: value ?? '', placeholder: 'default', 'aria-label': label,
+    type: 'number',
+    step: 'any',
+    inputmode: 'decimal',
+    'data-pointer': pointer,
+    value: value ?? '',
+    placeholder: 'default',
+    'aria-label': label,
   });
 }
 
@@ -133,25 +153,54 @@ function control(spec, model) {
     case 'number':
       return numberInput(spec.pointer, value, spec.label);
     case 'vector':
-      return h('div', { class: 'vector' }, spec.parts.map((part, i) => h('label', { class: 'part' },
-        h('span', {}, part), numberInput(`${spec.pointer}/${i}`, value?.[i], `${spec.label} ${part}`))));
+      return h(
+        'div',
+        { class: 'vector' },
+        spec.parts.map((part, i) =>
+          h(
+            'label',
+            { class: 'part' },
+            h('span', {}, part),
+            numberInput(`${spec.pointer}/${i}`, value?.[i], `${spec.label} ${part}`),
+          ),
+        ),
+      );
     case 'select':
-      return h('select', { 'data-pointer': spec.pointer, 'data-rerender': true, 'aria-label': spec.label },
-        spec.options.map(([v, t]) => h('option', { value: v, selected: v === value }, t)));
+      return h(
+        'select',
+        { 'data-pointer': spec.pointer, 'data-rerender': true, 'aria-label': spec.label },
+        spec.options.map(([v, t]) => h('option', { value: v, selected: v === value }, t)),
+      );
     case 'checkbox':
       return h('input', {
-        type: 'checkbox', 'data-pointer': spec.pointer, checked: value !== false, 'aria-label': spec.label,
+        type: 'checkbox',
+        'data-pointer': spec.pointer,
+        checked: value !== false,
+        'aria-label': spec.label,
       });
     default:
-      return h('input', { type: 'text', 'data-pointer': spec.pointer, value: value ?? '', 'aria-label': spec.label });
+      return h('input', {
+        type: 'text',
+        'data-pointer': spec.pointer,
+        value: value ?? '',
+        'aria-label': spec.label,
+      });
   }
 }
 
 function field(spec, model) {
-  return h('div', { class: `field field-${spec.kind}`, 'data-field': spec.pointer },
-    h('span', { class: 'field-label' }, spec.label, spec.unit && h('span', { class: 'unit' }, ` (${spec.unit})`)),
+  return h(
+    'div',
+    { class: `field field-${spec.kind}`, 'data-field': spec.pointer },
+    h(
+      'span',
+      { class: 'field-label' },
+      spec.label,
+      spec.unit && h('span', { class: 'unit' }, ` (${spec.unit})`),
+    ),
     control(spec, model),
-    h('div', { class: 'field-error' }));
+    h('div', { class: 'field-error' }),
+  );
 }
 
 function readInput(input) {
@@ -173,7 +222,8 @@ export class ScenarioForm {
     this.el = h('div', { class: 'scenario-form' });
     this.el.addEventListener('input', (e) => this.edit(e.target));
     this.el.addEventListener('change', (e) => {
-      if (e.target.dataset.rerender !== undefined || e.target.dataset.include !== undefined) this.render();
+      if (e.target.dataset.rerender !== undefined || e.target.dataset.include !== undefined)
+        this.render();
     });
   }
 
@@ -205,7 +255,8 @@ export class ScenarioForm {
 
   scenario() {
     const doc = structuredClone(this.model);
-    if (Array.isArray(doc.controllers)) doc.controllers = this.included().map((i) => doc.controllers[i]);
+    if (Array.isArray(doc.controllers))
+      doc.controllers = this.included().map((i) => doc.controllers[i]);
     return doc;
   }
 
@@ -213,14 +264,40 @@ export class ScenarioForm {
     const controllers = (this.model.controllers ?? []).map((c, i) => {
       const p = `/controllers/${i}`;
       const off = this.excluded.has(i);
-      return h('fieldset', { class: `section controller${off ? ' off' : ''}`, 'data-controller': c.type },
-        h('legend', {}, h('label', {}, h('input', {
-          type: 'checkbox', checked: !off, 'data-include': i, 'aria-label': `run controller ${i + 1}`,
-        }), ` Controller ${i + 1}: ${c.type}`)),
-        [text(`${p}/label`, 'label'), ...(CONTROLLER_FIELDS[c.type]?.(p) ?? [])].map((s) => field(s, this.model)));
+      return h(
+        'fieldset',
+        { class: `section controller${off ? ' off' : ''}`, 'data-controller': c.type },
+        h(
+          'legend',
+          {},
+          h(
+            'label',
+            {},
+            h('input', {
+              type: 'checkbox',
+              checked: !off,
+              'data-include': i,
+              'aria-label': `run controller ${i + 1}`,
+            }),
+            ` Controller ${i + 1}: ${c.type}`,
+          ),
+        ),
+        [text(`${p}/label`, 'label'), ...(CONTROLLER_FIELDS[c.type]?.(p) ?? [])].map((s) =>
+          field(s, this.model),
+        ),
+      );
     });
-    this.el.replaceChildren(...sections(this.model).map((s) => h('fieldset', { class: 'section' },
-      h('legend', {}, s.title), s.fields.map((f) => field(f, this.model)))), ...controllers);
+    this.el.replaceChildren(
+      ...sections(this.model).map((s) =>
+        h(
+          'fieldset',
+          { class: 'section' },
+          h('legend', {}, s.title),
+          s.fields.map((f) => field(f, this.model)),
+        ),
+      ),
+      ...controllers,
+    );
   }
 
   clearErrors() {
@@ -233,8 +310,10 @@ export class ScenarioForm {
     const included = this.included();
     const unplaced = [];
     for (const error of errors) {
-      const pointer = (error.pointer ?? '').replace(/^\/controllers\/(\d+)/,
-        (m, j) => `/controllers/${included[Number(j)] ?? j}`);
+      const pointer = (error.pointer ?? '').replace(
+        /^\/controllers\/(\d+)/,
+        (m, j) => `/controllers/${included[Number(j)] ?? j}`,
+      );
       if (!this.place(pointer, error.message)) unplaced.push(error);
     }
     return unplaced;
@@ -244,7 +323,8 @@ export class ScenarioForm {
   place(pointer, message) {
     for (let p = pointer; p; p = p.slice(0, p.lastIndexOf('/'))) {
       const input = this.el.querySelector(`[data-pointer="${CSS.escape(p)}"]`);
-      const holder = input?.closest('.field') ?? this.el.querySelector(`[data-field="${CSS.escape(p)}"]`);
+      const holder =
+        input?.closest('.field') ?? this.el.querySelector(`[data-field="${CSS.escape(p)}"]`);
       if (!holder) continue;
       input?.setAttribute('aria-invalid', 'true');
       holder.querySelector('.field-error').append(h('p', { 'data-error-for': pointer }, message));

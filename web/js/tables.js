@@ -7,7 +7,7 @@ import { runTitle } from './runs.js';
 /** Table I of the paper, for runs of the paper preset. */
 const PAPER_PRESET = 'paper-cdc2022';
 const PAPER_TABLE1 = {
-  single_stage: { e_q: 209.17, e_u: 172.52, tau: 63.50 },
+  single_stage: { e_q: 209.17, e_u: 172.52, tau: 63.5 },
   double_stage: { e_q: 298.06, e_u: 116.18, tau: 294.17 },
 };
 
@@ -33,9 +33,12 @@ const SIGNALS = [
 const paperRow = (run) => (run.name === PAPER_PRESET ? PAPER_TABLE1[run.controller] : null);
 
 function headerCell(run, color) {
-  return h('th', { scope: 'col', 'data-run': run.id },
+  return h(
+    'th',
+    { scope: 'col', 'data-run': run.id },
     color && h('span', { class: 'swatch', style: `background:${color}` }),
-    h('a', { href: `/runs/${run.id}` }, runTitle(run)));
+    h('a', { href: `/runs/${run.id}` }, runTitle(run)),
+  );
 }
 
 /**
@@ -45,31 +48,68 @@ function headerCell(run, color) {
 export function metricsTable(entries) {
   const withPaper = entries.map((e) => ({ ...e, paper: paperRow(e.run) }));
   const columns = withPaper.flatMap((e) => (e.paper ? [e, { paperOf: e }] : [e]));
-  const head = h('tr', {}, h('th', { scope: 'col' }, 'metric'),
-    columns.map((c) => (c.paperOf ? h('th', { scope: 'col', class: 'paper' }, 'paper, Table I')
-      : headerCell(c.run, c.color))));
+  const head = h(
+    'tr',
+    {},
+    h('th', { scope: 'col' }, 'metric'),
+    columns.map((c) =>
+      c.paperOf
+        ? h('th', { scope: 'col', class: 'paper' }, 'paper, Table I')
+        : headerCell(c.run, c.color),
+    ),
+  );
   const rate = entries.find((e) => e.run.metrics)?.run.metrics.rate;
-  const section = (title) => h('tr', { class: 'section' },
-    h('th', { colspan: columns.length + 1, scope: 'colgroup' }, title));
-  const row = (label, metric, value, paperValue, format) => h('tr', {},
-    h('th', { scope: 'row' }, label),
-    columns.map((c) => (c.paperOf
-      ? h('td', { class: 'paper' }, paperValue ? format(paperValue(c.paperOf.paper)) : '')
-      : h('td', { 'data-run': c.run.id, 'data-metric': metric },
-        c.run.metrics ? format(value(c.run.metrics)) : '—'))));
+  const section = (title) =>
+    h(
+      'tr',
+      { class: 'section' },
+      h('th', { colspan: columns.length + 1, scope: 'colgroup' }, title),
+    );
+  const row = (label, metric, value, paperValue, format) =>
+    h(
+      'tr',
+      {},
+      h('th', { scope: 'row' }, label),
+      columns.map((c) =>
+        c.paperOf
+          ? h('td', { class: 'paper' }, paperValue ? format(paperValue(c.paperOf.paper)) : '')
+          : h(
+              'td',
+              { 'data-run': c.run.id, 'data-metric': metric },
+              c.run.metrics ? format(value(c.run.metrics)) : '—',
+            ),
+      ),
+    );
   const rows = [
     section(`Table I norms: √Σ|e(t_k)|² over the grid${rate ? ` at ${rate} Hz` : ''}`),
-    ...TABLE1_ROWS.map((r) => row(r.label, `table1.${r.key}`, (m) => m.table1?.[r.key],
-      (p) => p[r.key], (x) => fixed(x, 2))),
+    ...TABLE1_ROWS.map((r) =>
+      row(
+        r.label,
+        `table1.${r.key}`,
+        (m) => m.table1?.[r.key],
+        (p) => p[r.key],
+        (x) => fixed(x, 2),
+      ),
+    ),
     ...SIGNALS.flatMap((s) => [
       section(s.label),
-      ...SIGNAL_ROWS.map((r) => row(r.label, `${s.key}.${r.key}`, (m) => m[s.key]?.[r.key], null, num)),
+      ...SIGNAL_ROWS.map((r) =>
+        row(r.label, `${s.key}.${r.key}`, (m) => m[s.key]?.[r.key], null, num),
+      ),
     ]),
     section('Control effort'),
     row('∫|τ|² dt', 'effort', (m) => m.effort, null, num),
   ];
-  return h('div', { class: 'table-wrap' },
-    h('table', { class: 'metrics', 'data-table': 'metrics' }, h('thead', {}, head), h('tbody', {}, rows)));
+  return h(
+    'div',
+    { class: 'table-wrap' },
+    h(
+      'table',
+      { class: 'metrics', 'data-table': 'metrics' },
+      h('thead', {}, head),
+      h('tbody', {}, rows),
+    ),
+  );
 }
 
 /** The assumption report of one run, with its warnings shown as such. */
@@ -86,9 +126,16 @@ export function assumptionReport(run) {
     ['constraint residual max |A(q) q′| (m/s)', num(a.constraint_residual)],
   ];
   const warnings = a.warnings ?? [];
-  return h('div', { class: 'assumptions', 'data-run': run.id },
+  return h(
+    'div',
+    { class: 'assumptions', 'data-run': run.id },
     warnings.map((w) => h('p', { class: 'warning', role: 'alert' }, '⚠ ', w)),
-    h('dl', { class: 'facts' }, items.flatMap(([k, v]) => [h('dt', {}, k), h('dd', {}, v)])));
+    h(
+      'dl',
+      { class: 'facts' },
+      items.flatMap(([k, v]) => [h('dt', {}, k), h('dd', {}, v)]),
+    ),
+  );
 }
 
 /**
@@ -102,27 +149,71 @@ export function parameterTable(entries, parameters) {
   const toggle = h('input', { type: 'checkbox', name: 'all-parameters' });
   const render = () => {
     const shown = toggle.checked ? parameters : differing;
-    body.replaceChildren(...(shown.length ? shown.map((p) => h('tr', {
-      class: p.differs ? 'differs' : null, 'data-pointer': p.pointer,
-    }, h('th', { scope: 'row' }, h('code', {}, p.pointer)),
-    p.values.map((v) => h('td', {}, value(v)))))
-      : [h('tr', {}, h('td', { colspan: entries.length + 1, class: 'muted' },
-        'These runs have the same parameters.'))]));
+    body.replaceChildren(
+      ...(shown.length
+        ? shown.map((p) =>
+            h(
+              'tr',
+              {
+                class: p.differs ? 'differs' : null,
+                'data-pointer': p.pointer,
+              },
+              h('th', { scope: 'row' }, h('code', {}, p.pointer)),
+              p.values.map((v) => h('td', {}, value(v))),
+            ),
+          )
+        : [
+            h(
+              'tr',
+              {},
+              h(
+                'td',
+                { colspan: entries.length + 1, class: 'muted' },
+                'These runs have the same parameters.',
+              ),
+            ),
+          ]),
+    );
   };
   toggle.addEventListener('change', render);
   render();
-  return h('div', {},
-    h('label', { class: 'toggle' }, toggle,
-      ` show all ${parameters.length} parameters (${differing.length} differ)`),
-    h('div', { class: 'table-wrap' }, h('table', { class: 'parameters', 'data-table': 'parameters' },
-      h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, 'parameter'),
-        entries.map((e) => headerCell(e.run, e.color)))),
-      body)));
+  return h(
+    'div',
+    {},
+    h(
+      'label',
+      { class: 'toggle' },
+      toggle,
+      ` show all ${parameters.length} parameters (${differing.length} differ)`,
+    ),
+    h(
+      'div',
+      { class: 'table-wrap' },
+      h(
+        'table',
+        { class: 'parameters', 'data-table': 'parameters' },
+        h(
+          'thead',
+          {},
+          h(
+            'tr',
+            {},
+            h('th', { scope: 'col' }, 'parameter'),
+            entries.map((e) => headerCell(e.run, e.color)),
+          ),
+        ),
+        body,
+      ),
+    ),
+  );
 }
 
 /** The resolved scenario the engine ran, folded. */
 export function scenarioBlock(run) {
-  return h('details', { class: 'scenario' },
+  return h(
+    'details',
+    { class: 'scenario' },
     h('summary', {}, 'Resolved scenario (every default applied)'),
-    h('pre', {}, JSON.stringify(run.scenario, null, 2)));
+    h('pre', {}, JSON.stringify(run.scenario, null, 2)),
+  );
 }

@@ -7,23 +7,39 @@ import { h } from './dom.js';
  */
 export function errorBox(err, errors = err.problem?.errors ?? []) {
   const p = err.problem;
-  return h('div', { class: 'error-box', role: 'alert' },
+  return h(
+    'div',
+    { class: 'error-box', role: 'alert' },
     h('strong', {}, p?.title || 'Something went wrong'),
     (p?.detail || !p) && h('p', {}, p?.detail || err.message),
-    errors.length > 0 && h('ul', {}, errors.map((e) =>
-      h('li', {}, e.pointer && h('code', {}, e.pointer), ' ', e.message))));
+    errors.length > 0 &&
+      h(
+        'ul',
+        {},
+        errors.map((e) => h('li', {}, e.pointer && h('code', {}, e.pointer), ' ', e.message)),
+      ),
+  );
 }
 
 /** A modal yes/no question; resolves true when the reader confirms. */
 export function confirmDialog(question, detail, confirmLabel) {
   return new Promise((resolve) => {
-    const dialog = h('dialog', { class: 'confirm' },
-      h('form', { method: 'dialog' },
+    const dialog = h(
+      'dialog',
+      { class: 'confirm' },
+      h(
+        'form',
+        { method: 'dialog' },
         h('p', { class: 'question' }, question),
         detail && h('p', { class: 'muted' }, detail),
-        h('div', { class: 'actions' },
+        h(
+          'div',
+          { class: 'actions' },
           h('button', { value: 'cancel', type: 'submit' }, 'Cancel'),
-          h('button', { value: 'confirm', type: 'submit', class: 'danger' }, confirmLabel))));
+          h('button', { value: 'confirm', type: 'submit', class: 'danger' }, confirmLabel),
+        ),
+      ),
+    );
     dialog.addEventListener('close', () => {
       resolve(dialog.returnValue === 'confirm');
       dialog.remove();

@@ -11,7 +11,12 @@ const presetName = (p) => (typeof p === 'string' ? p : p.name);
 export async function newRunPage(ctx) {
   const general = h('div');
   const jsonStatus = h('p', { class: 'json-status' });
-  const raw = h('textarea', { class: 'raw-json', spellcheck: 'false', rows: 24, 'aria-label': 'scenario JSON' });
+  const raw = h('textarea', {
+    class: 'raw-json',
+    spellcheck: 'false',
+    rows: 24,
+    'aria-label': 'scenario JSON',
+  });
   const submit = h('button', { type: 'submit', class: 'primary' }, 'Run simulation');
   const presetSelect = h('select', { name: 'preset', 'aria-label': 'preset' });
   const description = h('p', { class: 'muted' });
@@ -59,47 +64,77 @@ export async function newRunPage(ctx) {
   }
   presetSelect.addEventListener('change', () => choosePreset(presetSelect.value));
 
-  const page = h('form', {
-    class: 'new-run', novalidate: true,
-    onsubmit: async (e) => {
-      e.preventDefault();
-      if (!jsonValid) return;
-      form.clearErrors();
-      general.replaceChildren();
-      submit.disabled = true;
-      try {
-        const job = await api.submit(form.scenario(), { signal: ctx.signal });
-        ctx.navigate(job.compare ?? `/compare?runs=${job.run_ids.join(',')}`);
-      } catch (err) {
-        if (err.name === 'AbortError') return;
-        submit.disabled = false;
-        const errors = err.problem?.errors ?? [];
-        const unplaced = form.showErrors(errors);
-        replace(general, errorBox(err, unplaced), unplaced.length < errors.length
-          && h('p', { class: 'muted' }, 'The problems with fields of the form are shown beside them.'));
-        (form.el.querySelector('[aria-invalid]') ?? general).scrollIntoView({ block: 'center' });
-      }
+  const page = h(
+    'form',
+    {
+      class: 'new-run',
+      novalidate: true,
+      onsubmit: async (e) => {
+        e.preventDefault();
+        if (!jsonValid) return;
+        form.clearErrors();
+        general.replaceChildren();
+        submit.disabled = true;
+        try {
+          const job = await api.submit(form.scenario(), { signal: ctx.signal });
+          ctx.navigate(job.compare ?? `/compare?runs=${job.run_ids.join(',')}`);
+        } catch (err) {
+          if (err.name === 'AbortError') return;
+          submit.disabled = false;
+          const errors = err.problem?.errors ?? [];
+          const unplaced = form.showErrors(errors);
+          replace(
+            general,
+            errorBox(err, unplaced),
+            unplaced.length < errors.length &&
+              h(
+                'p',
+                { class: 'muted' },
+                'The problems with fields of the form are shown beside them.',
+              ),
+          );
+          (form.el.querySelector('[aria-invalid]') ?? general).scrollIntoView({ block: 'center' });
+        }
+      },
     },
-  },
-  h('div', { class: 'page-head' }, h('h1', {}, 'New run'),
-    h('label', { class: 'preset' }, 'Start from preset ', presetSelect)),
-  description,
-  form.el,
-  h('details', { class: 'card advanced' },
-    h('summary', {}, 'Advanced: the full scenario as JSON (what is submitted)'),
-    h('p', { class: 'muted' }, 'Edits here update the form and the other way round. Any field of '
-      + 'the scenario document can be set; leave one out to get its default.'),
-    raw, jsonStatus),
-  general,
-  h('div', { class: 'submit-bar' }, submit,
-    h('span', { class: 'muted' }, 'One run per controller; you will see them side by side.')));
+    h(
+      'div',
+      { class: 'page-head' },
+      h('h1', {}, 'New run'),
+      h('label', { class: 'preset' }, 'Start from preset ', presetSelect),
+    ),
+    description,
+    form.el,
+    h(
+      'details',
+      { class: 'card advanced' },
+      h('summary', {}, 'Advanced: the full scenario as JSON (what is submitted)'),
+      h(
+        'p',
+        { class: 'muted' },
+        'Edits here update the form and the other way round. Any field of ' +
+          'the scenario document can be set; leave one out to get its default.',
+      ),
+      raw,
+      jsonStatus,
+    ),
+    general,
+    h(
+      'div',
+      { class: 'submit-bar' },
+      submit,
+      h('span', { class: 'muted' }, 'One run per controller; you will see them side by side.'),
+    ),
+  );
   replace(ctx.outlet, page);
 
   try {
     const res = await api.presets({ signal: ctx.signal });
-    const names = (Array.isArray(res) ? res : res.presets ?? []).map(presetName);
+    const names = (Array.isArray(res) ? res : (res.presets ?? [])).map(presetName);
     const wanted = names.includes(ctx.query.get('preset')) ? ctx.query.get('preset') : names[0];
-    presetSelect.replaceChildren(...names.map((n) => h('option', { value: n, selected: n === wanted }, n)));
+    presetSelect.replaceChildren(
+      ...names.map((n) => h('option', { value: n, selected: n === wanted }, n)),
+    );
     if (wanted) await choosePreset(wanted);
   } catch (err) {
     if (err.name !== 'AbortError') replace(general, errorBox(err));
