@@ -10,10 +10,10 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
-export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
+const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const SCREENSHOTS = path.join(ROOT, 'tests/web/screenshots');
 const CHROMIUM = process.env.CHROMIUM_PATH || '/usr/bin/chromium';
-export const DESKTOP = { width: 1280, height: 800 };
+const DESKTOP = { width: 1280, height: 800 };
 export const PHONE = { width: 390, height: 844 };
 
 const sleep = (ms) =>
@@ -183,7 +183,7 @@ export async function figuresReady(page, timeout = 30000) {
  * For each canvas of a figure, the number of saturated pixels: series lines and markers are
  * coloured while axes, grid and background are grey or white, so zero means a blank chart.
  */
-export function drawnPixels(page, figure) {
+function drawnPixels(page, figure) {
   return page.$$eval(`[data-figure="${figure}"] canvas`, (canvases) =>
     canvases.map((c) => {
       const { data } = c.getContext('2d').getImageData(0, 0, c.width, c.height);
