@@ -20,7 +20,7 @@ ClosedLoop::ClosedLoop(const Plant& plant, const Reference& reference, const Con
 
 std::vector<double> ClosedLoop::InitialState(const InitialConfig& initial) const {
   const Vec q = ToVec(initial.q);
-  const Vec u = plant_.InternalVelocity(q, ToVec(initial.qdot));
+  const Vec u = plant_.InternalVelocity(plant_.S(q), ToVec(initial.qdot));
   const Vec z = controller_.initial_state();
   std::vector<double> x(static_cast<std::size_t>(state_size()));
   Eigen::Map<Eigen::VectorXd> xm(x.data(), state_size());

@@ -12,9 +12,10 @@
 namespace nonholo {
 
 /// What the sensors give: q (m, m, rad) and q' (m/s, m/s, rad/s). Never u' or plant parameters.
+/// A view: it refers to vectors the caller keeps alive for the call.
 struct Measurement {
-  Vec q;
-  Vec qdot;
+  const Vec& q;
+  const Vec& qdot;
 };
 
 /// What a controller computes at one point.

@@ -22,7 +22,7 @@ void DoubleStageController::Evaluate(double /*t*/, const Measurement& y, const R
   const double nu_d = ref.u(0), w_d = ref.u(1), nu_dd = ref.udot(0), w_dd = ref.udot(1);
 
   const ReducedDynamics red = model_->Reduce(y.q, y.qdot);
-  const Vec u = model_->InternalVelocity(y.q, y.qdot);
+  const Vec u = model_->InternalVelocity(red.S, y.qdot);
   const double nu = u(0), w = u(1);
   const double ce3 = std::cos(e3), se3 = std::sin(e3);
   const double e1dot = w * e2 - nu + nu_d * ce3;

@@ -21,8 +21,8 @@ ReducedDynamics Plant::Reduce(const Vec& q, const Vec& qdot) const {
 
 Mat Plant::ReducedInputMatrix(const Vec& q) const { return S(q).transpose() * B(q); }
 
-Vec Plant::InternalVelocity(const Vec& q, const Vec& qdot) const {
-  return GenericInternalVelocity(S(q), qdot);
+Vec Plant::InternalVelocity(const Mat& S, const Vec& qdot) const {
+  return GenericInternalVelocity(S, qdot);
 }
 
 Vec GenericInternalVelocity(const Mat& S, const Vec& qdot) {

@@ -75,9 +75,9 @@ class Plant {
   /// The reduced input matrix Bbar(q) = S^T B alone (the default computes it generically).
   virtual Mat ReducedInputMatrix(const Vec& q) const;
 
-  /// Internal velocities from measured velocities (8), u = (S^T S)^-1 S^T q' (the default
-  /// computes it generically; a plant may give the closed form).
-  virtual Vec InternalVelocity(const Vec& q, const Vec& qdot) const;
+  /// Internal velocities from measured velocities (8), u = (S^T S)^-1 S^T q', given S = S(q)
+  /// (the default computes it generically; a plant may give the closed form).
+  virtual Vec InternalVelocity(const Mat& S, const Vec& qdot) const;
 };
 
 /// The generic form of (8): u = (S^T S)^-1 S^T q', given S = S(q).

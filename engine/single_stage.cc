@@ -24,7 +24,7 @@ Mat SingleStageController::NominalInputMatrix(const Vec& q, const Vec& /*qdot*/)
 void SingleStageController::Evaluate(double /*t*/, const Measurement& y, const ReferenceSample& ref,
                                      const Vec& z, ControlOutput* out) const {
   const Mat S = model_->S(y.q);
-  const Vec u = model_->InternalVelocity(y.q, y.qdot);
+  const Vec u = model_->InternalVelocity(S, y.qdot);
   const Vec e_u = u - ref.u;
   const Vec e_q = y.q - ref.q;
   const Vec e_qdot = y.qdot - ref.qdot;

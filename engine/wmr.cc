@@ -49,10 +49,9 @@ Mat WheeledMobileRobot::A(const Vec& q) const {
 }
 
 Mat WheeledMobileRobot::S(const Vec& q) const {
-  Mat S = Mat::Zero(3, 2);
-  S(0, 0) = std::cos(q(2));
-  S(1, 0) = std::sin(q(2));
-  S(2, 1) = 1.0;
+  const double s = std::sin(q(2)), c = std::cos(q(2));
+  Mat S(3, 2);
+  S << c, 0.0, s, 0.0, 0.0, 1.0;
   return S;
 }
 
@@ -66,16 +65,12 @@ Mat WheeledMobileRobot::Sdot(const Vec& q, const Vec& qdot) const {
 ReducedDynamics WheeledMobileRobot::Reduce(const Vec& q, const Vec& qdot) const {
   ReducedDynamics red;
   const double s = std::sin(q(2)), c = std::cos(q(2)), mdw = p_.m * p_.d * qdot(2);
-  red.S = Mat::Zero(3, 2);
-  red.S(0, 0) = c;
-  red.S(1, 0) = s;
-  red.S(2, 1) = 1.0;
-  red.Mbar = Mat::Zero(2, 2);
-  red.Mbar(0, 0) = p_.m;
-  red.Mbar(1, 1) = p_.Ic;
-  red.Cbar = Mat::Zero(2, 2);
-  red.Cbar(0, 1) = mdw;
-  red.Cbar(1, 0) = -mdw;
+  red.S.resize(3, 2);
+  red.S << c, 0.0, s, 0.0, 0.0, 1.0;
+  red.Mbar.resize(2, 2);
+  red.Mbar << p_.m, 0.0, 0.0, p_.Ic;
+  red.Cbar.resize(2, 2);
+  red.Cbar << 0.0, mdw, -mdw, 0.0;
   red.Gbar = Vec::Zero(2);
   red.Fbar.resize(2);
   red.Fbar << p_.friction[0] * (qdot(0) + std::sin(q(0))) * c + p_.friction[1] * qdot(1) * s,
@@ -90,9 +85,9 @@ Mat WheeledMobileRobot::ReducedInputMatrix(const Vec& /*q*/) const {
   return bbar / p_.R;
 }
 
-Vec WheeledMobileRobot::InternalVelocity(const Vec& q, const Vec& qdot) const {
+Vec WheeledMobileRobot::InternalVelocity(const Mat& S, const Vec& qdot) const {
   Vec u(2);
-  u << qdot(0) * std::cos(q(2)) + qdot(1) * std::sin(q(2)), qdot(2);
+  u << qdot(0) * S(0, 0) + qdot(1) * S(1, 0), qdot(2);
   return u;
 }
 

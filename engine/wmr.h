@@ -52,8 +52,8 @@ class WheeledMobileRobot final : public Plant {
   Mat Sdot(const Vec& q, const Vec& qdot) const override;
   ReducedDynamics Reduce(const Vec& q, const Vec& qdot) const override;
   Mat ReducedInputMatrix(const Vec& q) const override;
-  /// u = [x' cos phi + y' sin phi, phi'].
-  Vec InternalVelocity(const Vec& q, const Vec& qdot) const override;
+  /// u = [x' cos phi + y' sin phi, phi'] (S^T S = I).
+  Vec InternalVelocity(const Mat& S, const Vec& qdot) const override;
 
   const WmrParameters& parameters() const { return p_; }
 

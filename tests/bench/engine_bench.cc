@@ -74,7 +74,7 @@ void BM_PaperRun20s(benchmark::State& state) {
   RunResult r;
   for (auto _ : state) {
     r = Simulate(s, index);
-    benchmark::DoNotOptimize(r.metrics.e_q.table_norm);
+    benchmark::DoNotOptimize(r);
   }
   state.counters["rhs_evals"] = static_cast<double>(r.stats.rhs_evals);
   state.counters["steps"] = static_cast<double>(r.stats.steps);

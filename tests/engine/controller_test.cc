@@ -9,19 +9,22 @@
 namespace nonholo {
 namespace {
 
-Measurement PaperInitialMeasurement() {
-  Vec q(3), qdot(3);
-  q << 2.5, -1.5, 0.5;
-  qdot << 0.0, 0.0, 0.6;
-  return {q, qdot};
-}
+/// The paper's q(0) and q'(0).
+struct PaperInitialState {
+  PaperInitialState() : q(3), qdot(3) {
+    q << 2.5, -1.5, 0.5;
+    qdot << 0.0, 0.0, 0.6;
+  }
+  Vec q, qdot;
+};
 
 TEST(SingleStage, HandCheckAtTimeZero) {
   const auto controller = MakeController(PaperScenario(), 0);
   ASSERT_EQ(controller->type(), "single_stage");
   const auto reference = MakeReference(ReferenceConfig{});
   ControlOutput out;
-  controller->Evaluate(0.0, PaperInitialMeasurement(), reference->Evaluate(0.0),
+  const PaperInitialState x0;
+  controller->Evaluate(0.0, Measurement{x0.q, x0.qdot}, reference->Evaluate(0.0),
                        controller->initial_state(), &out);
   EXPECT_NEAR(out.tau(0), -2.2800, 5e-5);
   EXPECT_NEAR(out.tau(1), 1.3429, 5e-5);
@@ -32,7 +35,8 @@ TEST(SingleStage, NominalInputMatrixUsesOnlyNominalValues) {
   s.plant.R = 0.5;  // the true plant must not matter
   s.plant.L = 2.0;
   const auto controller = MakeController(s, 0);
-  const Measurement y = PaperInitialMeasurement();
+  const PaperInitialState x0;
+  const Measurement y{x0.q, x0.qdot};
   const Mat bhat = controller->NominalInputMatrix(y.q, y.qdot);
   EXPECT_DOUBLE_EQ(bhat(0, 0), 1.0 / 0.15);
   EXPECT_DOUBLE_EQ(bhat(1, 0), 0.6 / 0.15);
@@ -43,7 +47,8 @@ TEST(DoubleStage, ExactKnowledgeUsesTheTruePlant) {
   Scenario s = PaperScenario();
   std::get<DoubleStageConfig>(s.controllers[1].params).knowledge = ModelKnowledge::kExact;
   const auto controller = MakeController(s, 1);
-  const Measurement y = PaperInitialMeasurement();
+  const PaperInitialState x0;
+  const Measurement y{x0.q, x0.qdot};
   EXPECT_DOUBLE_EQ(controller->NominalInputMatrix(y.q, y.qdot)(0, 0), 1.0 / 0.13);
 }
 
@@ -66,7 +71,8 @@ TEST_P(EveryController, SizesFinitenessAndNoHiddenState) {
   const Vec z = controller->initial_state();
   ASSERT_EQ(z.size(), controller->state_size());
   ASSERT_EQ(static_cast<int>(controller->state_names().size()), controller->state_size());
-  const Measurement y = PaperInitialMeasurement();
+  const PaperInitialState x0;
+  const Measurement y{x0.q, x0.qdot};
   ControlOutput first, second;
   for (double t : {0.0, 0.5, 2.0}) {
     controller->Evaluate(t, y, reference->Evaluate(t), z, &first);

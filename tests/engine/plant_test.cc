@@ -111,7 +111,7 @@ TEST_F(RandomStates, KinematicsSpanTheNullSpaceOfTheConstraint) {
       ASSERT_EQ(S.cols(), plant->r());
       EXPECT_LT((plant->A(q) * S).norm(), kRoundOff);  // S^T A^T = 0 (3)
       const Vec qdot = S * u;
-      EXPECT_LT((plant->InternalVelocity(q, qdot) - u).norm(), kRoundOff);  // (8)
+      EXPECT_LT((plant->InternalVelocity(S, qdot) - u).norm(), kRoundOff);  // (8)
       EXPECT_LT((GenericInternalVelocity(S, qdot) - u).norm(), kRoundOff);
     }
   }
