@@ -87,6 +87,21 @@ std::vector<std::string_view> Split(std::string_view s, char sep) {
   return parts;
 }
 
+/// Removes the "br" coding from Accept-Encoding. Debian's cpp-httplib compresses with brotli at
+/// quality 11 whenever a client offers it (every browser does), which costs tens of milliseconds
+/// per series response; without "br" the library falls back to gzip.
+void DropBrotli(httplib::Request& req) {
+  const auto it = req.headers.find("Accept-Encoding");
+  if (it == req.headers.end()) return;
+  std::string kept;
+  for (std::string_view coding : Split(it->second, ',')) {
+    coding = Trim(coding);
+    if (Lower(Trim(coding.substr(0, coding.find(';')))) == "br") continue;
+    kept += (kept.empty() ? "" : ", ") + std::string(coding);
+  }
+  it->second = kept;
+}
+
 /// Strong entity tag of a body: FNV-1a 64 in hex, quoted.
 std::string EntityTag(std::string_view body) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -319,8 +334,9 @@ struct HttpServer::Impl {
     ex.res.set_header("Cache-Control", "no-store");
     ex.res.set_content(body.dump(), kJson);
   }
-  /// Writes a body that never changes again, with a strong ETag; 304 when the client has it.
-  static void WriteImmutable(Exchange& ex, std::string body, const char* content_type) {
+  /// Writes a body with a strong ETag that clients revalidate on every use (no-cache); 304 when
+  /// the client has it. For finished runs (which never change) and static files.
+  static void WriteValidated(Exchange& ex, std::string body, const std::string& content_type) {
     const std::string etag = EntityTag(body);
     ex.res.set_header("ETag", etag);
     ex.res.set_header("Cache-Control", "no-cache");
@@ -464,6 +480,9 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
                                                             httplib::Response& res) {
   using R = httplib::Server::HandlerResponse;
   request_start = std::chrono::steady_clock::now();
+  // The library hands the pre-routing handler a const view of a request it owns as a mutable
+  // object, so changing a header here is well defined.
+  DropBrotli(const_cast<httplib::Request&>(req));
   Exchange ex{req, res, {}};
   try {
     if (loopback) {
@@ -566,10 +585,8 @@ void HttpServer::Impl::Dispatch(Handler handler, Exchange& ex) {
 void HttpServer::Impl::SendFile(Exchange& ex, const std::string& path) {
   std::optional<std::string> body = ReadFile(path);
   if (!body) throw Problem(ProblemKind::kNotFound, "no such file");
-  ex.res.status = 200;
-  ex.res.set_header("Cache-Control", "no-cache");
   ex.res.set_header("X-Content-Type-Options", "nosniff");
-  ex.res.set_content(*std::move(body), MimeType(path));
+  WriteValidated(ex, *std::move(body), MimeType(path));
 }
 
 void HttpServer::Impl::ServeStatic(Exchange& ex) {
@@ -779,7 +796,7 @@ void HttpServer::Impl::GetRun(Exchange& ex) {
   const std::optional<JobRecord> job = store.GetJob(run.job_id);
   if (!job) throw Problem(ProblemKind::kNotFound, "run " + ex.captures[0] + " does not exist");
   const json body = EncodeRun(run, service.Progress(run.id), &job->scenario_json);
-  if (IsTerminal(run.state)) return WriteImmutable(ex, body.dump(), kJson);
+  if (IsTerminal(run.state)) return WriteValidated(ex, body.dump(), kJson);
   WriteJson(ex, 200, body);
 }
 
@@ -889,7 +906,7 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
     }
     ex.res.set_header("Content-Disposition",
                       "attachment; filename=\"run-" + std::to_string(run.id) + ".csv\"");
-    return WriteImmutable(ex, std::move(body), "text/csv; charset=utf-8");
+    return WriteValidated(ex, std::move(body), "text/csv; charset=utf-8");
   }
 
   std::vector<const std::vector<double>*> channel_data;
@@ -928,7 +945,7 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
     body += ']';
   }
   body += "]}";
-  WriteImmutable(ex, std::move(body), kJson);
+  WriteValidated(ex, std::move(body), kJson);
 }
 
 void HttpServer::Impl::CancelRun(Exchange& ex) {

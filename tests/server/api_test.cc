@@ -489,6 +489,31 @@ TEST(ApiStatic, ServesTheDashboardAndNothingElse) {
   }
 }
 
+TEST(ApiStatic, FilesRevalidateAndAreNeverBrotliCompressed) {
+  TempDir dir;
+  const std::filesystem::path web = dir.path() / "web";
+  std::filesystem::create_directories(web);
+  std::ofstream(web / "index.html")
+      << "<!doctype html><title>nonholo</title>" + std::string(4096, ' ') + "<p>dashboard</p>";
+  HttpOptions http;
+  http.web_dir = web.string();
+  TestServer server(dir.path() / "c.db", http);
+  httplib::Client c = server.Client();
+  c.set_decompress(false);
+  const httplib::Result offered = c.Get("/", {{"Accept-Encoding", "br, gzip"}});
+  ASSERT_EQ(offered->status, 200);
+  EXPECT_EQ(offered->get_header_value("Content-Encoding"), "gzip");
+  EXPECT_LT(offered->body.size(), 1000u);
+  const httplib::Result only_br = c.Get("/", {{"Accept-Encoding", "br;q=1.0"}});
+  EXPECT_EQ(only_br->get_header_value("Content-Encoding"), "");
+  EXPECT_NE(only_br->body.find("dashboard"), std::string::npos);
+  const std::string etag = offered->get_header_value("ETag");
+  ASSERT_FALSE(etag.empty());
+  EXPECT_EQ(c.Get("/", {{"If-None-Match", etag}})->status, 304);
+  EXPECT_EQ(c.Get("/api/health", {{"Accept-Encoding", "br"}})->get_header_value("Content-Encoding"),
+            "");
+}
+
 TEST(ApiLoad, TwoHundredPostsFromEightClientsAllComplete) {
   TempDir dir;
   TestServer server(dir.path() / "load.db");
