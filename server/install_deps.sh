@@ -7,7 +7,7 @@ top="$(cd "$here/.." && pwd)"
 
 packages=(build-essential cmake pkg-config git curl ca-certificates jq sqlite3
   libeigen3-dev libboost-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev nodejs chromium wrk)
+  libgtest-dev libgmock-dev libbenchmark-dev nodejs chromium fonts-liberation wrk)
 command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 missing=()
@@ -21,6 +21,12 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+node_major="$(node -p 'process.versions.node.split(".")[0]' 2>/dev/null || echo 0)"
+if [ "$node_major" -lt 20 ]; then
+  echo "nonholo: warning: Node.js $(node --version 2>/dev/null) is older than 20; the browser and" \
+    "OpenAPI tests need Node.js 20 or newer" >&2
 fi
 
 # Front-end packages (uPlot, playwright-core for the browser tests, @redocly/cli for the OpenAPI
