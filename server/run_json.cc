@@ -20,35 +20,11 @@ json ParsedOrNull(const std::string& text) {
   return text.empty() ? json(nullptr) : json::parse(text);
 }
 
-/// `pointer` extended by the reference token `key` (RFC 6901 escaping).
-std::string Child(const std::string& pointer, const std::string& key) {
-  std::string out = pointer;
-  out += '/';
-  for (char c : key) {
-    if (c == '~') {
-      out += "~0";
-    } else if (c == '/') {
-      out += "~1";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
-void Flatten(const json& value, const std::string& pointer,
-             std::vector<std::pair<std::string, json>>& out) {
-  if (value.is_object()) {
-    for (const auto& [key, child] : value.items()) {
-      Flatten(child, Child(pointer, key), out);
-    }
-  } else if (value.is_array()) {
-    for (std::size_t i = 0; i < value.size(); ++i) {
-      Flatten(value[i], Child(pointer, std::to_string(i)), out);
-    }
-  } else {
-    out.emplace_back(pointer, value);
-  }
+/// Appends every leaf of `value` as (JSON pointer, value), the pointers prefixed by `prefix`.
+void AppendLeaves(const json& value, const std::string& prefix,
+                  std::vector<std::pair<std::string, json>>& out) {
+  const json leaves = value.flatten();
+  for (const auto& [pointer, leaf] : leaves.items()) out.emplace_back(prefix + pointer, leaf);
 }
 
 }  // namespace
@@ -148,12 +124,12 @@ json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
 std::vector<std::pair<std::string, json>> RunParameters(const json& scenario,
                                                         int controller_index) {
   std::vector<std::pair<std::string, json>> out;
-  for (const auto& [key, value] : scenario.items()) {
-    if (key != "controllers") Flatten(value, Child("", key), out);
-  }
+  json shared = scenario;
+  shared.erase("controllers");
+  AppendLeaves(shared, "", out);
   const json& controllers = scenario.at("controllers");
   if (controller_index >= 0 && static_cast<std::size_t>(controller_index) < controllers.size()) {
-    Flatten(controllers[static_cast<std::size_t>(controller_index)], "/controller", out);
+    AppendLeaves(controllers[static_cast<std::size_t>(controller_index)], "/controller", out);
   }
   return out;
 }
