@@ -90,6 +90,17 @@ TEST_P(EveryController, SizesFinitenessAndNoHiddenState) {
 
 INSTANTIATE_TEST_SUITE_P(Registry, EveryController, ::testing::Values(0u, 1u));
 
+TEST(Registry, PairingsOfControllersAndPlants) {
+  for (const std::string& controller : ControllerTypes()) {
+    EXPECT_TRUE(ControllerAcceptsPlant(controller, "wmr")) << controller;
+    EXPECT_FALSE(ControllerAcceptsPlant(controller, "manipulator")) << controller;
+  }
+  EXPECT_FALSE(ControllerAcceptsPlant("pid", "wmr"));
+  Scenario s = PaperScenario();
+  s.plant.type = "manipulator";
+  EXPECT_THROW(MakeController(s, 0), std::invalid_argument);
+}
+
 TEST(Registry, EveryControllerTypeIsInThePaperScenario) {
   const Scenario s = PaperScenario();
   ASSERT_EQ(ControllerTypes().size(), s.controllers.size());
