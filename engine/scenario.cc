@@ -207,6 +207,11 @@ void CheckControllers(const Scenario& s, Dimensions dim, Checker& c) {
            "at least one controller is required; allowed types: " + Join(ControllerTypes()));
     return;
   }
+  if (s.controllers.size() > kMaxControllers) {
+    c.Fail("/controllers", "at most " + std::to_string(kMaxControllers) + " controllers (got " +
+                               std::to_string(s.controllers.size()) + ")");
+    return;
+  }
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     const ControllerConfig& ctl = s.controllers[i];
     const std::string at = "/controllers/" + std::to_string(i);

@@ -5,6 +5,7 @@
 /// place where defaults are defined, and they are the paper's Section V values.
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <variant>
 #include <vector>
@@ -110,6 +111,9 @@ struct SimulationConfig {
   double max_rhs_evals = 5e7;         ///< right-hand-side evaluation budget
   double wall_time_limit = 600.0;     ///< wall-clock budget (s)
 };
+
+/// Most controllers one scenario may hold (one run each).
+inline constexpr std::size_t kMaxControllers = 16;
 
 /// A whole scenario document.
 struct Scenario {

@@ -449,6 +449,11 @@ void ReadControllers(const json& list, const std::string& pointer, Issues* issue
                 std::string("must be an array of controllers (got ") + list.type_name() + ")");
     return;
   }
+  if (list.size() > kMaxControllers) {
+    values.Fail(pointer, "at most " + std::to_string(kMaxControllers) + " controllers (got " +
+                             std::to_string(list.size()) + ")");
+    return;
+  }
   const std::string allowed = Join(ControllerTypes());
   for (std::size_t i = 0; i < list.size(); ++i) {
     // A placeholder keeps the indices of the later controllers; it is never used when the
