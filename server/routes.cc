@@ -102,6 +102,12 @@ void DropBrotli(httplib::Request& req) {
   it->second = kept;
 }
 
+/// JSON text of `value`; invalid UTF-8 that a client sent (and a problem echoes) is replaced by
+/// U+FFFD instead of throwing.
+std::string Dump(const json& value) {
+  return value.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
 /// Strong entity tag of a body: FNV-1a 64 in hex, quoted.
 std::string EntityTag(std::string_view body) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -327,12 +333,12 @@ struct HttpServer::Impl {
   static void WriteProblem(httplib::Response& res, const Problem& p) {
     res.status = p.status();
     for (const auto& [name, value] : p.headers()) res.set_header(name, value);
-    res.set_content(p.ToJson().dump(), kProblemJson);
+    res.set_content(Dump(p.ToJson()), kProblemJson);
   }
   static void WriteJson(Exchange& ex, int status, const json& body) {
     ex.res.status = status;
     ex.res.set_header("Cache-Control", "no-store");
-    ex.res.set_content(body.dump(), kJson);
+    ex.res.set_content(Dump(body), kJson);
   }
   /// Writes a body with a strong ETag that clients revalidate on every use (no-cache); 304 when
   /// the client has it. For finished runs (which never change) and static files.
@@ -471,8 +477,7 @@ void HttpServer::Impl::Log(const httplib::Request& req, const httplib::Response&
             .count();
   }
   request_start.reset();
-  const std::string text =
-      line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  const std::string text = Dump(line) + "\n";
   std::fwrite(text.data(), 1, text.size(), stderr);
 }
 
@@ -760,7 +765,10 @@ void HttpServer::Impl::ListRuns(Exchange& ex) {
                                          "'; use queued, running, succeeded, failed, "
                                          "cancelled or interrupted");
       }
-      query.states.push_back(*state);
+      // Once each: every distinct list would otherwise be its own cached SQL statement.
+      if (std::find(query.states.begin(), query.states.end(), *state) == query.states.end()) {
+        query.states.push_back(*state);
+      }
     }
   }
   if (const std::optional<std::string> v = ex.Param("controller"); v && !v->empty()) {
@@ -796,7 +804,7 @@ void HttpServer::Impl::GetRun(Exchange& ex) {
   const std::optional<JobRecord> job = store.GetJob(run.job_id);
   if (!job) throw Problem(ProblemKind::kNotFound, "run " + ex.captures[0] + " does not exist");
   const json body = EncodeRun(run, service.Progress(run.id), &job->scenario_json);
-  if (IsTerminal(run.state)) return WriteValidated(ex, body.dump(), kJson);
+  if (IsTerminal(run.state)) return WriteValidated(ex, Dump(body), kJson);
   WriteJson(ex, 200, body);
 }
 
@@ -806,6 +814,11 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
     throw Problem(ProblemKind::kNotFinished, "run " + ex.captures[0] + " is " +
                                                  ToString(run.state) +
                                                  "; its series is stored when it ends");
+  }
+  if (run.series_names.empty() || run.series_rows == 0) {
+    throw Problem(ProblemKind::kNotFound, "run " + ex.captures[0] + " ended as " +
+                                              ToString(run.state) +
+                                              " before it recorded any sample; it has no series");
   }
   bool csv = false;
   if (const std::optional<std::string> f = ex.Param("format")) {

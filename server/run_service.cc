@@ -85,6 +85,17 @@ std::vector<ScenarioIssue> RunService::CheckLimits(const Scenario& scenario) con
                           " metric samples, over the limit of " +
                           FormatNumber(lim.max_metric_samples) + " samples per run"});
   }
+  if (sim.wall_time_limit > lim.max_wall_time) {
+    issues.push_back({"/simulation/wall_time_limit",
+                      "a wall-clock budget of " + FormatNumber(sim.wall_time_limit) +
+                          " s exceeds the limit of " + FormatNumber(lim.max_wall_time) + " s"});
+  }
+  if (sim.max_rhs_evals > lim.max_rhs_evals) {
+    issues.push_back(
+        {"/simulation/max_rhs_evals", "a budget of " + FormatNumber(sim.max_rhs_evals) +
+                                          " right-hand-side evaluations exceeds the limit of " +
+                                          FormatNumber(lim.max_rhs_evals)});
+  }
   return issues;
 }
 
@@ -230,8 +241,20 @@ void RunService::WorkerLoop() {
     try {
       Execute(run_id, *active);
     } catch (const std::exception& e) {
-      // The run stays as the store has it; a later start recovers a run left running.
+      // The store failed (disk full, I/O error): record the run as failed if the store lets us;
+      // if even that fails, the run stays as stored and the next start recovers it.
       std::fprintf(stderr, "nonholo: run %lld: %s\n", static_cast<long long>(run_id), e.what());
+      try {
+        FinishedRun end;
+        end.state = RunState::kFailed;
+        end.finished_ms = NowMs();
+        end.error_reason = "internal";
+        end.error_message = "the run's results could not be stored";
+        store_.FinishRun(run_id, end);
+      } catch (const std::exception& again) {
+        std::fprintf(stderr, "nonholo: run %lld: %s\n", static_cast<long long>(run_id),
+                     again.what());
+      }
     }
     Finished(run_id);
   }

@@ -29,6 +29,8 @@ struct ServiceLimits {
   double max_duration = 600.0;      ///< largest simulation.duration (s)
   double max_samples = 2e6;         ///< most recorded rows per run (duration * record_rate + 1)
   double max_metric_samples = 2e7;  ///< most metric grid points (duration * metrics_rate + 1)
+  double max_wall_time = 600.0;     ///< largest simulation.wall_time_limit (s)
+  double max_rhs_evals = 5e8;       ///< largest simulation.max_rhs_evals
   std::size_t max_queue = 1000;     ///< most queued runs; a job that would exceed it is refused
   int max_attempts = 2;             ///< starts of a run before recovery marks it interrupted
 };

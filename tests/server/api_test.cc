@@ -282,7 +282,46 @@ TEST_F(ApiTest, BadScenariosAreRefusedWithPointersAndNothingIsStored) {
   const httplib::Result too_long = Post("/api/runs", Paper(1000));
   ExpectProblem(too_long, 422, "limit-exceeded");
   EXPECT_NE(Body(too_long)["detail"].get<std::string>().find("600"), std::string::npos);
+  json greedy = json::parse(Paper(1.0));
+  greedy["simulation"]["wall_time_limit"] = 1e12;
+  greedy["simulation"]["max_rhs_evals"] = 1e18;
+  const httplib::Result budgets = Post("/api/runs", greedy.dump());
+  ExpectProblem(budgets, 422, "limit-exceeded");
+  std::set<std::string> over;
+  const json budget_problem = Body(budgets);
+  for (const json& e : budget_problem["errors"]) over.insert(e["pointer"]);
+  EXPECT_TRUE(over.contains("/simulation/wall_time_limit"));
+  EXPECT_TRUE(over.contains("/simulation/max_rhs_evals"));
+  json crowd = json::parse(Paper(1.0));
+  crowd["controllers"] = json::array();
+  for (int i = 0; i < 17; ++i) crowd["controllers"].push_back({{"type", "single_stage"}});
+  const httplib::Result many = Post("/api/runs", crowd.dump());
+  ExpectProblem(many, 422, "invalid-scenario");
+  EXPECT_EQ(Body(many)["errors"][0]["pointer"], "/controllers");
   EXPECT_EQ(CountRuns(), 0);
+}
+
+TEST_F(ApiTest, ARunWithoutSamplesHasNoSeriesAndTheServerKeepsServing) {
+  // A run cancelled while queued never recorded a sample.
+  TempDir dir;
+  ServiceOptions service;
+  service.workers = 1;
+  TestServer server(dir.path() / "n.db", {}, service);
+  httplib::Client c = server.Client();
+  const json first = Body(c.Post("/api/runs", Paper(600, 0), "application/json"));
+  const json second = Body(c.Post("/api/runs", Paper(1, 0), "application/json"));
+  const std::string queued = std::to_string(second["run_ids"][0].get<int>());
+  ASSERT_EQ(c.Post(("/api/runs/" + queued + "/cancel").c_str())->status, 200);
+  ExpectProblem(c.Get(("/api/runs/" + queued + "/series").c_str()), 404, "not-found");
+  ExpectProblem(c.Get(("/api/runs/" + queued + "/series?format=csv").c_str()), 404, "not-found");
+  c.Post(("/api/runs/" + std::to_string(first["run_ids"][0].get<int>()) + "/cancel").c_str());
+  EXPECT_EQ(c.Get("/api/health")->status, 200);
+}
+
+TEST_F(ApiTest, InvalidUtf8InTheRequestIsEchoedSafely) {
+  ExpectProblem(client_.Get("/api/%FF"), 404, "not-found");
+  ExpectProblem(client_.Get("/api/runs?status=%FF"), 400, "invalid-parameter");
+  EXPECT_EQ(client_.Get("/api/health")->status, 200);
 }
 
 TEST_F(ApiTest, TransportErrors) {
