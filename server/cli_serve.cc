@@ -1,6 +1,8 @@
 // `nonholo serve`: parses the flags and wires the store, the run service and the HTTP server.
 #include <pthread.h>
 
+#include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -180,14 +182,21 @@ int RunServeCommand(int argc, char** argv) {
                 start.queued);
     std::fflush(stdout);
 
+    std::atomic<bool> listen_returned{false};
     std::thread waiter([&] {
       int sig = 0;
       sigwait(&signals, &sig);
       std::fprintf(stderr, "nonholo: stopping (%s)\n", strsignal(sig));
       service.Shutdown();  // running runs become interrupted; ?wait=true requests return
-      http.Stop();
+      // A signal taken during start-up comes before Listen() runs, when Stop() does nothing:
+      // repeat it until Listen() has returned.
+      while (!listen_returned.load()) {
+        http.Stop();
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
     });
     const bool served = http.Listen();
+    listen_returned = true;
     if (!served) {
       std::fprintf(stderr, "nonholo serve: the server stopped unexpectedly\n");
       pthread_kill(waiter.native_handle(), SIGTERM);

@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -311,6 +312,7 @@ struct HttpServer::Impl {
   HttpOptions options;
   httplib::Server server;
   bool loopback = true;
+  std::atomic<int> waiters{0};  ///< POST ?wait=true requests now holding an HTTP thread
 
   using Handler = void (Impl::*)(Exchange&);
   struct Route {
@@ -730,7 +732,13 @@ void HttpServer::Impl::CreateRuns(Exchange& ex) {
     case SubmitOutcome::Kind::kAccepted:
       break;
   }
-  const bool finished = wait && service.WaitForRuns(out.run_ids, options.wait_timeout);
+  // Each waiting request holds an HTTP thread: at most a quarter of them wait, so that the API
+  // and the dashboard keep answering; past that the answer is the 202 without waiting.
+  bool finished = false;
+  if (wait && waiters.fetch_add(1) < std::max(1, options.threads / 4)) {
+    finished = service.WaitForRuns(out.run_ids, options.wait_timeout);
+  }
+  if (wait) waiters.fetch_sub(1);
   const std::optional<JobRecord> job = store.GetJob(out.job_id);
   if (!job) throw Problem(ProblemKind::kNotFound, "the job was deleted meanwhile");
   ex.res.set_header("Location", "/api/jobs/" + std::to_string(out.job_id));
@@ -894,7 +902,9 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
     }
   }
   const std::vector<Store::Column> data = store.ReadColumns(run.id, rows, columns);
-  end = std::min(end, data.empty() ? 0 : data[0]->size());
+  // Every column bounds the rows served: a short (damaged) column is never read past its end.
+  if (data.empty()) end = 0;
+  for (const Store::Column& column : data) end = std::min(end, column->size());
   begin = std::min(begin, end);
   const std::size_t got = end - begin;
 

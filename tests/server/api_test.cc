@@ -490,6 +490,32 @@ TEST(ApiLimits, AFullQueueAnswers429) {
   c.Post(("/api/runs/" + std::to_string(first["run_ids"][0].get<int>()) + "/cancel").c_str());
 }
 
+TEST(ApiLimits, OnlyAQuarterOfTheHttpThreadsWaitForRuns) {
+  TempDir dir;
+  HttpOptions http;
+  http.threads = 4;  // one of them may wait
+  ServiceOptions service;
+  service.workers = 1;
+  TestServer server(dir.path() / "w.db", http, service);
+  std::thread first([&server] {
+    httplib::Client c = server.Client();
+    c.set_read_timeout(120);
+    c.Post("/api/runs?wait=true", Paper(600, 0), "application/json");
+  });
+  for (int i = 0; i < 2000 && server.store().CountStates().running == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  httplib::Client c = server.Client();
+  const auto start = std::chrono::steady_clock::now();
+  const httplib::Result second = c.Post("/api/runs?wait=true", Paper(1, 0), "application/json");
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->status, 202);  // answered at once: the waiting thread is taken
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(500));
+  server.service().Shutdown();  // the first request returns
+  first.join();
+}
+
 TEST(ApiStatic, ServesTheDashboardAndNothingElse) {
   TempDir dir;
   const std::filesystem::path web = dir.path() / "web";
