@@ -509,18 +509,23 @@ StateCounts Store::CountStates() {
   return counts;
 }
 
-bool Store::MarkRunning(std::int64_t run_id, std::int64_t now_ms) {
+bool Store::UpdateQueuedRun(const char* sql, std::int64_t run_id, std::int64_t now_ms) {
   std::lock_guard lock(write_mutex_);
   Connection& w = *writer_;
   WriteTransaction tx(w);
-  Statement s = w.Prepare(
-      "UPDATE runs SET state = 'running', started_ms = ?, attempts = attempts + 1 "
-      "WHERE id = ? AND state = 'queued' RETURNING id");
+  Statement s = w.Prepare(sql);
   s.Bind(1, now_ms).Bind(2, run_id);
   const bool updated = s.Step();
   s.Run();
   tx.Commit();
   return updated;
+}
+
+bool Store::MarkRunning(std::int64_t run_id, std::int64_t now_ms) {
+  return UpdateQueuedRun(
+      "UPDATE runs SET state = 'running', started_ms = ?, attempts = attempts + 1 "
+      "WHERE id = ? AND state = 'queued' RETURNING id",
+      run_id, now_ms);
 }
 
 bool Store::FinishRun(std::int64_t run_id, const FinishedRun& end) {
@@ -570,18 +575,11 @@ bool Store::FinishRun(std::int64_t run_id, const FinishedRun& end) {
 }
 
 bool Store::CancelQueued(std::int64_t run_id, std::int64_t now_ms) {
-  std::lock_guard lock(write_mutex_);
-  Connection& w = *writer_;
-  WriteTransaction tx(w);
-  Statement s = w.Prepare(
+  return UpdateQueuedRun(
       "UPDATE runs SET state = 'cancelled', finished_ms = ?, t_reached = 0, "
       "error_reason = 'cancelled', error_message = 'cancelled before it started' "
-      "WHERE id = ? AND state = 'queued' RETURNING id");
-  s.Bind(1, now_ms).Bind(2, run_id);
-  const bool updated = s.Step();
-  s.Run();
-  tx.Commit();
-  return updated;
+      "WHERE id = ? AND state = 'queued' RETURNING id",
+      run_id, now_ms);
 }
 
 bool Store::DeleteRun(std::int64_t run_id) {

@@ -202,6 +202,9 @@ class Store {
   class Lease;
   std::unique_ptr<Connection> Open();
   Lease Reader();
+  /// Runs `sql`, an UPDATE of a queued run with ?1 = now (ms) and ?2 = the run id that ends in
+  /// RETURNING id, in its own write transaction. True if it changed the run.
+  bool UpdateQueuedRun(const char* sql, std::int64_t run_id, std::int64_t now_ms);
 
   std::string path_;
   std::mutex write_mutex_;                            // one writer at a time
