@@ -2,7 +2,7 @@
 // 1 kHz that differ only in the gain K: time to interactive, request sizes, legends, the
 // metrics and parameter tables, zoom with refetch, and resizing.
 import assert from 'node:assert/strict';
-import { after, afterEach, before, beforeEach, describe, test } from 'node:test';
+import { after, before, describe, test } from 'node:test';
 import {
   PHONE,
   assertFiguresDrawn,
@@ -11,7 +11,7 @@ import {
   launchBrowser,
   screenshot,
   startServer,
-  watch,
+  watchedPagePerTest,
 } from './harness.mjs';
 
 const INTERACTIVE_MS = 1000;
@@ -53,14 +53,13 @@ describe('compare view', () => {
     await browser?.close();
     await server?.stop();
   });
-  beforeEach(async () => {
-    page = await browser.context.newPage();
-    watcher = watch(page);
-  });
-  afterEach(async () => {
-    await page.close();
-    watcher.assertClean();
-  });
+  watchedPagePerTest(
+    () => browser,
+    (p, w) => {
+      page = p;
+      watcher = w;
+    },
+  );
 
   test('is interactive within 1 s of navigation and no request transfers over 500 kB', async () => {
     // As a reader would: the dashboard is open (the browser has started), then the compare URL

@@ -2,7 +2,7 @@
 // paper preset submitted from the New run page, an invalid field, a failed run, the runs list
 // (filters, live progress, compare selection, delete) and every page at phone width.
 import assert from 'node:assert/strict';
-import { after, afterEach, before, beforeEach, describe, test } from 'node:test';
+import { after, before, describe, test } from 'node:test';
 import {
   PHONE,
   assertFiguresDrawn,
@@ -11,7 +11,7 @@ import {
   launchBrowser,
   screenshot,
   startServer,
-  watch,
+  watchedPagePerTest,
 } from './harness.mjs';
 
 const PAPER_FIGURES = ['fig2', 'fig3', 'fig4', 'fig5', 'gains'];
@@ -31,14 +31,13 @@ describe('dashboard', () => {
     await browser?.close();
     await server?.stop();
   });
-  beforeEach(async () => {
-    page = await browser.context.newPage();
-    watcher = watch(page);
-  });
-  afterEach(async () => {
-    await page.close();
-    watcher.assertClean();
-  });
+  watchedPagePerTest(
+    () => browser,
+    (p, w) => {
+      page = p;
+      watcher = w;
+    },
+  );
 
   async function openNewRun(preset = 'paper-cdc2022') {
     await page.goto(`${server.base}/new?preset=${preset}`);

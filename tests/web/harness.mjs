@@ -7,6 +7,7 @@ import { once } from 'node:events';
 import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
+import { afterEach, beforeEach } from 'node:test';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
@@ -166,6 +167,25 @@ export function watch(page) {
       assert.deepEqual(left, [], 'no console errors or failed requests');
     },
   };
+}
+
+/**
+ * Registers hooks in the current suite that give every test a fresh page of `getBrowser()`,
+ * watched (see watch): `use(page, watcher)` hands both to the test file, and a test fails when it
+ * leaves console errors or failed requests behind.
+ */
+export function watchedPagePerTest(getBrowser, use) {
+  let page;
+  let watcher;
+  beforeEach(async () => {
+    page = await getBrowser().context.newPage();
+    watcher = watch(page);
+    use(page, watcher);
+  });
+  afterEach(async () => {
+    await page.close();
+    watcher.assertClean();
+  });
 }
 
 /** Saves a full-page screenshot as tests/web/screenshots/NAME.png. */
