@@ -29,15 +29,17 @@ add_library(engine STATIC ${ENGINE_SOURCES})
 target_include_directories(engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(engine PUBLIC Eigen3::Eigen Boost::headers)
 
-# server/: JSON codec, validation, store, run service, HTTP routes, command line.
-file(GLOB SERVER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/server/*.cc)
-list(REMOVE_ITEM SERVER_SOURCES ${PROJECT_SOURCE_DIR}/server/main.cc)
+# server/: by concern, each folder one home: json/ (the codec: the only code that knows field
+# names), store/ (the only code that speaks SQL), jobs/ (the run service: no HTTP), http/ (the
+# only code that knows HTTP), cli/ (the subcommands; cli/main.cc is the executable's).
+file(GLOB_RECURSE SERVER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/server/*.cc)
+list(REMOVE_ITEM SERVER_SOURCES ${PROJECT_SOURCE_DIR}/server/cli/main.cc)
 add_library(nonholo_server STATIC ${SERVER_SOURCES})
 target_compile_definitions(nonholo_server PUBLIC NONHOLO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(nonholo_server PUBLIC engine nlohmann_json::nlohmann_json SQLite::SQLite3
                                             PkgConfig::HTTPLIB Threads::Threads)
 
-add_executable(nonholo server/main.cc)
+add_executable(nonholo server/cli/main.cc)
 target_link_libraries(nonholo PRIVATE nonholo_server)
 
 include(CTest)

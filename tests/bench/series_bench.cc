@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <memory>
 
-#include "server/series_codec.h"
-#include "server/store.h"
+#include "server/store/series_codec.h"
+#include "server/store/store.h"
 
 namespace nonholo {
 namespace {

@@ -1,5 +1,5 @@
 // The run service: jobs, workers, cancellation timing, deletion, limits, shutdown and restart.
-#include "server/run_service.h"
+#include "server/jobs/run_service.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "server/scenario_json.h"
+#include "server/json/scenario_json.h"
 #include "test_server.h"
 
 namespace nonholo {

@@ -1,5 +1,5 @@
 // The scenario codec: decoding with JSON-pointer issues, validation, encoding and parsing limits.
-#include "server/scenario_json.h"
+#include "server/json/scenario_json.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Chunk encoding of stored series and min/max decimation.
-#include "server/series_codec.h"
+#include "server/store/series_codec.h"
 
 #include <gtest/gtest.h>
 

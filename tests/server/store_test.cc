@@ -1,6 +1,6 @@
 // The SQLite store: migrations, pragmas, jobs and idempotency, the run lifecycle in single
 // transactions, chunked series, deletion, listing and start-up recovery.
-#include "server/store.h"
+#include "server/store/store.h"
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "server/series_codec.h"
+#include "server/store/series_codec.h"
 #include "test_server.h"
 
 namespace nonholo {

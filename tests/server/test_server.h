@@ -5,9 +5,9 @@
 
 // clang-format off
 // The project's headers (Eigen) come before httplib.h, whose <resolv.h> _res macro breaks Eigen.
-#include "server/routes.h"
-#include "server/run_service.h"
-#include "server/store.h"
+#include "server/http/http_server.h"
+#include "server/jobs/run_service.h"
+#include "server/store/store.h"
 #include <httplib.h>
 // clang-format on
 

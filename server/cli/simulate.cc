@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "engine/simulation.h"
-#include "server/commands.h"
-#include "server/scenario_json.h"
+#include "server/cli/commands.h"
+#include "server/json/scenario_json.h"
 
 namespace nonholo {
 

@@ -1,4 +1,4 @@
-#include "server/series_codec.h"
+#include "server/store/series_codec.h"
 
 #include <algorithm>
 #include <bit>

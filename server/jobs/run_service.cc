@@ -1,4 +1,4 @@
-#include "server/run_service.h"
+#include "server/jobs/run_service.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <utility>
 
 #include "engine/simulation.h"
-#include "server/scenario_json.h"
+#include "server/json/scenario_json.h"
 
 namespace nonholo {
 namespace {

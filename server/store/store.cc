@@ -1,4 +1,4 @@
-#include "server/store.h"
+#include "server/store/store.h"
 
 #include <sqlite3.h>
 
@@ -9,7 +9,7 @@
 #include <unordered_map>
 #include <utility>
 
-#include "server/series_codec.h"
+#include "server/store/series_codec.h"
 
 namespace nonholo {
 

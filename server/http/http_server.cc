@@ -1,4 +1,4 @@
-#include "server/routes.h"
+#include "server/http/http_server.h"
 
 // clang-format off
 // Eigen (through the engine's headers) must come before httplib.h: httplib.h pulls in
@@ -22,12 +22,12 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "server/problem.h"
-#include "server/run_json.h"
-#include "server/run_service.h"
-#include "server/scenario_json.h"
-#include "server/series_codec.h"
-#include "server/store.h"
+#include "server/http/problem.h"
+#include "server/jobs/run_service.h"
+#include "server/json/run_json.h"
+#include "server/json/scenario_json.h"
+#include "server/store/series_codec.h"
+#include "server/store/store.h"
 
 namespace nonholo {
 namespace {

@@ -1,5 +1,5 @@
 // The scenario document <-> engine structs, and the result objects as JSON.
-#include "server/scenario_json.h"
+#include "server/json/scenario_json.h"
 
 #include <algorithm>
 #include <cmath>

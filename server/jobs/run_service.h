@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "engine/scenario.h"
-#include "server/store.h"
+#include "server/store/store.h"
 
 namespace nonholo {
 

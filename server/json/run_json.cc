@@ -1,4 +1,4 @@
-#include "server/run_json.h"
+#include "server/json/run_json.h"
 
 #include <algorithm>
 #include <charconv>

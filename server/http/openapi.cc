@@ -2,7 +2,7 @@
 // valid and that its operations are exactly HttpServer::Routes().
 #include <string>
 
-#include "server/routes.h"
+#include "server/http/http_server.h"
 
 namespace nonholo {
 

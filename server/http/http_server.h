@@ -1,5 +1,5 @@
 #pragma once
-/// @file routes.h
+/// @file http_server.h
 /// The HTTP API and the dashboard's static files: the only code that knows HTTP (cpp-httplib,
 /// status codes, headers). Every error is an RFC 9457 application/problem+json document.
 

@@ -13,10 +13,10 @@
 #include <string>
 #include <thread>
 
-#include "server/commands.h"
-#include "server/routes.h"
-#include "server/run_service.h"
-#include "server/store.h"
+#include "server/cli/commands.h"
+#include "server/http/http_server.h"
+#include "server/jobs/run_service.h"
+#include "server/store/store.h"
 
 namespace nonholo {
 namespace {
