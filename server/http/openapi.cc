@@ -2,7 +2,7 @@
 // valid and that its operations are exactly HttpServer::Routes().
 #include <string>
 
-#include "server/http/http_server.h"
+#include "server/http/route_context.h"
 
 namespace nonholo {
 
@@ -330,6 +330,12 @@ const std::string& OpenApiDocument() {
   }
 })json";
   return document;
+}
+
+void HttpServer::Impl::OpenApi(Exchange& ex) {
+  ex.res.status = 200;
+  ex.res.set_header("Cache-Control", "no-cache");
+  ex.res.set_content(OpenApiDocument(), kJson);
 }
 
 }  // namespace nonholo

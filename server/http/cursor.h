@@ -1,0 +1,19 @@
+#pragma once
+/// @file cursor.h
+/// Opaque pagination cursors: "v1:<id>" in unpadded base64url. A cursor names the last item of
+/// a page; the next page starts after it.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace nonholo {
+
+/// The cursor of the item with id `id`.
+std::string EncodeCursor(std::int64_t id);
+
+/// The id a cursor this server issued names (>= 1); empty for anything else.
+std::optional<std::int64_t> DecodeCursor(std::string_view cursor);
+
+}  // namespace nonholo

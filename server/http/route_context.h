@@ -1,0 +1,115 @@
+#pragma once
+/// @file route_context.h
+/// Internal to http/: what every route handler shares. The server's state (Impl), the request
+/// in flight (Exchange) and the ways to answer. Each resource's handlers live in their own
+/// <resource>_routes.cc; the route table is in http_server.cc.
+
+// clang-format off
+// Eigen (through the engine's headers) must come before httplib.h: httplib.h pulls in
+// <resolv.h>, whose _res macro breaks Eigen's headers.
+#include "engine/registry.h"
+#include "server/jobs/run_service.h"
+#include "server/store/store.h"
+#include <httplib.h>
+// clang-format on
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "server/http/http_server.h"
+#include "server/http/problem.h"
+
+namespace nonholo {
+
+inline constexpr const char* kJson = "application/json";
+inline constexpr const char* kProblemJson = "application/problem+json";
+
+/// JSON text of `value`; invalid UTF-8 that a client sent (and a problem echoes) is replaced by
+/// U+FFFD instead of throwing.
+std::string Dump(const nlohmann::json& value);
+
+/// One request in flight.
+struct Exchange {
+  const httplib::Request& req;
+  httplib::Response& res;
+  std::vector<std::string> captures;
+
+  std::int64_t Id(std::size_t i = 0) const { return std::stoll(captures.at(i)); }
+  std::optional<std::string> Param(const char* name) const {
+    if (!req.has_param(name)) return std::nullopt;
+    return req.get_param_value(name);
+  }
+};
+
+struct HttpServer::Impl {
+  RunService& service;
+  Store& store;
+  HttpOptions options;
+  httplib::Server server;
+  bool loopback = true;
+  std::atomic<int> waiters{0};  ///< POST ?wait=true requests now holding an HTTP thread
+
+  using Handler = void (Impl::*)(Exchange&);
+  struct Route {
+    const char* method;
+    const char* path;
+    bool takes_body;
+    Handler handler;
+  };
+  /// Every API route, in registration order (http_server.cc).
+  static const std::vector<Route>& Table();
+
+  Impl(RunService& s, Store& st, HttpOptions o) : service(s), store(st), options(std::move(o)) {}
+
+  // --- plumbing (http_server.cc, pre_routing.cc) ---------------------------------------------
+
+  void Configure();
+  /// Host, token and body checks, then the route's handler or the static files.
+  httplib::Server::HandlerResponse PreRoute(const httplib::Request& req, httplib::Response& res);
+  /// The answer to Expect: 100-continue: 100, or 413 for a body that would be refused.
+  int ExpectContinue(const httplib::Request& req, httplib::Response& res) const;
+  void Dispatch(Handler handler, Exchange& ex);
+  void Log(const httplib::Request& req, const httplib::Response& res) const;
+
+  static void WriteProblem(httplib::Response& res, const Problem& p);
+  static void WriteJson(Exchange& ex, int status, const nlohmann::json& body);
+  /// Writes a body with a strong ETag that clients revalidate on every use (no-cache); 304 when
+  /// the client has it. For finished runs (which never change) and static files.
+  static void WriteValidated(Exchange& ex, std::string body, const std::string& content_type);
+
+  // --- shared by several resources (run_routes.cc, job_routes.cc) ----------------------------
+
+  /// The run, or a 404 problem.
+  RunRecord RequireRun(std::int64_t id);
+  /// The run's summary object with its live progress.
+  nlohmann::json Summary(const RunRecord& run);
+  /// The job object with its runs' summaries.
+  nlohmann::json JobJson(const JobRecord& job);
+
+  // --- static files (static_files.cc) --------------------------------------------------------
+
+  void ServeStatic(Exchange& ex);
+  void SendFile(Exchange& ex, const std::string& path);
+
+  // --- handlers, one file per resource -------------------------------------------------------
+
+  void Health(Exchange& ex);       // health_routes.cc
+  void ListPresets(Exchange& ex);  // health_routes.cc
+  void GetPreset(Exchange& ex);    // health_routes.cc
+  void CreateRuns(Exchange& ex);   // run_routes.cc
+  void ListRuns(Exchange& ex);     // run_routes.cc
+  void GetRun(Exchange& ex);       // run_routes.cc
+  void GetSeries(Exchange& ex);    // run_routes.cc
+  void CancelRun(Exchange& ex);    // run_routes.cc
+  void DeleteRun(Exchange& ex);    // run_routes.cc
+  void GetJob(Exchange& ex);       // job_routes.cc
+  void Compare(Exchange& ex);      // compare_routes.cc
+  void OpenApi(Exchange& ex);      // openapi.cc
+};
+
+}  // namespace nonholo

@@ -1,0 +1,340 @@
+// POST /api/runs, GET /api/runs, GET /api/runs/{id}, GET /api/runs/{id}/series,
+// POST /api/runs/{id}/cancel, DELETE /api/runs/{id}.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "server/http/cursor.h"
+#include "server/http/query.h"
+#include "server/http/route_context.h"
+#include "server/http/text.h"
+#include "server/json/run_json.h"
+#include "server/json/scenario_json.h"
+#include "server/store/series_codec.h"
+
+namespace nonholo {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::size_t kDefaultListLimit = 50;
+constexpr std::size_t kMaxListLimit = 200;
+constexpr std::size_t kDefaultMaxPoints = 2000;
+constexpr std::size_t kMaxPoints = 200000;
+constexpr std::size_t kMaxIdempotencyKey = 200;
+constexpr std::size_t kMaxNameFilter = 200;
+
+}  // namespace
+
+RunRecord HttpServer::Impl::RequireRun(std::int64_t id) {
+  std::optional<RunRecord> run = store.GetRun(id);
+  if (!run) throw Problem(ProblemKind::kNotFound, "run " + std::to_string(id) + " does not exist");
+  return *std::move(run);
+}
+
+json HttpServer::Impl::Summary(const RunRecord& run) {
+  return EncodeRun(run, service.Progress(run.id), nullptr);
+}
+
+void HttpServer::Impl::CreateRuns(Exchange& ex) {
+  const bool wait = ParseFlag("wait", ex.Param("wait"));
+  const std::string key = ex.req.get_header_value("Idempotency-Key");
+  if (key.size() > kMaxIdempotencyKey ||
+      !std::all_of(key.begin(), key.end(), [](char c) { return c > ' ' && c < 127; })) {
+    throw Problem(ProblemKind::kBadRequest, "Idempotency-Key must be 1 to " +
+                                                std::to_string(kMaxIdempotencyKey) +
+                                                " visible ASCII characters");
+  }
+
+  const ParseResult parsed = ParseJsonLimited(ex.req.body, 32);
+  if (!parsed.value) {
+    std::vector<FieldError> errors;
+    if (!parsed.pointer.empty()) errors.push_back({parsed.pointer, "", parsed.error});
+    throw Problem(ProblemKind::kMalformedJson, parsed.error, std::move(errors));
+  }
+  const DecodeResult decoded = DecodeScenario(*parsed.value);
+  const auto as_errors = [](const std::vector<ScenarioIssue>& issues) {
+    std::vector<FieldError> errors;
+    for (const ScenarioIssue& i : issues) errors.push_back({i.pointer, "", i.message});
+    return errors;
+  };
+  if (!decoded.issues.empty()) {
+    throw Problem(ProblemKind::kInvalidScenario,
+                  std::to_string(decoded.issues.size()) + " field(s) of the scenario are invalid",
+                  as_errors(decoded.issues));
+  }
+
+  const SubmitOutcome out = service.Submit(decoded.scenario, key);
+  switch (out.kind) {
+    case SubmitOutcome::Kind::kOverLimit:
+      throw Problem(ProblemKind::kLimitExceeded, out.issues.front().message, as_errors(out.issues));
+    case SubmitOutcome::Kind::kQueueFull:
+      throw Problem(ProblemKind::kQueueFull, out.message).WithHeader("Retry-After", "5");
+    case SubmitOutcome::Kind::kKeyConflict:
+      throw Problem(ProblemKind::kIdempotencyConflict,
+                    "Idempotency-Key '" + key + "' was used for job " + std::to_string(out.job_id) +
+                        " with a different scenario");
+    case SubmitOutcome::Kind::kStopping:
+      throw Problem(ProblemKind::kUnavailable, "the server is shutting down")
+          .WithHeader("Retry-After", "5");
+    case SubmitOutcome::Kind::kReplayed:
+      ex.res.set_header("Idempotent-Replayed", "true");
+      break;
+    case SubmitOutcome::Kind::kAccepted:
+      break;
+  }
+  // Each waiting request holds an HTTP thread: at most a quarter of them wait, so that the API
+  // and the dashboard keep answering; past that the answer is the 202 without waiting.
+  bool finished = false;
+  if (wait && waiters.fetch_add(1) < std::max(1, options.threads / 4)) {
+    finished = service.WaitForRuns(out.run_ids, options.wait_timeout);
+  }
+  if (wait) waiters.fetch_sub(1);
+  const std::optional<JobRecord> job = store.GetJob(out.job_id);
+  if (!job) throw Problem(ProblemKind::kNotFound, "the job was deleted meanwhile");
+  ex.res.set_header("Location", "/api/jobs/" + std::to_string(out.job_id));
+  WriteJson(ex, finished ? 200 : 202, JobJson(*job));
+}
+
+void HttpServer::Impl::ListRuns(Exchange& ex) {
+  RunQuery query;
+  query.limit = kDefaultListLimit;
+  if (const std::optional<std::string> v = ex.Param("limit")) {
+    const std::optional<std::int64_t> n = ParseInteger(*v);
+    if (!n || *n < 1 || *n > static_cast<std::int64_t>(kMaxListLimit)) {
+      throw BadParameter("limit", "must be an integer from 1 to " + std::to_string(kMaxListLimit));
+    }
+    query.limit = static_cast<std::size_t>(*n);
+  }
+  if (const std::optional<std::string> v = ex.Param("cursor"); v && !v->empty()) {
+    query.before_id = DecodeCursor(*v);
+    if (!query.before_id) throw BadParameter("cursor", "is not a cursor this server issued");
+  }
+  if (const std::optional<std::string> v = ex.Param("status"); v && !v->empty()) {
+    for (std::string_view s : Split(*v, ',')) {
+      const std::optional<RunState> state = ParseRunState(std::string(Trim(s)));
+      if (!state) {
+        throw BadParameter("status", "unknown status '" + std::string(s) +
+                                         "'; use queued, running, succeeded, failed, "
+                                         "cancelled or interrupted");
+      }
+      // Once each: every distinct list would otherwise be its own cached SQL statement.
+      if (std::find(query.states.begin(), query.states.end(), *state) == query.states.end()) {
+        query.states.push_back(*state);
+      }
+    }
+  }
+  if (const std::optional<std::string> v = ex.Param("controller"); v && !v->empty()) {
+    const std::vector<std::string> types = ControllerTypes();
+    if (std::find(types.begin(), types.end(), *v) == types.end()) {
+      std::string known;
+      for (const std::string& t : types) known += (known.empty() ? "" : ", ") + t;
+      throw BadParameter("controller", "unknown controller '" + *v + "'; use " + known);
+    }
+    query.controller = *v;
+  }
+  if (const std::optional<std::string> v = ex.Param("q")) {
+    if (v->size() > kMaxNameFilter) {
+      throw BadParameter("q", "is longer than " + std::to_string(kMaxNameFilter) + " characters");
+    }
+    query.name_contains = *v;
+  }
+  const std::size_t limit = query.limit;
+  query.limit = limit + 1;
+  std::vector<RunRecord> runs = store.ListRuns(query);
+  json next = nullptr;
+  if (runs.size() > limit) {
+    runs.resize(limit);
+    next = EncodeCursor(runs.back().id);
+  }
+  json list = json::array();
+  for (const RunRecord& run : runs) list.push_back(Summary(run));
+  WriteJson(ex, 200, {{"runs", std::move(list)}, {"next_cursor", std::move(next)}});
+}
+
+void HttpServer::Impl::GetRun(Exchange& ex) {
+  const RunRecord run = RequireRun(ex.Id());
+  const std::optional<JobRecord> job = store.GetJob(run.job_id);
+  if (!job) throw Problem(ProblemKind::kNotFound, "run " + ex.captures[0] + " does not exist");
+  const json body = EncodeRun(run, service.Progress(run.id), &job->scenario_json);
+  if (IsTerminal(run.state)) return WriteValidated(ex, Dump(body), kJson);
+  WriteJson(ex, 200, body);
+}
+
+void HttpServer::Impl::GetSeries(Exchange& ex) {
+  const RunRecord run = RequireRun(ex.Id());
+  if (!IsTerminal(run.state)) {
+    throw Problem(ProblemKind::kNotFinished, "run " + ex.captures[0] + " is " +
+                                                 ToString(run.state) +
+                                                 "; its series is stored when it ends");
+  }
+  if (run.series_names.empty() || run.series_rows == 0) {
+    throw Problem(ProblemKind::kNotFound, "run " + ex.captures[0] + " ended as " +
+                                              ToString(run.state) +
+                                              " before it recorded any sample; it has no series");
+  }
+  bool csv = false;
+  if (const std::optional<std::string> f = ex.Param("format")) {
+    if (*f == "csv") {
+      csv = true;
+    } else if (*f != "json") {
+      throw BadParameter("format", "must be json or csv");
+    }
+  }
+  // Columns: t first, then the requested names or groups ("e_q" = e_q.x, e_q.y, e_q.phi).
+  std::vector<int> columns = {0};
+  const auto add = [&](int c) {
+    if (std::find(columns.begin(), columns.end(), c) == columns.end()) columns.push_back(c);
+  };
+  const int n_columns = static_cast<int>(run.series_names.size());
+  const std::optional<std::string> channels = ex.Param("channels");
+  if (!channels || channels->empty()) {
+    for (int c = 1; c < n_columns; ++c) add(c);
+  } else {
+    std::vector<FieldError> unknown;
+    for (std::string_view token : Split(*channels, ',')) {
+      token = Trim(token);
+      bool found = false;
+      for (int c = 0; c < n_columns; ++c) {
+        const std::string& name = run.series_names[c];
+        if (name == token ||
+            (name.size() > token.size() && name.starts_with(token) && name[token.size()] == '.')) {
+          add(c);
+          found = true;
+        }
+      }
+      if (!found) {
+        unknown.push_back({"", "channels", "unknown channel '" + std::string(token) + "'"});
+      }
+    }
+    if (!unknown.empty()) {
+      std::string known;
+      for (const std::string& name : run.series_names) known += (known.empty() ? "" : ", ") + name;
+      throw Problem(ProblemKind::kInvalidParameter, "unknown channel(s); this run has: " + known,
+                    std::move(unknown));
+    }
+  }
+  const auto time_param = [&](const char* name, double fallback) {
+    const std::optional<std::string> v = ex.Param(name);
+    if (!v) return fallback;
+    const std::optional<double> t = ParseFinite(*v);
+    if (!t) throw BadParameter(name, "must be a finite number of seconds");
+    return *t;
+  };
+  const double t0 = time_param("t0", 0.0);
+  const double t1 = time_param("t1", std::numeric_limits<double>::max());
+  if (t1 < t0) throw BadParameter("t1", "must not be less than t0");
+  std::size_t max_points = kDefaultMaxPoints;
+  if (const std::optional<std::string> v = ex.Param("max_points")) {
+    const std::optional<std::int64_t> n = ParseInteger(*v);
+    if (!n || *n < 2 || *n > static_cast<std::int64_t>(kMaxPoints)) {
+      throw BadParameter("max_points",
+                         "must be an integer from 2 to " + std::to_string(kMaxPoints));
+    }
+    max_points = static_cast<std::size_t>(*n);
+  }
+
+  // Window [begin, end) of rows: t_k = k / rate.
+  const double rate = run.series_rate;
+  const auto rows = static_cast<std::size_t>(run.series_rows);
+  std::size_t begin = 0, end = 0;
+  if (rows > 0 && rate > 0) {
+    const double first = std::ceil(t0 * rate - 1e-9);
+    const double last = std::floor(std::min(t1 * rate, 1e18) + 1e-9);
+    if (last >= 0 && first <= static_cast<double>(rows - 1) && first <= last) {
+      begin = static_cast<std::size_t>(std::max(0.0, first));
+      end = static_cast<std::size_t>(std::min(last, static_cast<double>(rows - 1))) + 1;
+    }
+  }
+  const std::vector<Store::Column> data = store.ReadColumns(run.id, rows, columns);
+  // Every column bounds the rows served: a short (damaged) column is never read past its end.
+  if (data.empty()) end = 0;
+  for (const Store::Column& column : data) end = std::min(end, column->size());
+  begin = std::min(begin, end);
+  const std::size_t got = end - begin;
+
+  std::string body;
+  if (csv) {
+    body.reserve(got * columns.size() * 12 + 256);
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      body += (i ? "," : "") + run.series_names[columns[i]];
+    }
+    body += '\n';
+    for (std::size_t r = begin; r < end; ++r) {
+      for (std::size_t i = 0; i < data.size(); ++i) {
+        if (i) body += ',';
+        const double v = (*data[i])[r];
+        if (std::isfinite(v)) {
+          AppendJsonNumber(body, v);
+        } else {
+          body += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+        }
+      }
+      body += '\n';
+    }
+    ex.res.set_header("Content-Disposition",
+                      "attachment; filename=\"run-" + std::to_string(run.id) + ".csv\"");
+    return WriteValidated(ex, std::move(body), "text/csv; charset=utf-8");
+  }
+
+  std::vector<const std::vector<double>*> channel_data;
+  for (std::size_t i = 1; i < data.size(); ++i) channel_data.push_back(data[i].get());
+  const std::vector<std::size_t> keep = DecimateMinMax(channel_data, begin, end, max_points);
+  const std::vector<double>& t = *data[0];
+  body.reserve(keep.size() * columns.size() * 22 + 512);
+  body += "{\"run\":" + std::to_string(run.id) + ",\"rate\":";
+  AppendJsonNumber(body, rate);
+  body += ",\"t0\":";
+  AppendJsonNumber(body, got ? t[begin] : 0.0);
+  body += ",\"t1\":";
+  AppendJsonNumber(body, got ? t[end - 1] : 0.0);
+  body += ",\"window_rows\":" + std::to_string(got) + ",\"rows\":" + std::to_string(keep.size());
+  body += std::string(",\"decimated\":") + (keep.size() < got ? "true" : "false");
+  body += ",\"columns\":[";
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i) body += ',';
+    AppendJsonString(body, run.series_names[columns[i]]);
+  }
+  body += "],\"units\":[";
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i) body += ',';
+    AppendJsonString(body, static_cast<std::size_t>(columns[i]) < run.series_units.size()
+                               ? run.series_units[columns[i]]
+                               : std::string());
+  }
+  body += "],\"data\":[";
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (i) body += ',';
+    body += '[';
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      if (k) body += ',';
+      AppendJsonNumber(body, (*data[i])[keep[k]]);
+    }
+    body += ']';
+  }
+  body += "]}";
+  WriteValidated(ex, std::move(body), kJson);
+}
+
+void HttpServer::Impl::CancelRun(Exchange& ex) {
+  const std::int64_t id = ex.Id();
+  const CancelOutcome outcome = service.Cancel(id, options.cancel_wait);
+  if (outcome == CancelOutcome::kNotFound) {
+    throw Problem(ProblemKind::kNotFound, "run " + ex.captures[0] + " does not exist");
+  }
+  const RunRecord run = RequireRun(id);
+  if (outcome == CancelOutcome::kFinished) {
+    throw Problem(ProblemKind::kConflict,
+                  "run " + ex.captures[0] + " has already ended as " + ToString(run.state));
+  }
+  WriteJson(ex, outcome == CancelOutcome::kCancelled ? 200 : 202, Summary(run));
+}
+
+void HttpServer::Impl::DeleteRun(Exchange& ex) {
+  if (!service.Delete(ex.Id())) {
+    throw Problem(ProblemKind::kNotFound, "run " + ex.captures[0] + " does not exist");
+  }
+  ex.res.status = 204;
+}
+
+}  // namespace nonholo
