@@ -83,6 +83,20 @@ TEST_F(ApiTest, HealthAndHead) {
   EXPECT_FALSE(r->has_header("Access-Control-Allow-Origin"));  // no CORS
 }
 
+TEST_F(ApiTest, OpenApiIsTheDescriptionInTheTreeWithTheVersionFilledIn) {
+  const httplib::Result r = client_.Get("/api/openapi.json");
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+  std::string file =
+      testing::ReadText(std::filesystem::path(NONHOLO_SOURCE_DIR) / "server/http/openapi.json");
+  const std::string placeholder = "@PROJECT_VERSION@";
+  const std::size_t at = file.find(placeholder);
+  ASSERT_NE(at, std::string::npos);
+  file.replace(at, placeholder.size(), NONHOLO_VERSION);
+  EXPECT_EQ(r->body, file);
+  EXPECT_EQ(Body(r)["info"]["version"], NONHOLO_VERSION);
+}
+
 TEST_F(ApiTest, OpenApiDescribesExactlyTheRoutesTheServerAnswers) {
   const httplib::Result r = client_.Get("/api/openapi.json");
   ASSERT_EQ(r->status, 200);
