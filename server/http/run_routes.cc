@@ -251,69 +251,17 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
   if (data.empty()) end = 0;
   for (const Store::Column& column : data) end = std::min(end, column->size());
   begin = std::min(begin, end);
-  const std::size_t got = end - begin;
 
-  std::string body;
+  const SeriesWindow window{run, columns, data, begin, end};
   if (csv) {
-    body.reserve(got * columns.size() * 12 + 256);
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      body += (i ? "," : "") + run.series_names[columns[i]];
-    }
-    body += '\n';
-    for (std::size_t r = begin; r < end; ++r) {
-      for (std::size_t i = 0; i < data.size(); ++i) {
-        if (i) body += ',';
-        const double v = (*data[i])[r];
-        if (std::isfinite(v)) {
-          AppendJsonNumber(body, v);
-        } else {
-          body += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
-        }
-      }
-      body += '\n';
-    }
     ex.res.set_header("Content-Disposition",
                       "attachment; filename=\"run-" + std::to_string(run.id) + ".csv\"");
-    return WriteValidated(ex, std::move(body), "text/csv; charset=utf-8");
+    return WriteValidated(ex, EncodeSeriesCsv(window), "text/csv; charset=utf-8");
   }
-
   std::vector<const std::vector<double>*> channel_data;
   for (std::size_t i = 1; i < data.size(); ++i) channel_data.push_back(data[i].get());
   const std::vector<std::size_t> keep = DecimateMinMax(channel_data, begin, end, max_points);
-  const std::vector<double>& t = *data[0];
-  body.reserve(keep.size() * columns.size() * 22 + 512);
-  body += "{\"run\":" + std::to_string(run.id) + ",\"rate\":";
-  AppendJsonNumber(body, rate);
-  body += ",\"t0\":";
-  AppendJsonNumber(body, got ? t[begin] : 0.0);
-  body += ",\"t1\":";
-  AppendJsonNumber(body, got ? t[end - 1] : 0.0);
-  body += ",\"window_rows\":" + std::to_string(got) + ",\"rows\":" + std::to_string(keep.size());
-  body += std::string(",\"decimated\":") + (keep.size() < got ? "true" : "false");
-  body += ",\"columns\":[";
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    if (i) body += ',';
-    AppendJsonString(body, run.series_names[columns[i]]);
-  }
-  body += "],\"units\":[";
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    if (i) body += ',';
-    AppendJsonString(body, static_cast<std::size_t>(columns[i]) < run.series_units.size()
-                               ? run.series_units[columns[i]]
-                               : std::string());
-  }
-  body += "],\"data\":[";
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    if (i) body += ',';
-    body += '[';
-    for (std::size_t k = 0; k < keep.size(); ++k) {
-      if (k) body += ',';
-      AppendJsonNumber(body, (*data[i])[keep[k]]);
-    }
-    body += ']';
-  }
-  body += "]}";
-  WriteValidated(ex, std::move(body), kJson);
+  WriteValidated(ex, EncodeSeriesJson(window, keep), kJson);
 }
 
 void HttpServer::Impl::CancelRun(Exchange& ex) {

@@ -173,4 +173,68 @@ void AppendJsonNumber(std::string& out, double v) {
 
 void AppendJsonString(std::string& out, const std::string& s) { out += json(s).dump(); }
 
+std::string EncodeSeriesCsv(const SeriesWindow& w) {
+  const auto& [run, columns, data, begin, end] = w;
+  const std::size_t got = end - begin;
+  std::string body;
+  body.reserve(got * columns.size() * 12 + 256);
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    body += (i ? "," : "") + run.series_names[columns[i]];
+  }
+  body += '\n';
+  for (std::size_t r = begin; r < end; ++r) {
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      if (i) body += ',';
+      const double v = (*data[i])[r];
+      if (std::isfinite(v)) {
+        AppendJsonNumber(body, v);
+      } else {
+        body += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+      }
+    }
+    body += '\n';
+  }
+  return body;
+}
+
+std::string EncodeSeriesJson(const SeriesWindow& w, const std::vector<std::size_t>& keep) {
+  const auto& [run, columns, data, begin, end] = w;
+  const std::size_t got = end - begin;
+  std::string body;
+  const std::vector<double>& t = *data[0];
+  body.reserve(keep.size() * columns.size() * 22 + 512);
+  body += "{\"run\":" + std::to_string(run.id) + ",\"rate\":";
+  AppendJsonNumber(body, run.series_rate);
+  body += ",\"t0\":";
+  AppendJsonNumber(body, got ? t[begin] : 0.0);
+  body += ",\"t1\":";
+  AppendJsonNumber(body, got ? t[end - 1] : 0.0);
+  body += ",\"window_rows\":" + std::to_string(got) + ",\"rows\":" + std::to_string(keep.size());
+  body += std::string(",\"decimated\":") + (keep.size() < got ? "true" : "false");
+  body += ",\"columns\":[";
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i) body += ',';
+    AppendJsonString(body, run.series_names[columns[i]]);
+  }
+  body += "],\"units\":[";
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i) body += ',';
+    AppendJsonString(body, static_cast<std::size_t>(columns[i]) < run.series_units.size()
+                               ? run.series_units[columns[i]]
+                               : std::string());
+  }
+  body += "],\"data\":[";
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (i) body += ',';
+    body += '[';
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      if (k) body += ',';
+      AppendJsonNumber(body, (*data[i])[keep[k]]);
+    }
+    body += ']';
+  }
+  body += "]}";
+  return body;
+}
+
 }  // namespace nonholo

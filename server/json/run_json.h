@@ -52,4 +52,23 @@ void AppendJsonNumber(std::string& out, double v);
 /// Appends a JSON string literal.
 void AppendJsonString(std::string& out, const std::string& s);
 
+/// A window of a run's stored series: rows [begin, end) of the columns `columns` (indices into
+/// run.series_names, t first), whose values are `data` (full columns, in the same order).
+struct SeriesWindow {
+  const RunRecord& run;
+  const std::vector<int>& columns;
+  const std::vector<Store::Column>& data;
+  std::size_t begin;
+  std::size_t end;
+};
+
+/// The window as CSV: a header of column names, then one line per row; non-finite values are
+/// nan, inf or -inf.
+std::string EncodeSeriesCsv(const SeriesWindow& window);
+
+/// The window as the columnar series object {"run", "rate", "t0", "t1", "window_rows", "rows",
+/// "decimated", "columns", "units", "data"} with the rows `keep` only (ascending row indices in
+/// [begin, end), e.g. from DecimateMinMax).
+std::string EncodeSeriesJson(const SeriesWindow& window, const std::vector<std::size_t>& keep);
+
 }  // namespace nonholo
