@@ -28,7 +28,7 @@ void HttpServer::Impl::Compare(Exchange& ex) {
     throw BadParameter("runs", "compare at most " + std::to_string(kMaxCompare) + " runs");
   }
   const bool all = ParseFlag("all", ex.Param("all"));
-  json summaries = json::array();
+  std::vector<json> summaries;
   std::vector<std::vector<std::pair<std::string, json>>> parameters;
   std::vector<std::string> missing;
   for (std::int64_t id : ids) {
@@ -46,8 +46,7 @@ void HttpServer::Impl::Compare(Exchange& ex) {
     for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
     throw Problem(ProblemKind::kNotFound, "no run(s) " + list);
   }
-  WriteJson(ex, 200,
-            {{"runs", std::move(summaries)}, {"parameters", CompareParameters(parameters, all)}});
+  WriteJson(ex, 200, EncodeComparison(summaries, parameters, all));
 }
 
 }  // namespace nonholo

@@ -4,6 +4,7 @@
 
 #include "server/http/route_context.h"
 #include "server/http/static_files.h"
+#include "server/json/run_json.h"
 #include "server/json/scenario_json.h"
 
 namespace nonholo {
@@ -11,14 +12,7 @@ namespace nonholo {
 using nlohmann::json;
 
 void HttpServer::Impl::Health(Exchange& ex) {
-  const StateCounts counts = store.CountStates();
-  WriteJson(ex, 200,
-            {{"status", "ok"},
-             {"version", NONHOLO_VERSION},
-             {"database", store.path()},
-             {"workers", service.workers()},
-             {"runs",
-              {{"queued", counts.queued}, {"running", counts.running}, {"total", counts.total}}}});
+  WriteJson(ex, 200, EncodeHealth(store.path(), service.workers(), store.CountStates()));
 }
 
 void HttpServer::Impl::ListPresets(Exchange& ex) {
@@ -35,17 +29,15 @@ void HttpServer::Impl::ListPresets(Exchange& ex) {
     const bool pa = a.starts_with("paper"), pb = b.starts_with("paper");
     return pa != pb ? pa : a < b;
   });
-  json list = json::array();
+  std::vector<std::pair<std::string, json>> presets;
   for (const std::string& name : names) {
     const std::optional<std::string> text = ReadFile(options.presets_dir + "/" + name + ".json");
     if (!text) continue;
     const ParseResult doc = ParseJsonLimited(*text);
     if (!doc.value || !doc.value->is_object()) continue;
-    list.push_back({{"name", name},
-                    {"title", doc.value->value("name", name)},
-                    {"description", doc.value->value("description", "")}});
+    presets.emplace_back(name, *doc.value);
   }
-  WriteJson(ex, 200, {{"presets", std::move(list)}});
+  WriteJson(ex, 200, EncodePresetList(presets));
 }
 
 void HttpServer::Impl::GetPreset(Exchange& ex) {

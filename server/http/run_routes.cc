@@ -142,14 +142,14 @@ void HttpServer::Impl::ListRuns(Exchange& ex) {
   const std::size_t limit = query.limit;
   query.limit = limit + 1;
   std::vector<RunRecord> runs = store.ListRuns(query);
-  json next = nullptr;
+  std::optional<std::string> next;
   if (runs.size() > limit) {
     runs.resize(limit);
     next = EncodeCursor(runs.back().id);
   }
-  json list = json::array();
-  for (const RunRecord& run : runs) list.push_back(Summary(run));
-  WriteJson(ex, 200, {{"runs", std::move(list)}, {"next_cursor", std::move(next)}});
+  std::vector<json> summaries;
+  for (const RunRecord& run : runs) summaries.push_back(Summary(run));
+  WriteJson(ex, 200, EncodeRunList(summaries, next));
 }
 
 void HttpServer::Impl::GetRun(Exchange& ex) {

@@ -161,6 +161,36 @@ json CompareParameters(const std::vector<std::vector<std::pair<std::string, json
   return rows;
 }
 
+json EncodeComparison(const std::vector<json>& summaries,
+                      const std::vector<std::vector<std::pair<std::string, json>>>& per_run,
+                      bool all) {
+  return {{"runs", summaries}, {"parameters", CompareParameters(per_run, all)}};
+}
+
+json EncodeRunList(const std::vector<json>& summaries,
+                   const std::optional<std::string>& next_cursor) {
+  return {{"runs", summaries}, {"next_cursor", next_cursor ? json(*next_cursor) : json(nullptr)}};
+}
+
+json EncodeHealth(const std::string& database, int workers, const StateCounts& counts) {
+  return {
+      {"status", "ok"},
+      {"version", NONHOLO_VERSION},
+      {"database", database},
+      {"workers", workers},
+      {"runs", {{"queued", counts.queued}, {"running", counts.running}, {"total", counts.total}}}};
+}
+
+json EncodePresetList(const std::vector<std::pair<std::string, json>>& presets) {
+  json list = json::array();
+  for (const auto& [name, doc] : presets) {
+    list.push_back({{"name", name},
+                    {"title", doc.value("name", name)},
+                    {"description", doc.value("description", "")}});
+  }
+  return {{"presets", std::move(list)}};
+}
+
 void AppendJsonNumber(std::string& out, double v) {
   if (!std::isfinite(v)) {
     out += "null";

@@ -46,6 +46,23 @@ std::vector<std::pair<std::string, nlohmann::json>> RunParameters(const nlohmann
 nlohmann::json CompareParameters(
     const std::vector<std::vector<std::pair<std::string, nlohmann::json>>>& per_run, bool all);
 
+/// The comparison object {"runs": summaries, "parameters": CompareParameters(per_run, all)}.
+nlohmann::json EncodeComparison(
+    const std::vector<nlohmann::json>& summaries,
+    const std::vector<std::vector<std::pair<std::string, nlohmann::json>>>& per_run, bool all);
+
+/// A page of runs: {"runs": summaries, "next_cursor": the cursor of the next page or null}.
+nlohmann::json EncodeRunList(const std::vector<nlohmann::json>& summaries,
+                             const std::optional<std::string>& next_cursor);
+
+/// GET /api/health: {"status": "ok", "version", "database", "workers", "runs": {"queued",
+/// "running", "total"}}.
+nlohmann::json EncodeHealth(const std::string& database, int workers, const StateCounts& counts);
+
+/// The preset list {"presets": [{"name", "title", "description"}]} of (name, scenario document)
+/// pairs; the title is the document's "name" (the preset's name without one).
+nlohmann::json EncodePresetList(const std::vector<std::pair<std::string, nlohmann::json>>& presets);
+
 /// Appends the shortest round-trip decimal form of v, or "null" for a non-finite value.
 void AppendJsonNumber(std::string& out, double v);
 
