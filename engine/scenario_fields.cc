@@ -1,0 +1,357 @@
+// Numeric leaves of a scenario by JSON pointer, and the list of them, from the field table.
+#include "engine/scenario_fields.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <type_traits>
+
+namespace nonholo {
+
+namespace {
+
+using scenario_fields::kReferenceShapes;
+
+std::string Join(const std::vector<std::string_view>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out;
+}
+
+template <class T>
+bool IsNumeric(const Field<T>& f) {
+  return std::holds_alternative<double T::*>(f.member) ||
+         std::holds_alternative<std::vector<double> T::*>(f.member);
+}
+
+template <class T>
+std::vector<std::string_view> NumericNames(std::span<const Field<T>> fields) {
+  std::vector<std::string_view> names;
+  for (const auto& f : fields) {
+    if (IsNumeric(f)) names.push_back(f.name);
+  }
+  return names;
+}
+
+std::string_view UnitOf(const FieldInfo& info, std::size_t entry) {
+  if (info.units.empty()) return {};
+  return info.units[std::min(entry, info.units.size() - 1)];
+}
+
+/// The numeric field names of one type of reference or controller.
+struct TypeFields {
+  std::string_view type;
+  std::vector<std::string_view> names;
+};
+
+/// One object of the scenario with a field table: the plant, a controller's parameters, ...
+template <class T>
+struct Section {
+  T* object;
+  std::span<const Field<T>> fields;
+  std::string prefix;                          ///< its pointer: "/plant", "/controllers/1"
+  std::string what;                            ///< for messages: "the plant", "controller 1 (...)"
+  std::vector<std::string_view> strings = {};  ///< its names outside the table: "type", "label"
+  std::string_view kind = {};                  ///< "reference type", "controller type" or empty
+  std::vector<TypeFields> others = {};         ///< the fields of the other types of that kind
+};
+
+/// Calls fn(section) for every section of `s` in document order.
+template <class Fn>
+void ForEachSection(Scenario& s, Fn fn) {
+  fn(Section<PlantConfig>{&s.plant, scenario_fields::kPlant, "/plant", "the plant", {"type"}});
+  fn(Section<NominalConfig>{&s.nominal, scenario_fields::kNominal, "/nominal", "nominal"});
+  fn(Section<InitialConfig>{&s.initial, scenario_fields::kInitial, "/initial", "initial"});
+  std::vector<TypeFields> references;
+  for (const auto& shape : kReferenceShapes) {
+    if (shape.type != s.reference.type)
+      references.push_back({shape.type, NumericNames(shape.fields)});
+  }
+  fn(Section<ReferenceConfig>{&s.reference,
+                              ReferenceFields(s.reference.type),
+                              "/reference",
+                              "reference type '" + s.reference.type + "'",
+                              {"type"},
+                              "reference type",
+                              std::move(references)});
+  fn(Section<DisturbanceConfig>{&s.disturbance, scenario_fields::kDisturbance, "/disturbance",
+                                "disturbance"});
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    ControllerConfig& c = s.controllers[i];
+    const std::string type = ControllerType(c);
+    std::vector<TypeFields> controllers;
+    if (type != "single_stage") {
+      controllers.push_back({"single_stage", NumericNames(ControllerFields(SingleStageConfig{}))});
+    }
+    if (type != "double_stage") {
+      controllers.push_back({"double_stage", NumericNames(ControllerFields(DoubleStageConfig{}))});
+    }
+    std::visit(
+        [&](auto& params) {
+          using P = std::remove_cvref_t<decltype(params)>;
+          fn(Section<P>{&params,
+                        ControllerFields(params),
+                        "/controllers/" + std::to_string(i),
+                        "controller " + std::to_string(i) + " ('" + type + "')",
+                        {"type", "label"},
+                        "controller type",
+                        std::move(controllers)});
+        },
+        c.params);
+  }
+  fn(Section<SimulationConfig>{&s.simulation, scenario_fields::kSimulation, "/simulation",
+                               "simulation"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Lookup.
+
+/// The reference tokens of a pointer, unescaped, with the length of the pointer up to and
+/// including each token (for messages that name a prefix such as "/plant/friction").
+struct Tokens {
+  std::string_view pointer;
+  std::vector<std::string> names;
+  std::vector<std::size_t> ends;
+  std::string Prefix(std::size_t i) const { return std::string(pointer.substr(0, ends[i])); }
+};
+
+/// Splits an RFC 6901 pointer; returns an error for a pointer that does not start with "/" or
+/// holds a "~" not followed by 0 or 1.
+std::optional<std::string> Split(std::string_view pointer, Tokens* out) {
+  out->pointer = pointer;
+  if (pointer.empty()) return "is the whole scenario; name a numeric field, e.g. /plant/m";
+  if (pointer[0] != '/') return "is not a JSON pointer (it must start with '/', e.g. /plant/m)";
+  std::string token;
+  for (std::size_t i = 1; i <= pointer.size(); ++i) {
+    if (i == pointer.size() || pointer[i] == '/') {
+      out->names.push_back(std::move(token));
+      out->ends.push_back(i);
+      token.clear();
+    } else if (pointer[i] == '~') {
+      if (i + 1 == pointer.size() || (pointer[i + 1] != '0' && pointer[i + 1] != '1')) {
+        return "holds '~' not followed by 0 or 1 (write '~0' for '~', '~1' for '/')";
+      }
+      token += pointer[++i] == '0' ? '~' : '/';
+    } else {
+      token += pointer[i];
+    }
+  }
+  return std::nullopt;
+}
+
+/// An array index token: "0" or digits without a leading zero (RFC 6901); nullopt otherwise.
+std::optional<std::size_t> ParseIndex(std::string_view token) {
+  if (token.empty() || token.size() > 9 || (token.size() > 1 && token[0] == '0')) {
+    return std::nullopt;
+  }
+  std::size_t index = 0;
+  for (const char c : token) {
+    if (c < '0' || c > '9') return std::nullopt;
+    index = index * 10 + static_cast<std::size_t>(c - '0');
+  }
+  return index;
+}
+
+NumericLeaf Fail(const Tokens& t, const std::string& reason) {
+  NumericLeaf leaf;
+  leaf.error = "'" + std::string(t.pointer) + "' " + reason;
+  return leaf;
+}
+
+/// " ('K' is a field of controller type single_stage)" when `name` belongs to another type.
+std::string OtherTypeHint(const std::string& name, std::string_view kind,
+                          const std::vector<TypeFields>& others) {
+  std::vector<std::string_view> owners;
+  for (const TypeFields& other : others) {
+    if (std::find(other.names.begin(), other.names.end(), name) != other.names.end()) {
+      owners.push_back(other.type);
+    }
+  }
+  if (owners.empty()) return {};
+  return " ('" + name + "' is a field of " + std::string(kind) + " " + Join(owners) + ")";
+}
+
+/// Resolves the tokens after the section's own (`first` on) inside the section.
+template <class T>
+NumericLeaf ResolveIn(const Section<T>& sec, const Tokens& t, std::size_t first) {
+  const std::vector<std::string_view> numeric = NumericNames(sec.fields);
+  if (first == t.names.size()) {
+    return Fail(
+        t, "is an object (" + sec.what + "); name one of its numeric fields: " + Join(numeric));
+  }
+  const std::string& name = t.names[first];
+  if (std::find(sec.strings.begin(), sec.strings.end(), name) != sec.strings.end()) {
+    return Fail(t, "is a name (a string), not a number");
+  }
+  const auto field = std::find_if(sec.fields.begin(), sec.fields.end(),
+                                  [&](const Field<T>& f) { return f.name == name; });
+  if (field == sec.fields.end()) {
+    return Fail(t, "names no field: " + sec.what + " has no field '" + name + "'" +
+                       OtherTypeHint(name, sec.kind, sec.others) +
+                       "; its numeric fields: " + Join(numeric));
+  }
+  const std::size_t rest = t.names.size() - first - 1;  // tokens after the field's name
+  return std::visit(
+      [&](auto member) -> NumericLeaf {
+        auto& value = sec.object->*member;
+        using M = std::remove_cvref_t<decltype(value)>;
+        if constexpr (std::is_same_v<M, double>) {
+          if (rest > 0) return Fail(t, "goes past the number " + t.Prefix(first));
+          return {&value, &field->info, std::string(UnitOf(field->info, 0)), {}};
+        } else if constexpr (std::is_same_v<M, std::vector<double>>) {
+          const std::string prefix = t.Prefix(first);
+          const std::string entries = value.empty()
+                                          ? std::string("it has no entries")
+                                          : "name an entry, " + prefix + "/0 to " + prefix + "/" +
+                                                std::to_string(value.size() - 1);
+          if (rest == 0) {
+            return Fail(t,
+                        "is an array of " + std::to_string(value.size()) + " numbers; " + entries);
+          }
+          const std::optional<std::size_t> index = ParseIndex(t.names[first + 1]);
+          if (!index || *index >= value.size()) {
+            return Fail(t, "names no entry of " + prefix + "; " + entries);
+          }
+          if (rest > 1) return Fail(t, "goes past the number " + t.Prefix(first + 1));
+          return {&value[*index], &field->info, std::string(UnitOf(field->info, *index)), {}};
+        } else if constexpr (std::is_same_v<M, bool>) {
+          return Fail(t, "is a flag (true or false), not a number");
+        } else {
+          return Fail(t, "is a name (a string), not a number");
+        }
+      },
+      field->member);
+}
+
+constexpr std::string_view kTopLevelNames[] = {"name",        "description", "plant",
+                                               "nominal",     "initial",     "reference",
+                                               "disturbance", "controllers", "simulation"};
+
+NumericLeaf Resolve(Scenario& s, const Tokens& t) {
+  const std::string& top = t.names[0];
+  if (top == "name" || top == "description") return Fail(t, "is a string, not a number");
+  if (top == "controllers") {
+    const std::size_t count = s.controllers.size();
+    const std::string range = count == 0 ? std::string("the scenario has no controllers")
+                                         : "controllers 0 to " + std::to_string(count - 1);
+    if (t.names.size() == 1) {
+      return Fail(t, "is the array of controllers; name a field of one, /controllers/0/... (" +
+                         range + ")");
+    }
+    const std::optional<std::size_t> index = ParseIndex(t.names[1]);
+    if (!index || *index >= count) return Fail(t, "names no controller (" + range + ")");
+  }
+  NumericLeaf leaf;
+  bool found = false;
+  ForEachSection(s, [&](const auto& sec) {
+    const std::size_t depth = top == "controllers" ? 2 : 1;
+    if (!found && t.names.size() >= depth && t.Prefix(depth - 1) == sec.prefix) {
+      found = true;
+      leaf = ResolveIn(sec, t, depth);
+    }
+  });
+  if (found) return leaf;
+  std::vector<std::string_view> names(std::begin(kTopLevelNames), std::end(kTopLevelNames));
+  return Fail(t,
+              "names no field: a scenario has no field '" + top + "'; its fields: " + Join(names));
+}
+
+}  // namespace
+
+std::span<const Field<ReferenceConfig>> ReferenceFields(std::string_view type) {
+  for (const auto& shape : kReferenceShapes) {
+    if (shape.type == type) return shape.fields;
+  }
+  return {};
+}
+
+std::span<const Field<SingleStageConfig>> ControllerFields(const SingleStageConfig&) {
+  return scenario_fields::kSingleStage;
+}
+
+std::span<const Field<DoubleStageConfig>> ControllerFields(const DoubleStageConfig&) {
+  return scenario_fields::kDoubleStage;
+}
+
+NumericLeaf FindNumericLeaf(Scenario& s, std::string_view pointer) {
+  Tokens tokens;
+  if (const std::optional<std::string> error = Split(pointer, &tokens)) {
+    return Fail(tokens, *error);
+  }
+  return Resolve(s, tokens);
+}
+
+double GetNumericField(const Scenario& s, std::string_view pointer) {
+  // The lookup only reads; it hands out a mutable address, never used to write here.
+  const NumericLeaf leaf = FindNumericLeaf(const_cast<Scenario&>(s), pointer);
+  if (!leaf.value) throw std::invalid_argument(leaf.error);
+  return *leaf.value;
+}
+
+void SetNumericField(Scenario& s, std::string_view pointer, double value) {
+  const NumericLeaf leaf = FindNumericLeaf(s, pointer);
+  if (!leaf.value) throw std::invalid_argument(leaf.error);
+  *leaf.value = value;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The list of numeric fields.
+
+namespace {
+
+/// The offered range of a value v of a field (see NumericField::min).
+NumericField Offer(std::string pointer, const FieldInfo& info, std::size_t entry, double v) {
+  NumericField f;
+  f.pointer = std::move(pointer);
+  f.description = std::string(info.description);
+  f.unit = std::string(UnitOf(info, entry));
+  f.value = v;
+  f.integer = info.integer;
+  if (info.scale == FieldScale::kOffset) {
+    f.min = v - info.span;
+    f.max = v + info.span;
+  } else if (v == 0) {
+    f.min = 0.0;
+    f.max = info.span;
+  } else {
+    const double factor = info.scale == FieldScale::kLog ? 10.0 : 2.0;
+    f.min = std::min(v / factor, v * factor);
+    f.max = std::max(v / factor, v * factor);
+    f.log_scale = info.scale == FieldScale::kLog && v > 0;
+  }
+  f.max = std::min(f.max, std::max(info.cap, v));
+  if (f.integer) {
+    f.min = std::floor(f.min);
+    f.max = std::ceil(f.max);
+  }
+  return f;
+}
+
+}  // namespace
+
+std::vector<NumericField> NumericFields(const Scenario& s) {
+  std::vector<NumericField> out;
+  // The walk only reads the scenario.
+  ForEachSection(const_cast<Scenario&>(s), [&](const auto& sec) {
+    for (const auto& field : sec.fields) {
+      std::visit(
+          [&](auto member) {
+            const auto& value = sec.object->*member;
+            using M = std::remove_cvref_t<decltype(value)>;
+            const std::string at = sec.prefix + "/" + std::string(field.name);
+            if constexpr (std::is_same_v<M, double>) {
+              out.push_back(Offer(at, field.info, 0, value));
+            } else if constexpr (std::is_same_v<M, std::vector<double>>) {
+              for (std::size_t i = 0; i < value.size(); ++i) {
+                out.push_back(Offer(at + "/" + std::to_string(i), field.info, i, value[i]));
+              }
+            }
+          },
+          field.member);
+    }
+  });
+  return out;
+}
+
+}  // namespace nonholo

@@ -1,0 +1,186 @@
+// Scenario fields by JSON pointer and the list of numeric fields with their offered ranges.
+#include "engine/scenario_fields.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <set>
+#include <stdexcept>
+
+#include "tests/engine/paper_scenario.h"
+
+namespace nonholo {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(ScenarioFields, GetsAndSetsNumericLeaves) {
+  Scenario s = PaperScenario();
+  EXPECT_EQ(GetNumericField(s, "/plant/m"), 3.0);
+  EXPECT_EQ(GetNumericField(s, "/plant/friction/0"), 0.05);
+  EXPECT_EQ(GetNumericField(s, "/nominal/R"), 0.15);
+  EXPECT_EQ(GetNumericField(s, "/initial/q/2"), 0.5);
+  EXPECT_EQ(GetNumericField(s, "/reference/radius"), 2.0);
+  EXPECT_EQ(GetNumericField(s, "/disturbance/amplitude/1"), 0.3);
+  EXPECT_EQ(GetNumericField(s, "/controllers/0/K/1"), 145.0);
+  EXPECT_EQ(GetNumericField(s, "/controllers/1/K4/0"), 20.0);
+  EXPECT_EQ(GetNumericField(s, "/simulation/duration"), 4.0);
+
+  SetNumericField(s, "/plant/m", 4.5);
+  SetNumericField(s, "/plant/friction/2", 0.1);
+  SetNumericField(s, "/controllers/0/K/1", 100.0);
+  SetNumericField(s, "/controllers/1/k/2", 3.0);
+  SetNumericField(s, "/simulation/max_rhs_evals", 1e6);
+  EXPECT_EQ(s.plant.m, 4.5);
+  EXPECT_EQ(s.plant.friction[2], 0.1);
+  EXPECT_EQ(std::get<SingleStageConfig>(s.controllers[0].params).K[1], 100.0);
+  EXPECT_EQ(std::get<DoubleStageConfig>(s.controllers[1].params).k[2], 3.0);
+  EXPECT_EQ(s.simulation.max_rhs_evals, 1e6);
+}
+
+TEST(ScenarioFields, LeafCarriesItsUnitAndField) {
+  Scenario s = PaperScenario();
+  const NumericLeaf phi = FindNumericLeaf(s, "/initial/q/2");
+  ASSERT_NE(phi.value, nullptr);
+  EXPECT_EQ(phi.value, &s.initial.q[2]);
+  EXPECT_EQ(phi.unit, "rad");
+  EXPECT_EQ(FindNumericLeaf(s, "/initial/q/0").unit, "m");
+  EXPECT_EQ(FindNumericLeaf(s, "/plant/friction/2").unit, "N m s/rad");
+  EXPECT_EQ(FindNumericLeaf(s, "/controllers/0/K/1").unit, "N m s/rad");
+  EXPECT_TRUE(FindNumericLeaf(s, "/simulation/max_rhs_evals").info->integer);
+  EXPECT_FALSE(FindNumericLeaf(s, "/simulation/duration").info->integer);
+}
+
+/// The error of a pointer that leads to no number.
+std::string ErrorOf(const Scenario& scenario, std::string_view pointer) {
+  Scenario s = scenario;
+  const NumericLeaf leaf = FindNumericLeaf(s, pointer);
+  EXPECT_EQ(leaf.value, nullptr) << pointer;
+  EXPECT_THROW(GetNumericField(s, pointer), std::invalid_argument) << pointer;
+  EXPECT_THROW(SetNumericField(s, pointer, 1.0), std::invalid_argument) << pointer;
+  return leaf.error;
+}
+
+TEST(ScenarioFields, AnythingButANumberIsAClearError) {
+  const Scenario s = PaperScenario();
+  EXPECT_THAT(ErrorOf(s, ""), HasSubstr("whole scenario"));
+  EXPECT_THAT(ErrorOf(s, "plant/m"), HasSubstr("must start with '/'"));
+  EXPECT_THAT(ErrorOf(s, "/plant"),
+              HasSubstr("'/plant' is an object (the plant); name one of its numeric fields: m, "
+                        "Ic, d, R, L, friction"));
+  EXPECT_THAT(ErrorOf(s, "/plant/friction"),
+              HasSubstr("is an array of 3 numbers; name an entry, /plant/friction/0 to "
+                        "/plant/friction/2"));
+  EXPECT_THAT(ErrorOf(s, "/plant/friction/3"), HasSubstr("names no entry of /plant/friction"));
+  EXPECT_THAT(ErrorOf(s, "/plant/friction/01"), HasSubstr("names no entry"));
+  EXPECT_THAT(ErrorOf(s, "/plant/friction/-1"), HasSubstr("names no entry"));
+  EXPECT_THAT(ErrorOf(s, "/plant/m/0"), HasSubstr("goes past the number /plant/m"));
+  EXPECT_THAT(ErrorOf(s, "/plant/friction/0/x"), HasSubstr("goes past the number"));
+  EXPECT_THAT(ErrorOf(s, "/plant/type"), HasSubstr("is a name (a string), not a number"));
+  EXPECT_THAT(ErrorOf(s, "/name"), HasSubstr("is a string"));
+  EXPECT_THAT(ErrorOf(s, "/disturbance/enabled"), HasSubstr("is a flag (true or false)"));
+  EXPECT_THAT(ErrorOf(s, "/simulation/integrator"), HasSubstr("not a number"));
+  EXPECT_THAT(ErrorOf(s, "/controllers/1/knowledge"), HasSubstr("not a number"));
+  EXPECT_THAT(ErrorOf(s, "/controllers/0/label"), HasSubstr("not a number"));
+  EXPECT_THAT(ErrorOf(s, "/plant/x"),
+              HasSubstr("the plant has no field 'x'; its numeric fields: m, Ic, d, R, L"));
+  EXPECT_THAT(ErrorOf(s, "/foo"), HasSubstr("a scenario has no field 'foo'"));
+  EXPECT_THAT(ErrorOf(s, "/plant/~2"), HasSubstr("'~' not followed by 0 or 1"));
+  EXPECT_THAT(ErrorOf(s, "/plant/m~1x"), HasSubstr("no field 'm/x'"));
+  EXPECT_THAT(ErrorOf(s, "/controllers"), HasSubstr("is the array of controllers"));
+  EXPECT_THAT(ErrorOf(s, "/controllers/2/K/0"),
+              HasSubstr("names no controller (controllers 0 to 1)"));
+  // A field of the other controller type, or of another reference type, says so.
+  EXPECT_THAT(ErrorOf(s, "/controllers/1/K/0"),
+              HasSubstr("controller 1 ('double_stage') has no field 'K' ('K' is a field of "
+                        "controller type single_stage); its numeric fields: k, K4"));
+  EXPECT_THAT(ErrorOf(s, "/controllers/0/K4/0"),
+              HasSubstr("('K4' is a field of controller type double_stage)"));
+  EXPECT_THAT(ErrorOf(s, "/reference/speed"),
+              HasSubstr("reference type 'circle' has no field 'speed' ('speed' is a field of "
+                        "reference type line, sinusoid)"));
+}
+
+TEST(ScenarioFields, ReferenceFieldsFollowTheType) {
+  Scenario s = PaperScenario();
+  s.reference.type = "line";
+  EXPECT_EQ(GetNumericField(s, "/reference/speed"), 1.0);
+  EXPECT_THAT(ErrorOf(s, "/reference/radius"), HasSubstr("('radius' is a field of reference "
+                                                         "type circle)"));
+  EXPECT_TRUE(ReferenceFields("spiral").empty());
+}
+
+TEST(ScenarioFields, ListsEveryNumericLeafOnce) {
+  const Scenario s = PaperScenario();
+  const std::vector<NumericField> fields = NumericFields(s);
+  // plant 5 + 3, nominal 5, initial 3 + 3, circle 2 + 2, disturbance 3 + 1 + 3,
+  // single-stage 2 + 3 + 2 + 4 + 2 + 1, double-stage 3 + 2, simulation 11.
+  EXPECT_EQ(fields.size(), 8u + 5u + 6u + 4u + 7u + 14u + 5u + 11u);
+  std::set<std::string> seen;
+  for (const NumericField& f : fields) {
+    EXPECT_TRUE(seen.insert(f.pointer).second) << f.pointer;
+    EXPECT_EQ(GetNumericField(s, f.pointer), f.value) << f.pointer;
+    EXPECT_LE(f.min, f.value) << f.pointer;
+    EXPECT_GE(f.max, f.value) << f.pointer;
+    EXPECT_LT(f.min, f.max) << f.pointer;
+    EXPECT_FALSE(f.description.empty()) << f.pointer;
+    EXPECT_EQ(f.integer, f.pointer == "/simulation/max_rhs_evals") << f.pointer;
+  }
+  EXPECT_EQ(fields.front().pointer, "/plant/m");
+  EXPECT_EQ(fields.back().pointer, "/simulation/wall_time_limit");
+}
+
+const NumericField& FieldAt(const std::vector<NumericField>& fields, std::string_view pointer) {
+  for (const NumericField& f : fields) {
+    if (f.pointer == pointer) return f;
+  }
+  throw std::out_of_range(std::string(pointer));
+}
+
+TEST(ScenarioFields, OffersRangesByScale) {
+  const std::vector<NumericField> fields = NumericFields(PaperScenario());
+  const NumericField& m = FieldAt(fields, "/plant/m");  // a magnitude: [v/2, 2 v]
+  EXPECT_EQ(m.unit, "kg");
+  EXPECT_EQ(m.min, 1.5);
+  EXPECT_EQ(m.max, 6.0);
+  EXPECT_FALSE(m.log_scale);
+  const NumericField& k = FieldAt(fields, "/controllers/0/K/1");  // a gain: [v/10, 10 v]
+  EXPECT_EQ(k.unit, "N m s/rad");
+  EXPECT_DOUBLE_EQ(k.min, 14.5);
+  EXPECT_DOUBLE_EQ(k.max, 1450.0);
+  EXPECT_TRUE(k.log_scale);
+  const NumericField& phi = FieldAt(fields, "/initial/q/2");  // an angle: v -+ span
+  EXPECT_EQ(phi.unit, "rad");
+  EXPECT_EQ(phi.min, -0.5);
+  EXPECT_EQ(phi.max, 1.5);
+  const NumericField& tbar = FieldAt(fields, "/controllers/0/Tbar");
+  EXPECT_EQ(tbar.min, 0.15);
+  EXPECT_EQ(tbar.max, 0.6);
+  const NumericField& max_step = FieldAt(fields, "/simulation/max_step");  // v = 0: [0, span]
+  EXPECT_EQ(max_step.min, 0.0);
+  EXPECT_EQ(max_step.max, 0.01);
+  const NumericField& rtol = FieldAt(fields, "/simulation/rtol");
+  EXPECT_DOUBLE_EQ(rtol.max, 1e-7);
+  EXPECT_EQ(FieldAt(fields, "/simulation/max_rhs_evals").max, 5e8);
+
+  Scenario high_tbar = PaperScenario();
+  std::get<SingleStageConfig>(high_tbar.controllers[0].params).Tbar = 0.8;
+  EXPECT_EQ(FieldAt(NumericFields(high_tbar), "/controllers/0/Tbar").max, 0.95);  // the cap
+}
+
+TEST(ScenarioFields, OfferedRangeEndsAreValidScenarios) {
+  const Scenario base = PaperScenario();
+  for (const NumericField& f : NumericFields(base)) {
+    // q'(0) x and y alone break the constraint qdot_y cos(phi) - qdot_x sin(phi) = 0.
+    if (f.pointer == "/initial/qdot/0" || f.pointer == "/initial/qdot/1") continue;
+    for (const double v : {f.min, f.max}) {
+      Scenario s = base;
+      SetNumericField(s, f.pointer, v);
+      const std::vector<ScenarioIssue> issues = Validate(s);
+      EXPECT_TRUE(issues.empty()) << f.pointer << " = " << v << ": " << issues[0].message;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace nonholo
