@@ -39,69 +39,85 @@ std::string_view UnitOf(const FieldInfo& info, std::size_t entry) {
   return info.units[std::min(entry, info.units.size() - 1)];
 }
 
-/// The numeric field names of one type of reference or controller.
-struct TypeFields {
-  std::string_view type;
-  std::vector<std::string_view> names;
-};
+constexpr std::string_view kTypeName[] = {"type"};
+constexpr std::string_view kTypeAndLabel[] = {"type", "label"};
+constexpr std::string_view kReferenceType = "reference type";
+constexpr std::string_view kControllerType = "controller type";
 
 /// One object of the scenario with a field table: the plant, a controller's parameters, ...
+/// (cheap to build: what messages need is derived from it only when there is an error).
 template <class T>
 struct Section {
   T* object;
   std::span<const Field<T>> fields;
-  std::string prefix;                          ///< its pointer: "/plant", "/controllers/1"
-  std::string what;                            ///< for messages: "the plant", "controller 1 (...)"
-  std::vector<std::string_view> strings = {};  ///< its names outside the table: "type", "label"
-  std::string_view kind = {};                  ///< "reference type", "controller type" or empty
-  std::vector<TypeFields> others = {};         ///< the fields of the other types of that kind
+  std::string prefix;     ///< its pointer: "/plant", "/controllers/1"
+  std::string_view what;  ///< for messages: "the plant"; empty for typed sections
+  std::span<const std::string_view> strings = {};  ///< names outside the table: "type", "label"
+  std::string_view kind = {};                      ///< kReferenceType, kControllerType or empty
+  std::string type = {};                           ///< its reference or controller type
 };
 
 /// Calls fn(section) for every section of `s` in document order.
 template <class Fn>
 void ForEachSection(Scenario& s, Fn fn) {
-  fn(Section<PlantConfig>{&s.plant, scenario_fields::kPlant, "/plant", "the plant", {"type"}});
+  fn(Section<PlantConfig>{&s.plant, scenario_fields::kPlant, "/plant", "the plant", kTypeName});
   fn(Section<NominalConfig>{&s.nominal, scenario_fields::kNominal, "/nominal", "nominal"});
   fn(Section<InitialConfig>{&s.initial, scenario_fields::kInitial, "/initial", "initial"});
-  std::vector<TypeFields> references;
-  for (const auto& shape : kReferenceShapes) {
-    if (shape.type != s.reference.type)
-      references.push_back({shape.type, NumericNames(shape.fields)});
-  }
   fn(Section<ReferenceConfig>{&s.reference,
                               ReferenceFields(s.reference.type),
                               "/reference",
-                              "reference type '" + s.reference.type + "'",
-                              {"type"},
-                              "reference type",
-                              std::move(references)});
+                              {},
+                              kTypeName,
+                              kReferenceType,
+                              s.reference.type});
   fn(Section<DisturbanceConfig>{&s.disturbance, scenario_fields::kDisturbance, "/disturbance",
                                 "disturbance"});
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     ControllerConfig& c = s.controllers[i];
-    const std::string type = ControllerType(c);
-    std::vector<TypeFields> controllers;
-    if (type != "single_stage") {
-      controllers.push_back({"single_stage", NumericNames(ControllerFields(SingleStageConfig{}))});
-    }
-    if (type != "double_stage") {
-      controllers.push_back({"double_stage", NumericNames(ControllerFields(DoubleStageConfig{}))});
-    }
     std::visit(
         [&](auto& params) {
           using P = std::remove_cvref_t<decltype(params)>;
           fn(Section<P>{&params,
                         ControllerFields(params),
                         "/controllers/" + std::to_string(i),
-                        "controller " + std::to_string(i) + " ('" + type + "')",
-                        {"type", "label"},
-                        "controller type",
-                        std::move(controllers)});
+                        {},
+                        kTypeAndLabel,
+                        kControllerType,
+                        ControllerType(c)});
         },
         c.params);
   }
   fn(Section<SimulationConfig>{&s.simulation, scenario_fields::kSimulation, "/simulation",
                                "simulation"});
+}
+
+/// For messages: "the plant", "reference type 'circle'", "controller 1 ('double_stage')".
+template <class T>
+std::string What(const Section<T>& sec) {
+  if (sec.kind == kReferenceType) return "reference type '" + sec.type + "'";
+  if (sec.kind == kControllerType) {
+    return "controller " + sec.prefix.substr(sec.prefix.rfind('/') + 1) + " ('" + sec.type + "')";
+  }
+  return std::string(sec.what);
+}
+
+/// The types of the section's kind, other than its own, that have a numeric field `name`.
+template <class T>
+std::vector<std::string_view> OtherOwners(const Section<T>& sec, const std::string& name) {
+  std::vector<std::string_view> owners;
+  const auto add = [&](std::string_view type, auto fields) {
+    const std::vector<std::string_view> names = NumericNames(fields);
+    if (type != sec.type && std::find(names.begin(), names.end(), name) != names.end()) {
+      owners.push_back(type);
+    }
+  };
+  if (sec.kind == kReferenceType) {
+    for (const auto& shape : kReferenceShapes) add(shape.type, shape.fields);
+  } else if (sec.kind == kControllerType) {
+    add("single_stage", ControllerFields(SingleStageConfig{}));
+    add("double_stage", ControllerFields(DoubleStageConfig{}));
+  }
+  return owners;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -159,26 +175,12 @@ NumericLeaf Fail(const Tokens& t, const std::string& reason) {
   return leaf;
 }
 
-/// " ('K' is a field of controller type single_stage)" when `name` belongs to another type.
-std::string OtherTypeHint(const std::string& name, std::string_view kind,
-                          const std::vector<TypeFields>& others) {
-  std::vector<std::string_view> owners;
-  for (const TypeFields& other : others) {
-    if (std::find(other.names.begin(), other.names.end(), name) != other.names.end()) {
-      owners.push_back(other.type);
-    }
-  }
-  if (owners.empty()) return {};
-  return " ('" + name + "' is a field of " + std::string(kind) + " " + Join(owners) + ")";
-}
-
 /// Resolves the tokens after the section's own (`first` on) inside the section.
 template <class T>
 NumericLeaf ResolveIn(const Section<T>& sec, const Tokens& t, std::size_t first) {
-  const std::vector<std::string_view> numeric = NumericNames(sec.fields);
   if (first == t.names.size()) {
-    return Fail(
-        t, "is an object (" + sec.what + "); name one of its numeric fields: " + Join(numeric));
+    return Fail(t, "is an object (" + What(sec) +
+                       "); name one of its numeric fields: " + Join(NumericNames(sec.fields)));
   }
   const std::string& name = t.names[first];
   if (std::find(sec.strings.begin(), sec.strings.end(), name) != sec.strings.end()) {
@@ -187,9 +189,12 @@ NumericLeaf ResolveIn(const Section<T>& sec, const Tokens& t, std::size_t first)
   const auto field = std::find_if(sec.fields.begin(), sec.fields.end(),
                                   [&](const Field<T>& f) { return f.name == name; });
   if (field == sec.fields.end()) {
-    return Fail(t, "names no field: " + sec.what + " has no field '" + name + "'" +
-                       OtherTypeHint(name, sec.kind, sec.others) +
-                       "; its numeric fields: " + Join(numeric));
+    const std::vector<std::string_view> owners = OtherOwners(sec, name);
+    const std::string hint = owners.empty() ? std::string()
+                                            : " ('" + name + "' is a field of " +
+                                                  std::string(sec.kind) + " " + Join(owners) + ")";
+    return Fail(t, "names no field: " + What(sec) + " has no field '" + name + "'" + hint +
+                       "; its numeric fields: " + Join(NumericNames(sec.fields)));
   }
   const std::size_t rest = t.names.size() - first - 1;  // tokens after the field's name
   return std::visit(
