@@ -1,0 +1,245 @@
+#pragma once
+/// @file study_statistics.h
+/// What a study keeps of each run (a sample row: scalars, no series) and the statistics of
+/// SPEC section 8.1 computed from sample rows. Failed runs are never dropped: they count in the
+/// failure rates and lose every paired comparison against a run that succeeded.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "engine/simulation.h"
+#include "engine/study.h"
+
+namespace nonholo {
+
+// ---------------------------------------------------------------------------------------------
+// Sample rows.
+
+/// Number of scalar metrics of a sample row.
+inline constexpr std::size_t kSampleMetricCount = 22;
+
+/// One scalar metric of a sample row.
+struct SampleMetric {
+  std::string_view name;  ///< e.g. "e_q.table_norm", "tau.settling_time", "effort"
+  std::string_view unit;  ///< e.g. "m, rad" (the units of the signal's components), "s"
+};
+
+/// The scalar metrics in their fixed order (SPEC section 5): for each signal e_q, e_u, tau (in
+/// that order) "table_norm", "l2", "rms", "max", "final", "settling_time", "ultimate_bound"
+/// (named "<signal>.<metric>"), then "effort" (integral |tau|^2 dt).
+std::span<const SampleMetric, kSampleMetricCount> SampleMetrics();
+
+/// Index of a metric by name in SampleMetrics(), or nullopt.
+std::optional<std::size_t> FindSampleMetric(std::string_view name);
+
+/// The scalars of a run's metrics in SampleMetrics() order. A signal that never settles has
+/// settling time +infinity (longer than any settled one).
+std::array<double, kSampleMetricCount> ScalarMetrics(const Metrics& m);
+
+/// What a study keeps of one run: one controller on one sample.
+struct SampleRow {
+  std::uint64_t sample = 0;     ///< the sample index k
+  std::size_t controller = 0;   ///< index of the controller in the base's controllers
+  std::vector<double> numbers;  ///< the sample's parameter numbers x (Sample::numbers)
+  std::vector<double> values;   ///< the values set in its scenario (Sample::values)
+  RunStatus status = RunStatus::kSucceeded;
+  FailureReason reason = FailureReason::kNone;
+  std::string message;                               ///< why it failed; empty on success
+  double t_reached = 0.0;                            ///< last simulated time (s)
+  std::array<double, kSampleMetricCount> metrics{};  ///< ScalarMetrics (over [0, t_reached])
+  double t_norm = 0.0;  ///< |T| = |Bbar Bhat^-1 - I| (max over the run)
+  /// |T| <= Tbar (Assumption 2); nullopt for a controller without Tbar.
+  std::optional<bool> assumption2;
+  long rhs_evals = 0;      ///< right-hand-side evaluations
+  double wall_time = 0.0;  ///< wall-clock time of the run (s)
+};
+
+/// The row of controller `controller`'s run `result` on `sample`.
+SampleRow MakeSampleRow(const Sample& sample, std::size_t controller, const RunResult& result);
+
+/// Runs every controller of the base on sample k (Simulate on its materialized scenario, one
+/// controller after the other) and returns their rows in controller order. A cancelled run
+/// gives a row with status kCancelled (and the next controllers are cancelled at once).
+std::vector<SampleRow> RunSample(const StudyExpansion& expansion, std::uint64_t k,
+                                 const RunOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+// Elementary statistics.
+
+/// z of a two-sided 95 % interval.
+inline constexpr double kZ95 = 1.959964;
+
+/// A closed interval [low, high].
+struct Interval {
+  double low = 0.0;
+  double high = 0.0;
+  friend bool operator==(const Interval&, const Interval&) = default;
+};
+
+/// Wilson's score interval of a proportion p = x / n (nullopt when n = 0):
+///   centre = (p + z^2 / (2n)) / (1 + z^2 / n),
+///   half width = z / (1 + z^2 / n) sqrt(p (1 - p) / n + z^2 / (4 n^2)).
+std::optional<Interval> WilsonInterval(std::size_t x, std::size_t n, double z = kZ95);
+
+/// Student's t 95 % interval of the mean of `values`: mean -+ t s / sqrt(n), with s the sample
+/// standard deviation (n - 1 in the denominator) and t the 0.975 quantile of Student's t with
+/// n - 1 degrees of freedom (Boost.Math). nullopt when n < 2 or a value is not finite.
+std::optional<Interval> MeanInterval(std::span<const double> values);
+
+/// Quantile q in [0, 1] of ascending `sorted` values (not empty) by linear interpolation between
+/// order statistics, NumPy's default method "linear": with h = (n - 1) q, i = floor(h),
+/// g = h - i, Q = x_i + g (x_{i+1} - x_i) (computed as x_{i+1} - (1 - g)(x_{i+1} - x_i) when
+/// g >= 1/2, as NumPy does). Equal neighbours give their value, an infinite neighbour (with
+/// g > 0 towards it) gives infinity (where NumPy gives NaN).
+double Quantile(std::span<const double> sorted, double q);
+
+/// Ranks 1..n of `values`, ties given the average of the ranks they span.
+std::vector<double> AverageRanks(std::span<const double> values);
+
+/// Spearman's rank correlation: Pearson's correlation of AverageRanks(x) and AverageRanks(y).
+/// nullopt when there are fewer than 2 pairs or x or y is constant (the correlation is then
+/// undefined). x and y must have the same size.
+std::optional<double> SpearmanCorrelation(std::span<const double> x, std::span<const double> y);
+
+// ---------------------------------------------------------------------------------------------
+// Study statistics (SPEC section 8.1).
+
+/// x of n, the rate x / n and its Wilson interval (both nullopt when n = 0).
+struct Proportion {
+  std::size_t count = 0;
+  std::size_t n = 0;
+  std::optional<double> rate;
+  std::optional<Interval> interval;
+};
+
+/// Proportion x of n with Wilson's 95 % interval.
+Proportion MakeProportion(std::size_t x, std::size_t n);
+
+/// One metric over the succeeded runs of one controller. Every optional is empty when n = 0.
+struct MetricSummary {
+  std::size_t n = 0;           ///< succeeded runs
+  std::optional<double> mean;  ///< +infinity when a value is (a settling time never reached)
+  std::optional<Interval> mean_interval;                      ///< MeanInterval
+  std::optional<double> min, p5, p25, median, p75, p95, max;  ///< Quantile at 0, .05, ..., 1
+  std::optional<std::uint64_t> argmin;  ///< sample of the min (the lowest k among equal ones)
+  std::optional<std::uint64_t> argmax;  ///< sample of the max (the lowest k among equal ones)
+};
+
+/// Everything about one controller.
+struct ControllerStatistics {
+  std::size_t n = 0;  ///< runs that ran: succeeded + failed
+  std::size_t n_succeeded = 0;
+  std::size_t n_failed = 0;
+  std::size_t n_cancelled = 0;  ///< rows of cancelled runs: not counted in n
+  /// Failed runs by reason (reasons with at least one run, in FailureReason order).
+  std::vector<std::pair<FailureReason, std::size_t>> failed_by_reason;
+  Proportion failure_rate;             ///< n_failed of n
+  std::vector<MetricSummary> metrics;  ///< per metric of StudyStatistics::metrics
+  /// Runs (that ran) with |T| <= Tbar of those with a Tbar; nullopt for a controller with none.
+  std::optional<Proportion> assumption2;
+  /// spearman[p][m]: Spearman's correlation, over succeeded runs, between parameter p's
+  /// numbers x and metric m.
+  std::vector<std::vector<std::optional<double>>> spearman;
+};
+
+/// Controller a against controller b on one metric J, over the samples where both ran.
+struct PairedMetric {
+  std::size_t n = 0;       ///< samples where both ran
+  std::size_t wins = 0;    ///< J_a < J_b, or a succeeded and b failed
+  std::size_t losses = 0;  ///< J_a > J_b, or a failed and b succeeded
+  /// Both failed, or J_a = J_b (both succeeded): neither is better, so ties are left out of the
+  /// win rate.
+  std::size_t ties = 0;
+  Proportion win_rate;      ///< wins of wins + losses: P(J_a < J_b) with Wilson's interval
+  std::size_t n_ratio = 0;  ///< samples where both succeeded and J_a / J_b is defined
+  std::optional<double> median_ratio;  ///< median of J_a / J_b (0/0 and inf/inf left out)
+};
+
+/// Controllers a < b compared on every metric.
+struct PairStatistics {
+  std::size_t a = 0;
+  std::size_t b = 0;
+  std::vector<PairedMetric> metrics;  ///< per metric of StudyStatistics::metrics
+};
+
+/// One grid point of one controller.
+struct GridCell {
+  std::size_t n = 0;  ///< runs that ran at this point (1 for a grid design)
+  std::size_t n_failed = 0;
+  /// Per metric, the median over the succeeded runs at this point (the value itself in a grid
+  /// design); nullopt when none succeeded.
+  std::vector<std::optional<double>> median;
+};
+
+/// J per grid point, for a study whose list-valued parameters are one or two.
+struct GridTable {
+  std::vector<std::size_t> parameters;       ///< the list-valued parameters, the first slowest
+  std::vector<std::vector<double>> axes;     ///< their lists
+  std::vector<std::vector<GridCell>> cells;  ///< cells[c][g], g = i_0 n_1 + i_1
+};
+
+/// The statistics of a study.
+struct StudyStatistics {
+  std::vector<std::size_t> metrics;               ///< indices into SampleMetrics() summarised
+  std::size_t samples = 0;                        ///< samples added
+  std::vector<ControllerStatistics> controllers;  ///< per controller of the base
+  std::vector<PairStatistics> pairs;              ///< every pair a < b of controllers
+  std::optional<GridTable> grid;  ///< when the study has one or two list-valued parameters
+};
+
+/// Accumulates sample rows one sample at a time and computes the statistics. Counts and paired
+/// wins are streamed; quantiles, medians and ranks need the values, so it keeps, per succeeded
+/// run, its sample index and its selected metrics and parameter numbers (8 bytes each), and per
+/// pair of controllers and selected metric the ratios J_a / J_b (8 bytes a sample).
+class StudyStatisticsBuilder {
+ public:
+  /// For the samples of `expansion` (it must outlive the builder). `metrics` selects what to
+  /// summarise (indices into SampleMetrics()); empty: all of them.
+  explicit StudyStatisticsBuilder(const StudyExpansion& expansion,
+                                  std::vector<std::size_t> metrics = {});
+
+  /// Adds the rows of one sample: rows of one sample index, at most one per controller (a
+  /// controller with no row, or a cancelled one, did not run). Throws std::invalid_argument
+  /// otherwise, or for a sample or controller out of range.
+  void Add(std::span<const SampleRow> rows);
+
+  /// The statistics of the rows added so far.
+  StudyStatistics Finish() const;
+
+ private:
+  /// What is kept of one controller's runs.
+  struct Runs {
+    std::size_t succeeded = 0;
+    std::size_t cancelled = 0;
+    std::map<FailureReason, std::size_t> failed;  ///< by reason
+    std::size_t with_tbar = 0;                    ///< runs (that ran) of a controller with a Tbar
+    std::size_t holds = 0;                        ///< of those, |T| <= Tbar
+    std::vector<std::uint64_t> samples;           ///< succeeded runs' sample indices
+    std::vector<std::vector<double>> values;      ///< [metric][run], succeeded runs
+    std::vector<std::vector<double>> numbers;     ///< [parameter][run], succeeded runs
+    std::vector<std::size_t> point_ran;           ///< per grid point (with a grid table)
+    std::vector<std::size_t> point_failed;        ///< per grid point (with a grid table)
+  };
+
+  const StudyExpansion& expansion_;
+  std::vector<std::size_t> metrics_;
+  std::size_t samples_ = 0;
+  std::vector<Runs> runs_;
+  std::vector<PairedMetric> paired_;         ///< [pair][metric], pairs in (a, b) order
+  std::vector<std::vector<double>> ratios_;  ///< [pair * metrics + metric]
+  std::vector<bool> added_;                  ///< per sample: added already
+};
+
+/// Statistics of rows in any order (grouped by sample here).
+StudyStatistics ComputeStatistics(const StudyExpansion& expansion, std::span<const SampleRow> rows,
+                                  std::vector<std::size_t> metrics = {});
+
+}  // namespace nonholo
