@@ -374,11 +374,10 @@ void CheckAlone(const Study& study, std::vector<StudyIssue>* issues) {
       for (std::size_t j = 0; j < values->size(); ++j) {
         numbers.emplace_back(At(i) + "/values/" + std::to_string(j), (*values)[j]);
       }
-    } else {
+    } else {  // its ends: the points between them are samples, checked in stage 3
       const Spacing& s = std::get<Spacing>(p.values);
-      for (const double x : SpacedValues(s)) {
-        numbers.emplace_back(At(i) + (s.geometric ? "/logspace" : "/linspace"), x);
-      }
+      const std::string list = At(i) + (s.geometric ? "/logspace" : "/linspace");
+      numbers = {{list + "/0", s.first}, {list + "/1", s.last}};
     }
     for (const auto& [where, x] : numbers) {
       Scenario s = study.base;

@@ -124,9 +124,11 @@ struct StudyIssue {
 ///    min < max, sd and sigma > 0, min > 0 for loguniform and lognormal, a truncation interval
 ///    holding a probability of at least 1e-12; distributions only in random designs, and at
 ///    least one in a random design; spacing counts and N = G S at most limits.max_samples;
-/// 2. each parameter alone (the others at the base's values): every list entry, and both ends
-///    [min, max] of every distribution, make a valid scenario (pointer at the entry or bound,
-///    e.g. "/parameters/0/values/2", "/parameters/1/distribution/max");
+/// 2. each parameter alone (the others at the base's values, relative_to at the base's value):
+///    every `values` entry, both ends of a spacing and both bounds [min, max] of a distribution
+///    make a valid scenario (pointer at that number, e.g. "/parameters/0/values/2",
+///    "/parameters/0/linspace/1", "/parameters/1/distribution/max"; the first bad number of
+///    each parameter is reported);
 /// 3. every one of the N samples makes a valid scenario: the first invalid sample is reported
 ///    (pointer "/parameters/i" of the parameter that sets the invalid field, else
 ///    "/parameters"), with the number of invalid samples. Checking all N is cheap (a few

@@ -539,7 +539,7 @@ TEST(StudyValidation, ANumberThatMakesAnInvalidScenarioAlone) {
   EXPECT_EQ(entry.field, "/plant/m");
   EXPECT_FALSE(entry.sample.has_value());
   OnlyIssue(MakeStudy("grid", {Spaced("/controllers/0/Tbar", 0.5, 1.5, 3)}),
-            "/parameters/0/linspace", "with /controllers/0/Tbar = 1 the scenario is invalid");
+            "/parameters/0/linspace/1", "with /controllers/0/Tbar = 1.5 the scenario is invalid");
   for (const std::string& design : kRandomDesigns) {
     const StudyIssue bound =
         OnlyIssue(MakeStudy(design, {Drawn("/plant/m", Uniform(-1.0, 3.0))}, 10),
@@ -568,6 +568,11 @@ TEST(StudyValidation, AGridPointThatMakesAnInvalidScenarioNamesTheSampleAndField
                 "record_rate (2000), got 3000 (1 of 4 samples are invalid)");
   EXPECT_EQ(issue.sample, 3u);
   EXPECT_EQ(issue.field, "/simulation/metrics_rate");
+  // A spacing with valid ends and invalid points between them.
+  const StudyIssue between =
+      OnlyIssue(MakeStudy("grid", {Spaced("/simulation/metrics_rate", 2000, 10000, 4)}),
+                "/parameters/0", "(2 of 4 samples are invalid)");
+  EXPECT_EQ(between.sample, 1u);
 }
 
 TEST(StudyValidation, ARandomDrawThatMakesAnInvalidScenarioNamesTheSampleAndField) {
