@@ -144,30 +144,51 @@ double Quantile(std::span<const double> sorted, double q) {
   return g >= 0.5 ? b - diff * (1 - g) : a + diff * g;
 }
 
-std::vector<double> AverageRanks(std::span<const double> values) {
+namespace {
+
+/// A column of values sorted: the values ascending, and each value's average rank.
+struct Ranked {
+  std::vector<double> sorted;
+  std::vector<double> ranks;
+};
+
+Ranked Rank(std::span<const double> values) {
   const std::size_t n = values.size();
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return values[a] < values[b]; });
-  std::vector<double> ranks(n);
+  std::vector<std::pair<double, std::size_t>> order(n);  // (value, index): one contiguous sort
+  for (std::size_t i = 0; i < n; ++i) order[i] = {values[i], i};
+  std::sort(order.begin(), order.end());
+  Ranked out{std::vector<double>(n), std::vector<double>(n)};
   for (std::size_t first = 0; first < n;) {
-    std::size_t last = first + 1;  // one past the run of values equal to values[order[first]]
-    while (last < n && values[order[last]] == values[order[first]]) ++last;
+    std::size_t last = first + 1;  // one past the run of values equal to order[first]'s
+    while (last < n && order[last].first == order[first].first) ++last;
     const double rank = (static_cast<double>(first + 1) + static_cast<double>(last)) / 2;
-    for (std::size_t i = first; i < last; ++i) ranks[order[i]] = rank;
+    for (std::size_t i = first; i < last; ++i) {
+      out.sorted[i] = order[i].first;
+      out.ranks[order[i].second] = rank;
+    }
     first = last;
   }
-  return ranks;
+  return out;
 }
+
+/// Pearson's correlation of two rank vectors of one size; nullopt for fewer than 2 or a constant
+/// one.
+std::optional<double> RankCorrelation(const std::vector<double>& rx,
+                                      const std::vector<double>& ry) {
+  const auto constant = [](const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [&](double e) { return e == v[0]; });
+  };
+  if (rx.size() < 2 || constant(rx) || constant(ry)) return std::nullopt;
+  return boost::math::statistics::correlation_coefficient(rx, ry);
+}
+
+}  // namespace
+
+std::vector<double> AverageRanks(std::span<const double> values) { return Rank(values).ranks; }
 
 std::optional<double> SpearmanCorrelation(std::span<const double> x, std::span<const double> y) {
   if (x.size() != y.size()) throw std::invalid_argument("SpearmanCorrelation: sizes differ");
-  const auto constant = [](std::span<const double> v) {
-    return std::all_of(v.begin(), v.end(), [&](double e) { return e == v[0]; });
-  };
-  if (x.size() < 2 || constant(x) || constant(y)) return std::nullopt;
-  return boost::math::statistics::correlation_coefficient(AverageRanks(x), AverageRanks(y));
+  return RankCorrelation(AverageRanks(x), AverageRanks(y));
 }
 
 Proportion MakeProportion(std::size_t x, std::size_t n) {
@@ -184,14 +205,13 @@ Proportion MakeProportion(std::size_t x, std::size_t n) {
 
 namespace {
 
-/// Summary of one metric's values of succeeded runs, `samples` their sample indices.
-MetricSummary Summarize(const std::vector<double>& values,
+/// Summary of one metric's values of succeeded runs (`sorted`: the same ascending), `samples`
+/// their sample indices.
+MetricSummary Summarize(const std::vector<double>& values, const std::vector<double>& sorted,
                         const std::vector<std::uint64_t>& samples) {
   MetricSummary s;
   s.n = values.size();
   if (s.n == 0) return s;
-  std::vector<double> sorted = values;
-  std::sort(sorted.begin(), sorted.end());
   s.min = sorted.front();
   s.p5 = Quantile(sorted, 0.05);
   s.p25 = Quantile(sorted, 0.25);
@@ -355,14 +375,18 @@ StudyStatistics StudyStatisticsBuilder::Finish() const {
     }
     c.n = c.n_succeeded + c.n_failed;
     c.failure_rate = MakeProportion(c.n_failed, c.n);
+    std::vector<std::vector<double>> value_ranks;  // each column sorted and ranked once
     for (const std::vector<double>& values : r.values) {
-      c.metrics.push_back(Summarize(values, r.samples));
+      Ranked ranked = Rank(values);
+      c.metrics.push_back(Summarize(values, ranked.sorted, r.samples));
+      value_ranks.push_back(std::move(ranked.ranks));
     }
     if (r.with_tbar > 0) c.assumption2 = MakeProportion(r.holds, r.with_tbar);
     for (const std::vector<double>& numbers : r.numbers) {
+      const std::vector<double> number_ranks = AverageRanks(numbers);
       std::vector<std::optional<double>>& row = c.spearman.emplace_back();
-      for (const std::vector<double>& values : r.values) {
-        row.push_back(SpearmanCorrelation(numbers, values));
+      for (const std::vector<double>& ranks : value_ranks) {
+        row.push_back(RankCorrelation(number_ranks, ranks));
       }
     }
   }

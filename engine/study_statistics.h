@@ -158,7 +158,7 @@ struct PairedMetric {
   /// Both failed, or J_a = J_b (both succeeded): neither is better, so ties are left out of the
   /// win rate.
   std::size_t ties = 0;
-  Proportion win_rate;      ///< wins of wins + losses: P(J_a < J_b) with Wilson's interval
+  Proportion win_rate;      ///< wins of wins + losses: P(a beats b) with Wilson's interval
   std::size_t n_ratio = 0;  ///< samples where both succeeded and J_a / J_b is defined
   std::optional<double> median_ratio;  ///< median of J_a / J_b (0/0 and inf/inf left out)
 };
@@ -207,8 +207,8 @@ class StudyStatisticsBuilder {
                                   std::vector<std::size_t> metrics = {});
 
   /// Adds the rows of one sample: rows of one sample index, at most one per controller (a
-  /// controller with no row, or a cancelled one, did not run). Throws std::invalid_argument
-  /// otherwise, or for a sample or controller out of range.
+  /// controller with no row, or a cancelled one, did not run), each sample once. Throws
+  /// std::invalid_argument otherwise, or for a sample or controller out of range.
   void Add(std::span<const SampleRow> rows);
 
   /// The statistics of the rows added so far.
