@@ -131,8 +131,9 @@ struct StudyIssue {
 ///    each parameter is reported);
 /// 3. every one of the N samples makes a valid scenario: the first invalid sample is reported
 ///    (pointer "/parameters/i" of the parameter that sets the invalid field, else
-///    "/parameters"), with the number of invalid samples. Checking all N is cheap (a few
-///    microseconds a sample: well under a second for 100,000).
+///    "/parameters"), with the number of invalid samples. Checking all N is cheap: about
+///    5 microseconds a sample (expand, materialize, Validate), half a second of CPU for 100,000
+///    (tests/bench/engine_study_bench).
 /// Returns every issue found (empty: valid).
 std::vector<StudyIssue> ValidateStudy(const Study& study, const StudyLimits& limits = {});
 
