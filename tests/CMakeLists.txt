@@ -36,6 +36,34 @@ foreach(script IN LISTS WEB_TESTS)
                        ENVIRONMENT "NONHOLO_BIN=$<TARGET_FILE:nonholo>")
 endforeach()
 
+# Fuzzing: tests/fuzz is a project of its own, built with clang++-14 (libFuzzer, ASan, UBSan)
+# into build/fuzz as part of this build. fuzz.<target> replays the target's checked-in corpus
+# and fuzzes it for a few seconds; without clang++-14 the tests are reported as skipped.
+find_program(NONHOLO_FUZZ_CXX clang++-14)
+if(NONHOLO_FUZZ_CXX)
+  include(ExternalProject)
+  ExternalProject_Add(fuzzers
+    SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fuzz
+    BINARY_DIR ${PROJECT_BINARY_DIR}/fuzz
+    CMAKE_ARGS -DCMAKE_CXX_COMPILER=${NONHOLO_FUZZ_CXX}
+               -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+    INSTALL_COMMAND ""
+    BUILD_ALWAYS ON)
+endif()
+file(GLOB FUZZ_TARGETS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*_fuzz.cc)
+foreach(src IN LISTS FUZZ_TARGETS)
+  get_filename_component(binary ${src} NAME_WE)
+  string(REGEX REPLACE "_fuzz$" "" name ${binary})
+  if(NONHOLO_FUZZ_CXX)
+    add_test(NAME fuzz.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh
+                                       ${PROJECT_BINARY_DIR}/fuzz/${binary} 15)
+  else()
+    add_test(NAME fuzz.${name} COMMAND bash -c "echo 'clang++-14 is not installed \
+(server/install_deps.sh installs it): ${name} not fuzzed'; exit 77")
+  endif()
+  set_tests_properties(fuzz.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()
+
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_subdirectory(bench)

@@ -21,7 +21,10 @@ namespace nonholo {
 struct ParseResult {
   std::optional<nlohmann::json> value;  ///< the document; empty on error
   std::string error;                    ///< what is wrong, with line and column; empty on success
-  std::size_t position = 0;             ///< byte offset of the error in the input
+  /// Where a syntax error was found: the 1-based byte position (the input's length + 1 when it
+  /// ends too early); 0 for the limits checked on values (nesting, duplicate keys), which name
+  /// the value by `pointer` instead.
+  std::size_t position = 0;
   /// JSON pointer of the value being read when the error occurred (e.g. "/plant/m" for a number
   /// out of double range); empty when the error is not inside a known value.
   std::string pointer;
