@@ -1,5 +1,5 @@
 // Before any handler: the Host check (DNS rebinding), the bearer token, the body limits, the
-// route match (404, 405 with Allow) and the content type of bodies.
+// route match (404, 405 with Allow) and the content type of bodies; Range headers are ignored.
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -43,6 +43,13 @@ void DropBrotli(httplib::Request& req) {
     kept += (kept.empty() ? "" : ", ") + std::string(coding);
   }
   it->second = kept;
+}
+
+/// Forgets a Range header. The API serves whole documents only, and Debian's cpp-httplib (0.11)
+/// would answer a range with status 200 and a cut JSON body, or 416 with an empty one.
+void DropRange(httplib::Request& req) {
+  req.headers.erase("Range");
+  req.ranges.clear();
 }
 
 bool ConstantTimeEquals(std::string_view a, std::string_view b) {
@@ -122,6 +129,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
   // The library hands the pre-routing handler a const view of a request it owns as a mutable
   // object, so changing a header here is well defined.
   DropBrotli(const_cast<httplib::Request&>(req));
+  DropRange(const_cast<httplib::Request&>(req));
   Exchange ex{req, res, {}};
   try {
     if (loopback) {

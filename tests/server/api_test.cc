@@ -83,6 +83,17 @@ TEST_F(ApiTest, HealthAndHead) {
   EXPECT_FALSE(r->has_header("Access-Control-Allow-Origin"));  // no CORS
 }
 
+TEST_F(ApiTest, RangeRequestsGetTheWholeDocument) {
+  const std::string whole = client_.Get("/api/openapi.json")->body;
+  for (const char* range : {"bytes=0-10", "bytes=500000-600000", "bytes=-5"}) {
+    const httplib::Result r = client_.Get("/api/openapi.json", {{"Range", range}});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 200) << range;
+    EXPECT_FALSE(r->has_header("Content-Range")) << range;
+    EXPECT_TRUE(r->body == whole) << range << ": " << r->body.size() << " bytes";
+  }
+}
+
 TEST_F(ApiTest, OpenApiIsTheDescriptionInTheTreeWithTheVersionFilledIn) {
   const httplib::Result r = client_.Get("/api/openapi.json");
   ASSERT_EQ(r->status, 200);
