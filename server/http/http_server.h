@@ -64,7 +64,8 @@ class HttpServer {
 /// Whether `host` names the loopback interface ("localhost", 127.0.0.0/8, "::1").
 bool IsLoopbackHost(const std::string& host);
 
-/// The OpenAPI 3.1 document describing every route of Routes().
-const std::string& OpenApiDocument();
+/// The OpenAPI 3.1 document describing every route of Routes(), its `servers` entry naming
+/// `server_url` (e.g. "http://127.0.0.1:8080", the address a request came in on).
+std::string OpenApiDocument(const std::string& server_url);
 
 }  // namespace nonholo

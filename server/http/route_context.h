@@ -109,7 +109,7 @@ struct HttpServer::Impl {
   void DeleteRun(Exchange& ex);    // run_routes.cc
   void GetJob(Exchange& ex);       // job_routes.cc
   void Compare(Exchange& ex);      // compare_routes.cc
-  void OpenApi(Exchange& ex);      // openapi.cc
+  void OpenApi(Exchange& ex);      // openapi_routes.cc
 };
 
 }  // namespace nonholo

@@ -3,13 +3,16 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
+#include <vector>
 
+#include "server/http/problem.h"
 #include "test_server.h"
 
 namespace nonholo {
@@ -94,7 +97,7 @@ TEST_F(ApiTest, RangeRequestsGetTheWholeDocument) {
   }
 }
 
-TEST_F(ApiTest, OpenApiIsTheDescriptionInTheTreeWithTheVersionFilledIn) {
+TEST_F(ApiTest, OpenApiIsTheDescriptionInTheTreeWithVersionAndServerFilledIn) {
   const httplib::Result r = client_.Get("/api/openapi.json");
   ASSERT_EQ(r->status, 200);
   EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
@@ -104,8 +107,44 @@ TEST_F(ApiTest, OpenApiIsTheDescriptionInTheTreeWithTheVersionFilledIn) {
   const std::size_t at = file.find(placeholder);
   ASSERT_NE(at, std::string::npos);
   file.replace(at, placeholder.size(), NONHOLO_VERSION);
-  EXPECT_EQ(r->body, file);
-  EXPECT_EQ(Body(r)["info"]["version"], NONHOLO_VERSION);
+  json expected = json::parse(file);
+  const json served = Body(r);
+  EXPECT_EQ(served["info"]["version"], NONHOLO_VERSION);
+  // The servers entry is the address the request came in on.
+  ASSERT_EQ(served["servers"].size(), 1u);
+  EXPECT_EQ(served["servers"][0]["url"], "http://127.0.0.1:" + std::to_string(server_->port()));
+  expected["servers"] = served["servers"];
+  EXPECT_EQ(served, expected);
+  EXPECT_TRUE(r->body.starts_with(R"({"openapi":"3.1.0","info":)")) << "the file's order is kept";
+}
+
+TEST_F(ApiTest, OpenApiProblemTypesAreTheServersWithTheirStatuses) {
+  const json doc = Body(client_.Get("/api/openapi.json"));
+  const std::vector<ProblemKind> all = AllProblemKinds();
+  std::set<std::string> documented, kinds;
+  for (const json& type : doc["components"]["schemas"]["Problem"]["properties"]["type"]["enum"]) {
+    documented.insert(type.get<std::string>());
+  }
+  for (ProblemKind kind : all) kinds.insert(ProblemType(kind));
+  EXPECT_EQ(documented, kinds);
+  // Every kind but 405 (not an operation of the document) has a response that names its type
+  // with its status.
+  std::set<std::string> in_responses;
+  for (const auto& [name, response] : doc["components"]["responses"].items()) {
+    const json::json_pointer at("/content/application~1problem+json/schema");
+    if (!response.contains(at)) continue;
+    const json& schema = response[at];
+    const json& type = schema["properties"]["type"];
+    for (const json& t : type.contains("enum") ? type["enum"] : json::array({type["const"]})) {
+      const auto kind =
+          std::find_if(all.begin(), all.end(), [&](ProblemKind k) { return ProblemType(k) == t; });
+      ASSERT_NE(kind, all.end()) << t;
+      EXPECT_EQ(schema["properties"]["status"]["const"], Describe(*kind).status) << t;
+      in_responses.insert(t.get<std::string>());
+    }
+  }
+  kinds.erase(ProblemType(ProblemKind::kMethodNotAllowed));
+  EXPECT_EQ(in_responses, kinds);
 }
 
 TEST_F(ApiTest, OpenApiDescribesExactlyTheRoutesTheServerAnswers) {
