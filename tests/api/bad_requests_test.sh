@@ -8,6 +8,8 @@ preset="$TOP/data/presets/paper-cdc2022.json"
 cases=0
 
 # bad STATUS NAME [curl options...] URL-PATH: the request must answer STATUS with a problem.
+# Every answer is also recorded in $WORK/answers.jsonl, checked against the OpenAPI document at
+# the end.
 bad() {
   local want="$1" name="$2"
   shift 2
@@ -15,8 +17,7 @@ bad() {
   local args=("${@:1:$(($# - 1))}")
   cases=$((cases + 1))
   local got type
-  got="$(curl -sS -o "$WORK/p.json" -D "$WORK/p.headers" -w '%{http_code}' "${args[@]}" \
-    "$BASE$path" || true)"
+  got="$(recorded_curl "$WORK/answers.jsonl" "${args[@]}" "$BASE$path")"
   type="$(tr -d '\r' <"$WORK/p.headers" | sed -n 's/^Content-Type: //Ip' | tail -1)"
   check "$name: status $got, want $want" test "$got" = "$want"
   check "$name: problem+json" test "$type" = "application/problem+json"
@@ -129,6 +130,16 @@ jq '.simulation.duration = 1' "$preset" >"$WORK/k1.json"
 jq '.simulation.duration = 2' "$preset" >"$WORK/k2.json"
 post_json '/api/runs' "$WORK/k1.json" -H 'Idempotency-Key: corpus-key' >/dev/null
 bad 422 "Idempotency-Key with another body" -X POST -H 'Content-Type: application/json' -H 'Idempotency-Key: corpus-key' --data-binary @"$WORK/k2.json" /api/runs
+
+# Every answer conforms to the OpenAPI document: status documented for its operation, media
+# type, body and headers (Ajv; Prism's proxy would refuse these requests before the server).
+curl -fsS "$BASE/api/openapi.json" >"$WORK/openapi.json"
+if [ -d "$TOP/tests/api/node_modules/ajv" ]; then
+  check "every answer conforms to the OpenAPI document" \
+    node "$TOP/tests/api/check_answers.mjs" "$WORK/openapi.json" "$WORK/answers.jsonl"
+else
+  check "ajv is installed (server/install_deps.sh)" false
+fi
 
 echo "$cases bad requests"
 check "at least 40 bad requests" test "$cases" -ge 40

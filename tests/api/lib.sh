@@ -7,11 +7,13 @@ NONHOLO="$(realpath "${1:?usage: $0 path/to/nonholo}")"
 TOP="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 WORK="$(mktemp -d "${TMPDIR:-/tmp}/nonholo-api.XXXXXX")"
 SERVER_PID=""
+PRISM_PID=""
 BASE=""
 PASSED=0
 FAILED=0
 
 cleanup() {
+  if [ -n "$PRISM_PID" ] && kill -0 "$PRISM_PID" 2>/dev/null; then kill "$PRISM_PID"; fi
   if [ -n "$SERVER_PID" ] && kill -0 "$SERVER_PID" 2>/dev/null; then kill -9 "$SERVER_PID"; fi
   rm -rf "$WORK"
 }
@@ -34,6 +36,34 @@ start_server() {
   echo "server did not start:" >&2
   cat "$WORK/serve.out" "$WORK/serve.err" >&2
   exit 1
+}
+
+# start_prism OPENAPI: puts Stoplight Prism's validating proxy in front of the server (--errors:
+# a request or answer that breaks the document OPENAPI becomes a 500 answer and an error line in
+# $WORK/prism.log). BASE becomes the proxy's URL. Needs the npm packages of tests/api.
+start_prism() {
+  local port
+  port="$(node -e 'const s = require("net").createServer().listen(0, "127.0.0.1", () => {
+    console.log(s.address().port); s.close(); })')"
+  "$TOP/tests/api/node_modules/.bin/prism" proxy "$1" "$BASE" --errors --host 127.0.0.1 \
+    --port "$port" >"$WORK/prism.log" 2>&1 &
+  PRISM_PID=$!
+  for _ in $(seq 1 1200); do
+    if grep -q 'Prism is listening' "$WORK/prism.log"; then
+      BASE="http://127.0.0.1:$port"
+      return 0
+    fi
+    kill -0 "$PRISM_PID" 2>/dev/null || break
+    sleep 0.05
+  done
+  echo "prism did not start:" >&2
+  cat "$WORK/prism.log" >&2
+  exit 1
+}
+
+# prism_violations: prints the requests and answers Prism found breaking the document.
+prism_violations() {
+  grep -E '✖|⚠|[Vv]iolation' "$WORK/prism.log" || true
 }
 
 # stop_server [SIGNAL]: stops the server (default SIGTERM) and waits for it.
@@ -59,6 +89,20 @@ check() {
 finish() {
   echo "$PASSED passed, $FAILED failed"
   [ "$FAILED" -eq 0 ]
+}
+
+# recorded_curl ANSWERS [curl options...] URL: runs curl (body to $WORK/p.json, headers to
+# $WORK/p.headers), prints the status and appends the exchange to ANSWERS, one JSON line
+# {method, url, status, headers, body} for check_answers.mjs.
+recorded_curl() {
+  local answers="$1"
+  shift
+  curl -sS -o "$WORK/p.json" -D "$WORK/p.headers" -w '%{json}' "$@" >"$WORK/p.write" || true
+  jq -c -n --slurpfile w "$WORK/p.write" --rawfile headers "$WORK/p.headers" \
+    --rawfile body "$WORK/p.json" \
+    '{method: $w[0].method, url: $w[0].url_effective, status: $w[0].http_code, $headers, $body}' \
+    >>"$answers"
+  jq -r .http_code "$WORK/p.write"
 }
 
 # post_json PATH FILE [curl options...]: POSTs a JSON file and prints the body; the status

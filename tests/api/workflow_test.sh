@@ -1,10 +1,20 @@
 #!/usr/bin/env bash
 # A user's session with curl against a real `nonholo serve`: submit the paper preset and wait,
 # check the stored Table I norms against `nonholo simulate --json`, poll a running job,
-# compare, download CSV, delete; and lint GET /api/openapi.json with @redocly/cli.
+# compare, download CSV, delete; and lint GET /api/openapi.json with @redocly/cli. Every request
+# goes through Stoplight Prism's proxy, which checks each request and answer against the OpenAPI
+# document the server serves: zero violations.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 start_server "$WORK/w.db"
 preset="$TOP/data/presets/paper-cdc2022.json"
+server="$BASE"
+curl -fsS "$BASE/api/openapi.json" >"$WORK/served-openapi.json"
+if [ -x "$TOP/tests/api/node_modules/.bin/prism" ]; then
+  start_prism "$WORK/served-openapi.json"
+  echo "requests go through Prism at $BASE to $server"
+else
+  check "@stoplight/prism-cli is installed (server/install_deps.sh)" false
+fi
 
 # Submit the paper preset and wait for both runs.
 job="$(post_json '/api/runs?wait=true' "$preset")"
@@ -82,5 +92,11 @@ else
   check "@redocly/cli is installed (server/install_deps.sh)" false
 fi
 
+if [ -n "$PRISM_PID" ]; then
+  violations="$(prism_violations)"
+  [ -z "$violations" ] || echo "$violations" >&2
+  echo "Prism checked $(grep -c 'Request received' "$WORK/prism.log") requests and their answers"
+  check "no request or answer broke the OpenAPI document (Prism)" test -z "$violations"
+fi
 stop_server TERM
 finish
