@@ -239,8 +239,11 @@ void CheckSimulation(const SimulationConfig& sim, Checker& c) {
   c.Positive("/simulation/metrics_rate", sim.metrics_rate);
   if (std::isfinite(sim.record_rate) && std::isfinite(sim.metrics_rate) && sim.record_rate > 0 &&
       sim.metrics_rate > 0) {
+    // k = metrics_rate / record_rate must be an integer >= 1 (it is the record stride; a ratio
+    // that underflows to 0 or overflows to inf is none).
     const double ratio = sim.metrics_rate / sim.record_rate;
-    if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
+    if (!(std::isfinite(ratio) && std::round(ratio) >= 1) ||
+        std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
       c.Fail("/simulation/metrics_rate", "must be an integer multiple of record_rate (" +
                                              Num(sim.record_rate) + "), got " +
                                              Num(sim.metrics_rate));

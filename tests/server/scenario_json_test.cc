@@ -204,6 +204,14 @@ TEST(Simulation, ToleranceAndRatesMustBeInRange) {
   ExpectRejected("/simulation/wall_time_limit", 0.0, "must be > 0");
 }
 
+TEST(Simulation, MetricsRateIsAPositiveMultipleOfRecordRate) {
+  // A ratio that underflows to 0 gave the simulation a record stride of 0 (SIGFPE); one that
+  // overflows to inf passed the integer check.
+  ExpectRejected("/simulation/metrics_rate", 5e-324, "integer multiple");
+  ExpectOnlyIssue(IssuesAfter([](json& d) { d["simulation"]["record_rate"] = 5e-324; }),
+                  "/simulation/metrics_rate", "integer multiple");
+}
+
 TEST(Simulation, MetricSamplesAreBounded) {
   ExpectOnlyIssue(IssuesAfter([](json& d) {
                     d["simulation"]["duration"] = 3600.0;
