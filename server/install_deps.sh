@@ -5,8 +5,9 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 top="$(cd "$here/.." && pwd)"
 
-# NLopt tunes gains; clang-14 with its runtime builds the fuzz targets; Slurm and MUNGE give the
-# tests a real single-node cluster.
+# NLopt tunes gains; clang-14 with its runtime (libFuzzer, ASan, UBSan) builds the fuzz targets
+# of tests/fuzz (without it the fuzz tests are skipped); Slurm and MUNGE give the tests a real
+# single-node cluster.
 packages=(build-essential cmake pkg-config git curl ca-certificates jq sqlite3
   libeigen3-dev libboost-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libnlopt-cxx-dev nodejs chromium fonts-liberation wrk
@@ -32,8 +33,9 @@ if [ "$node_major" -lt 20 ]; then
     "OpenAPI tests need Node.js 20 or newer" >&2
 fi
 
-# Front-end packages (uPlot, playwright-core for the browser tests, @redocly/cli for the OpenAPI
-# lint of the API tests), pinned by package-lock.json.
+# Front-end packages (uPlot, playwright-core for the browser tests; for the API tests @redocly/cli
+# to lint the OpenAPI document, @stoplight/prism-cli and ajv to check every answer against it,
+# openapi-typescript and typescript to compile a client from it), pinned by package-lock.json.
 for dir in "$top/web" "$top/tests/web" "$top/tests/api"; do
   if [ -f "$dir/package.json" ] && { [ ! -d "$dir/node_modules" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules" ]; }; then
     echo "nonholo: installing npm packages in ${dir#"$top"/}" >&2

@@ -38,9 +38,25 @@ endforeach()
 
 # Fuzzing: tests/fuzz is a project of its own, built with clang++-14 (libFuzzer, ASan, UBSan)
 # into build/fuzz as part of this build. fuzz.<target> replays the target's checked-in corpus
-# and fuzzes it for a few seconds; without clang++-14 the tests are reported as skipped.
+# and fuzzes it for a few seconds; without clang++-14 (or with NONHOLO_FUZZ=OFF) the tests are
+# reported as skipped.
+option(NONHOLO_FUZZ "Build the fuzz targets (clang++-14) and run each briefly as a test" ON)
 find_program(NONHOLO_FUZZ_CXX clang++-14)
-if(NONHOLO_FUZZ_CXX)
+if(NONHOLO_FUZZ AND NONHOLO_FUZZ_CXX)
+  # The sanitizers' and libFuzzer's runtime come in another package than the compiler.
+  set(probe ${CMAKE_CURRENT_BINARY_DIR}/fuzz_probe.cc)
+  file(WRITE ${probe} "extern \"C\" int LLVMFuzzerTestOneInput(const char*, unsigned long) { return 0; }\n")
+  execute_process(COMMAND ${NONHOLO_FUZZ_CXX} -fsanitize=fuzzer,address,undefined ${probe}
+                          -o ${CMAKE_CURRENT_BINARY_DIR}/fuzz_probe
+                  RESULT_VARIABLE probe_failed OUTPUT_QUIET ERROR_QUIET)
+endif()
+if(NOT NONHOLO_FUZZ)
+  set(fuzz_skipped "NONHOLO_FUZZ is OFF")
+elseif(NOT NONHOLO_FUZZ_CXX)
+  set(fuzz_skipped "clang++-14 is not installed (server/install_deps.sh installs it)")
+elseif(probe_failed)
+  set(fuzz_skipped "clang++-14 cannot link a libFuzzer target (libclang-rt-14-dev missing?)")
+else()
   include(ExternalProject)
   ExternalProject_Add(fuzzers
     SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fuzz
@@ -54,12 +70,11 @@ file(GLOB FUZZ_TARGETS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*_fuzz
 foreach(src IN LISTS FUZZ_TARGETS)
   get_filename_component(binary ${src} NAME_WE)
   string(REGEX REPLACE "_fuzz$" "" name ${binary})
-  if(NONHOLO_FUZZ_CXX)
+  if(fuzz_skipped)
+    add_test(NAME fuzz.${name} COMMAND bash -c "echo '${fuzz_skipped}: ${name} not fuzzed'; exit 77")
+  else()
     add_test(NAME fuzz.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh
                                        ${PROJECT_BINARY_DIR}/fuzz/${binary} 15)
-  else()
-    add_test(NAME fuzz.${name} COMMAND bash -c "echo 'clang++-14 is not installed \
-(server/install_deps.sh installs it): ${name} not fuzzed'; exit 77")
   endif()
   set_tests_properties(fuzz.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
