@@ -8,8 +8,7 @@ preset="$TOP/data/presets/paper-cdc2022.json"
 cases=0
 
 # bad STATUS NAME [curl options...] URL-PATH: the request must answer STATUS with a problem.
-# Every answer is also recorded in $WORK/answers.jsonl, checked against the OpenAPI document at
-# the end.
+# Every answer is recorded and checked against the OpenAPI document at the end.
 bad() {
   local want="$1" name="$2"
   shift 2
@@ -17,13 +16,13 @@ bad() {
   local args=("${@:1:$(($# - 1))}")
   cases=$((cases + 1))
   local got type
-  got="$(recorded_curl "$WORK/answers.jsonl" "${args[@]}" "$BASE$path")"
-  type="$(tr -d '\r' <"$WORK/p.headers" | sed -n 's/^Content-Type: //Ip' | tail -1)"
+  got="$(recorded_curl "${args[@]}" "$BASE$path")"
+  type="$(tr -d '\r' <"$WORK/headers" | sed -n 's/^Content-Type: //Ip' | tail -1)"
   check "$name: status $got, want $want" test "$got" = "$want"
   check "$name: problem+json" test "$type" = "application/problem+json"
   check "$name: problem fields" jq -e --argjson s "$want" \
     '(.type | startswith("urn:nonholo:problem:")) and (.title | length > 0) and .status == $s and (.detail | length > 0)' \
-    "$WORK/p.json" >/dev/null
+    "$WORK/body" >/dev/null
 }
 
 # bad_doc STATUS NAME JQ-FILTER: the paper preset changed by the filter, POSTed.
@@ -131,15 +130,8 @@ jq '.simulation.duration = 2' "$preset" >"$WORK/k2.json"
 post_json '/api/runs' "$WORK/k1.json" -H 'Idempotency-Key: corpus-key' >/dev/null
 bad 422 "Idempotency-Key with another body" -X POST -H 'Content-Type: application/json' -H 'Idempotency-Key: corpus-key' --data-binary @"$WORK/k2.json" /api/runs
 
-# Every answer conforms to the OpenAPI document: status documented for its operation, media
-# type, body and headers (Ajv; Prism's proxy would refuse these requests before the server).
-curl -fsS "$BASE/api/openapi.json" >"$WORK/openapi.json"
-if [ -d "$TOP/tests/api/node_modules/ajv" ]; then
-  check "every answer conforms to the OpenAPI document" \
-    node "$TOP/tests/api/check_answers.mjs" "$WORK/openapi.json" "$WORK/answers.jsonl"
-else
-  check "ajv is installed (server/install_deps.sh)" false
-fi
+# Every answer conforms to the OpenAPI document (Ajv; Prism's proxy would refuse these requests).
+check_recorded_answers
 
 echo "$cases bad requests"
 check "at least 40 bad requests" test "$cases" -ge 40

@@ -3,6 +3,7 @@
 # restart on the same database (every accepted job is still there and ends succeeded or
 # interrupted, integrity_check is ok, nothing half-written is visible); SIGTERM stops cleanly
 # (running runs become interrupted, queued ones resume); 200 POSTs from 8 parallel clients.
+# Every answer is recorded and checked against the OpenAPI document at the end.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 preset="$TOP/data/presets/paper-cdc2022.json"
 db="$WORK/fault.db"
@@ -12,7 +13,7 @@ sql() { sqlite3 -batch -noheader "$db" "$1"; }
 # wait_idle: polls until no run is queued or running (at most 5 minutes).
 wait_idle() {
   for _ in $(seq 1 3000); do
-    [ "$(curl -fsS "$BASE/api/runs?status=queued,running&limit=1" | jq '.runs | length')" = 0 ] && return 0
+    [ "$(get_json '/api/runs?status=queued,running&limit=1' | jq '.runs | length')" = 0 ] && return 0
     sleep 0.1
   done
   return 1
@@ -39,11 +40,11 @@ for file in long long short short short; do
   check "POST $file answers 202" test "$(cat "$WORK/status")" = 202
 done
 for _ in $(seq 1 200); do
-  [ "$(curl -fsS "$BASE/api/health" | jq .runs.running)" -ge 1 ] && break
+  [ "$(get_json /api/health | jq .runs.running)" -ge 1 ] && break
   sleep 0.02
 done
-check "runs are running before the kill" test "$(curl -fsS "$BASE/api/health" | jq .runs.running)" -ge 1
-check "runs are queued before the kill" test "$(curl -fsS "$BASE/api/health" | jq .runs.queued)" -ge 1
+check "runs are running before the kill" test "$(get_json /api/health | jq .runs.running)" -ge 1
+check "runs are queued before the kill" test "$(get_json /api/health | jq .runs.queued)" -ge 1
 stop_server KILL
 
 check "integrity_check after kill -9" test "$(sql 'PRAGMA integrity_check')" = ok
@@ -54,11 +55,10 @@ start_server "$db" --workers 2 --quiet
 check "restart recovered the runs left running" grep -q 're-queued' "$WORK/serve.err"
 check "the restarted server finishes every run" wait_idle
 while read -r job; do
-  answer="$(curl -sS -w '\n%{http_code}' "$BASE/api/jobs/$job")"
-  check "job $job is still there" test "$(tail -1 <<<"$answer")" = 200
+  check "job $job is still there" test "$(recorded_curl "$BASE/api/jobs/$job")" = 200
   check "job $job ended succeeded or interrupted" \
     jq -e '[.runs[].status] | all(. == "succeeded" or . == "interrupted") and length == 2' \
-    <<<"$(head -n -1 <<<"$answer")" >/dev/null
+    "$WORK/body" >/dev/null
 done <"$WORK/jobs"
 check "re-run runs succeeded" test "$(sql "SELECT COUNT(*) FROM runs WHERE state = 'succeeded'")" = 10
 
@@ -66,7 +66,7 @@ check "re-run runs succeeded" test "$(sql "SELECT COUNT(*) FROM runs WHERE state
 post_json '/api/runs' "$WORK/long.json" >"$WORK/term.json"
 post_json '/api/runs' "$WORK/short.json" >"$WORK/queued.json"
 for _ in $(seq 1 200); do
-  [ "$(curl -fsS "$BASE/api/health" | jq .runs.running)" -ge 2 ] && break
+  [ "$(get_json /api/health | jq .runs.running)" -ge 2 ] && break
   sleep 0.02
 done
 kill -TERM "$SERVER_PID"
@@ -91,13 +91,19 @@ check "resumed runs succeeded" \
 # --- load: 200 POSTs from 8 parallel clients ------------------------------------------------
 jq '.name = "load" | .simulation.duration = 0.05 | .controllers = [.controllers[1]]' "$preset" \
   >"$WORK/load.json"
-seq 1 200 | xargs -P 8 -I{} curl -sS -o /dev/null -w '%{http_code}\n' -X POST \
-  -H 'Content-Type: application/json' --data-binary @"$WORK/load.json" "$BASE/api/runs" \
-  >"$WORK/load.codes"
+mkdir "$WORK/load"
+seq 1 200 | xargs -P 8 -I{} sh -c 'curl -sS -o "$1.body" -D "$1.headers" -w "%{json}" -X POST \
+  -H "Content-Type: application/json" --data-binary @"$2" "$3/api/runs" >"$1.write"' \
+  _ "$WORK/load/{}" "$WORK/load.json" "$BASE"
+for i in $(seq 1 200); do
+  record_answer "$WORK/load/$i.write" "$WORK/load/$i.headers" "$WORK/load/$i.body"
+  jq -r .http_code "$WORK/load/$i.write"
+done >"$WORK/load.codes"
 check "200 parallel POSTs all answered 202" test "$(grep -c '^202$' "$WORK/load.codes")" = 200
 check "the load's runs all complete" wait_idle
 check "the load's 200 runs succeeded" \
   test "$(sql "SELECT COUNT(*) FROM runs WHERE name = 'load' AND state = 'succeeded'")" = 200
+check_recorded_answers
 stop_server TERM
 check "integrity_check at the end" test "$(sql 'PRAGMA integrity_check')" = ok
 finish

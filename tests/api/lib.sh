@@ -91,26 +91,50 @@ finish() {
   [ "$FAILED" -eq 0 ]
 }
 
-# recorded_curl ANSWERS [curl options...] URL: runs curl (body to $WORK/p.json, headers to
-# $WORK/p.headers), prints the status and appends the exchange to ANSWERS, one JSON line
-# {method, url, status, headers, body} for check_answers.mjs.
-recorded_curl() {
-  local answers="$1"
-  shift
-  curl -sS -o "$WORK/p.json" -D "$WORK/p.headers" -w '%{json}' "$@" >"$WORK/p.write" || true
-  jq -c -n --slurpfile w "$WORK/p.write" --rawfile headers "$WORK/p.headers" \
-    --rawfile body "$WORK/p.json" \
+# record_answer WRITE-OUT HEADERS BODY: appends one exchange (curl's -w '%{json}' output, its -D
+# headers and its body, as files) to $WORK/answers.jsonl as {method, url, status, headers,
+# body}, for check_recorded_answers.
+record_answer() {
+  jq -c -n --slurpfile w "$1" --rawfile headers "$2" --rawfile body "$3" \
     '{method: $w[0].method, url: $w[0].url_effective, status: $w[0].http_code, $headers, $body}' \
-    >>"$answers"
-  jq -r .http_code "$WORK/p.write"
+    >>"$WORK/answers.jsonl"
 }
 
-# post_json PATH FILE [curl options...]: POSTs a JSON file and prints the body; the status
-# goes to $WORK/status and the headers to $WORK/headers.
+# recorded_curl [curl options...] URL: runs curl with the body to $WORK/body and the headers to
+# $WORK/headers, records the exchange and prints the status.
+recorded_curl() {
+  curl -sS -o "$WORK/body" -D "$WORK/headers" -w '%{json}' "$@" >"$WORK/write" || true
+  record_answer "$WORK/write" "$WORK/headers" "$WORK/body"
+  jq -r .http_code "$WORK/write"
+}
+
+# get_json PATH: GETs PATH (recorded) and prints the body; fails like curl -f on a status >= 400.
+get_json() {
+  local status
+  status="$(recorded_curl "$BASE$1")"
+  cat "$WORK/body"
+  [ "$status" -ge 200 ] && [ "$status" -lt 400 ]
+}
+
+# post_json PATH FILE [curl options...]: POSTs a JSON file (recorded) and prints the body; the
+# status goes to $WORK/status, the headers are in $WORK/headers.
 post_json() {
   local path="$1" file="$2"
   shift 2
-  curl -sS -o "$WORK/body" -D "$WORK/headers" -w '%{http_code}' -X POST \
-    -H 'Content-Type: application/json' --data-binary "@$file" "$@" "$BASE$path" >"$WORK/status"
+  recorded_curl -X POST -H 'Content-Type: application/json' --data-binary "@$file" "$@" \
+    "$BASE$path" >"$WORK/status"
   cat "$WORK/body"
+}
+
+# check_recorded_answers: every recorded exchange conforms to the OpenAPI document the server
+# serves: status documented for its operation, media type, body and headers (Ajv, through
+# check_answers.mjs; for requests that Prism's proxy would refuse, or answers across restarts).
+check_recorded_answers() {
+  curl -fsS "$BASE/api/openapi.json" >"$WORK/openapi.json"
+  if [ -d "$TOP/tests/api/node_modules/ajv" ]; then
+    check "every answer conforms to the OpenAPI document" \
+      node "$TOP/tests/api/check_answers.mjs" "$WORK/openapi.json" "$WORK/answers.jsonl"
+  else
+    check "ajv is installed (server/install_deps.sh)" false
+  fi
 }

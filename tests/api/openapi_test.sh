@@ -19,7 +19,7 @@ check "the Scenario schema agrees with the server's codec" \
   node "$TOP/tests/api/scenario_schema.mjs" "$WORK/openapi.json" "$NONHOLO" "$BASE" "$TOP/data/presets"
 
 # The answer check passes a conforming answer and fails it against documents it breaks.
-status="$(recorded_curl "$WORK/answers.jsonl" -X POST -H 'Content-Type: text/plain' -d x "$BASE/api/runs")"
+status="$(recorded_curl -X POST -H 'Content-Type: text/plain' -d x "$BASE/api/runs")"
 check "text/plain POST answers 415" test "$status" = 415
 check "the 415 answer conforms" node "$TOP/tests/api/check_answers.mjs" "$WORK/openapi.json" "$WORK/answers.jsonl"
 jq 'del(.paths."/api/runs".post.responses."415")' "$WORK/openapi.json" >"$WORK/no415.json"
