@@ -88,6 +88,8 @@ if [ -x "$redocly" ]; then
   "$redocly" lint --format=stylish "$WORK/openapi.json" >"$WORK/lint.txt" 2>&1 || lint_ok=false
   $lint_ok || cat "$WORK/lint.txt" >&2
   check "openapi.json passes redocly lint" $lint_ok
+  check "redocly lint has no warning either" \
+    bash -c "! grep -E '^ +[0-9]+:[0-9]+ +warning' '$WORK/lint.txt'"
 else
   check "@redocly/cli is installed (server/install_deps.sh)" false
 fi
