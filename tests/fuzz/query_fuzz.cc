@@ -1,8 +1,9 @@
 // Query parameter values as the handlers read them: comma-separated lists (Split, Trim),
 // integers (limit, max_points, run ids), finite numbers (t0, t1), flags (wait, all), and the
 // invalid-parameter problem that echoes what the client sent. Properties: Split keeps every
-// byte; Trim leaves no outer blank; a parsed integer prints back to the trimmed text's value; a
-// parsed number is finite; a flag is accepted or refused with a problem that serializes.
+// byte; Trim leaves no outer blank; parsed integers and numbers print back to themselves (and
+// numbers are finite); a flag is true or 1, false or 0, or an invalid-parameter problem; the
+// problem echoing the value serializes.
 #include <charconv>
 #include <cmath>
 #include <optional>
