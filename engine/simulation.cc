@@ -261,8 +261,10 @@ class Run {
     tau_.Add(sample_.control.tau);
     last_observed_ = t;
     if (!record) return;
-    for (std::size_t c = 0; c < columns_.size(); ++c) {
-      result_.series.columns[c].push_back(columns_[c].read(sample_));
+    if (options_.record_series) {
+      for (std::size_t c = 0; c < columns_.size(); ++c) {
+        result_.series.columns[c].push_back(columns_[c].read(sample_));
+      }
     }
     result_.assumptions.constraint_residual =
         std::max(result_.assumptions.constraint_residual, sample_.constraint);

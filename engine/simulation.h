@@ -58,13 +58,16 @@ struct RunResult {
   RunStats stats;
 };
 
-/// Hooks a caller gives a run. Both are optional.
+/// Hooks and choices a caller gives a run; all are optional.
 struct RunOptions {
   /// Set to true (from any thread) to stop the run; it ends as kCancelled within one grid step.
   const std::atomic<bool>* cancel = nullptr;
   /// Called with the fraction of simulated time done, in [0, 1], at least every 1 % of the
   /// horizon and at most every record-grid sample; runs on the simulating thread.
   std::function<void(double)> progress;
+  /// Whether to keep the series (RunResult::series). Without it the run computes the same
+  /// metrics and assumption report and leaves the series empty (names and units included).
+  bool record_series = true;
 };
 
 /// Simulates controller `controller_index` of a valid scenario (see Validate) from t = 0 to
