@@ -11,3 +11,7 @@ foreach(src IN LISTS BENCH_SOURCES)
   endif()
   target_compile_definitions(${name} PRIVATE NONHOLO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# The hand-fused RK4 yardstick as its own small process (paper_kernel.h; no engine, no library).
+add_executable(paper_kernel paper_kernel.cc)
+target_include_directories(paper_kernel PRIVATE ${PROJECT_SOURCE_DIR})
