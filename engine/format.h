@@ -1,17 +1,14 @@
 #pragma once
 /// @file format.h
-/// Numbers in messages.
+/// The one number formatter of messages (validation issues, run failures, service limits).
 
-#include <charconv>
 #include <string>
 
 namespace nonholo {
 
-/// Shortest text that reads back as `v`, in %g style ("-3", "0.0001", "1e-10", "inf").
-inline std::string FormatNumber(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
-  return std::string(buf, res.ptr);
-}
+/// Text that reads back as exactly `v`: an integer below 2^53 in full ("500000001",
+/// "500000000"), any other number in the shortest %g style that round-trips ("0.0001",
+/// "1e-10", "2.5e+300"), and "nan", "inf", "-inf".
+std::string FormatNumber(double v);
 
 }  // namespace nonholo

@@ -4,22 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <sstream>
 #include <utility>
 
+#include "engine/format.h"
 #include "engine/simulation.h"
 #include "server/json/scenario_json.h"
 
 namespace nonholo {
-namespace {
-
-std::string FormatNumber(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
-
-}  // namespace
 
 std::int64_t NowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(

@@ -1,0 +1,17 @@
+#include "engine/format.h"
+
+#include <charconv>
+#include <cmath>
+
+namespace nonholo {
+
+std::string FormatNumber(double v) {
+  char buf[32];
+  constexpr double kExactIntegers = 9007199254740992.0;  // 2^53
+  const bool integer = std::abs(v) < kExactIntegers && v == std::trunc(v);
+  const auto res = std::to_chars(buf, buf + sizeof buf, v,
+                                 integer ? std::chars_format::fixed : std::chars_format::general);
+  return std::string(buf, res.ptr);
+}
+
+}  // namespace nonholo
