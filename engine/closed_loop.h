@@ -2,6 +2,9 @@
 /// @file closed_loop.h
 /// The closed loop as one pure function x' = f(t, x) over x = [q (n), u (r), z (controller)].
 
+#include <array>
+#include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "engine/controller.h"
@@ -11,53 +14,147 @@
 
 namespace nonholo {
 
-/// Everything observable at one (t, x), for recording and metrics.
-struct LoopSample {
+/// Everything observable at one (t, x), for recording and metrics. Sizes n, r, dim z and the
+/// number of diagnostics are fixed or kDynamic.
+template <int N, int R, int Z, int D>
+struct LoopSampleT {
   double t = 0.0;
-  Vec q, qdot, u;           ///< plant state: q, q' = S(q) u, u
-  ReferenceSample ref;      ///< q_d, q_d', u_d, u_d'
-  Vec e_q, e_qdot, e_u;     ///< q - q_d, q' - q_d', u - u_d
-  double xi_norm = 0.0;     ///< |xi| = |[e_u; e_q; e_q']|
-  ControlOutput control;    ///< tau, z', diagnostics
-  Vec z;                    ///< controller state
-  Vec tau_d;                ///< disturbance tau_d(t)
-  double constraint = 0.0;  ///< |A(q) q'| (m/s), zero up to round-off
+  VecT<N> q, qdot;                  ///< plant state: q, q' = S(q) u
+  VecT<R> u;                        ///< plant state u
+  ReferenceSampleT<N, R> ref;       ///< q_d, q_d', u_d, u_d'
+  VecT<N> e_q, e_qdot;              ///< q - q_d, q' - q_d'
+  VecT<R> e_u;                      ///< u - u_d
+  double xi_norm = 0.0;             ///< |xi| = |[e_u; e_q; e_q']|
+  ControlOutputT<R, Z, D> control;  ///< tau, z', diagnostics
+  VecT<Z> z;                        ///< controller state
+  VecT<N> tau_d;                    ///< disturbance tau_d(t)
+  double constraint = 0.0;          ///< |A(q) q'| (m/s), zero up to round-off
 };
 
 /// The plant, reference, controller and disturbance wired together:
 ///   q' = S(q) u,
 ///   u' = Mbar^-1 (Bbar tau + S^T tau_d - Cbar u - Gbar - Fbar),
 ///   z' = controller z',  with tau = controller(t, q, q', reference(t), z).
-/// All references are non-owning; the closed loop holds no mutable state.
-class ClosedLoop {
+/// PlantT is the general Plant interface or a fixed-size plant model (see FixedPlant);
+/// ControllerT is the general Controller interface or a control law instantiated for that model.
+/// With fixed sizes the state is a std::array and every call on the hot path is inline: that is
+/// the compiled closed loop of one plant/controller pair; the general one runs the same code
+/// through virtual calls. All references are non-owning; the loop holds no mutable state.
+template <class PlantT, class ControllerT>
+class ClosedLoopT {
  public:
-  ClosedLoop(const Plant& plant, const Reference& reference, const Controller& controller,
-             const DisturbanceConfig& disturbance);
+  static constexpr int kN = PlantT::kN;
+  static constexpr int kR = PlantT::kR;
+  static constexpr int kZ = ControllerT::kStates;
+  static constexpr int kD = ControllerT::kDiagnostics;
+  static constexpr bool kFixed = kN != kDynamic && kR != kDynamic && kZ != kDynamic;
+  /// Dimension of x at compile time (kDynamic for the general loop).
+  static constexpr int kX = kFixed ? kN + kR + kZ : kDynamic;
+  /// The integrated state x = [q, u, z]: fixed-size for a compiled loop.
+  using State = std::conditional_t<kFixed, std::array<double, MaxSize(kX)>, std::vector<double>>;
+  using Sample = LoopSampleT<kN, kR, kZ, kD>;
+
+  ClosedLoopT(const PlantT& plant, const Reference& reference, const ControllerT& controller,
+              const DisturbanceConfig& disturbance)
+      : plant_(plant),
+        reference_(reference),
+        controller_(controller),
+        disturbed_(disturbance.enabled),
+        amplitude_(ToVec(disturbance.amplitude)),
+        cos_phase_(ToVec(disturbance.phase).array().cos().matrix()),
+        sin_phase_(ToVec(disturbance.phase).array().sin().matrix()),
+        omega_(disturbance.omega),
+        n_(plant.n()),
+        r_(plant.r()),
+        nz_(controller.state_size()) {}
 
   /// Dimension of x: n + r + controller state size.
   int state_size() const { return n_ + r_ + nz_; }
-  /// x(0) from q(0), q'(0) (u(0) by (8)) and the controller's z(0).
-  std::vector<double> InitialState(const InitialConfig& initial) const;
-  /// tau_d(t), the disturbance on the right-hand side of (1): a_i sin(w t + p_i), or 0.
-  Vec Disturbance(double t) const;
-  /// x' = f(t, x). x and dxdt point to state_size() doubles. No heap allocation.
-  void Derivative(double t, const double* x, double* dxdt) const;
-  /// Evaluates the observable quantities at (t, x): with `all` false only what the metrics need
-  /// (q, q', u, the reference, e_q, e_q', e_u, |xi|, the control output and z), with `all` true
-  /// also tau_d and the constraint residual.
-  void Observe(double t, const double* x, bool all, LoopSample* s) const;
 
-  const Plant& plant() const { return plant_; }
-  const Controller& controller() const { return controller_; }
+  /// x(0) from q(0), q'(0) (u(0) by (8), which projects q'(0) onto the constraint) and the
+  /// controller's z(0).
+  State InitialState(const InitialConfig& initial) const {
+    const VecT<kN> q = ToVec(initial.q);
+    const VecT<kR> u = plant_.InternalVelocity(plant_.S(q), VecT<kN>(ToVec(initial.qdot)));
+    const VecT<kZ> z = controller_.initial_state();
+    State x{};
+    if constexpr (!kFixed) x.resize(static_cast<std::size_t>(state_size()));
+    StateMap(x.data()) << q, u, z;
+    return x;
+  }
+
+  /// tau_d(t), the disturbance on the right-hand side of (1): a_i sin(w t + p_i), or 0.
+  VecT<kN> Disturbance(double t) const {
+    if (!disturbed_) return VecT<kN>::Zero(n_);
+    // a_i sin(w t + p_i) = a_i (sin(w t) cos p_i + cos(w t) sin p_i): one sin and one cos.
+    const double s = std::sin(omega_ * t), c = std::cos(omega_ * t);
+    return amplitude_.cwiseProduct(s * cos_phase_ + c * sin_phase_);
+  }
+
+  /// x' = f(t, x). x and dxdt point to state_size() doubles. No heap allocation. Flattened: the
+  /// plant's and the controller's terms are compiled into one function, so that shared work such
+  /// as sin and cos of the heading is done once.
+  [[gnu::flatten]] void Derivative(double t, const double* x, double* dxdt) const {
+    const VecT<kN> q = Part<kN>(x, n_);
+    const VecT<kR> u = Part<kR>(x + n_, r_);
+    const VecT<kZ> z = Part<kZ>(x + n_ + r_, nz_);
+    const VecT<kN> qdot = plant_.S(q) * u;
+    const auto red = plant_.Reduce(q, qdot);
+
+    ControlOutputT<kR, kZ, kD> control;
+    const ReferenceSampleT<kN, kR> ref = reference_.Evaluate(t);
+    controller_.Evaluate(t, MeasurementT<kN>{q, qdot}, ref, z, &control);
+    const VecT<kR> force = red.Bbar * control.tau + red.S.transpose() * Disturbance(t) -
+                           red.Cbar * u - red.Gbar - red.Fbar;
+    StateMap(dxdt) << qdot, SolveSmall(red.Mbar, force), control.zdot;
+  }
+
+  /// Evaluates the observable quantities at (t, x): with `All` false only what the metrics need
+  /// (q, q', u, z, the reference, e_q, e_u and the control output), with `All` true also e_q',
+  /// |xi|, tau_d and the constraint residual. No heap allocation.
+  template <bool All>
+  [[gnu::flatten]] void Observe(double t, const double* x, Sample* s) const {
+    s->t = t;
+    s->q = Part<kN>(x, n_);
+    s->u = Part<kR>(x + n_, r_);
+    s->z = Part<kZ>(x + n_ + r_, nz_);
+    s->qdot = plant_.S(s->q) * s->u;
+    s->ref = reference_.Evaluate(t);
+    s->e_q = s->q - s->ref.q;
+    s->e_u = s->u - s->ref.u;
+    controller_.Evaluate(t, MeasurementT<kN>{s->q, s->qdot}, s->ref, s->z, &s->control);
+    if constexpr (All) {
+      s->e_qdot = s->qdot - s->ref.qdot;
+      s->xi_norm = std::sqrt(s->e_u.squaredNorm() + s->e_q.squaredNorm() + s->e_qdot.squaredNorm());
+      s->tau_d = Disturbance(t);
+      s->constraint = (plant_.A(s->q) * s->qdot).norm();
+    }
+  }
+
+  const PlantT& plant() const { return plant_; }
+  const ControllerT& controller() const { return controller_; }
 
  private:
-  const Plant& plant_;
+  /// The state_size() doubles at x as a vector.
+  Eigen::Map<Eigen::Matrix<double, kX, 1>> StateMap(double* x) const {
+    return Eigen::Map<Eigen::Matrix<double, kX, 1>>(x, state_size());
+  }
+  /// The `size` entries at x as a vector of compile-time size Size (or kDynamic).
+  template <int Size>
+  static VecT<Size> Part(const double* x, int size) {
+    return Eigen::Map<const Eigen::Matrix<double, Size, 1>>(x, size);
+  }
+
+  const PlantT& plant_;
   const Reference& reference_;
-  const Controller& controller_;
+  const ControllerT& controller_;
   bool disturbed_;
-  Vec amplitude_, cos_phase_, sin_phase_;
+  VecT<kN> amplitude_, cos_phase_, sin_phase_;
   double omega_;
   int n_, r_, nz_;
 };
+
+/// The closed loop of any plant and controller, through the general interfaces.
+using ClosedLoop = ClosedLoopT<Plant, Controller>;
 
 }  // namespace nonholo

@@ -1,64 +1,44 @@
 #include "engine/metrics.h"
 
-#include <algorithm>
-#include <cmath>
+#include <limits>
 
 namespace nonholo {
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
 
-SignalRecorder::SignalRecorder(int dims, double dt, std::size_t expected_samples)
-    : dt_(dt),
-      iae_(static_cast<std::size_t>(dims), 0.0),
-      max_abs_(static_cast<std::size_t>(dims), 0.0),
-      last_abs_(static_cast<std::size_t>(dims), 0.0) {
-  norm2_.reserve(expected_samples);
-}
-
-void SignalRecorder::Add(const Vec& e) {
-  const bool first = norm2_.empty();
-  for (std::size_t i = 0; i < iae_.size(); ++i) {
-    const double a = std::abs(e(static_cast<Eigen::Index>(i)));
-    if (!first) iae_[i] += 0.5 * dt_ * (a + last_abs_[i]);
-    last_abs_[i] = a;
-    max_abs_[i] = std::max(max_abs_[i], a);
-  }
-  norm2_.push_back(e.squaredNorm());
-}
+SignalRecorder::SignalRecorder(int dims, double dt, double tol, std::size_t tail_from)
+    : dims_(dims), dt_(dt), tol2_(tol * tol), tail_from_(tail_from) {}
 
 double SignalRecorder::IntegralOfSquare() const {
-  if (norm2_.size() < 2) return 0.0;
-  double sum = 0.0;
-  for (double v : norm2_) sum += v;
-  return dt_ * (sum - 0.5 * (norm2_.front() + norm2_.back()));
+  // One sample spans no interval: 0, or NaN when that sample is not finite.
+  if (count_ < 2) return count_ == 1 && !std::isfinite(last_) ? kNaN : 0.0;
+  return dt_ * (sum_ - 0.5 * (first_ + last_));
 }
 
-SignalMetrics SignalRecorder::Compute(double tol) const {
+SignalMetrics SignalRecorder::Compute() const {
   SignalMetrics m;
-  m.iae = iae_;
-  m.max_abs = max_abs_;
-  if (norm2_.empty()) return m;
-  double sum = 0.0, peak = 0.0;
-  for (double v : norm2_) {
-    sum += v;
-    peak = std::max(peak, v);
+  const auto dims = static_cast<std::size_t>(dims_);
+  m.iae.assign(iae_.begin(), iae_.begin() + dims);
+  m.max_abs.assign(max_abs_.begin(), max_abs_.begin() + dims);
+  if (count_ == 0) return m;
+  if (count_ == 1) {
+    for (std::size_t i = 0; i < dims; ++i) {
+      if (!std::isfinite(last_abs_[i])) m.iae[i] = kNaN;
+    }
   }
-  const std::size_t last = norm2_.size() - 1;
-  m.table_norm = std::sqrt(sum);
+  m.table_norm = std::sqrt(sum_);
   m.l2 = std::sqrt(IntegralOfSquare());
-  m.rms = std::sqrt(sum / static_cast<double>(norm2_.size()));
-  m.max = std::sqrt(peak);
-  m.final = std::sqrt(norm2_.back());
-
+  m.rms = std::sqrt(sum_ / static_cast<double>(count_));
+  m.max = std::sqrt(peak_);
+  m.final = std::sqrt(last_);
   // Settling: the sample after the last one outside the tube (none if the last is outside).
-  const double tol2 = tol * tol;
-  std::size_t k = norm2_.size();
-  while (k > 0 && norm2_[k - 1] <= tol2) --k;
-  if (k < norm2_.size()) m.settling_time = static_cast<double>(k) * dt_;
-
-  // Ultimate bound: the last 20 % of the recorded horizon.
-  const auto from = static_cast<std::size_t>(std::ceil(0.8 * static_cast<double>(last)));
-  double tail = 0.0;
-  for (std::size_t i = from; i <= last; ++i) tail = std::max(tail, norm2_[i]);
-  m.ultimate_bound = std::sqrt(tail);
+  if (has_nan_) {
+    m.settling_time = kNaN;
+  } else if (after_last_outside_ < count_) {
+    m.settling_time = static_cast<double>(after_last_outside_) * dt_;
+  }
+  m.ultimate_bound = count_ > tail_from_ ? std::sqrt(tail_) : kNaN;
   return m;
 }
 

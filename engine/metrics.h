@@ -1,7 +1,10 @@
 #pragma once
 /// @file metrics.h
 /// Metrics of a run (SPEC section 5), accumulated on the uniform metric grid t_k = k / f_s.
+/// A metric over a sample that is not finite is NaN or infinite (null in JSON), never a number.
 
+#include <array>
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -20,9 +23,12 @@ struct SignalMetrics {
   double final = 0.0;           ///< |e(t_N)|
   std::vector<double> iae;      ///< integral |e_i| dt per component
   std::vector<double> max_abs;  ///< max_k |e_i(t_k)| per component
-  /// First time after which |e| stays within the settling tube; empty if it never settles.
+  /// First time after which |e| stays within the settling tube; empty if it never settles, NaN
+  /// if a sample is NaN.
   std::optional<double> settling_time;
-  double ultimate_bound = 0.0;  ///< max |e(t_k)| over the last 20 % of the horizon
+  /// max |e(t_k)| over the last 20 % of the horizon, k >= ceil(0.8 N) with N = T f_s; NaN for a
+  /// run that ended before.
+  double ultimate_bound = 0.0;
 };
 
 /// Metrics of a run: position error e_q, velocity error e_u and input tau.
@@ -39,39 +45,76 @@ struct Metrics {
 /// the record rate if lower) and at the last recorded sample; the constraint at every recorded
 /// sample.
 struct AssumptionReport {
-  double t_norm = 0.0;            ///< max over the run of |T| = |Bbar Bhat^-1 - I| (spectral norm)
-  std::optional<double> tbar;     ///< the controller's Tbar, if it has one (single-stage)
-  bool assumption2_holds = true;  ///< |T| <= Tbar (true when there is no Tbar)
-  int bbar_rank = 0;              ///< smallest numerical rank of Bbar seen (Assumption 1: = r)
-  int r = 0;                      ///< number of inputs r
-  double property3_residual = 0.0;    ///< max |x^T (Mbar' - 2 Cbar) x| / |x|^2 along the run
-  double constraint_residual = 0.0;   ///< max |A(q) q'| along the run
-  std::vector<std::string> warnings;  ///< human-readable warnings
+  double t_norm = 0.0;         ///< max over the run of |T| = |Bbar Bhat^-1 - I| (spectral norm)
+  std::optional<double> tbar;  ///< the controller's Tbar, if it has one (single-stage)
+  /// |T| <= Tbar; empty (not applicable) when the controller has no Tbar.
+  std::optional<bool> assumption2_holds;
+  int bbar_rank = 0;                 ///< smallest numerical rank of Bbar seen (Assumption 1: = r)
+  int r = 0;                         ///< number of inputs r
+  double property3_residual = 0.0;   ///< max |x^T (Mbar' - 2 Cbar) x| / |x|^2 along the run
+  double constraint_residual = 0.0;  ///< max |A(q) q'| along the run
+  /// Human-readable warnings about the run: assumptions that do not hold, an initial velocity
+  /// projected onto the constraint.
+  std::vector<std::string> warnings;
 };
 
-/// Collects one vector signal e on the uniform grid t_k = k dt and computes its SignalMetrics:
+/// max(a, b) that keeps a NaN: NaN if either is NaN (std::max would drop a NaN in b).
+inline double NanMax(double a, double b) { return a > b || std::isnan(a) ? a : b; }
+
+/// Accumulates the metrics of one vector signal e on the uniform grid t_k = k dt, k = 0, 1, ...,
+/// in constant memory, sample by sample:
 ///   table_norm = sqrt(sum_k |e_k|^2),  l2 = sqrt(trapz |e|^2 dt),  rms = sqrt(mean_k |e_k|^2),
 ///   iae_i = trapz |e_i| dt,  settling_time = first t_k after which |e| <= tol for good,
-///   ultimate_bound = max |e_k| over t_k >= 0.8 t_N.
+///   ultimate_bound = max |e_k| over k >= tail_from.
 class SignalRecorder {
  public:
-  /// Starts a signal of `dims` components sampled every `dt` seconds.
-  SignalRecorder(int dims, double dt, std::size_t expected_samples);
-  /// Adds the sample at the next grid point.
-  void Add(const Vec& e);
+  /// A signal of `dims` components (at most kMaxDof) sampled every `dt` seconds, with settling
+  /// tube radius `tol`; the ultimate bound is taken over the samples k >= `tail_from`.
+  SignalRecorder(int dims, double dt, double tol, std::size_t tail_from);
+
+  /// Adds the sample at the next grid point. No heap allocation.
+  template <class Derived>
+  void Add(const Eigen::MatrixBase<Derived>& e) {
+    const double norm2 = e.squaredNorm();
+    for (Eigen::Index i = 0; i < e.size(); ++i) {
+      const double a = std::abs(e(i));
+      if (count_ > 0) iae_[i] += 0.5 * dt_ * (a + last_abs_[i]);
+      last_abs_[i] = a;
+      max_abs_[i] = NanMax(max_abs_[i], a);
+    }
+    if (count_ == 0) first_ = norm2;
+    last_ = norm2;
+    sum_ += norm2;
+    peak_ = NanMax(peak_, norm2);
+    if (!(norm2 <= tol2_)) after_last_outside_ = count_ + 1;  // NaN is outside the tube
+    has_nan_ = has_nan_ || std::isnan(norm2);
+    if (count_ >= tail_from_) tail_ = NanMax(tail_, norm2);
+    ++count_;
+  }
+
   /// Number of samples added.
-  std::size_t size() const { return norm2_.size(); }
+  std::size_t size() const { return count_; }
   /// trapz |e|^2 dt over the samples so far.
   double IntegralOfSquare() const;
-  /// The metrics of the samples so far, with settling tube radius `tol`.
-  SignalMetrics Compute(double tol) const;
+  /// The metrics of the samples so far.
+  SignalMetrics Compute() const;
 
  private:
+  int dims_;
   double dt_;
-  std::vector<double> norm2_;     ///< |e_k|^2
-  std::vector<double> iae_;       ///< running trapz |e_i| dt
-  std::vector<double> max_abs_;   ///< running max |e_i|
-  std::vector<double> last_abs_;  ///< |e_i| at the previous sample
+  double tol2_;                         ///< tol^2
+  std::size_t tail_from_;               ///< first sample of the ultimate-bound window
+  std::size_t count_ = 0;               ///< samples so far
+  double first_ = 0.0;                  ///< |e_0|^2
+  double last_ = 0.0;                   ///< |e_k|^2 of the last sample
+  double sum_ = 0.0;                    ///< sum_k |e_k|^2
+  double peak_ = 0.0;                   ///< max_k |e_k|^2
+  double tail_ = 0.0;                   ///< max |e_k|^2 over k >= tail_from
+  std::size_t after_last_outside_ = 0;  ///< 1 + index of the last sample outside the tube
+  bool has_nan_ = false;
+  std::array<double, kMaxDof> iae_{};       ///< running trapz |e_i| dt
+  std::array<double, kMaxDof> max_abs_{};   ///< running max |e_i|
+  std::array<double, kMaxDof> last_abs_{};  ///< |e_i| at the previous sample
 };
 
 }  // namespace nonholo

@@ -29,19 +29,4 @@ Vec GenericInternalVelocity(const Mat& S, const Vec& qdot) {
   return SolveSmall(S.transpose() * S, S.transpose() * qdot);
 }
 
-Mat ReducedInertiaDot(const Plant& plant, const Vec& q, const Vec& qdot) {
-  const Mat s = plant.S(q);
-  const Mat sd = plant.Sdot(q, qdot);
-  const Mat M = plant.M(q);
-  return sd.transpose() * M * s + s.transpose() * plant.Mdot(q, qdot) * s + s.transpose() * M * sd;
-}
-
-double Property3Residual(const Plant& plant, const Vec& q, const Vec& qdot) {
-  const Mat N = ReducedInertiaDot(plant, q, qdot) - 2.0 * plant.Reduce(q, qdot).Cbar;
-  const Mat sym = 0.5 * (N + N.transpose());
-  // For a symmetric matrix the spectral norm is the largest absolute eigenvalue.
-  Eigen::SelfAdjointEigenSolver<Mat> eig(sym, Eigen::EigenvaluesOnly);
-  return eig.eigenvalues().cwiseAbs().maxCoeff();
-}
-
 }  // namespace nonholo

@@ -13,19 +13,29 @@ namespace nonholo {
 
 /// The reduced (unconstrained) dynamics (5) at one state, all in the internal coordinates u:
 ///   Mbar u' + Cbar u + Gbar + Fbar = Bbar tau + S^T tau_d.
-struct ReducedDynamics {
-  Mat Mbar;  ///< S^T M S (r x r)
-  Mat Cbar;  ///< S^T (M S' + C S) (r x r)
-  Vec Gbar;  ///< S^T G (r)
-  Vec Fbar;  ///< S^T F (r)
-  Mat Bbar;  ///< S^T B (r x r)
-  Mat S;     ///< S(q) (n x r), kept because the caller needs it to map tau_d and u
+/// N = n and R = r when known at compile time, kDynamic otherwise.
+template <int N, int R>
+struct ReducedDynamicsT {
+  MatT<R, R> Mbar;  ///< S^T M S (r x r)
+  MatT<R, R> Cbar;  ///< S^T (M S' + C S) (r x r)
+  VecT<R> Gbar;     ///< S^T G (r)
+  VecT<R> Fbar;     ///< S^T F (r)
+  MatT<R, R> Bbar;  ///< S^T B (r x r)
+  MatT<N, R> S;     ///< S(q) (n x r), kept because the caller needs it to map tau_d and u
 };
+using ReducedDynamics = ReducedDynamicsT<kDynamic, kDynamic>;
 
 /// A plant is a const description: it answers the terms of (1)-(4) for a given q, q'.
 /// It holds no mutable state. Units are SI: q in m and rad, q' in m/s and rad/s, tau in N m.
+/// This is the general interface (any n and m, sizes at run time); a plant whose sizes are fixed
+/// implements it through FixedPlant (below), and the same code then also serves the compiled
+/// closed loop of that plant.
 class Plant {
  public:
+  /// Sizes at compile time: unknown for the general interface (n() and r() tell).
+  static constexpr int kN = kDynamic;
+  static constexpr int kR = kDynamic;
+
   virtual ~Plant() = default;
 
   /// Number of generalized coordinates n.
@@ -87,11 +97,73 @@ Vec GenericInternalVelocity(const Mat& S, const Vec& qdot);
 ///   Mbar = S^T M S, Cbar = S^T (M S' + C S), Gbar = S^T G, Fbar = S^T F, Bbar = S^T B.
 ReducedDynamics GenericReduce(const Plant& plant, const Vec& q, const Vec& qdot);
 
-/// Time derivative of the reduced inertia, Mbar' = S'^T M S + S^T M' S + S^T M S' (r x r).
-Mat ReducedInertiaDot(const Plant& plant, const Vec& q, const Vec& qdot);
+/// Time derivative of the reduced inertia, Mbar' = S'^T M S + S^T M' S + S^T M S' (r x r), for
+/// a Plant or a fixed-size plant model P.
+template <class P>
+MatT<P::kR, P::kR> ReducedInertiaDot(const P& plant, const VecT<P::kN>& q,
+                                     const VecT<P::kN>& qdot) {
+  const MatT<P::kN, P::kR> s = plant.S(q), sd = plant.Sdot(q, qdot);
+  const MatT<P::kN, P::kN> M = plant.M(q);
+  return sd.transpose() * M * s + s.transpose() * plant.Mdot(q, qdot) * s + s.transpose() * M * sd;
+}
 
 /// Property 3' residual at one state: max over x of |x^T (Mbar' - 2 Cbar) x| / |x|^2, which is
 /// the spectral norm of the symmetric part of Mbar' - 2 Cbar (zero when Property 3' holds).
-double Property3Residual(const Plant& plant, const Vec& q, const Vec& qdot);
+template <class P>
+double Property3Residual(const P& plant, const VecT<P::kN>& q, const VecT<P::kN>& qdot) {
+  using RMat = MatT<P::kR, P::kR>;
+  const RMat N = ReducedInertiaDot(plant, q, qdot) - 2.0 * plant.Reduce(q, qdot).Cbar;
+  const RMat sym = 0.5 * (N + N.transpose());
+  // For a symmetric matrix the spectral norm is the largest absolute eigenvalue.
+  Eigen::SelfAdjointEigenSolver<RMat> eig(sym, Eigen::EigenvaluesOnly);
+  return eig.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+/// The Plant interface of a plant model with compile-time sizes. `Model` gives the terms of
+/// (1)-(5) as inline functions of fixed-size vectors (Model::kN, Model::kM, Model::kR), its type,
+/// names and units (static, named as here), and is built from its `Model::Parameters`; every
+/// virtual function here forwards to it, so that the general interface and the compiled closed loop
+/// (which calls the model directly) share one copy of the physics.
+template <class Model>
+class FixedPlant final : public Plant {
+ public:
+  using Q = VecT<Model::kN>;
+
+  explicit FixedPlant(const typename Model::Parameters& p) : model_(p) {}
+
+  int n() const override { return Model::kN; }
+  int m() const override { return Model::kM; }
+  std::string type() const override { return Model::type(); }
+  std::vector<std::string> coordinate_names() const override { return Model::coordinate_names(); }
+  std::vector<std::string> velocity_names() const override { return Model::velocity_names(); }
+  std::vector<std::string> input_names() const override { return Model::input_names(); }
+  std::vector<std::string> coordinate_units() const override { return Model::coordinate_units(); }
+  std::vector<std::string> velocity_units() const override { return Model::velocity_units(); }
+  std::vector<std::string> input_units() const override { return Model::input_units(); }
+
+  Mat M(const Vec& q) const override { return model_.M(Q(q)); }
+  Mat Mdot(const Vec& q, const Vec& qdot) const override { return model_.Mdot(Q(q), Q(qdot)); }
+  Mat C(const Vec& q, const Vec& qdot) const override { return model_.C(Q(q), Q(qdot)); }
+  Vec G(const Vec& q) const override { return model_.G(Q(q)); }
+  Vec F(const Vec& q, const Vec& qdot) const override { return model_.F(Q(q), Q(qdot)); }
+  Mat B(const Vec& q) const override { return model_.B(Q(q)); }
+  Mat A(const Vec& q) const override { return model_.A(Q(q)); }
+  Mat S(const Vec& q) const override { return model_.S(Q(q)); }
+  Mat Sdot(const Vec& q, const Vec& qdot) const override { return model_.Sdot(Q(q), Q(qdot)); }
+  ReducedDynamics Reduce(const Vec& q, const Vec& qdot) const override {
+    const auto red = model_.Reduce(Q(q), Q(qdot));
+    return {red.Mbar, red.Cbar, red.Gbar, red.Fbar, red.Bbar, red.S};
+  }
+  Mat ReducedInputMatrix(const Vec& q) const override { return model_.ReducedInputMatrix(Q(q)); }
+  Vec InternalVelocity(const Mat& S, const Vec& qdot) const override {
+    return model_.InternalVelocity(MatT<Model::kN, Model::kR>(S), Q(qdot));
+  }
+
+  /// The model itself, for the compiled closed loop.
+  const Model& model() const { return model_; }
+
+ private:
+  Model model_;
+};
 
 }  // namespace nonholo

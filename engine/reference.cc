@@ -8,20 +8,17 @@ namespace nonholo {
 CircleReference::CircleReference(double cx, double cy, double radius, double rate)
     : cx_(cx), cy_(cy), radius_(radius), rate_(rate) {}
 
-ReferenceSample CircleReference::Evaluate(double t) const {
+UnicycleSample CircleReference::Evaluate(double t) const {
   const double a = rate_ * t, s = std::sin(a), c = std::cos(a);
-  ReferenceSample r;
-  r.q.resize(3);
+  UnicycleSample r;
   r.q << cx_ + radius_ * s, cy_ - radius_ * c, a;
-  r.qdot.resize(3);
   r.qdot << radius_ * rate_ * c, radius_ * rate_ * s, rate_;
-  r.u.resize(2);
   r.u << radius_ * rate_, rate_;
-  r.udot = Vec::Zero(2);
+  r.udot.setZero();
   return r;
 }
 
-ReferenceSample FlatReference::Evaluate(double t) const {
+UnicycleSample FlatReference::Evaluate(double t) const {
   const PathDerivatives p = Path(t);
   const double xd = p.x[1], yd = p.y[1], xdd = p.x[2], ydd = p.y[2];
   const double v2 = xd * xd + yd * yd, v = std::sqrt(v2);
@@ -33,14 +30,10 @@ ReferenceSample FlatReference::Evaluate(double t) const {
       centre + std::remainder(std::atan2(yd, xd) - centre, 2.0 * std::numbers::pi);
   const double omega = cross / v2;
 
-  ReferenceSample r;
-  r.q.resize(3);
+  UnicycleSample r;
   r.q << p.x[0], p.y[0], heading;
-  r.qdot.resize(3);
   r.qdot << xd, yd, omega;
-  r.u.resize(2);
   r.u << v, omega;
-  r.udot.resize(2);
   r.udot << dot / v, cross_dot / v2 - 2.0 * cross * dot / (v2 * v2);
   return r;
 }

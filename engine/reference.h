@@ -10,12 +10,24 @@
 namespace nonholo {
 
 /// The reference at one time: q_d (m, m, rad), q_d' (m/s, m/s, rad/s), u_d (m/s, rad/s), u_d'.
-struct ReferenceSample {
-  Vec q;
-  Vec qdot;
-  Vec u;
-  Vec udot;
+/// N = n and R = r when known at compile time, kDynamic otherwise.
+template <int N, int R>
+struct ReferenceSampleT {
+  VecT<N> q;
+  VecT<N> qdot;
+  VecT<R> u;
+  VecT<R> udot;
+
+  ReferenceSampleT() = default;
+  /// The same sample with other (fixed or dynamic) sizes.
+  template <int N2, int R2>
+  ReferenceSampleT(const ReferenceSampleT<N2, R2>& o)  // NOLINT: implicit on purpose
+      : q(o.q), qdot(o.qdot), u(o.u), udot(o.udot) {}
 };
+/// What every reference below gives: a unicycle sample, n = 3 and r = 2.
+using UnicycleSample = ReferenceSampleT<3, 2>;
+/// A sample of run-time size, as the general Controller interface takes it.
+using ReferenceSample = ReferenceSampleT<kDynamic, kDynamic>;
 
 /// A reference is a const, analytic function of time.
 class Reference {
@@ -24,7 +36,7 @@ class Reference {
   /// Short machine name ("circle", "line", "figure_eight", "sinusoid").
   virtual std::string type() const = 0;
   /// Evaluates q_d(t), q_d'(t), u_d(t), u_d'(t) at time t (s).
-  virtual ReferenceSample Evaluate(double t) const = 0;
+  virtual UnicycleSample Evaluate(double t) const = 0;
 };
 
 /// The paper's circle: q_d = [cx + rho sin(w t), cy - rho cos(w t), w t], u_d = [rho w, w].
@@ -32,7 +44,7 @@ class CircleReference final : public Reference {
  public:
   CircleReference(double cx, double cy, double radius, double rate);
   std::string type() const override { return "circle"; }
-  ReferenceSample Evaluate(double t) const override;
+  UnicycleSample Evaluate(double t) const override;
 
  private:
   double cx_, cy_, radius_, rate_;
@@ -43,7 +55,7 @@ class CircleReference final : public Reference {
 /// and u_d' from the third derivatives. The path must keep |p'| > 0.
 class FlatReference : public Reference {
  public:
-  ReferenceSample Evaluate(double t) const final;
+  UnicycleSample Evaluate(double t) const final;
 
  protected:
   /// Position and its first three time derivatives at t: p, p', p'', p''' (m, m/s, m/s^2, m/s^3).

@@ -3,10 +3,6 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "engine/double_stage.h"
-#include "engine/single_stage.h"
-#include "engine/wmr.h"
-
 namespace nonholo {
 
 std::vector<std::string> PlantTypes() { return {"wmr"}; }
@@ -23,8 +19,7 @@ bool ControllerAcceptsPlant(const std::string& controller_type, const std::strin
   return false;
 }
 
-std::unique_ptr<Plant> MakePlant(const PlantConfig& config) {
-  if (config.type != "wmr") throw std::invalid_argument("unknown plant type '" + config.type + "'");
+WmrParameters WmrParametersOf(const PlantConfig& config) {
   if (config.friction.size() != 3) throw std::invalid_argument("plant.friction needs 3 entries");
   WmrParameters p;
   p.m = config.m;
@@ -33,20 +28,29 @@ std::unique_ptr<Plant> MakePlant(const PlantConfig& config) {
   p.R = config.R;
   p.L = config.L;
   std::copy(config.friction.begin(), config.friction.end(), p.friction.begin());
-  return std::make_unique<WheeledMobileRobot>(p);
+  return p;
+}
+
+WmrParameters NominalWmrParameters(const NominalConfig& nominal) {
+  WmrParameters p;
+  p.m = nominal.m;
+  p.Ic = nominal.Ic;
+  p.d = nominal.d;
+  p.R = nominal.R;
+  p.L = nominal.L;
+  p.friction = {0.0, 0.0, 0.0};
+  return p;
+}
+
+std::unique_ptr<Plant> MakePlant(const PlantConfig& config) {
+  if (config.type != "wmr") throw std::invalid_argument("unknown plant type '" + config.type + "'");
+  return std::make_unique<WheeledMobileRobot>(WmrParametersOf(config));
 }
 
 std::unique_ptr<Plant> MakeNominalPlant(const std::string& plant_type,
                                         const NominalConfig& nominal) {
-  PlantConfig config;
-  config.type = plant_type;
-  config.m = nominal.m;
-  config.Ic = nominal.Ic;
-  config.d = nominal.d;
-  config.R = nominal.R;
-  config.L = nominal.L;
-  config.friction = {0.0, 0.0, 0.0};
-  return MakePlant(config);
+  if (plant_type != "wmr") throw std::invalid_argument("unknown plant type '" + plant_type + "'");
+  return std::make_unique<WheeledMobileRobot>(NominalWmrParameters(nominal));
 }
 
 std::unique_ptr<Reference> MakeReference(const ReferenceConfig& c) {

@@ -1,22 +1,17 @@
 // Validation of a scenario (SPEC section 7): ranges, sizes, type names and pairings.
 #include "engine/scenario.h"
 
-#include <charconv>
 #include <cmath>
+#include <limits>
 #include <string_view>
 
+#include "engine/format.h"
+#include "engine/integrator.h"
 #include "engine/registry.h"
 
 namespace nonholo {
 
 namespace {
-
-/// Shortest text that reads back as `v`, in %g style ("-3", "0.0001", "1e-10", "inf").
-std::string Num(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
-  return std::string(buf, res.ptr);
-}
 
 std::string Join(const std::vector<std::string>& names) {
   std::string out;
@@ -43,16 +38,17 @@ class Checker {
   /// Reports a non-finite value; returns whether `v` is finite.
   bool Finite(const std::string& pointer, double v) {
     if (std::isfinite(v)) return true;
-    Fail(pointer, "must be a finite number (got " + Num(v) + ")");
+    Fail(pointer, "must be a finite number (got " + FormatNumber(v) + ")");
     return false;
   }
   void Positive(const std::string& pointer, double v, std::string_view why = {}) {
     if (Finite(pointer, v) && !(v > 0)) {
-      Fail(pointer, "must be > 0 (got " + Num(v) + ")" + std::string(why));
+      Fail(pointer, "must be > 0 (got " + FormatNumber(v) + ")" + std::string(why));
     }
   }
   void NonNegative(const std::string& pointer, double v) {
-    if (Finite(pointer, v) && !(v >= 0)) Fail(pointer, "must be >= 0 (got " + Num(v) + ")");
+    if (Finite(pointer, v) && !(v >= 0))
+      Fail(pointer, "must be >= 0 (got " + FormatNumber(v) + ")");
   }
   void NonZero(const std::string& pointer, double v) {
     if (Finite(pointer, v) && v == 0) Fail(pointer, "must be != 0 (got 0)");
@@ -60,13 +56,15 @@ class Checker {
   /// lo < v <= hi.
   void InLeftOpen(const std::string& pointer, double v, double lo, double hi) {
     if (Finite(pointer, v) && !(v > lo && v <= hi)) {
-      Fail(pointer, "must be in (" + Num(lo) + ", " + Num(hi) + "] (got " + Num(v) + ")");
+      Fail(pointer, "must be in (" + FormatNumber(lo) + ", " + FormatNumber(hi) + "] (got " +
+                        FormatNumber(v) + ")");
     }
   }
   /// lo <= v < hi.
   void InRightOpen(const std::string& pointer, double v, double lo, double hi) {
     if (Finite(pointer, v) && !(v >= lo && v < hi)) {
-      Fail(pointer, "must be in [" + Num(lo) + ", " + Num(hi) + ") (got " + Num(v) + ")");
+      Fail(pointer, "must be in [" + FormatNumber(lo) + ", " + FormatNumber(hi) + ") (got " +
+                        FormatNumber(v) + ")");
     }
   }
 
@@ -136,6 +134,10 @@ void CheckPlant(const Scenario& s, Checker& c) {
   c.Positive("/nominal/L", nom.L, kSingular);
 }
 
+/// How far q'(0) may be off the constraint, relative to |q'(0)|: typed input of six significant
+/// digits is within it. The run starts from the projection of q'(0) onto the constraint.
+constexpr double kConstraintTolerance = 1e-6;
+
 /// Initial conditions: sizes, finiteness and the constraint A(q) q' = 0.
 void CheckInitial(const Scenario& s, const Plant* plant, Checker& c) {
   const InitialConfig& init = s.initial;
@@ -145,13 +147,13 @@ void CheckInitial(const Scenario& s, const Plant* plant, Checker& c) {
   c.FiniteVector("/initial/qdot", init.qdot, n, "generalized velocities q'");
   if (!plant || c.count() != before) return;
 
-  const Vec q = Eigen::Map<const Eigen::VectorXd>(init.q.data(), n);
-  const Vec qdot = Eigen::Map<const Eigen::VectorXd>(init.qdot.data(), n);
+  const Vec q = ToVec(init.q), qdot = ToVec(init.qdot);
   const double residual = (plant->A(q) * qdot).norm();
-  if (residual > 1e-9 * (1.0 + qdot.norm())) {
+  if (!(residual <= kConstraintTolerance * qdot.norm())) {
     c.Fail("/initial/qdot",
            "violates the nonholonomic constraint A(q) q' = 0 at q(0) (|A(q) q'| = " +
-               Num(residual) + "); for the wmr, qdot_y cos(phi) - qdot_x sin(phi) must be 0");
+               FormatNumber(residual) + ", more than " + FormatNumber(kConstraintTolerance) +
+               " |q'|); for the wmr, qdot_y cos(phi) - qdot_x sin(phi) must be 0");
   }
 }
 
@@ -224,15 +226,51 @@ void CheckControllers(const Scenario& s, Dimensions dim, Checker& c) {
   }
 }
 
+/// Largest evaluation budget: far beyond any run, and every count up to it fits an int64.
+constexpr double kMaxRhsEvals = 1e18;
+
+/// Most metric grid samples of a run, duration * metrics_rate.
+constexpr double kMaxMetricSamples = 1e8;
+
+/// The step of the integrator against the evaluation budget: rk4 takes ceil(T / dt) steps of 4
+/// evaluations, dopri5 at least ceil(T / max_step) steps of 6 (when max_step bounds them).
+void CheckStepBudget(const SimulationConfig& sim, Checker& c) {
+  const bool rk4 = sim.integrator == "rk4";
+  const double step = rk4 ? sim.dt : sim.max_step;
+  if (!rk4 && sim.max_step == 0) return;
+  const double per_step = rk4 ? 4.0 : 6.0;
+  const double most_steps = std::floor(sim.max_rhs_evals / per_step);
+  const std::string pointer = rk4 ? "/simulation/dt" : "/simulation/max_step";
+  if (most_steps < 1) {
+    c.Fail("/simulation/max_rhs_evals", "must be >= " + FormatNumber(per_step) + " for " +
+                                            sim.integrator + " (one step), got " +
+                                            FormatNumber(sim.max_rhs_evals));
+  } else if (!(StepCount(sim.duration, step) <= most_steps)) {
+    // The smallest step that fits, up to rounding of duration / step.
+    double smallest = sim.duration / most_steps;
+    while (StepCount(sim.duration, smallest) > most_steps) {
+      smallest = std::nextafter(smallest, std::numeric_limits<double>::infinity());
+    }
+    c.Fail(pointer, "must be >= " + FormatNumber(smallest) + " s for duration " +
+                        FormatNumber(sim.duration) + " s: max_rhs_evals = " +
+                        FormatNumber(sim.max_rhs_evals) + " allows at most " +
+                        FormatNumber(most_steps) + " steps of " + FormatNumber(per_step) +
+                        " right-hand-side evaluations (got " + FormatNumber(step) + ")");
+  }
+}
+
 void CheckSimulation(const SimulationConfig& sim, Checker& c) {
+  const std::size_t before = c.count();
   c.InLeftOpen("/simulation/duration", sim.duration, 0.0, 3600.0);
   c.Name("/simulation/integrator", sim.integrator, Integrators(), "integrator");
   c.InLeftOpen("/simulation/rtol", sim.rtol, 0.0, 0.1);
   c.Positive("/simulation/atol", sim.atol);
   c.Positive("/simulation/dt", sim.dt);
-  if (std::isfinite(sim.dt) && std::isfinite(sim.duration) && sim.dt > sim.duration &&
+  const bool rk4 = sim.integrator == "rk4";
+  if (rk4 && std::isfinite(sim.dt) && std::isfinite(sim.duration) && sim.dt > sim.duration &&
       sim.duration > 0) {
-    c.Fail("/simulation/dt", "must be <= duration (" + Num(sim.duration) + "), got " + Num(sim.dt));
+    c.Fail("/simulation/dt",
+           "must be <= duration (" + FormatNumber(sim.duration) + "), got " + FormatNumber(sim.dt));
   }
   c.NonNegative("/simulation/max_step", sim.max_step);
   c.Positive("/simulation/record_rate", sim.record_rate);
@@ -245,20 +283,32 @@ void CheckSimulation(const SimulationConfig& sim, Checker& c) {
     if (!(std::isfinite(ratio) && std::round(ratio) >= 1) ||
         std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
       c.Fail("/simulation/metrics_rate", "must be an integer multiple of record_rate (" +
-                                             Num(sim.record_rate) + "), got " +
-                                             Num(sim.metrics_rate));
-    } else if (sim.duration > 0 && sim.duration * sim.metrics_rate > 1e8) {
+                                             FormatNumber(sim.record_rate) + "), got " +
+                                             FormatNumber(sim.metrics_rate));
+    } else if (sim.duration > 0 && std::isfinite(sim.duration) &&
+               sim.metrics_rate > kMaxMetricSamples / sim.duration) {
       c.Fail("/simulation/metrics_rate",
-             "duration * metrics_rate must be <= 1e8 metric samples (got " +
-                 Num(sim.duration * sim.metrics_rate) + ")");
+             "must be <= " + FormatNumber(kMaxMetricSamples / sim.duration) + " Hz for duration " +
+                 FormatNumber(sim.duration) + " s (duration * metrics_rate at most " +
+                 FormatNumber(kMaxMetricSamples) + " metric samples), got " +
+                 FormatNumber(sim.metrics_rate));
     }
   }
   c.Positive("/simulation/settling_tol", sim.settling_tol);
   c.Positive("/simulation/state_bound", sim.state_bound);
-  if (c.Finite("/simulation/max_rhs_evals", sim.max_rhs_evals) && !(sim.max_rhs_evals >= 1)) {
-    c.Fail("/simulation/max_rhs_evals", "must be >= 1 (got " + Num(sim.max_rhs_evals) + ")");
+  if (c.Finite("/simulation/max_rhs_evals", sim.max_rhs_evals)) {
+    const double v = sim.max_rhs_evals;
+    if (!(v >= 1)) {
+      c.Fail("/simulation/max_rhs_evals", "must be >= 1 (got " + FormatNumber(v) + ")");
+    } else if (v != std::floor(v)) {
+      c.Fail("/simulation/max_rhs_evals", "must be an integer (got " + FormatNumber(v) + ")");
+    } else if (v > kMaxRhsEvals) {
+      c.Fail("/simulation/max_rhs_evals",
+             "must be <= " + FormatNumber(kMaxRhsEvals) + " (got " + FormatNumber(v) + ")");
+    }
   }
   c.Positive("/simulation/wall_time_limit", sim.wall_time_limit);
+  if (c.count() == before) CheckStepBudget(sim, c);
 }
 
 }  // namespace

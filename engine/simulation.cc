@@ -4,12 +4,13 @@
 #include <boost/numeric/odeint/util/odeint_error.hpp>
 #include <chrono>
 #include <cmath>
-#include <functional>
-#include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
+#include <type_traits>
 
 #include "engine/closed_loop.h"
+#include "engine/format.h"
 #include "engine/integrator.h"
 #include "engine/registry.h"
 
@@ -65,57 +66,62 @@ std::string FormatTime(double t) {
 /// Rate of the assumption checks along a run (Hz); the record rate if that is lower.
 constexpr double kAssumptionRate = 100.0;
 
-/// One column of the recorded series: its name, unit and how to read it from a sample.
-struct Column {
-  std::string name;
-  std::string unit;
-  std::function<double(const LoopSample&)> read;
-};
+/// An initial velocity off the constraint by more than this, relative to |q'(0)|, is reported
+/// as projected (Validate refuses more than 1e-6).
+constexpr double kProjectionNote = 1e-12;
 
 /// Force units of the generalized coordinates: N per m, N m per rad.
 std::string ForceUnit(const std::string& coordinate_unit) {
   return coordinate_unit == "rad" ? "N m" : "N";
 }
 
-std::vector<Column> MakeColumns(const Plant& plant, const Controller& controller) {
-  std::vector<Column> cols;
-  cols.push_back({"t", "s", [](const LoopSample& s) { return s.t; }});
-  // A vector quantity: one column per component, "<group>.<component name>".
-  const auto add_vector = [&cols](const std::string& group, const std::vector<std::string>& names,
-                                  const std::vector<std::string>& units,
-                                  std::function<const Vec&(const LoopSample&)> get) {
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      const auto idx = static_cast<Eigen::Index>(i);
-      cols.push_back({group + "." + names[i], units[i],
-                      [get, idx](const LoopSample& s) { return get(s)(idx); }});
-    }
-  };
-  const auto qn = plant.coordinate_names(), qu = plant.coordinate_units();
-  const auto un = plant.velocity_names(), uu = plant.velocity_units();
-  std::vector<std::string> fu;
-  for (const auto& unit : qu) fu.push_back(ForceUnit(unit));
-  add_vector("q", qn, qu, [](const LoopSample& s) -> const Vec& { return s.q; });
-  add_vector("q_d", qn, qu, [](const LoopSample& s) -> const Vec& { return s.ref.q; });
-  add_vector("e_q", qn, qu, [](const LoopSample& s) -> const Vec& { return s.e_q; });
-  add_vector("u", un, uu, [](const LoopSample& s) -> const Vec& { return s.u; });
-  add_vector("u_d", un, uu, [](const LoopSample& s) -> const Vec& { return s.ref.u; });
-  add_vector("e_u", un, uu, [](const LoopSample& s) -> const Vec& { return s.e_u; });
-  add_vector("tau", plant.input_names(), plant.input_units(),
-             [](const LoopSample& s) -> const Vec& { return s.control.tau; });
-  add_vector("tau_d", qn, fu, [](const LoopSample& s) -> const Vec& { return s.tau_d; });
-  cols.push_back({"xi_norm", "", [](const LoopSample& s) { return s.xi_norm; }});
-  cols.push_back({"constraint", "m/s", [](const LoopSample& s) { return s.constraint; }});
-  const auto zn = controller.state_names();
-  for (std::size_t i = 0; i < zn.size(); ++i) {
-    const auto idx = static_cast<Eigen::Index>(i);
-    cols.push_back({zn[i], "", [idx](const LoopSample& s) { return s.z(idx); }});
-  }
-  const auto dn = controller.diagnostic_names();
-  for (std::size_t i = 0; i < dn.size(); ++i) {
-    const auto idx = static_cast<Eigen::Index>(i);
-    cols.push_back({dn[i], "", [idx](const LoopSample& s) { return s.control.diag(idx); }});
-  }
-  return cols;
+/// Names and units of the channels of one run, for VisitChannels.
+struct ChannelNames {
+  std::vector<std::string> q, q_units, u, u_units, tau, tau_units, force_units, z, diag, none_z,
+      none_diag;
+};
+
+template <class Plant, class Controller>
+ChannelNames MakeChannelNames(const Plant& plant, const Controller& controller) {
+  ChannelNames c{plant.coordinate_names(),
+                 plant.coordinate_units(),
+                 plant.velocity_names(),
+                 plant.velocity_units(),
+                 plant.input_names(),
+                 plant.input_units(),
+                 {},
+                 controller.state_names(),
+                 controller.diagnostic_names(),
+                 {},
+                 {}};
+  for (const auto& unit : c.q_units) c.force_units.push_back(ForceUnit(unit));
+  c.none_z.assign(c.z.size(), "");
+  c.none_diag.assign(c.diag.size(), "");
+  return c;
+}
+
+/// The recorded series, in column order: t; q, q_d, e_q; u, u_d, e_u; tau; tau_d; xi_norm;
+/// constraint; the controller's state z and its diagnostics. Calls
+/// group(prefix, names, units, values) once per group, values an Eigen vector; a column is named
+/// "<prefix>.<name>", or "<name>" without a prefix. The one place that fixes the columns.
+template <class Sample, class Group>
+void VisitChannels(const ChannelNames& c, const Sample& s, Group&& group) {
+  static const std::vector<std::string> kT = {"t"}, kSeconds = {"s"}, kXi = {"xi_norm"},
+                                        kNone = {""}, kConstraint = {"constraint"},
+                                        kSpeed = {"m/s"};
+  group("", kT, kSeconds, VecT<1>(s.t));
+  group("q", c.q, c.q_units, s.q);
+  group("q_d", c.q, c.q_units, s.ref.q);
+  group("e_q", c.q, c.q_units, s.e_q);
+  group("u", c.u, c.u_units, s.u);
+  group("u_d", c.u, c.u_units, s.ref.u);
+  group("e_u", c.u, c.u_units, s.e_u);
+  group("tau", c.tau, c.tau_units, s.control.tau);
+  group("tau_d", c.q, c.force_units, s.tau_d);
+  group("", kXi, kNone, VecT<1>(s.xi_norm));
+  group("", kConstraint, kSpeed, VecT<1>(s.constraint));
+  group("", c.z, c.none_z, s.z);
+  group("", c.diag, c.none_diag, s.control.diag);
 }
 
 /// Largest singular value and numerical rank of a small matrix.
@@ -123,8 +129,9 @@ struct SvdSummary {
   double norm;
   int rank;
 };
-SvdSummary Summarize(const Mat& a) {
-  Eigen::JacobiSVD<Mat> svd(a);
+template <class M>
+SvdSummary Summarize(const M& a) {
+  Eigen::JacobiSVD<M> svd(a);
   const auto& sv = svd.singularValues();
   const double top = sv.size() > 0 ? sv(0) : 0.0;
   int rank = 0;
@@ -132,36 +139,59 @@ SvdSummary Summarize(const Mat& a) {
   return {top, rank};
 }
 
-/// The mutable machinery of one run: counters, recorders, the series being written.
+/// Index of the last metric grid point, N = floor(T f_s) up to rounding (T f_s <= 1e8: Validate).
+std::size_t GridLast(const SimulationConfig& sim) {
+  return static_cast<std::size_t>(std::floor(sim.duration * sim.metrics_rate + 1e-9));
+}
+
+/// The mutable machinery of one run of closed loop `Loop`: counters, recorders, the series.
+template <class Loop>
 class Run {
  public:
-  Run(const Scenario& scenario, std::size_t index, const RunOptions& options)
-      : sim_(scenario.simulation),
+  using State = typename Loop::State;
+  static constexpr int kN = Loop::kN;
+  static constexpr int kR = Loop::kR;
+
+  Run(const SimulationConfig& sim, const InitialConfig& initial, const Loop& loop,
+      const RunOptions& options)
+      : sim_(sim),
         options_(options),
-        plant_(MakePlant(scenario.plant)),
-        reference_(MakeReference(scenario.reference)),
-        controller_(MakeController(scenario, index)),
-        loop_(*plant_, *reference_, *controller_, scenario.disturbance),
-        columns_(MakeColumns(*plant_, *controller_)),
-        grid_dt_(1.0 / sim_.metrics_rate),
-        grid_last_(static_cast<std::size_t>(std::floor(sim_.duration * sim_.metrics_rate + 1e-9))),
-        stride_(static_cast<std::size_t>(std::llround(sim_.metrics_rate / sim_.record_rate))),
-        assumption_stride_(static_cast<std::size_t>(
-            std::max(1.0, std::floor(sim_.record_rate / kAssumptionRate)))),
-        e_q_(plant_->n(), grid_dt_, grid_last_ + 1),
-        e_u_(plant_->r(), grid_dt_, grid_last_ + 1),
-        tau_(plant_->r(), grid_dt_, grid_last_ + 1),
-        x0_(loop_.InitialState(scenario.initial)) {
-    result_.series.rate = sim_.record_rate;
-    result_.series.columns.resize(columns_.size());
-    for (const Column& c : columns_) {
-      result_.series.names.push_back(c.name);
-      result_.series.units.push_back(c.unit);
+        loop_(loop),
+        grid_dt_(1.0 / sim.metrics_rate),
+        grid_last_(GridLast(sim)),
+        // Both strides at most N + 1 (a single record row), so that no cast overflows.
+        stride_(static_cast<std::size_t>(std::min(std::round(sim.metrics_rate / sim.record_rate),
+                                                  static_cast<double>(grid_last_) + 1.0))),
+        last_record_(grid_last_ / stride_ * stride_),
+        assumption_stride_(
+            static_cast<std::size_t>(std::clamp(std::floor(sim.record_rate / kAssumptionRate), 1.0,
+                                                static_cast<double>(grid_last_) + 1.0))),
+        max_rhs_evals_(static_cast<long>(sim.max_rhs_evals)),
+        e_q_(loop.plant().n(), grid_dt_, sim.settling_tol, TailFrom()),
+        e_u_(loop.plant().r(), grid_dt_, sim.settling_tol, TailFrom()),
+        tau_(loop.plant().r(), grid_dt_, sim.settling_tol, TailFrom()),
+        x0_(loop.InitialState(initial)) {
+    if (options_.record_series) {
+      names_ = MakeChannelNames(loop_.plant(), loop_.controller());
+      Series& series = result_.series;
+      series.rate = sim_.record_rate;
+      VisitChannels(names_, sample_,
+                    [&series](std::string_view prefix, const std::vector<std::string>& names,
+                              const std::vector<std::string>& units, const auto&) {
+                      for (std::size_t i = 0; i < names.size(); ++i) {
+                        series.names.push_back(
+                            prefix.empty() ? names[i] : std::string(prefix) + "." + names[i]);
+                        series.units.push_back(units[i]);
+                      }
+                    });
+      series.columns.resize(series.names.size());
+      for (auto& col : series.columns) col.reserve(grid_last_ / stride_ + 1);
     }
-    for (auto& col : result_.series.columns) col.reserve(grid_last_ / stride_ + 1);
-    result_.assumptions.r = plant_->r();
-    result_.assumptions.bbar_rank = plant_->r();
-    if (controller_->has_tbar()) result_.assumptions.tbar = controller_->tbar();
+    AssumptionReport& a = result_.assumptions;
+    a.r = loop_.plant().r();
+    a.bbar_rank = a.r;
+    if (loop_.controller().has_tbar()) a.tbar = loop_.controller().tbar();
+    NoteProjectedVelocity(initial);
   }
 
   RunResult Execute() {
@@ -179,17 +209,22 @@ class Run {
           [this](double t, const State& x) { CheckState(t, x); },
           [this](std::size_t k, const State& x) { ObserveGrid(k, x); });
       result_.t_reached = last_observed_;
+      if (e_q_.size() != grid_last_ + 1) {
+        Fail(FailureReason::kStepSize,
+             "the integration ended at t = " + FormatTime(last_observed_) + " before the horizon");
+      }
     } catch (const StopRun& stop) {
       result_.status = stop.status;
       result_.reason = stop.reason;
       result_.message = stop.message;
       result_.t_reached = stop.t;
     } catch (const boost::numeric::odeint::odeint_error& e) {
-      result_.status = RunStatus::kFailed;
-      result_.reason = FailureReason::kStepSize;
-      result_.message =
-          "step-size control failed after t = " + FormatTime(last_step_time_) + ": " + e.what();
+      Fail(FailureReason::kStepSize,
+           "step-size control failed after t = " + FormatTime(last_step_time_) + ": " + e.what());
       result_.t_reached = last_step_time_;
+    } catch (const IntegrationError& e) {
+      Fail(FailureReason::kStepSize, e.what());
+      result_.t_reached = last_observed_;
     }
     if (adaptive()) {
       // dopri5 is FSAL: one evaluation to start, then six per attempted step.
@@ -203,23 +238,39 @@ class Run {
  private:
   bool adaptive() const { return sim_.integrator != "rk4"; }
 
-  /// x' = f(t, x), with the budgets and the cancellation flag checked every 64 evaluations.
+  /// The first metric sample of the last 20 % of the horizon, ceil(0.8 N).
+  std::size_t TailFrom() const {
+    return static_cast<std::size_t>(std::ceil(0.8 * static_cast<double>(grid_last_)));
+  }
+
+  void Fail(FailureReason reason, std::string message) {
+    result_.status = RunStatus::kFailed;
+    result_.reason = reason;
+    result_.message = std::move(message);
+  }
+
+  /// x' = f(t, x), never beyond the evaluation budget; cancellation and the wall-clock budget
+  /// are checked every 64 evaluations.
   void Rhs(const State& x, State& dxdt, double t) {
-    if ((++result_.stats.rhs_evals & 63) == 0) CheckBudgets(t);
+    if (result_.stats.rhs_evals >= max_rhs_evals_) {
+      throw StopRun{RunStatus::kFailed, FailureReason::kStepBudget,
+                    "the budget of " + std::to_string(max_rhs_evals_) +
+                        " right-hand-side evaluations was used up by t = " + FormatTime(t),
+                    t};
+    }
+    if ((++result_.stats.rhs_evals & 63) == 0) CheckCancelAndWallTime(t);
     loop_.Derivative(t, x.data(), dxdt.data());
   }
 
-  void CheckBudgets(double t) {
+  void CheckCancel(double t) const {
     if (options_.cancel != nullptr && options_.cancel->load(std::memory_order_relaxed)) {
       throw StopRun{RunStatus::kCancelled, FailureReason::kNone,
                     "cancelled at t = " + FormatTime(t), t};
     }
-    if (static_cast<double>(result_.stats.rhs_evals) > sim_.max_rhs_evals) {
-      throw StopRun{RunStatus::kFailed, FailureReason::kStepBudget,
-                    "more than " + std::to_string(static_cast<long>(sim_.max_rhs_evals)) +
-                        " right-hand-side evaluations by t = " + FormatTime(t),
-                    t};
-    }
+  }
+
+  void CheckCancelAndWallTime(double t) const {
+    CheckCancel(t);
     const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
     if (wall > sim_.wall_time_limit) {
       throw StopRun{RunStatus::kFailed, FailureReason::kWallTime,
@@ -247,44 +298,81 @@ class Run {
     }
   }
 
-  /// Grid point k (t = k / f_s): metrics every point, the series every stride-th point.
+  /// Grid point k (t = k / f_s): metrics at every point, the series and the assumption checks
+  /// at every stride-th point.
   void ObserveGrid(std::size_t k, const State& x) {
     const double t = static_cast<double>(k) * grid_dt_;
-    if (options_.cancel != nullptr && options_.cancel->load(std::memory_order_relaxed)) {
-      throw StopRun{RunStatus::kCancelled, FailureReason::kNone,
-                    "cancelled at t = " + FormatTime(t), t};
+    CheckCancel(t);
+    const bool record = until_record_ == 0;
+    until_record_ = record ? stride_ - 1 : until_record_ - 1;
+    if (record) {
+      loop_.template Observe<true>(t, x.data(), &sample_);
+    } else {
+      loop_.template Observe<false>(t, x.data(), &sample_);
     }
-    const bool record = k % stride_ == 0;
-    loop_.Observe(t, x.data(), record, &sample_);
     e_q_.Add(sample_.e_q);
     e_u_.Add(sample_.e_u);
     tau_.Add(sample_.control.tau);
     last_observed_ = t;
-    if (!record) return;
-    if (options_.record_series) {
-      for (std::size_t c = 0; c < columns_.size(); ++c) {
-        result_.series.columns[c].push_back(columns_[c].read(sample_));
+    if (record) {
+      if (options_.record_series) WriteRow();
+      result_.assumptions.constraint_residual =
+          NanMax(result_.assumptions.constraint_residual, sample_.constraint);
+      if (records_ % assumption_stride_ == 0 || k == last_record_) CheckAssumptions();
+      ++records_;
+    }
+    if (options_.progress && (record || k == grid_last_)) {
+      const double fraction =
+          grid_last_ == 0 ? 1.0 : static_cast<double>(k) / static_cast<double>(grid_last_);
+      if (fraction - reported_ >= 0.001 || k == grid_last_) {
+        reported_ = fraction;
+        options_.progress(fraction);
       }
     }
-    result_.assumptions.constraint_residual =
-        std::max(result_.assumptions.constraint_residual, sample_.constraint);
-    if (k % (stride_ * assumption_stride_) == 0 || k == grid_last_) CheckAssumptions();
-    const double fraction = static_cast<double>(k) / static_cast<double>(grid_last_);
-    if (options_.progress && (fraction - reported_ >= 0.001 || k == grid_last_)) {
-      reported_ = fraction;
-      options_.progress(fraction);
-    }
+  }
+
+  void WriteRow() {
+    std::vector<std::vector<double>>& columns = result_.series.columns;
+    std::size_t c = 0;
+    VisitChannels(names_, sample_,
+                  [&columns, &c](std::string_view, const std::vector<std::string>&,
+                                 const std::vector<std::string>&, const auto& values) {
+                    for (Eigen::Index i = 0; i < values.size(); ++i) {
+                      columns[c++].push_back(values(i));
+                    }
+                  });
   }
 
   void CheckAssumptions() {
     AssumptionReport& a = result_.assumptions;
-    const ReducedDynamics red = plant_->Reduce(sample_.q, sample_.qdot);
-    const Mat bhat = controller_->NominalInputMatrix(sample_.q, sample_.qdot);
-    const Mat t_mat = red.Bbar * bhat.inverse() - Mat::Identity(red.Bbar.rows(), red.Bbar.cols());
-    a.t_norm = std::max(a.t_norm, Summarize(t_mat).norm);
+    const auto& plant = loop_.plant();
+    const auto red = plant.Reduce(sample_.q, sample_.qdot);
+    const MatT<kR, kR> bhat = loop_.controller().NominalInputMatrix(sample_.q, sample_.qdot);
+    const MatT<kR, kR> t_mat =
+        red.Bbar * bhat.inverse() - MatT<kR, kR>::Identity(red.Bbar.rows(), red.Bbar.cols());
+    a.t_norm = NanMax(a.t_norm, Summarize(t_mat).norm);
     a.bbar_rank = std::min(a.bbar_rank, Summarize(red.Bbar).rank);
     a.property3_residual =
-        std::max(a.property3_residual, Property3Residual(*plant_, sample_.q, sample_.qdot));
+        NanMax(a.property3_residual, Property3Residual(plant, sample_.q, sample_.qdot));
+  }
+
+  /// A q'(0) off the constraint (within Validate's tolerance) starts the run from its projection
+  /// S(q) u(0), u(0) = (S^T S)^-1 S^T q'(0): say so.
+  void NoteProjectedVelocity(const InitialConfig& initial) {
+    const auto& plant = loop_.plant();
+    const VecT<kN> q = ToVec(initial.q), qdot = ToVec(initial.qdot);
+    const double residual = (plant.A(q) * qdot).norm();
+    if (!(residual > kProjectionNote * qdot.norm())) return;
+    const VecT<kR> u0 =
+        Eigen::Map<const Eigen::Matrix<double, kR, 1>>(x0_.data() + plant.n(), plant.r());
+    const VecT<kN> projected = plant.S(q) * u0;
+    std::string text;
+    for (Eigen::Index i = 0; i < projected.size(); ++i) {
+      text += (i ? ", " : "") + FormatNumber(projected(i));
+    }
+    result_.assumptions.warnings.push_back(
+        "q'(0) is off the constraint A(q) q' = 0 by |A(q) q'| = " + FormatNumber(residual) +
+        "; the run starts from its projection S(q) u(0) = [" + text + "]");
   }
 
   void Finish() {
@@ -292,19 +380,21 @@ class Run {
     Metrics& m = result_.metrics;
     m.rate = sim_.metrics_rate;
     m.samples = e_q_.size();
-    m.e_q = e_q_.Compute(sim_.settling_tol);
-    m.e_u = e_u_.Compute(sim_.settling_tol);
-    m.tau = tau_.Compute(sim_.settling_tol);
+    m.e_q = e_q_.Compute();
+    m.e_u = e_u_.Compute();
+    m.tau = tau_.Compute();
     m.effort = tau_.IntegralOfSquare();
     AssumptionReport& a = result_.assumptions;
-    if (a.tbar && a.t_norm > *a.tbar) {
-      a.assumption2_holds = false;
-      std::ostringstream msg;
-      msg.precision(3);
-      msg << "Assumption 2 does not hold: |T| = |Bbar Bhat^-1 - I| = " << a.t_norm
-          << " exceeds Tbar = " << *a.tbar
-          << "; the stability guarantee of Theorem 1 does not apply";
-      a.warnings.push_back(msg.str());
+    if (a.tbar) {
+      a.assumption2_holds = a.t_norm <= *a.tbar;
+      if (!*a.assumption2_holds) {
+        std::ostringstream msg;
+        msg.precision(3);
+        msg << "Assumption 2 does not hold: |T| = |Bbar Bhat^-1 - I| = " << a.t_norm
+            << " exceeds Tbar = " << *a.tbar
+            << "; the stability guarantee of Theorem 1 does not apply";
+        a.warnings.push_back(msg.str());
+      }
     }
     if (a.bbar_rank < a.r) {
       a.warnings.push_back("Assumption 1 does not hold: rank(Bbar) = " +
@@ -316,21 +406,22 @@ class Run {
   }
 
   const SimulationConfig& sim_;
-  RunOptions options_;
-  std::unique_ptr<Plant> plant_;
-  std::unique_ptr<Reference> reference_;
-  std::unique_ptr<Controller> controller_;
-  ClosedLoop loop_;
-  std::vector<Column> columns_;
+  const RunOptions& options_;
+  const Loop& loop_;
   double grid_dt_;
   std::size_t grid_last_;
-  std::size_t stride_;
+  std::size_t stride_;             ///< metric samples per record sample
+  std::size_t last_record_;        ///< the last recorded grid point
   std::size_t assumption_stride_;  ///< record samples between assumption checks
+  long max_rhs_evals_;
   SignalRecorder e_q_, e_u_, tau_;
   State x0_;
-  LoopSample sample_;
+  ChannelNames names_;
+  typename Loop::Sample sample_;
   RunResult result_;
   Clock::time_point start_;
+  std::size_t until_record_ = 0;  ///< metric samples until the next record sample
+  std::size_t records_ = 0;       ///< record samples so far
   double last_observed_ = 0.0;
   double last_step_time_ = 0.0;
   double reported_ = 0.0;
@@ -347,7 +438,10 @@ RunResult Simulate(const Scenario& scenario, std::size_t controller_index,
   if (controller_index >= scenario.controllers.size()) {
     throw std::invalid_argument("no controller with index " + std::to_string(controller_index));
   }
-  return Run(scenario, controller_index, options).Execute();
+  return VisitClosedLoop(scenario, controller_index, options.compiled, [&](const auto& loop) {
+    return Run<std::decay_t<decltype(loop)>>(scenario.simulation, scenario.initial, loop, options)
+        .Execute();
+  });
 }
 
 }  // namespace nonholo

@@ -21,7 +21,8 @@ enum class RunStatus { kSucceeded, kFailed, kCancelled };
 /// Why a run failed (kNone unless status is kFailed).
 /// kDiverged: the state became non-finite or left the state bound; kStepBudget: more
 /// right-hand-side evaluations than allowed; kWallTime: the wall-clock budget ran out;
-/// kStepSize: the adaptive step-size control found no acceptable step.
+/// kStepSize: the adaptive step-size control found no acceptable step, or a step no longer
+/// advances the time.
 enum class FailureReason { kNone, kDiverged, kStepBudget, kWallTime, kStepSize };
 
 /// Stable machine names: "succeeded", "failed", "cancelled"; "", "diverged", "step_budget",
@@ -66,8 +67,12 @@ struct RunOptions {
   /// horizon and at most every record-grid sample; runs on the simulating thread.
   std::function<void(double)> progress;
   /// Whether to keep the series (RunResult::series). Without it the run computes the same
-  /// metrics and assumption report and leaves the series empty (names and units included).
+  /// metrics and assumption report and leaves the series empty (no rate, names or units).
   bool record_series = true;
+  /// Whether to integrate the closed loop compiled for the scenario's plant and controller types
+  /// (see VisitClosedLoop); false runs the same equations through the general Plant and
+  /// Controller interfaces, slower, with the same numbers up to round-off.
+  bool compiled = true;
 };
 
 /// Simulates controller `controller_index` of a valid scenario (see Validate) from t = 0 to

@@ -2,7 +2,9 @@
 /// @file single_stage.h
 /// The paper's single-stage adaptive controller, (10)-(15).
 
-#include <memory>
+#include <cmath>
+#include <string>
+#include <vector>
 
 #include "engine/controller.h"
 #include "engine/plant.h"
@@ -18,27 +20,75 @@ namespace nonholo {
 ///   th_l' = -alpha_l th_l + |e_u| |xi|^l,  l = 0, 1                        (15a)
 ///   gamma' = -(eps0 + eps1 |xi|^3) gamma + eps0 |e_u|                      (15b)
 /// State z = [th0, th1, gamma]; diagnostics [rho]. Uses only q, q', the kinematics S(q) and the
-/// nominal input matrix Bhat of the nominal model.
-class SingleStageController final : public Controller {
+/// nominal input matrix Bhat of the nominal model, of type `Model` (the general Plant interface,
+/// or a fixed-size plant model for the compiled closed loop).
+template <class Model>
+class SingleStageLaw {
  public:
-  SingleStageController(const SingleStageConfig& config, std::unique_ptr<Plant> nominal_model);
+  using Config = SingleStageConfig;
+  static constexpr int kN = Model::kN;
+  static constexpr int kR = Model::kR;
+  static constexpr int kStates = 3;
+  static constexpr int kDiagnostics = 1;
 
-  std::string type() const override { return "single_stage"; }
-  int state_size() const override { return 3; }
-  Vec initial_state() const override;
-  std::vector<std::string> state_names() const override { return {"th0", "th1", "gamma"}; }
-  std::vector<std::string> diagnostic_names() const override { return {"rho"}; }
-  Mat NominalInputMatrix(const Vec& q, const Vec& qdot) const override;
-  bool has_tbar() const override { return true; }
-  double tbar() const override { return config_.Tbar; }
-  void Evaluate(double t, const Measurement& y, const ReferenceSample& ref, const Vec& z,
-                ControlOutput* out) const override;
+  /// `nominal_model` must outlive the law.
+  SingleStageLaw(const SingleStageConfig& config, const Model& nominal_model)
+      : model_(nominal_model),
+        k_diag_(ToVec(config.K)),
+        p_diag_(ToVec(config.P)),
+        alpha0_(config.alpha[0]),
+        alpha1_(config.alpha[1]),
+        eps0_(config.eps0),
+        eps1_(config.eps1),
+        eps_(config.eps),
+        tbar_(config.Tbar),
+        z0_{config.theta0[0], config.theta0[1], config.gamma0} {}
+
+  std::string type() const { return "single_stage"; }
+  int state_size() const { return kStates; }
+  VecT<3> initial_state() const { return z0_; }
+  std::vector<std::string> state_names() const { return {"th0", "th1", "gamma"}; }
+  std::vector<std::string> diagnostic_names() const { return {"rho"}; }
+  /// Bhat = S^T B of the nominal model.
+  MatT<kR, kR> NominalInputMatrix(const VecT<kN>& q, const VecT<kN>& /*qdot*/) const {
+    return model_.ReducedInputMatrix(q);
+  }
+  bool has_tbar() const { return true; }
+  double tbar() const { return tbar_; }
+
+  template <class Z, class Out>
+  void Evaluate(double /*t*/, const MeasurementT<kN>& y, const ReferenceSampleT<kN, kR>& ref,
+                const Z& z, Out* out) const {
+    const MatT<kN, kR> S = model_.S(y.q);
+    const VecT<kR> u = model_.InternalVelocity(S, y.qdot);
+    const VecT<kR> e_u = u - ref.u;
+    const VecT<kN> e_q = y.q - ref.q;
+    const VecT<kN> e_qdot = y.qdot - ref.qdot;
+    const double eu_norm = e_u.norm();
+    const double xi = std::sqrt(e_u.squaredNorm() + e_q.squaredNorm() + e_qdot.squaredNorm());
+
+    const VecT<kR> delta = k_diag_.cwiseProduct(e_u) + S.transpose() * p_diag_.cwiseProduct(e_q);
+    const double th0 = z(0), th1 = z(1), gamma = z(2);
+    const double rho = (th0 + th1 * xi + gamma) / (1.0 - tbar_);
+    const VecT<kR> sat = eu_norm >= eps_ ? VecT<kR>(e_u / eu_norm) : VecT<kR>(e_u / eps_);
+    out->tau = SolveSmall(model_.ReducedInputMatrix(y.q), VecT<kR>(-delta - rho * sat));
+
+    out->zdot.resize(3);
+    out->zdot << -alpha0_ * th0 + eu_norm, -alpha1_ * th1 + eu_norm * xi,
+        -(eps0_ + eps1_ * xi * xi * xi) * gamma + eps0_ * eu_norm;
+    out->diag.resize(1);
+    out->diag << rho;
+  }
 
  private:
-  SingleStageConfig config_;
-  std::unique_ptr<Plant> model_;
-  Vec k_diag_;
-  Vec p_diag_;
+  const Model& model_;
+  VecT<kR> k_diag_;  ///< diagonal of K
+  VecT<kN> p_diag_;  ///< diagonal of P
+  double alpha0_, alpha1_, eps0_, eps1_, eps_, tbar_;
+  VecT<3> z0_;  ///< [th0(0), th1(0), gamma(0)]
 };
+
+/// The single-stage law behind the general Controller interface.
+using SingleStageController = LawController<SingleStageLaw<Plant>>;
 
 }  // namespace nonholo

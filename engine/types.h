@@ -1,7 +1,9 @@
 #pragma once
 /// @file types.h
-/// Linear-algebra types of the engine. Every vector and matrix has a fixed maximum size, so
-/// that the closed-loop right-hand side never allocates on the heap.
+/// Linear-algebra types of the engine. Every vector and matrix lives on the stack: its size is
+/// either fixed at compile time (a plant that declares its n and r, such as the robot) or
+/// dynamic with a fixed maximum (the general Plant interface), so that the closed-loop
+/// right-hand side never allocates on the heap.
 
 #include <Eigen/Dense>
 #include <vector>
@@ -11,10 +13,28 @@ namespace nonholo {
 /// Largest number of generalized coordinates n (and of inputs r) a plant may have.
 inline constexpr int kMaxDof = 6;
 
+/// Marks a size known only at run time (at most kMaxDof).
+inline constexpr int kDynamic = Eigen::Dynamic;
+
+/// The storage bound of a compile-time size: the size itself, or kMaxDof when it is dynamic.
+constexpr int MaxSize(int size) { return size == kDynamic ? kMaxDof : size; }
+
+/// A column vector of `Rows` entries (kDynamic: at most kMaxDof).
+template <int Rows>
+using VecT = Eigen::Matrix<double, Rows, 1, Eigen::ColMajor, MaxSize(Rows), 1>;
+
+/// A Rows x Cols matrix (a kDynamic size: at most kMaxDof). Single rows are stored row-major, as
+/// Eigen requires.
+template <int Rows, int Cols>
+using MatT =
+    Eigen::Matrix<double, Rows, Cols,
+                  MaxSize(Rows) == 1 && MaxSize(Cols) != 1 ? Eigen::RowMajor : Eigen::ColMajor,
+                  MaxSize(Rows), MaxSize(Cols)>;
+
 /// A vector of at most kMaxDof entries (generalized coordinates, velocities, inputs).
-using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+using Vec = VecT<kDynamic>;
 /// A matrix of at most kMaxDof x kMaxDof entries (M, C, B, A, S and the reduced terms).
-using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
+using Mat = MatT<kDynamic, kDynamic>;
 
 /// Copies a configuration vector (at most kMaxDof entries) into a Vec.
 inline Vec ToVec(const std::vector<double>& v) {
@@ -25,15 +45,22 @@ inline Vec ToVec(const std::vector<double>& v) {
 
 /// Solves A x = b for a small square, invertible A: Cramer's rule for 1 x 1 and 2 x 2 (the
 /// robot's r = 2, on the hot path), LU with partial pivoting otherwise.
-inline Vec SolveSmall(const Mat& A, const Vec& b) {
-  if (A.rows() == 1) return b / A(0, 0);
-  if (A.rows() == 2) {
+template <class MatA, class VecB>
+VecT<MatA::RowsAtCompileTime> SolveSmall(const Eigen::MatrixBase<MatA>& A_in,
+                                         const Eigen::MatrixBase<VecB>& b_in) {
+  const typename MatA::PlainObject& A = A_in.derived();  // evaluates an expression, once
+  const typename VecB::PlainObject& b = b_in.derived();
+  VecT<MatA::RowsAtCompileTime> x = b;
+  if (A.rows() == 1) {
+    x(0) = b(0) / A(0, 0);
+  } else if (A.rows() == 2) {
     const double det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
-    Vec x(2);
-    x << (A(1, 1) * b(0) - A(0, 1) * b(1)) / det, (A(0, 0) * b(1) - A(1, 0) * b(0)) / det;
-    return x;
+    x(0) = (A(1, 1) * b(0) - A(0, 1) * b(1)) / det;
+    x(1) = (A(0, 0) * b(1) - A(1, 0) * b(0)) / det;
+  } else {
+    x = A.partialPivLu().solve(b);
   }
-  return A.partialPivLu().solve(b);
+  return x;
 }
 
 }  // namespace nonholo

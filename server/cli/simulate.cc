@@ -303,9 +303,11 @@ void PrintDetails(const Scenario& s, const Run& run) {
     std::printf("\n  stopped at t = %.6g s", r.t_reached);
   }
   std::printf("\n  |T| = |Bbar Bhat^-1 - I| = %.4g", a.t_norm);
-  if (a.tbar) {
+  if (a.tbar && a.assumption2_holds) {
     std::printf(" vs Tbar = %.4g: Assumption 2 %s", *a.tbar,
-                a.assumption2_holds ? "holds" : "DOES NOT HOLD");
+                *a.assumption2_holds ? "holds" : "DOES NOT HOLD");
+  } else {
+    std::printf(": Assumption 2 not applicable (no Tbar)");
   }
   std::printf("\n  rank(Bbar) = %d (r = %d)\n", a.bbar_rank, a.r);
   std::printf("  Property 3' residual max |x^T (Mbar' - 2 Cbar) x| / |x|^2 = %.3g\n",

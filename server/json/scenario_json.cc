@@ -608,7 +608,8 @@ json EncodeMetrics(const Metrics& m) {
 json EncodeAssumptions(const AssumptionReport& a) {
   return {{"t_norm", a.t_norm},
           {"tbar", a.tbar ? json(*a.tbar) : json(nullptr)},
-          {"assumption2_holds", a.assumption2_holds},
+          {"assumption2_holds",
+           a.assumption2_holds ? json(*a.assumption2_holds) : json(nullptr)},
           {"bbar_rank", a.bbar_rank},
           {"r", a.r},
           {"property3_residual", a.property3_residual},

@@ -1,93 +1,151 @@
-// Engine speed: the closed-loop right-hand side, one RK4 step, and the full 20 s paper run with
-// RK4 (h = 1e-4) and dopri5 (rtol 1e-8), metrics at 10 kHz included.
+// Engine speed: the closed-loop right-hand side, one RK4 step, one metric-grid sample, whole runs
+// of the paper scenario (4 s per controller, 20 s single-stage), each for the compiled loop and
+// for the general interfaces, and the hand-fused yardstick (paper_kernel.h) they are set against.
 //   build/tests/bench/engine_bench
 #include <benchmark/benchmark.h>
 
 #include <boost/numeric/odeint.hpp>
 
-#include "engine/closed_loop.h"
+#include "engine/metrics.h"
 #include "engine/registry.h"
 #include "engine/simulation.h"
+#include "tests/bench/paper_kernel.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace nonholo {
 namespace {
 
-/// The paper scenario's closed loop for controller `index`, with everything it points to.
-struct Loop {
-  explicit Loop(std::size_t index)
-      : scenario(PaperScenario()),
-        plant(MakePlant(scenario.plant)),
-        reference(MakeReference(scenario.reference)),
-        controller(MakeController(scenario, index)),
-        loop(*plant, *reference, *controller, scenario.disturbance),
-        x(loop.InitialState(scenario.initial)),
-        dxdt(x.size()) {}
-  Scenario scenario;
-  std::unique_ptr<Plant> plant;
-  std::unique_ptr<Reference> reference;
-  std::unique_ptr<Controller> controller;
-  ClosedLoop loop;
-  std::vector<double> x, dxdt;
-};
+/// Runs body(loop) on the closed loop of the paper scenario's controller `index`: the compiled
+/// loop when `compiled`, the general one otherwise; labels the benchmark.
+template <class Body>
+void WithPaperLoop(benchmark::State& state, Body&& body) {
+  const Scenario s = PaperScenario();
+  const auto index = static_cast<std::size_t>(state.range(0));
+  const bool compiled = state.range(1) == 1;
+  VisitClosedLoop(s, index, compiled, [&](const auto& loop) {
+    body(loop, s);
+    return 0;
+  });
+  state.SetLabel(ControllerType(s.controllers[index]) + (compiled ? " compiled" : " interfaces"));
+}
 
 void BM_RightHandSide(benchmark::State& state) {
-  Loop l(static_cast<std::size_t>(state.range(0)));
-  double t = 0.0;
-  for (auto _ : state) {
-    l.loop.Derivative(t, l.x.data(), l.dxdt.data());
-    benchmark::DoNotOptimize(l.dxdt.data());
-    t += 1e-6;
-  }
-  state.SetLabel(l.controller->type());
+  WithPaperLoop(state, [&state](const auto& loop, const Scenario& s) {
+    auto x = loop.InitialState(s.initial), dxdt = x;
+    double t = 0.0;
+    for (auto _ : state) {
+      loop.Derivative(t, x.data(), dxdt.data());
+      benchmark::DoNotOptimize(dxdt.data());
+      t += 1e-6;
+    }
+  });
 }
-BENCHMARK(BM_RightHandSide)->Arg(0)->Arg(1);
+BENCHMARK(BM_RightHandSide)->ArgsProduct({{0, 1}, {1, 0}});
 
 void BM_Rk4Step(benchmark::State& state) {
-  Loop l(static_cast<std::size_t>(state.range(0)));
-  boost::numeric::odeint::runge_kutta4<std::vector<double>> stepper;
-  const auto sys = [&l](const std::vector<double>& x, std::vector<double>& dxdt, double t) {
-    l.loop.Derivative(t, x.data(), dxdt.data());
-  };
-  double t = 0.0;
-  for (auto _ : state) {
-    stepper.do_step(sys, l.x, t, 1e-4);
-    t += 1e-4;
-    if (t > 4.0) {  // stay on the paper's trajectory
-      t = 0.0;
-      l.x = l.loop.InitialState(l.scenario.initial);
+  WithPaperLoop(state, [&state](const auto& loop, const Scenario& s) {
+    using State = typename std::decay_t<decltype(loop)>::State;
+    boost::numeric::odeint::runge_kutta4<State> stepper;
+    const auto sys = [&loop](const State& x, State& dxdt, double t) {
+      loop.Derivative(t, x.data(), dxdt.data());
+    };
+    State x = loop.InitialState(s.initial);
+    double t = 0.0;
+    for (auto _ : state) {
+      stepper.do_step(sys, x, t, 1e-4);
+      t += 1e-4;
+      if (t > 4.0) {  // stay on the paper's trajectory
+        t = 0.0;
+        x = loop.InitialState(s.initial);
+      }
     }
-  }
-  state.SetLabel(l.controller->type());
+  });
 }
-BENCHMARK(BM_Rk4Step)->Arg(0)->Arg(1);
+BENCHMARK(BM_Rk4Step)->ArgsProduct({{0, 1}, {1, 0}});
 
-void BM_PaperRun20s(benchmark::State& state) {
+/// What a run does at each metric grid point between two recorded ones: the dopri5 dense output
+/// at t_k, the observation (reference, q', errors, controller) and the three norm accumulators.
+/// The grid points are those of the first accepted steps of the paper run.
+void BM_MetricSample(benchmark::State& state) {
+  WithPaperLoop(state, [&state](const auto& loop, const Scenario& s) {
+    using Loop = std::decay_t<decltype(loop)>;
+    using State = typename Loop::State;
+    namespace odeint = boost::numeric::odeint;
+    auto stepper = odeint::make_dense_output(1e-10, 1e-8, odeint::runge_kutta_dopri5<State>());
+    const auto sys = [&loop](const State& x, State& dxdt, double t) {
+      loop.Derivative(t, x.data(), dxdt.data());
+    };
+    State x = loop.InitialState(s.initial);
+    stepper.initialize(x, 0.0, 1e-4);
+    stepper.do_step(sys);
+    const double t0 = stepper.previous_time(), t1 = stepper.current_time();
+    const double dt = 1e-4;
+    typename Loop::Sample sample;
+    SignalRecorder e_q(3, dt, 0.05, 0), e_u(2, dt, 0.05, 0), tau(2, dt, 0.05, 0);
+    double t = t0;
+    for (auto _ : state) {
+      stepper.calc_state(t, x);
+      loop.template Observe<false>(t, x.data(), &sample);
+      e_q.Add(sample.e_q);
+      e_u.Add(sample.e_u);
+      tau.Add(sample.control.tau);
+      t += 1e-7;
+      if (t > t1) t = t0;
+    }
+    benchmark::DoNotOptimize(tau.Compute());
+  });
+}
+BENCHMARK(BM_MetricSample)->ArgsProduct({{0, 1}, {1, 0}});
+
+/// A whole paper run of `duration` seconds for controller range(0), compiled (range(1) = 1) or
+/// through the interfaces; with range(2) = 1 by rk4 at h = 1e-4 instead of dopri5.
+void PaperRun(benchmark::State& state, double duration) {
   Scenario s = PaperScenario();
-  s.simulation.duration = 20.0;
-  const bool rk4 = state.range(1) == 1;
-  if (rk4) {
-    s.simulation.integrator = "rk4";
-    s.simulation.dt = 1e-4;
-  }
+  s.simulation.duration = duration;
+  const bool rk4 = state.range(2) == 1;
+  if (rk4) s.simulation.integrator = "rk4";
   const auto index = static_cast<std::size_t>(state.range(0));
+  RunOptions options;
+  options.compiled = state.range(1) == 1;
   RunResult r;
   for (auto _ : state) {
-    r = Simulate(s, index);
+    r = Simulate(s, index, options);
     benchmark::DoNotOptimize(r);
   }
   state.counters["rhs_evals"] = static_cast<double>(r.stats.rhs_evals);
-  state.counters["steps"] = static_cast<double>(r.stats.steps);
   state.counters["norm_e_q"] = r.metrics.e_q.table_norm;
   state.counters["norm_e_u"] = r.metrics.e_u.table_norm;
   state.counters["norm_tau"] = r.metrics.tau.table_norm;
   state.SetLabel(ControllerType(s.controllers[index]) +
+                 (options.compiled ? " compiled" : " interfaces") +
                  (rk4 ? " rk4 h=1e-4" : " dopri5 rtol=1e-8"));
 }
+
+void BM_PaperRun4s(benchmark::State& state) { PaperRun(state, 4.0); }
+BENCHMARK(BM_PaperRun4s)
+    ->ArgsProduct({{0, 1}, {1, 0}, {0}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+
+void BM_PaperRun20s(benchmark::State& state) { PaperRun(state, 20.0); }
 BENCHMARK(BM_PaperRun20s)
-    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgsProduct({{0, 1}, {1}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
+
+/// The yardstick: hand-fused single-stage RK4 at h = 1e-4 over 20 s, norms at every step.
+void BM_PaperKernel20s(benchmark::State& state) {
+  bench::KernelResult r;
+  for (auto _ : state) {
+    r = bench::RunPaperKernel(20.0, 1e-4);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["rhs_evals"] = static_cast<double>(r.rhs_evals);
+  state.counters["norm_e_q"] = r.e_q;
+  state.counters["norm_e_u"] = r.e_u;
+  state.counters["norm_tau"] = r.tau;
+}
+BENCHMARK(BM_PaperKernel20s)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 }  // namespace nonholo

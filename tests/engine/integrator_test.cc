@@ -5,11 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 namespace nonholo {
 namespace {
 
-const OdeSystem kOscillator = [](const State& x, State& dxdt, double) {
+using State = std::vector<double>;
+
+const auto kOscillator = [](const State& x, State& dxdt, double) {
   dxdt[0] = x[1];
   dxdt[1] = -x[0];
 };
@@ -22,7 +26,7 @@ double MaxGridError(const IntegratorSettings& settings, double t_end, double gri
   long count = 0;
   std::size_t expected = 0;
   IntegrateOnGrid(
-      settings, kOscillator, {1.0, 0.0}, t_end, grid_dt, last,
+      settings, kOscillator, State{1.0, 0.0}, t_end, grid_dt, last,
       [&count](double, const State&) { ++count; },
       [&](std::size_t k, const State& x) {
         EXPECT_EQ(k, expected++);
@@ -65,6 +69,25 @@ TEST(Rk4, LastStepLandsOnTheHorizon) {
   long steps = 0;
   EXPECT_LT(MaxGridError(s, 10.0, 0.5, &steps), 1e-3);
   EXPECT_EQ(steps, 34);
+}
+
+TEST(Rk4, NeverEndsWithGridPointsLeft) {
+  // Grid points beyond the horizon cannot be reached: an error, never an early return.
+  IntegratorSettings s;
+  s.adaptive = false;
+  s.dt = 0.1;
+  std::size_t seen = 0;
+  EXPECT_THROW(IntegrateOnGrid(
+                   s, kOscillator, State{1.0, 0.0}, 1.0, 0.1, 15, [](double, const State&) {},
+                   [&seen](std::size_t, const State&) { ++seen; }),
+               IntegrationError);
+  EXPECT_EQ(seen, 11u);  // t = 0, 0.1, ..., 1
+}
+
+TEST(StepCount, CoversTheHorizonWithoutOverflow) {
+  EXPECT_EQ(StepCount(4.0, 1e-4), 40000.0);
+  EXPECT_EQ(StepCount(10.0, 0.3), 34.0);
+  EXPECT_EQ(StepCount(4.0, 5e-324), std::numeric_limits<double>::infinity());
 }
 
 TEST(Dopri5, MeetsItsTolerance) {

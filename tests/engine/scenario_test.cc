@@ -11,6 +11,7 @@ namespace nonholo {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 Scenario WithBothControllers() {
   Scenario s;
@@ -67,9 +68,62 @@ TEST(Validate, InitialVelocityAlongTheHeadingSatisfiesTheConstraint) {
   const double phi = s.initial.q[2];
   s.initial.qdot = {2.0 * std::cos(phi), 2.0 * std::sin(phi), 0.3};
   EXPECT_TRUE(Validate(s).empty());
-  s.initial.qdot[1] += 1e-6;
+  s.initial.qdot[1] += 1e-6;  // within 1e-6 |q'|: typed input, projected by the run
+  EXPECT_TRUE(Validate(s).empty());
+  s.initial.qdot[1] += 1e-5;
   ASSERT_EQ(Validate(s).size(), 1u);
   EXPECT_EQ(Validate(s)[0].pointer, "/initial/qdot");
+  EXPECT_THAT(Validate(s)[0].message, HasSubstr("more than 1e-06 |q'|"));
+}
+
+TEST(Validate, InitialVelocityTypedToSixDigitsIsAccepted) {
+  Scenario s = WithBothControllers();
+  s.initial.qdot = {0.877583, 0.479426, 0.0};  // phi(0) = 0.5 to six digits
+  EXPECT_TRUE(Validate(s).empty());
+}
+
+TEST(Validate, StepOnlyMattersForRk4) {
+  Scenario s = WithBothControllers();
+  s.simulation.duration = 0.5;
+  s.simulation.dt = 1.0;  // unused by dopri5
+  EXPECT_TRUE(Validate(s).empty());
+  s.simulation.integrator = "rk4";
+  ASSERT_EQ(Validate(s).size(), 1u);
+  EXPECT_EQ(Validate(s)[0].pointer, "/simulation/dt");
+  EXPECT_THAT(Validate(s)[0].message, HasSubstr("must be <= duration (0.5), got 1"));
+}
+
+TEST(Validate, EvaluationBudgetIsAnIntegerPrintedExactly) {
+  Scenario s = WithBothControllers();
+  s.simulation.max_rhs_evals = 1.5;
+  ASSERT_EQ(Validate(s).size(), 1u);
+  EXPECT_EQ(Validate(s)[0].pointer, "/simulation/max_rhs_evals");
+  EXPECT_THAT(Validate(s)[0].message, HasSubstr("must be an integer (got 1.5)"));
+  s.simulation.max_rhs_evals = 500000001;
+  EXPECT_TRUE(Validate(s).empty());
+  s.simulation.max_rhs_evals = 2e18;
+  ASSERT_EQ(Validate(s).size(), 1u);
+  EXPECT_THAT(Validate(s)[0].message, HasSubstr("must be <= 1e+18 (got 2e+18)"));
+  s.simulation.max_rhs_evals = 3;  // rk4 needs 4 for one step
+  s.simulation.integrator = "rk4";
+  ASSERT_EQ(Validate(s).size(), 1u);
+  EXPECT_THAT(Validate(s)[0].message, HasSubstr("must be >= 4 for rk4"));
+}
+
+TEST(Validate, RatesAreBoundedWithoutOverflow) {
+  Scenario s = WithBothControllers();
+  s.simulation.metrics_rate = 1e308;  // duration * metrics_rate overflows to inf
+  s.simulation.record_rate = 1e307;
+  ASSERT_EQ(Validate(s).size(), 1u);
+  EXPECT_EQ(Validate(s)[0].pointer, "/simulation/metrics_rate");
+  EXPECT_THAT(Validate(s)[0].message, HasSubstr("must be <= 25000000 Hz for duration 4 s"));
+  EXPECT_THAT(Validate(s)[0].message, HasSubstr("got 1e+308"));
+  EXPECT_THAT(Validate(s)[0].message, Not(HasSubstr("inf")));
+  // metrics_rate / record_rate underflows to 0, which is a multiple of nothing.
+  s.simulation.metrics_rate = 1e-20;
+  s.simulation.record_rate = 1e305;
+  ASSERT_EQ(Validate(s).size(), 1u);
+  EXPECT_THAT(Validate(s)[0].message, HasSubstr("integer multiple of record_rate"));
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "tests/engine/paper_scenario.h"
 
@@ -96,6 +98,53 @@ TEST(Failure, StepBudget) {
   EXPECT_EQ(r.status, RunStatus::kFailed);
   EXPECT_EQ(r.reason, FailureReason::kStepBudget);
   EXPECT_LT(r.t_reached, 4.0);
+  EXPECT_EQ(r.stats.rhs_evals, 1000);  // exactly the budget, not the next multiple of 64
+  EXPECT_NE(r.message.find("budget of 1000 "), std::string::npos) << r.message;
+}
+
+TEST(Failure, Rk4NeverSucceedsWithoutStepping) {
+  // A step so small that duration / dt overflows any integer: refused up front, naming the
+  // smallest step the evaluation budget allows, never a success with 0 steps.
+  for (double dt : {1e-19, 1e-20, 1e-100, 5e-324}) {
+    Scenario s = PaperScenario();
+    s.simulation.integrator = "rk4";
+    s.simulation.dt = dt;
+    const std::vector<ScenarioIssue> issues = Validate(s);
+    ASSERT_EQ(issues.size(), 1u) << dt;
+    EXPECT_EQ(issues[0].pointer, "/simulation/dt");
+    EXPECT_NE(issues[0].message.find("must be >= 3.2e-07 s"), std::string::npos)
+        << issues[0].message;
+    EXPECT_THROW(Simulate(s, 0), std::invalid_argument) << dt;
+  }
+  Scenario fits = PaperScenario();
+  fits.simulation.integrator = "rk4";
+  fits.simulation.dt = 3.2e-7;  // the smallest step: exactly the budget of 4 evaluations a step
+  EXPECT_TRUE(Validate(fits).empty());
+  fits.simulation.dt = 3.1e-7;
+  EXPECT_EQ(Validate(fits).size(), 1u);
+}
+
+TEST(Failure, Dopri5WithATinyLargestStepIsRefusedUpFront) {
+  Scenario s = PaperScenario();
+  s.simulation.max_step = 1e-9;  // 4e9 steps of 6 evaluations: beyond the default budget
+  const std::vector<ScenarioIssue> issues = Validate(s);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].pointer, "/simulation/max_step");
+  // 4 s / floor(5e7 / 6) steps
+  EXPECT_NE(issues[0].message.find("must be >= 4.80000019"), std::string::npos)
+      << issues[0].message;
+}
+
+TEST(Failure, CompiledAndInterfaceLoopsFailAlike) {
+  Scenario s = PaperScenario();
+  s.simulation.integrator = "rk4";
+  s.simulation.dt = 2e-3;
+  RunOptions interfaces;
+  interfaces.compiled = false;
+  const RunResult a = Simulate(s, 0), b = Simulate(s, 0, interfaces);
+  EXPECT_EQ(a.reason, FailureReason::kDiverged);
+  EXPECT_EQ(b.reason, FailureReason::kDiverged);
+  EXPECT_EQ(a.t_reached, b.t_reached);
 }
 
 TEST(Failure, WallTimeBudget) {
@@ -140,6 +189,109 @@ TEST(RunApi, ProgressIsMonotoneAndEndsAtOne) {
   EXPECT_DOUBLE_EQ(seen.back(), 1.0);
 }
 
+TEST(RunApi, ARunShorterThanOneMetricSampleReportsFiniteProgress) {
+  Scenario s = PaperScenario();
+  s.simulation.duration = 1e-5;  // duration * metrics_rate = 0.1: the grid is t = 0 alone
+  std::vector<double> seen;
+  RunOptions options;
+  options.progress = [&seen](double f) { seen.push_back(f); };
+  const RunResult r = Simulate(s, 0, options);
+  ASSERT_EQ(r.status, RunStatus::kSucceeded) << r.message;
+  EXPECT_EQ(r.metrics.samples, 1u);
+  ASSERT_FALSE(seen.empty());
+  for (double f : seen) EXPECT_TRUE(std::isfinite(f));
+  EXPECT_EQ(seen.back(), 1.0);
+}
+
+TEST(RunApi, ARecordRateFarBelowOneRowPerRunKeepsTheFirstRow) {
+  Scenario s = PaperScenario();
+  s.simulation.record_rate = 1e-300;  // metrics_rate / record_rate = 1e304, an integer
+  const RunResult r = Simulate(s, 0);
+  ASSERT_EQ(r.status, RunStatus::kSucceeded) << r.message;
+  EXPECT_EQ(r.series.rows(), 1u);
+  EXPECT_EQ(r.metrics.samples, 40001u);
+  EXPECT_EQ(r.metrics.e_q.table_norm, Simulate(PaperScenario(), 0).metrics.e_q.table_norm);
+}
+
+TEST(RunApi, SeriesCanBeLeftOut) {
+  RunOptions options;
+  options.record_series = false;
+  const RunResult r = Simulate(PaperScenario(), 0, options);
+  ASSERT_EQ(r.status, RunStatus::kSucceeded);
+  EXPECT_EQ(r.series.rows(), 0u);
+  EXPECT_TRUE(r.series.names.empty());
+  EXPECT_EQ(r.metrics.samples, 40001u);
+  EXPECT_EQ(r.assumptions.t_norm, Simulate(PaperScenario(), 0).assumptions.t_norm);
+}
+
+TEST(RunApi, CompiledLoopAndGeneralInterfacesGiveTheSameRun) {
+  RunOptions interfaces;
+  interfaces.compiled = false;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const RunResult a = Simulate(PaperScenario(), i), b = Simulate(PaperScenario(), i, interfaces);
+    ASSERT_EQ(b.status, RunStatus::kSucceeded) << b.message;
+    EXPECT_EQ(a.stats.rhs_evals, b.stats.rhs_evals);
+    EXPECT_LT(RelDiff(a.metrics.e_q.table_norm, b.metrics.e_q.table_norm), 1e-12);
+    EXPECT_LT(RelDiff(a.metrics.e_u.table_norm, b.metrics.e_u.table_norm), 1e-12);
+    EXPECT_LT(RelDiff(a.metrics.tau.table_norm, b.metrics.tau.table_norm), 1e-12);
+    EXPECT_LT(RelDiff(a.metrics.effort, b.metrics.effort), 1e-12);
+    EXPECT_LT(RelDiff(a.assumptions.t_norm, b.assumptions.t_norm), 1e-12);
+    EXPECT_EQ(a.series.names, b.series.names);
+    ASSERT_EQ(a.series.rows(), b.series.rows());
+    for (std::size_t c = 0; c < a.series.columns.size(); ++c) {
+      for (std::size_t k = 0; k < a.series.rows(); k += 97) {
+        EXPECT_NEAR(a.series.columns[c][k], b.series.columns[c][k],
+                    1e-9 * (1 + std::abs(b.series.columns[c][k])))
+            << a.series.names[c] << " row " << k;
+      }
+    }
+  }
+}
+
+TEST(Metrics, NonFiniteSamplesNeverGiveANumber) {
+  // Errors of 1e300 m: |e_q|^2 overflows, tau is infinite or NaN at t = 0, and the state is not
+  // finite after the first step. Every metric over those samples is NaN or infinite (null in
+  // JSON), never 0.
+  Scenario s = PaperScenario();
+  s.reference.center = {1e300, 0.0};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const RunResult r = Simulate(s, i);
+    EXPECT_EQ(r.reason, FailureReason::kDiverged);
+    ASSERT_EQ(r.metrics.samples, 1u);
+    const SignalMetrics& tau = r.metrics.tau;
+    for (double v :
+         {tau.table_norm, tau.l2, tau.rms, tau.max, tau.final, tau.ultimate_bound, r.metrics.effort,
+          r.metrics.e_q.table_norm, r.metrics.e_q.l2, r.metrics.e_q.max}) {
+      EXPECT_FALSE(std::isfinite(v)) << v;
+    }
+    EXPECT_FALSE(tau.settling_time.has_value() && std::isfinite(*tau.settling_time));
+  }
+  const SignalMetrics tau = Simulate(s, 0).metrics.tau;  // tau = [inf, NaN]
+  EXPECT_TRUE(std::isnan(tau.max));
+  EXPECT_TRUE(std::isnan(tau.max_abs[1]));
+  EXPECT_TRUE(std::isnan(tau.iae[1]));
+}
+
+TEST(Initial, VelocityTypedToSixDigitsIsProjectedWithAWarning) {
+  Scenario s = PaperScenario();
+  s.initial.qdot = {0.877583, 0.479426, 0.0};  // phi(0) = 0.5 to six digits
+  ASSERT_TRUE(Validate(s).empty());
+  const RunResult r = Simulate(s, 0);
+  ASSERT_EQ(r.status, RunStatus::kSucceeded) << r.message;
+  bool warned = false;
+  for (const std::string& w : r.assumptions.warnings) {
+    warned = warned || w.find("projection S(q) u(0)") != std::string::npos;
+  }
+  EXPECT_TRUE(warned);
+  // The constraint holds from the first sample on.
+  EXPECT_LT(r.assumptions.constraint_residual, 1e-12);
+  EXPECT_NEAR(r.series.columns[10][0], 0.877583 * std::cos(0.5) + 0.479426 * std::sin(0.5), 1e-15);
+  // An exact q'(0) is not mentioned.
+  for (const std::string& w : Simulate(PaperScenario(), 0).assumptions.warnings) {
+    EXPECT_EQ(w.find("projection"), std::string::npos) << w;
+  }
+}
+
 TEST(RunApi, InvalidScenarioThrowsAtSetup) {
   Scenario s = PaperScenario();
   s.simulation.dt = -1.0;
@@ -180,14 +332,23 @@ TEST(Assumptions, PaperScenarioBreaksAssumptionTwo) {
   const RunResult single = Simulate(PaperScenario(), 0);
   EXPECT_NEAR(single.assumptions.t_norm, 0.442, 5e-4);
   ASSERT_TRUE(single.assumptions.tbar.has_value());
-  EXPECT_FALSE(single.assumptions.assumption2_holds);
+  EXPECT_EQ(single.assumptions.assumption2_holds, false);
   ASSERT_EQ(single.assumptions.warnings.size(), 1u);
   EXPECT_NE(single.assumptions.warnings[0].find("Assumption 2"), std::string::npos);
   EXPECT_EQ(single.assumptions.bbar_rank, 2);
   EXPECT_LT(single.assumptions.property3_residual, 1e-12);
   const RunResult dbl = Simulate(PaperScenario(), 1);
   EXPECT_FALSE(dbl.assumptions.tbar.has_value());
+  EXPECT_FALSE(dbl.assumptions.assumption2_holds.has_value());  // not applicable: no Tbar
   EXPECT_TRUE(dbl.assumptions.warnings.empty());
+}
+
+TEST(Assumptions, AssumptionTwoHoldsWithALargeEnoughTbar) {
+  Scenario s = PaperScenario();
+  std::get<SingleStageConfig>(s.controllers[0].params).Tbar = 0.5;  // |T| = 0.442
+  const RunResult r = Simulate(s, 0);
+  EXPECT_EQ(r.assumptions.assumption2_holds, true);
+  EXPECT_TRUE(r.assumptions.warnings.empty());
 }
 
 TEST(Metrics, AreConsistentWithEachOther) {

@@ -178,8 +178,14 @@ TEST(Simulation, StepMustBePositive) {
   ExpectRejected("/simulation/dt", -1e-4, "must be > 0 (got -0.0001)");
 }
 
-TEST(Simulation, StepMustNotExceedDuration) {
-  ExpectRejected("/simulation/dt", 5.0, "must be <= duration (4)");
+TEST(Simulation, Rk4StepMustNotExceedDuration) {
+  ExpectOnlyIssue(IssuesAfter([](json& d) {
+                    d["simulation"]["integrator"] = "rk4";
+                    d["simulation"]["dt"] = 5.0;
+                  }),
+                  "/simulation/dt", "must be <= duration (4)");
+  // dopri5 does not use dt.
+  EXPECT_TRUE(IssuesAfter([](json& d) { d["simulation"]["dt"] = 5.0; }).empty());
 }
 
 TEST(Simulation, DurationMustBeInRange) {
@@ -217,7 +223,9 @@ TEST(Simulation, MetricSamplesAreBounded) {
                     d["simulation"]["duration"] = 3600.0;
                     d["simulation"]["metrics_rate"] = 1e5;
                   }),
-                  "/simulation/metrics_rate", "must be <= 1e8");
+                  "/simulation/metrics_rate",
+                  "must be <= 27777.777777777777 Hz for duration 3600 s (duration * "
+                  "metrics_rate at most 100000000 metric samples), got 100000");
 }
 
 TEST(Simulation, UnknownIntegrator) {

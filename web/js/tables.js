@@ -120,7 +120,10 @@ export function assumptionReport(run) {
   const items = [
     ['|T| = |B̄ B̂⁻¹ − I|', num(a.t_norm)],
     ['T̄ (the controller’s bound)', a.tbar == null ? 'not used by this controller' : num(a.tbar)],
-    ['Assumption 2 (|T| ≤ T̄ < 1)', holds == null ? '—' : holds ? 'holds' : 'does not hold'],
+    [
+      'Assumption 2 (|T| ≤ T̄ < 1)',
+      holds == null ? 'not applicable (no T̄)' : holds ? 'holds' : 'does not hold',
+    ],
     ['rank B̄ (r)', `${a.bbar_rank ?? '—'} (r = ${a.r ?? '—'})`],
     ['Property 3′ residual max |xᵀ(M̄′ − 2C̄)x| / |x|²', num(a.property3_residual)],
     ['constraint residual max |A(q) q′| (m/s)', num(a.constraint_residual)],
