@@ -8,7 +8,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 SignalRecorder::SignalRecorder(int dims, double dt, double tol, std::size_t tail_from)
-    : dims_(dims), dt_(dt), tol2_(tol * tol), tail_from_(tail_from) {}
+    : dims_(dims), dt_(dt), half_dt_(0.5 * dt), tol2_(tol * tol), tail_from_(tail_from) {}
 
 double SignalRecorder::IntegralOfSquare() const {
   // One sample spans no interval: 0, or NaN when that sample is not finite.
@@ -22,18 +22,13 @@ SignalMetrics SignalRecorder::Compute() const {
   m.iae.assign(iae_.begin(), iae_.begin() + dims);
   m.max_abs.assign(max_abs_.begin(), max_abs_.begin() + dims);
   if (count_ == 0) return m;
-  if (count_ == 1) {
-    for (std::size_t i = 0; i < dims; ++i) {
-      if (!std::isfinite(last_abs_[i])) m.iae[i] = kNaN;
-    }
-  }
   m.table_norm = std::sqrt(sum_);
   m.l2 = std::sqrt(IntegralOfSquare());
   m.rms = std::sqrt(sum_ / static_cast<double>(count_));
   m.max = std::sqrt(peak_);
   m.final = std::sqrt(last_);
   // Settling: the sample after the last one outside the tube (none if the last is outside).
-  if (has_nan_) {
+  if (std::isnan(sum_)) {  // a NaN sample (|e_k|^2 >= 0, so the sum is NaN only then)
     m.settling_time = kNaN;
   } else if (after_last_outside_ < count_) {
     m.settling_time = static_cast<double>(after_last_outside_) * dt_;

@@ -76,9 +76,12 @@ class SignalRecorder {
   template <class Derived>
   void Add(const Eigen::MatrixBase<Derived>& e) {
     const double norm2 = e.squaredNorm();
+    // Trapezoidal weight dt / 2 of the interval that ends here; 0 at the first sample, which
+    // ends none (and leaves a non-finite first sample's integral NaN).
+    const double weight = count_ > 0 ? half_dt_ : 0.0;
     for (Eigen::Index i = 0; i < e.size(); ++i) {
       const double a = std::abs(e(i));
-      if (count_ > 0) iae_[i] += 0.5 * dt_ * (a + last_abs_[i]);
+      iae_[i] += weight * (a + last_abs_[i]);
       last_abs_[i] = a;
       max_abs_[i] = NanMax(max_abs_[i], a);
     }
@@ -87,7 +90,6 @@ class SignalRecorder {
     sum_ += norm2;
     peak_ = NanMax(peak_, norm2);
     if (!(norm2 <= tol2_)) after_last_outside_ = count_ + 1;  // NaN is outside the tube
-    has_nan_ = has_nan_ || std::isnan(norm2);
     if (count_ >= tail_from_) tail_ = NanMax(tail_, norm2);
     ++count_;
   }
@@ -102,16 +104,16 @@ class SignalRecorder {
  private:
   int dims_;
   double dt_;
-  double tol2_;                         ///< tol^2
-  std::size_t tail_from_;               ///< first sample of the ultimate-bound window
-  std::size_t count_ = 0;               ///< samples so far
-  double first_ = 0.0;                  ///< |e_0|^2
-  double last_ = 0.0;                   ///< |e_k|^2 of the last sample
-  double sum_ = 0.0;                    ///< sum_k |e_k|^2
-  double peak_ = 0.0;                   ///< max_k |e_k|^2
-  double tail_ = 0.0;                   ///< max |e_k|^2 over k >= tail_from
-  std::size_t after_last_outside_ = 0;  ///< 1 + index of the last sample outside the tube
-  bool has_nan_ = false;
+  double half_dt_;                          ///< 0.5 dt
+  double tol2_;                             ///< tol^2
+  std::size_t tail_from_;                   ///< first sample of the ultimate-bound window
+  std::size_t count_ = 0;                   ///< samples so far
+  double first_ = 0.0;                      ///< |e_0|^2
+  double last_ = 0.0;                       ///< |e_k|^2 of the last sample
+  double sum_ = 0.0;                        ///< sum_k |e_k|^2
+  double peak_ = 0.0;                       ///< max_k |e_k|^2
+  double tail_ = 0.0;                       ///< max |e_k|^2 over k >= tail_from
+  std::size_t after_last_outside_ = 0;      ///< 1 + index of the last sample outside the tube
   std::array<double, kMaxDof> iae_{};       ///< running trapz |e_i| dt
   std::array<double, kMaxDof> max_abs_{};   ///< running max |e_i|
   std::array<double, kMaxDof> last_abs_{};  ///< |e_i| at the previous sample

@@ -77,26 +77,24 @@ std::string ForceUnit(const std::string& coordinate_unit) {
 
 /// Names and units of the channels of one run, for VisitChannels.
 struct ChannelNames {
-  std::vector<std::string> q, q_units, u, u_units, tau, tau_units, force_units, z, diag, none_z,
-      none_diag;
+  std::vector<std::string> q, q_units, u, u_units, tau, tau_units, force_units;
+  std::vector<std::string> z, z_units, diag, diag_units;  ///< the controller's (no units)
 };
 
-template <class Plant, class Controller>
-ChannelNames MakeChannelNames(const Plant& plant, const Controller& controller) {
-  ChannelNames c{plant.coordinate_names(),
-                 plant.coordinate_units(),
-                 plant.velocity_names(),
-                 plant.velocity_units(),
-                 plant.input_names(),
-                 plant.input_units(),
-                 {},
-                 controller.state_names(),
-                 controller.diagnostic_names(),
-                 {},
-                 {}};
+template <class P, class C>
+ChannelNames MakeChannelNames(const P& plant, const C& controller) {
+  ChannelNames c;
+  c.q = plant.coordinate_names();
+  c.q_units = plant.coordinate_units();
+  c.u = plant.velocity_names();
+  c.u_units = plant.velocity_units();
+  c.tau = plant.input_names();
+  c.tau_units = plant.input_units();
   for (const auto& unit : c.q_units) c.force_units.push_back(ForceUnit(unit));
-  c.none_z.assign(c.z.size(), "");
-  c.none_diag.assign(c.diag.size(), "");
+  c.z = controller.state_names();
+  c.z_units.assign(c.z.size(), "");
+  c.diag = controller.diagnostic_names();
+  c.diag_units.assign(c.diag.size(), "");
   return c;
 }
 
@@ -120,8 +118,8 @@ void VisitChannels(const ChannelNames& c, const Sample& s, Group&& group) {
   group("tau_d", c.q, c.force_units, s.tau_d);
   group("", kXi, kNone, VecT<1>(s.xi_norm));
   group("", kConstraint, kSpeed, VecT<1>(s.constraint));
-  group("", c.z, c.none_z, s.z);
-  group("", c.diag, c.none_diag, s.control.diag);
+  group("", c.z, c.z_units, s.z);
+  group("", c.diag, c.diag_units, s.control.diag);
 }
 
 /// Largest singular value and numerical rank of a small matrix.

@@ -368,6 +368,7 @@ int RunSimulateCommand(int argc, char** argv) {
       RunOptions run_options;
       run_options.cancel = &g_cancel;
       run_options.progress = [&bar](double fraction) { bar.Update(fraction); };
+      run_options.record_series = options->csv.has_value();  // only --csv prints the series
       try {
         runs.push_back({index, Simulate(*scenario, index, run_options)});
       } catch (const std::invalid_argument& e) {

@@ -133,6 +133,23 @@ BENCHMARK(BM_PaperRun20s)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 
+/// What a study pays per run besides the simulation: Validate, and a run of one metric step
+/// without the series (setup, two grid samples, the metrics).
+void BM_Validate(benchmark::State& state) {
+  const Scenario s = PaperScenario();
+  for (auto _ : state) benchmark::DoNotOptimize(Validate(s));
+}
+BENCHMARK(BM_Validate);
+
+void BM_RunSetup(benchmark::State& state) {
+  Scenario s = PaperScenario();
+  s.simulation.duration = 1e-4;
+  RunOptions options;
+  options.record_series = false;
+  for (auto _ : state) benchmark::DoNotOptimize(Simulate(s, 0, options));
+}
+BENCHMARK(BM_RunSetup);
+
 /// The yardstick: hand-fused single-stage RK4 at h = 1e-4 over 20 s, norms at every step.
 void BM_PaperKernel20s(benchmark::State& state) {
   bench::KernelResult r;
