@@ -19,27 +19,32 @@ bool ControllerAcceptsPlant(const std::string& controller_type, const std::strin
   return false;
 }
 
+namespace {
+
+/// Mass and geometry (m, Ic, d, R, L) of a plant or nominal config; no friction.
+template <class Config>
+WmrParameters MassAndGeometry(const Config& c) {
+  WmrParameters p;
+  p.m = c.m;
+  p.Ic = c.Ic;
+  p.d = c.d;
+  p.R = c.R;
+  p.L = c.L;
+  p.friction = {0.0, 0.0, 0.0};
+  return p;
+}
+
+}  // namespace
+
 WmrParameters WmrParametersOf(const PlantConfig& config) {
   if (config.friction.size() != 3) throw std::invalid_argument("plant.friction needs 3 entries");
-  WmrParameters p;
-  p.m = config.m;
-  p.Ic = config.Ic;
-  p.d = config.d;
-  p.R = config.R;
-  p.L = config.L;
+  WmrParameters p = MassAndGeometry(config);
   std::copy(config.friction.begin(), config.friction.end(), p.friction.begin());
   return p;
 }
 
 WmrParameters NominalWmrParameters(const NominalConfig& nominal) {
-  WmrParameters p;
-  p.m = nominal.m;
-  p.Ic = nominal.Ic;
-  p.d = nominal.d;
-  p.R = nominal.R;
-  p.L = nominal.L;
-  p.friction = {0.0, 0.0, 0.0};
-  return p;
+  return MassAndGeometry(nominal);
 }
 
 std::unique_ptr<Plant> MakePlant(const PlantConfig& config) {
