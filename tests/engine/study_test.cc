@@ -576,12 +576,13 @@ TEST(StudyValidation, AGridPointThatMakesAnInvalidScenarioNamesTheSampleAndField
 }
 
 TEST(StudyValidation, ARandomDrawThatMakesAnInvalidScenarioNamesTheSampleAndField) {
-  // dt <= duration holds at every bound alone, not for every pair of draws.
+  // rk4's dt <= duration holds at every bound alone, not for every pair of draws.
   for (const std::string& design : kRandomDesigns) {
-    const Study study = MakeStudy(design,
-                                  {Drawn("/simulation/dt", Uniform(0.5, 2.0)),
-                                   Drawn("/simulation/duration", Uniform(0.5, 8.0))},
-                                  200, 1);
+    Study study = MakeStudy(design,
+                            {Drawn("/simulation/dt", Uniform(0.5, 2.0)),
+                             Drawn("/simulation/duration", Uniform(0.5, 8.0))},
+                            200, 1);
+    study.base.simulation.integrator = "rk4";
     const std::vector<StudyIssue> issues = ValidateStudy(study);
     ASSERT_EQ(issues.size(), 1u) << design;
     EXPECT_EQ(issues[0].pointer, "/parameters/0");

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "engine/simulation.h"
-#include "server/scenario_json.h"
+#include "server/json/scenario_json.h"
 
 namespace nonholo {
 namespace {

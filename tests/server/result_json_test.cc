@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "engine/simulation.h"
-#include "server/run_service.h"
-#include "server/scenario_json.h"
+#include "server/jobs/run_service.h"
+#include "server/json/scenario_json.h"
 #include "test_server.h"
 
 namespace nonholo {
