@@ -128,16 +128,20 @@ void HttpServer::Impl::WriteJson(Exchange& ex, int status, const json& body) {
   ex.res.set_content(Dump(body), kJson);
 }
 
-void HttpServer::Impl::WriteValidated(Exchange& ex, std::string body,
-                                      const std::string& content_type) {
-  const std::string etag = EntityTag(body);
+bool HttpServer::Impl::NotModified(Exchange& ex, const std::string& etag) {
   ex.res.set_header("ETag", etag);
   ex.res.set_header("Cache-Control", "no-cache");
-  if (ex.req.has_header("If-None-Match") &&
-      NoneMatch(ex.req.get_header_value("If-None-Match"), etag)) {
-    ex.res.status = 304;
-    return;
+  if (!ex.req.has_header("If-None-Match") ||
+      !NoneMatch(ex.req.get_header_value("If-None-Match"), etag)) {
+    return false;
   }
+  ex.res.status = 304;
+  return true;
+}
+
+void HttpServer::Impl::WriteValidated(Exchange& ex, std::string body,
+                                      const std::string& content_type) {
+  if (NotModified(ex, EntityTag(body))) return;
   ex.res.status = 200;
   ex.res.set_content(std::move(body), content_type);
 }

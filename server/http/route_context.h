@@ -81,6 +81,9 @@ struct HttpServer::Impl {
   /// Writes a body with a strong ETag that clients revalidate on every use (no-cache); 304 when
   /// the client has it. For finished runs (which never change) and static files.
   static void WriteValidated(Exchange& ex, std::string body, const std::string& content_type);
+  /// Sets the strong ETag `etag` (revalidated on every use); answers 304 and returns true when
+  /// the client has that representation already.
+  static bool NotModified(Exchange& ex, const std::string& etag);
 
   // --- shared by several resources (run_routes.cc, job_routes.cc) ----------------------------
 
@@ -90,6 +93,11 @@ struct HttpServer::Impl {
   nlohmann::json Summary(const RunRecord& run);
   /// The job object with its runs' summaries.
   nlohmann::json JobJson(const JobRecord& job);
+
+  /// Answers rows [begin, end) of `columns` of an ended run as CSV, streamed a block at a time
+  /// (run_routes.cc).
+  void StreamCsv(Exchange& ex, const RunRecord& run, std::vector<int> columns, std::size_t begin,
+                 std::size_t end);
 
   // --- static files (static_files.cc) --------------------------------------------------------
 

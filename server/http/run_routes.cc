@@ -2,9 +2,11 @@
 // POST /api/runs/{id}/cancel, DELETE /api/runs/{id}.
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <cstdio>
+#include <memory>
 
 #include "server/http/cursor.h"
+#include "server/http/etag.h"
 #include "server/http/query.h"
 #include "server/http/route_context.h"
 #include "server/http/text.h"
@@ -23,6 +25,7 @@ constexpr std::size_t kDefaultMaxPoints = 2000;
 constexpr std::size_t kMaxPoints = 200000;
 constexpr std::size_t kMaxIdempotencyKey = 200;
 constexpr std::size_t kMaxNameFilter = 200;
+constexpr std::size_t kCsvRowsPerWrite = 256;
 
 }  // namespace
 
@@ -214,6 +217,10 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
                     std::move(unknown));
     }
   }
+  // Window [begin, end) of rows: t_k = k / rate. t1 defaults to the last recorded time (or t0,
+  // if that is later).
+  const double rate = run.series_rate;
+  const auto rows = static_cast<std::size_t>(run.series_rows);
   const auto time_param = [&](const char* name, double fallback) {
     const std::optional<std::string> v = ex.Param(name);
     if (!v) return fallback;
@@ -222,7 +229,8 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
     return *t;
   };
   const double t0 = time_param("t0", 0.0);
-  const double t1 = time_param("t1", std::numeric_limits<double>::max());
+  const double t1 =
+      time_param("t1", std::max(t0, rate > 0 ? static_cast<double>(rows - 1) / rate : 0.0));
   if (t1 < t0) throw BadParameter("t1", "must not be less than t0");
   std::size_t max_points = kDefaultMaxPoints;
   if (const std::optional<std::string> v = ex.Param("max_points")) {
@@ -233,12 +241,8 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
     }
     max_points = static_cast<std::size_t>(*n);
   }
-
-  // Window [begin, end) of rows: t_k = k / rate.
-  const double rate = run.series_rate;
-  const auto rows = static_cast<std::size_t>(run.series_rows);
   std::size_t begin = 0, end = 0;
-  if (rows > 0 && rate > 0) {
+  if (rate > 0) {
     const double first = std::ceil(t0 * rate - 1e-9);
     const double last = std::floor(std::min(t1 * rate, 1e18) + 1e-9);
     if (last >= 0 && first <= static_cast<double>(rows - 1) && first <= last) {
@@ -246,22 +250,72 @@ void HttpServer::Impl::GetSeries(Exchange& ex) {
       end = static_cast<std::size_t>(std::min(last, static_cast<double>(rows - 1))) + 1;
     }
   }
-  const std::vector<Store::Column> data = store.ReadColumns(run.id, rows, columns);
-  // Every column bounds the rows served: a short (damaged) column is never read past its end.
-  if (data.empty()) end = 0;
-  for (const Store::Column& column : data) end = std::min(end, column->size());
-  begin = std::min(begin, end);
 
-  const SeriesWindow window{run, columns, data, begin, end};
   if (csv) {
     ex.res.set_header("Content-Disposition",
                       "attachment; filename=\"run-" + std::to_string(run.id) + ".csv\"");
-    return WriteValidated(ex, EncodeSeriesCsv(window), "text/csv; charset=utf-8");
+    // The rows of an ended run never change, so the tag names them: the body is streamed and
+    // never in memory whole.
+    std::string identity = "csv " + std::to_string(run.id) + " " +
+                           std::to_string(run.finished_ms.value_or(0)) + " " +
+                           std::to_string(begin) + " " + std::to_string(end) + " " NONHOLO_VERSION;
+    for (int c : columns) identity.append(" ").append(std::to_string(c));
+    if (NotModified(ex, EntityTag(identity))) return;
+    return StreamCsv(ex, run, columns, begin, end);
   }
-  std::vector<const std::vector<double>*> channel_data;
-  for (std::size_t i = 1; i < data.size(); ++i) channel_data.push_back(data[i].get());
-  const std::vector<std::size_t> keep = DecimateMinMax(channel_data, begin, end, max_points);
-  WriteValidated(ex, EncodeSeriesJson(window, keep), kJson);
+  MinMaxDecimator decimator(columns.size(), begin, end, max_points);
+  SeriesCursor cursor(store, run.id, columns, begin, end);
+  while (cursor.Next()) decimator.Feed(cursor.row(), cursor.block());
+  const SeriesPage page{run, columns, t0, t1, end - begin, decimator.values()};
+  WriteValidated(ex, EncodeSeriesJson(page), kJson);
+}
+
+void HttpServer::Impl::StreamCsv(Exchange& ex, const RunRecord& run, std::vector<int> columns,
+                                 std::size_t begin, std::size_t end) {
+  struct Stream {
+    SeriesCursor cursor;
+    std::string text;  // the header first, then the lines of a few rows at a time
+    std::size_t done;  // rows of the cursor's block already sent
+    std::size_t rows;  // rows of the cursor's block
+  };
+  auto stream = std::make_shared<Stream>(Stream{
+      SeriesCursor(store, run.id, columns, begin, end, true), SeriesCsvHeader(run, columns), 0, 0});
+  const std::int64_t id = run.id;
+  ex.res.status = 200;
+  // Called by the library while it sends the body, after this handler has returned. Each call
+  // writes the lines of at most kCsvRowsPerWrite rows: memory stays that of one block of chunks
+  // and a few hundred lines, whatever the run's size.
+  ex.res.set_chunked_content_provider(
+      "text/csv; charset=utf-8", [stream, id](std::size_t, httplib::DataSink& sink) {
+        Stream& s = *stream;
+        try {
+          if (s.done == s.rows && s.cursor.Next()) {
+            s.done = 0;
+            s.rows = s.cursor.block().front().size();
+          }
+          if (s.done < s.rows) {
+            const std::size_t n = std::min(kCsvRowsPerWrite, s.rows - s.done);
+            std::vector<std::span<const double>> lines;
+            for (std::span<const double> column : s.cursor.block()) {
+              lines.push_back(column.subspan(s.done, n));
+            }
+            AppendSeriesCsv(s.text, lines);
+            s.done += n;
+          }
+          if (s.text.empty()) {
+            sink.done();
+            return true;
+          }
+          const bool written = sink.write(s.text.data(), s.text.size());
+          s.text.clear();
+          return written;
+        } catch (const std::exception& e) {
+          // The status line is sent: all that is left is to cut the body short.
+          std::fprintf(stderr, "nonholo: CSV of run %lld failed: %s\n", static_cast<long long>(id),
+                       e.what());
+          return false;
+        }
+      });
 }
 
 void HttpServer::Impl::CancelRun(Exchange& ex) {

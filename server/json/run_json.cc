@@ -203,44 +203,45 @@ void AppendJsonNumber(std::string& out, double v) {
 
 void AppendJsonString(std::string& out, const std::string& s) { out += json(s).dump(); }
 
-std::string EncodeSeriesCsv(const SeriesWindow& w) {
-  const auto& [run, columns, data, begin, end] = w;
-  const std::size_t got = end - begin;
-  std::string body;
-  body.reserve(got * columns.size() * 12 + 256);
+std::string SeriesCsvHeader(const RunRecord& run, const std::vector<int>& columns) {
+  std::string line;
   for (std::size_t i = 0; i < columns.size(); ++i) {
-    body += (i ? "," : "") + run.series_names[columns[i]];
+    line += (i ? "," : "") + run.series_names[columns[i]];
   }
-  body += '\n';
-  for (std::size_t r = begin; r < end; ++r) {
-    for (std::size_t i = 0; i < data.size(); ++i) {
-      if (i) body += ',';
-      const double v = (*data[i])[r];
-      if (std::isfinite(v)) {
-        AppendJsonNumber(body, v);
-      } else {
-        body += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
-      }
-    }
-    body += '\n';
-  }
-  return body;
+  return line + '\n';
 }
 
-std::string EncodeSeriesJson(const SeriesWindow& w, const std::vector<std::size_t>& keep) {
-  const auto& [run, columns, data, begin, end] = w;
-  const std::size_t got = end - begin;
+void AppendSeriesCsv(std::string& out, std::span<const std::span<const double>> block) {
+  const std::size_t rows = block.empty() ? 0 : block[0].size();
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t i = 0; i < block.size(); ++i) {
+      if (i) out += ',';
+      const double v = block[i][r];
+      if (std::isfinite(v)) {
+        AppendJsonNumber(out, v);
+      } else {
+        out += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+      }
+    }
+    out += '\n';
+  }
+}
+
+std::string EncodeSeriesJson(const SeriesPage& page) {
+  const RunRecord& run = page.run;
+  const std::vector<int>& columns = page.columns;
+  const std::size_t rows = page.data.empty() ? 0 : page.data[0].size();
   std::string body;
-  const std::vector<double>& t = *data[0];
-  body.reserve(keep.size() * columns.size() * 22 + 512);
+  body.reserve(rows * columns.size() * 22 + 512);
   body += "{\"run\":" + std::to_string(run.id) + ",\"rate\":";
   AppendJsonNumber(body, run.series_rate);
   body += ",\"t0\":";
-  AppendJsonNumber(body, got ? t[begin] : 0.0);
+  AppendJsonNumber(body, page.t0);
   body += ",\"t1\":";
-  AppendJsonNumber(body, got ? t[end - 1] : 0.0);
-  body += ",\"window_rows\":" + std::to_string(got) + ",\"rows\":" + std::to_string(keep.size());
-  body += std::string(",\"decimated\":") + (keep.size() < got ? "true" : "false");
+  AppendJsonNumber(body, page.t1);
+  body +=
+      ",\"window_rows\":" + std::to_string(page.window_rows) + ",\"rows\":" + std::to_string(rows);
+  body += std::string(",\"decimated\":") + (rows < page.window_rows ? "true" : "false");
   body += ",\"columns\":[";
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (i) body += ',';
@@ -254,12 +255,12 @@ std::string EncodeSeriesJson(const SeriesWindow& w, const std::vector<std::size_
                                : std::string());
   }
   body += "],\"data\":[";
-  for (std::size_t i = 0; i < data.size(); ++i) {
+  for (std::size_t i = 0; i < page.data.size(); ++i) {
     if (i) body += ',';
     body += '[';
-    for (std::size_t k = 0; k < keep.size(); ++k) {
+    for (std::size_t k = 0; k < page.data[i].size(); ++k) {
       if (k) body += ',';
-      AppendJsonNumber(body, (*data[i])[keep[k]]);
+      AppendJsonNumber(body, page.data[i][k]);
     }
     body += ']';
   }

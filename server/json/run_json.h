@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -69,23 +70,26 @@ void AppendJsonNumber(std::string& out, double v);
 /// Appends a JSON string literal.
 void AppendJsonString(std::string& out, const std::string& s);
 
-/// A window of a run's stored series: rows [begin, end) of the columns `columns` (indices into
-/// run.series_names, t first), whose values are `data` (full columns, in the same order).
-struct SeriesWindow {
+/// The first line of a series CSV: the names of `columns` (indices into run.series_names),
+/// comma-separated, and a newline.
+std::string SeriesCsvHeader(const RunRecord& run, const std::vector<int>& columns);
+
+/// Appends one CSV line per row of `block` (block[i][k]: column i at its k-th row); numbers in
+/// their shortest round-trip form, non-finite values as nan, inf or -inf.
+void AppendSeriesCsv(std::string& out, std::span<const std::span<const double>> block);
+
+/// A decimated window of a run's series, as the columnar series object shows it.
+struct SeriesPage {
   const RunRecord& run;
-  const std::vector<int>& columns;
-  const std::vector<Store::Column>& data;
-  std::size_t begin;
-  std::size_t end;
+  const std::vector<int>& columns;               ///< indices into run.series_names, t first
+  double t0;                                     ///< start of the window asked for (s)
+  double t1;                                     ///< end of the window asked for (s)
+  std::size_t window_rows;                       ///< recorded rows in [t0, t1]
+  const std::vector<std::vector<double>>& data;  ///< the rows kept, one vector per column
 };
 
-/// The window as CSV: a header of column names, then one line per row; non-finite values are
-/// nan, inf or -inf.
-std::string EncodeSeriesCsv(const SeriesWindow& window);
-
-/// The window as the columnar series object {"run", "rate", "t0", "t1", "window_rows", "rows",
-/// "decimated", "columns", "units", "data"} with the rows `keep` only (ascending row indices in
-/// [begin, end), e.g. from DecimateMinMax).
-std::string EncodeSeriesJson(const SeriesWindow& window, const std::vector<std::size_t>& keep);
+/// The columnar series object {"run", "rate", "t0", "t1", "window_rows", "rows", "decimated",
+/// "columns", "units", "data"}.
+std::string EncodeSeriesJson(const SeriesPage& page);
 
 }  // namespace nonholo

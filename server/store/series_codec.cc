@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace nonholo {
 namespace {
@@ -109,51 +110,114 @@ void DecodeChunk(int format, std::string_view blob, std::vector<double>& out) {
   }
 }
 
-std::vector<std::size_t> DecimateMinMax(const std::vector<const std::vector<double>*>& channels,
-                                        std::size_t begin, std::size_t end,
-                                        std::size_t max_points) {
-  std::vector<std::size_t> rows;
-  if (end <= begin) return rows;
-  const std::size_t n = end - begin;
-  if (n <= max_points) {
-    rows.resize(n);
-    for (std::size_t i = 0; i < n; ++i) rows[i] = begin + i;
-    return rows;
+MinMaxDecimator::MinMaxDecimator(std::size_t columns, std::size_t begin, std::size_t end,
+                                 std::size_t max_points)
+    : columns_(columns),
+      begin_(begin),
+      end_(std::max(begin, end)),
+      max_points_(std::max<std::size_t>(2, max_points)),
+      values_(columns) {
+  const std::size_t n = end_ - begin_;
+  const std::size_t channels = columns_ > 0 ? columns_ - 1 : 0;
+  if (n <= max_points_) {
+    mode_ = Mode::kAll;
+  } else if (channels > 0 && max_points_ >= 2 + 2 * channels) {
+    mode_ = Mode::kMinMax;
+    buckets_ = (max_points_ - 2) / (2 * channels);
+    lowest_.resize(channels);
+    highest_.resize(channels);
+    OpenBucket();
+  } else {
+    mode_ = Mode::kEven;
   }
-  const std::size_t width = std::max<std::size_t>(1, channels.size());
-  const std::size_t buckets = std::max<std::size_t>(1, (max_points - 2) / (2 * width));
-  rows.reserve(2 + buckets * 2 * width);
-  rows.push_back(begin);
-  std::vector<std::size_t> picks;
-  for (std::size_t b = 0; b < buckets; ++b) {
-    const std::size_t lo = begin + b * n / buckets;
-    const std::size_t hi = begin + (b + 1) * n / buckets;
-    if (lo >= hi) continue;
-    picks.clear();
-    if (channels.empty()) picks.push_back(lo);
-    for (const std::vector<double>* column : channels) {
-      const std::vector<double>& c = *column;
-      std::size_t imin = hi, imax = hi;
-      for (std::size_t i = lo; i < hi; ++i) {
-        if (!std::isfinite(c[i])) continue;
-        if (imin == hi || c[i] < c[imin]) imin = i;
-        if (imax == hi || c[i] > c[imax]) imax = i;
+}
+
+void MinMaxDecimator::Keep(std::size_t row, std::span<const std::span<const double>> block,
+                           std::size_t block_row, const std::vector<double>* saved) {
+  rows_.push_back(row);
+  for (std::size_t i = 0; i < columns_; ++i) {
+    values_[i].push_back(row >= block_row ? block[i][row - block_row] : (*saved)[i]);
+  }
+}
+
+void MinMaxDecimator::OpenBucket() {
+  const std::size_t n = end_ - begin_;
+  const std::size_t first = begin_ + bucket_ * n / buckets_;
+  bucket_end_ = begin_ + (bucket_ + 1) * n / buckets_;
+  for (std::vector<Candidate>* side : {&lowest_, &highest_}) {
+    for (Candidate& c : *side) {
+      c.Set(first, 0.0);
+      c.finite = false;
+    }
+  }
+}
+
+void MinMaxDecimator::CloseBucket(std::span<const std::span<const double>> block,
+                                  std::size_t block_row) {
+  std::vector<std::pair<std::size_t, const std::vector<double>*>> picks;
+  for (const std::vector<Candidate>* side : {&lowest_, &highest_}) {
+    for (const Candidate& c : *side) picks.emplace_back(c.row, &c.saved);
+  }
+  if (bucket_ + 1 == buckets_) picks.emplace_back(end_ - 1, nullptr);
+  std::sort(picks.begin(), picks.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t k = 0; k < picks.size(); ++k) {
+    const std::size_t row = picks[k].first;
+    if (row == begin_ || (k > 0 && row == picks[k - 1].first)) continue;  // kept already
+    Keep(row, block, block_row, picks[k].second);
+  }
+}
+
+void MinMaxDecimator::Feed(std::size_t row, std::span<const std::span<const double>> block) {
+  const std::size_t stop = row + (block.empty() ? 0 : block[0].size());
+  switch (mode_) {
+    case Mode::kAll:
+      for (std::size_t r = row; r < stop; ++r) rows_.push_back(r);
+      for (std::size_t i = 0; i < columns_; ++i) {
+        values_[i].insert(values_[i].end(), block[i].begin(), block[i].end());
       }
-      if (imin == hi) {
-        picks.push_back(lo);
-      } else {
-        picks.push_back(imin);
-        picks.push_back(imax);
+      return;
+    case Mode::kEven: {
+      const std::size_t n = end_ - begin_;
+      for (; next_even_ < max_points_; ++next_even_) {
+        const std::size_t target = begin_ + next_even_ * (n - 1) / (max_points_ - 1);
+        if (target >= stop) break;
+        Keep(target, block, row, nullptr);
+      }
+      return;
+    }
+    case Mode::kMinMax:
+      break;
+  }
+  if (row == begin_ && stop > row) Keep(begin_, block, row, nullptr);
+  for (std::size_t pos = row; pos < stop;) {
+    const std::size_t segment_end = std::min(stop, bucket_end_);
+    for (std::size_t c = 0; c < lowest_.size(); ++c) {
+      const std::span<const double> channel = block[c + 1];
+      Candidate& low = lowest_[c];
+      Candidate& high = highest_[c];
+      for (std::size_t r = pos; r < segment_end; ++r) {
+        const double v = channel[r - row];
+        if (!std::isfinite(v)) continue;
+        if (!low.finite || v < low.value) low.Set(r, v);
+        if (!high.finite || v > high.value) high.Set(r, v);
       }
     }
-    std::sort(picks.begin(), picks.end());
-    picks.erase(std::unique(picks.begin(), picks.end()), picks.end());
-    rows.insert(rows.end(), picks.begin(), picks.end());
+    pos = segment_end;
+    if (pos == bucket_end_) {
+      CloseBucket(block, row);
+      if (++bucket_ < buckets_) OpenBucket();
+    }
   }
-  rows.push_back(end - 1);
-  std::sort(rows.begin(), rows.end());
-  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
-  return rows;
+  // The open bucket's candidates in this block: keep their rows, the block is about to go.
+  if (bucket_ >= buckets_) return;
+  for (std::vector<Candidate>* side : {&lowest_, &highest_}) {
+    for (Candidate& c : *side) {
+      if (c.row < row || c.row >= stop) continue;
+      c.saved.resize(columns_);
+      for (std::size_t i = 0; i < columns_; ++i) c.saved[i] = block[i][c.row - row];
+    }
+  }
 }
 
 }  // namespace nonholo

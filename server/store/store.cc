@@ -84,10 +84,17 @@ class Statement {
   sqlite3_stmt* stmt_;
 };
 
+/// What a connection is for.
+enum class Role {
+  kWriter,        ///< the one writer
+  kReader,        ///< a reader of rows, one per concurrent request
+  kSeriesReader,  ///< the one reader of series chunks
+};
+
 /// One SQLite connection with its cache of prepared statements. Used by one thread at a time.
 class Connection {
  public:
-  Connection(const std::string& path, bool reader) {
+  Connection(const std::string& path, Role role) {
     const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
     if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
       const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
@@ -98,12 +105,18 @@ class Connection {
     Exec("PRAGMA busy_timeout = 10000");
     Exec("PRAGMA foreign_keys = ON");
     Exec("PRAGMA synchronous = FULL");
-    if (reader) {
-      Exec("PRAGMA query_only = ON");
-      // Series chunks are read in bulk: map the file instead of one pread per page.
+    if (role == Role::kWriter) return;
+    Exec("PRAGMA query_only = ON");
+    if (role == Role::kSeriesReader) {
+      // Chunks are read page by page: a map of the file saves a system call per page (tens of
+      // microseconds each on a virtual machine). One connection maps it, so that the mapped
+      // pages count once in the resident set (they are the kernel's page cache, reclaimable).
       Exec("PRAGMA mmap_size = 1073741824");
-      Exec("PRAGMA cache_size = -16384");
+    } else {
+      Exec("PRAGMA mmap_size = 0");
     }
+    // Decoded chunks are cached above SQLite: its page cache only needs the b-tree's inner pages.
+    Exec("PRAGMA cache_size = -2048");
   }
   ~Connection() {
     for (auto& [sql, stmt] : cache_) sqlite3_finalize(stmt);
@@ -327,7 +340,7 @@ class Store::Lease {
 };
 
 Store::Store(const std::string& path) : path_(path) {
-  writer_ = std::make_unique<Connection>(path_, false);
+  writer_ = std::make_unique<Connection>(path_, Role::kWriter);
   Connection& w = *writer_;
   if (w.QueryText("PRAGMA journal_mode = WAL") != "wal") {
     throw StoreError("cannot switch database " + path_ + " to WAL mode");
@@ -349,7 +362,9 @@ Store::Store(const std::string& path) : path_(path) {
 
 Store::~Store() = default;
 
-std::unique_ptr<Connection> Store::Open() { return std::make_unique<Connection>(path_, true); }
+std::unique_ptr<Connection> Store::Open() {
+  return std::make_unique<Connection>(path_, Role::kReader);
+}
 
 Store::Lease Store::Reader() {
   {
@@ -583,19 +598,7 @@ bool Store::CancelQueued(std::int64_t run_id, std::int64_t now_ms) {
 }
 
 bool Store::DeleteRun(std::int64_t run_id) {
-  {
-    std::lock_guard lock(cache_mutex_);
-    for (auto it = cache_order_.begin(); it != cache_order_.end();) {
-      if (it->first != run_id) {
-        ++it;
-        continue;
-      }
-      auto entry = cache_.find(*it);
-      cache_bytes_ -= entry->second.column->size() * sizeof(double);
-      cache_.erase(entry);
-      it = cache_order_.erase(it);
-    }
-  }
+  chunks_.DropRun(run_id);
   std::lock_guard lock(write_mutex_);
   Connection& w = *writer_;
   WriteTransaction tx(w);
@@ -645,74 +648,34 @@ RecoveryReport Store::Recover(int max_attempts, std::int64_t now_ms) {
   return report;
 }
 
-std::vector<std::vector<double>> Store::ReadSeries(std::int64_t run_id,
-                                                   const std::vector<int>& columns,
-                                                   std::size_t row_begin, std::size_t row_end) {
-  std::vector<std::vector<double>> out(columns.size());
-  if (row_end <= row_begin) return out;
-  const std::size_t first_chunk = row_begin / kChunkRows;
-  const std::size_t last_chunk = (row_end - 1) / kChunkRows;
-  const std::size_t offset = row_begin - first_chunk * kChunkRows;
-  Lease c = Reader();
-  ReadTransaction tx(*c);
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    std::vector<double>& decoded = out[i];
-    decoded.reserve((last_chunk - first_chunk + 1) * kChunkRows);
-    Statement s = c->Prepare(
-        "SELECT format, data FROM series_chunks WHERE run_id = ? AND col = ? "
-        "AND chunk BETWEEN ? AND ? ORDER BY chunk");
-    s.Bind(1, run_id).Bind(2, columns[i]).Bind(3, static_cast<std::int64_t>(first_chunk));
-    s.Bind(4, static_cast<std::int64_t>(last_chunk));
-    while (s.Step()) {
+std::vector<Chunk> Store::ReadChunks(std::int64_t run_id, const std::vector<int>& columns,
+                                     std::size_t chunk, bool scan) {
+  std::vector<Chunk> out;
+  out.reserve(columns.size());
+  for (int column : columns) {
+    const auto load = [&](std::vector<double>& values) {
+      const std::string where = "run " + std::to_string(run_id) + ", column " +
+                                std::to_string(column) + ", chunk " + std::to_string(chunk);
+      int format = 0;
+      std::string blob;
+      {
+        std::lock_guard lock(series_mutex_);
+        if (!series_reader_)
+          series_reader_ = std::make_unique<Connection>(path_, Role::kSeriesReader);
+        Statement s = series_reader_->Prepare(
+            "SELECT format, data FROM series_chunks WHERE run_id = ? AND col = ? AND chunk = ?");
+        s.Bind(1, run_id).Bind(2, column).Bind(3, static_cast<std::int64_t>(chunk));
+        if (!s.Step()) throw StoreError(where + ": series chunk missing");
+        format = static_cast<int>(s.Int(0));
+        blob = s.Blob(1);
+      }
       try {
-        DecodeChunk(static_cast<int>(s.Int(0)), s.Blob(1), decoded);
+        DecodeChunk(format, blob, values);
       } catch (const std::runtime_error& e) {
-        throw StoreError("run " + std::to_string(run_id) + ": " + e.what());
+        throw StoreError(where + ": " + e.what());
       }
-    }
-    const std::size_t begin = std::min(offset, decoded.size());
-    const std::size_t end = std::min(offset + (row_end - row_begin), decoded.size());
-    decoded.resize(end);
-    decoded.erase(decoded.begin(), decoded.begin() + static_cast<std::ptrdiff_t>(begin));
-  }
-  return out;
-}
-
-std::vector<Store::Column> Store::ReadColumns(std::int64_t run_id, std::size_t rows,
-                                              const std::vector<int>& columns) {
-  std::vector<Column> out(columns.size());
-  std::vector<int> missing;
-  {
-    std::lock_guard lock(cache_mutex_);
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      auto it = cache_.find({run_id, columns[i]});
-      if (it == cache_.end()) {
-        missing.push_back(columns[i]);
-        continue;
-      }
-      cache_order_.splice(cache_order_.begin(), cache_order_, it->second.age);
-      out[i] = it->second.column;
-    }
-  }
-  if (missing.empty()) return out;
-  std::vector<std::vector<double>> read = ReadSeries(run_id, missing, 0, rows);
-  std::lock_guard lock(cache_mutex_);
-  for (std::size_t m = 0; m < missing.size(); ++m) {
-    auto column = std::make_shared<const std::vector<double>>(std::move(read[m]));
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      if (columns[i] == missing[m]) out[i] = column;
-    }
-    const ColumnKey key{run_id, missing[m]};
-    if (cache_.contains(key)) continue;
-    cache_order_.push_front(key);
-    cache_.emplace(key, CacheEntry{column, cache_order_.begin()});
-    cache_bytes_ += column->size() * sizeof(double);
-  }
-  while (cache_bytes_ > kColumnCacheBytes && !cache_order_.empty()) {
-    auto it = cache_.find(cache_order_.back());
-    cache_bytes_ -= it->second.column->size() * sizeof(double);
-    cache_.erase(it);
-    cache_order_.pop_back();
+    };
+    out.push_back(chunks_.Get({run_id, column, static_cast<std::int64_t>(chunk)}, load, scan));
   }
   return out;
 }
@@ -720,6 +683,42 @@ std::vector<Store::Column> Store::ReadColumns(std::int64_t run_id, std::size_t r
 std::string Store::IntegrityCheck() {
   Lease c = Reader();
   return c->QueryText("PRAGMA integrity_check");
+}
+
+// ---------------------------------------------------------------------------------------------
+// SeriesCursor
+
+SeriesCursor::SeriesCursor(Store& store, std::int64_t run_id, std::vector<int> columns,
+                           std::size_t begin, std::size_t end, bool scan)
+    : store_(store),
+      run_id_(run_id),
+      columns_(std::move(columns)),
+      next_(begin),
+      end_(end),
+      scan_(scan),
+      block_(columns_.size()) {}
+
+bool SeriesCursor::Next() {
+  if (next_ >= end_) return false;
+  const std::size_t chunk = next_ / kChunkRows;
+  const std::size_t first = chunk * kChunkRows;
+  const std::size_t lo = next_ - first;
+  const std::size_t hi = std::min(end_ - first, kChunkRows);
+  chunks_.clear();  // one block at a time
+  chunks_ = store_.ReadChunks(run_id_, columns_, chunk, scan_);
+  for (std::size_t i = 0; i < chunks_.size(); ++i) {
+    const std::vector<double>& values = *chunks_[i];
+    if (values.size() < hi) {
+      throw StoreError("run " + std::to_string(run_id_) + ", column " +
+                       std::to_string(columns_[i]) + ", chunk " + std::to_string(chunk) + ": " +
+                       std::to_string(values.size()) + " rows stored, " + std::to_string(hi) +
+                       " recorded");
+    }
+    block_[i] = std::span<const double>(values.data() + lo, hi - lo);
+  }
+  row_ = next_;
+  next_ = first + hi;
+  return true;
 }
 
 }  // namespace nonholo

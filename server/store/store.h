@@ -6,16 +6,17 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <list>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "engine/simulation.h"
+#include "server/store/chunk_cache.h"
+#include "server/store/series_codec.h"
 
 struct sqlite3;
 
@@ -179,21 +180,23 @@ class Store {
   /// than `max_attempts` times, else they are marked interrupted.
   RecoveryReport Recover(int max_attempts, std::int64_t now_ms);
 
-  /// Reads rows [row_begin, row_end) of the stored columns `columns` (indices into
-  /// series_names) of a run. Returns one vector per requested column.
-  std::vector<std::vector<double>> ReadSeries(std::int64_t run_id, const std::vector<int>& columns,
-                                              std::size_t row_begin, std::size_t row_end);
+  /// Chunk `chunk` (rows [chunk * kChunkRows, (chunk + 1) * kChunkRows)) of each of the stored
+  /// columns `columns` (indices into series_names) of an ended run, decoded, in that order.
+  /// Chunks come from a cache of at most kChunkCacheBytes of decoded values shared by every
+  /// reader (ended runs never change; DeleteRun drops a run's chunks); concurrent reads of the
+  /// same chunk decode it once, and at most kMaxDecodingBytes are being decoded at any time. A
+  /// `scan` reads the cache but adds nothing to it. Throws StoreError for a missing or corrupt
+  /// chunk.
+  std::vector<Chunk> ReadChunks(std::int64_t run_id, const std::vector<int>& columns,
+                                std::size_t chunk, bool scan = false);
 
-  /// A whole stored column, decoded; shared and immutable.
-  using Column = std::shared_ptr<const std::vector<double>>;
-  /// The whole stored columns `columns` of an ended run with `rows` stored rows (its
-  /// series_rows). Decoded columns are kept in a cache of at most kColumnCacheBytes (least
-  /// recently used first out), since ended runs never change; DeleteRun drops a run's entries.
-  std::vector<Column> ReadColumns(std::int64_t run_id, std::size_t rows,
-                                  const std::vector<int>& columns);
+  /// Bytes of decoded chunks the cache keeps.
+  static constexpr std::size_t kChunkCacheBytes = 64u << 20;
+  /// Bytes of chunks being decoded at once (16 chunks of kChunkRows doubles).
+  static constexpr std::size_t kMaxDecodingBytes = 16 * kChunkRows * sizeof(double);
 
-  /// Bytes of decoded columns the cache keeps.
-  static constexpr std::size_t kColumnCacheBytes = 128u << 20;
+  /// Counters of the chunk cache.
+  ChunkCacheStats chunk_cache_stats() const { return chunks_.stats(); }
 
   /// Result of `PRAGMA integrity_check` ("ok" when healthy).
   std::string IntegrityCheck();
@@ -211,21 +214,40 @@ class Store {
   std::unique_ptr<Connection> writer_;                // guarded by write_mutex_
   std::mutex pool_mutex_;                             // guards readers_
   std::vector<std::unique_ptr<Connection>> readers_;  // idle reader connections
+  std::mutex series_mutex_;                           // guards series_reader_
+  std::unique_ptr<Connection> series_reader_;         // reads series chunks; opened when needed
 
-  using ColumnKey = std::pair<std::int64_t, int>;  // run id, column
-  struct ColumnKeyHash {
-    std::size_t operator()(const ColumnKey& k) const {
-      return std::hash<std::int64_t>()(k.first * 1024 + k.second);
-    }
-  };
-  struct CacheEntry {
-    Column column;
-    std::list<ColumnKey>::iterator age;
-  };
-  std::mutex cache_mutex_;            // guards the three below
-  std::list<ColumnKey> cache_order_;  // most recently used first
-  std::unordered_map<ColumnKey, CacheEntry, ColumnKeyHash> cache_;
-  std::size_t cache_bytes_ = 0;
+  ChunkCache chunks_{kChunkCacheBytes, kMaxDecodingBytes, kChunkRows};
+};
+
+/// Rows [begin, end) of stored columns of an ended run, read one chunk of rows at a time: memory
+/// does not grow with the window, each block spans at most kChunkRows rows.
+class SeriesCursor {
+ public:
+  /// A cursor over rows [begin, end) of `columns` (indices into series_names) of run `run_id`;
+  /// `end` must not exceed the run's series_rows. A `scan` leaves the chunk cache as it was
+  /// (Store::ReadChunks).
+  SeriesCursor(Store& store, std::int64_t run_id, std::vector<int> columns, std::size_t begin,
+               std::size_t end, bool scan = false);
+
+  /// Reads the next block; false once the window is done. Throws StoreError for a missing,
+  /// short or corrupt chunk.
+  bool Next();
+  /// The first row of the current block.
+  std::size_t row() const { return row_; }
+  /// The current block: one span per column, in the order of `columns`, all the same length.
+  std::span<const std::span<const double>> block() const { return block_; }
+
+ private:
+  Store& store_;
+  std::int64_t run_id_;
+  std::vector<int> columns_;
+  std::size_t next_;
+  std::size_t end_;
+  bool scan_;
+  std::size_t row_ = 0;
+  std::vector<Chunk> chunks_;
+  std::vector<std::span<const double>> block_;
 };
 
 }  // namespace nonholo

@@ -1,5 +1,6 @@
 // The server side of a decimated series request for a 20 s run recorded at 1 kHz: reading and
-// decoding the stored chunks, min/max decimation, and the chunk codec itself.
+// decoding the stored chunks (from the chunk cache, and from an empty one) with min/max
+// decimation, and the chunk codec itself.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -66,29 +67,33 @@ Fixture& Shared() {
   return f;
 }
 
-void BM_ReadSixChannels(benchmark::State& state) {
-  Fixture& f = Shared();
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(f.store->ReadSeries(f.run, {0, 1, 2, 3, 7, 8, 9}, 0, kRows));
-  }
+/// The server's work for a JSON series request of six channels at max_points = 2000: read the
+/// window chunk by chunk and decimate it.
+std::size_t DecimateSixChannels(Store& store, std::int64_t run) {
+  const std::vector<int> columns = {0, 1, 2, 3, 7, 8, 9};
+  MinMaxDecimator decimator(columns.size(), 0, kRows, 2000);
+  SeriesCursor cursor(store, run, columns, 0, kRows);
+  while (cursor.Next()) decimator.Feed(cursor.row(), cursor.block());
+  return decimator.rows().size();
 }
-BENCHMARK(BM_ReadSixChannels)->Unit(benchmark::kMicrosecond);
-
-void BM_ReadSixChannelsCached(benchmark::State& state) {
-  Fixture& f = Shared();
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(f.store->ReadColumns(f.run, kRows, {0, 1, 2, 3, 7, 8, 9}));
-  }
-}
-BENCHMARK(BM_ReadSixChannelsCached)->Unit(benchmark::kMicrosecond);
 
 void BM_DecimateSixChannelsTo2000(benchmark::State& state) {
   Fixture& f = Shared();
-  std::vector<const std::vector<double>*> channels;
-  for (int c : {1, 2, 3, 7, 8, 9}) channels.push_back(&f.series.columns[c]);
-  for (auto _ : state) benchmark::DoNotOptimize(DecimateMinMax(channels, 0, kRows, 2000));
+  for (auto _ : state) benchmark::DoNotOptimize(DecimateSixChannels(*f.store, f.run));
 }
 BENCHMARK(BM_DecimateSixChannelsTo2000)->Unit(benchmark::kMicrosecond);
+
+void BM_DecimateSixChannelsTo2000Uncached(benchmark::State& state) {
+  Fixture& f = Shared();
+  const std::string path = f.store->path();
+  for (auto _ : state) {
+    state.PauseTiming();
+    f.store = std::make_unique<Store>(path);  // an empty chunk cache
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(DecimateSixChannels(*f.store, f.run));
+  }
+}
+BENCHMARK(BM_DecimateSixChannelsTo2000Uncached)->Unit(benchmark::kMicrosecond);
 
 void BM_EncodeChunk(benchmark::State& state) {
   const std::vector<double>& col = Shared().series.columns[5];

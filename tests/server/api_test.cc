@@ -262,6 +262,38 @@ TEST_F(ApiTest, SubmitWaitReadSeriesAndCsv) {
   EXPECT_TRUE(csv->get_header_value("Content-Type").starts_with("text/csv"));
   EXPECT_TRUE(csv->body.starts_with("t,q.x,q.y,q.phi,"));
   EXPECT_EQ(std::count(csv->body.begin(), csv->body.end(), '\n'), 1002);  // header + rows
+  // Streamed, and still revalidated: the tag names the rows, not a body held in memory.
+  EXPECT_EQ(csv->get_header_value("Transfer-Encoding"), "chunked");
+  const std::string csv_etag = csv->get_header_value("ETag");
+  ASSERT_FALSE(csv_etag.empty());
+  EXPECT_EQ(client_.Get((base + "?format=csv").c_str(), {{"If-None-Match", csv_etag}})->status,
+            304);
+  EXPECT_NE(client_.Get((base + "?format=csv&t0=0.5").c_str())->get_header_value("ETag"), csv_etag);
+  const httplib::Result head = client_.Head((base + "?format=csv").c_str());
+  EXPECT_EQ(head->status, 200);
+  EXPECT_TRUE(head->body.empty());
+
+  // max_points bounds the rows exactly, whatever the number of channels.
+  for (const char* max_points : {"2", "10", "57", "100"}) {
+    const json few = Body(client_.Get((base + "?max_points=" + max_points).c_str()));
+    EXPECT_LE(few["rows"].get<int>(), std::stoi(max_points)) << max_points;
+    EXPECT_DOUBLE_EQ(few["data"][0].front().get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(few["data"][0].back().get<double>(), 1.0);
+  }
+  // The window is echoed as asked, also where the run has no rows.
+  const json past = Body(client_.Get((base + "?t0=5&t1=6").c_str()));
+  EXPECT_EQ(past["t0"], 5.0);
+  EXPECT_EQ(past["t1"], 6.0);
+  EXPECT_EQ(past["window_rows"], 0);
+  EXPECT_EQ(past["rows"], 0);
+  EXPECT_EQ(past["data"][0], json::array());
+  const json whole = Body(client_.Get(base.c_str()));
+  EXPECT_EQ(whole["t0"], 0.0);
+  EXPECT_EQ(whole["t1"], 1.0);  // the last recorded time
+  EXPECT_EQ(Body(client_.Get((base + "?t0=-1&t1=0.5").c_str()))["t0"], -1.0);
+  const httplib::Result empty_csv = client_.Get((base + "?format=csv&t0=5&channels=tau").c_str());
+  ASSERT_EQ(empty_csv->status, 200);
+  EXPECT_EQ(empty_csv->body, "t,tau.r,tau.l\n");
 
   ExpectProblem(client_.Get((base + "?channels=e_q,bogus").c_str()), 400, "invalid-parameter");
   EXPECT_EQ(Body(client_.Get((base + "?channels=bogus").c_str()))["errors"][0]["parameter"],

@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <atomic>
 #include <cmath>
 #include <fstream>
+#include <span>
+#include <thread>
 
 #include "server/store/series_codec.h"
 #include "test_server.h"
@@ -37,6 +40,35 @@ Series MakeSeries(std::size_t rows) {
     s.columns[1].push_back(std::cos(0.01 * static_cast<double>(k)));
   }
   return s;
+}
+
+/// Starts and finishes run `id` with `series`.
+void FinishWithSeries(Store& store, std::int64_t id, const Series& series) {
+  ASSERT_TRUE(store.MarkRunning(id, 1));
+  FinishedRun end;
+  end.series = &series;
+  ASSERT_TRUE(store.FinishRun(id, end));
+}
+
+/// A new job's first run, finished with `series`; its id.
+std::int64_t StoreFinishedRun(Store& store, const Series& series) {
+  const std::int64_t id = store.CreateJob(TwoRunJob(), 0).run_ids[0];
+  FinishWithSeries(store, id, series);
+  return id;
+}
+
+/// Rows [begin, end) of `columns` of a run, read through a SeriesCursor.
+std::vector<std::vector<double>> ReadWindow(Store& store, std::int64_t run,
+                                            const std::vector<int>& columns, std::size_t begin,
+                                            std::size_t end) {
+  std::vector<std::vector<double>> out(columns.size());
+  SeriesCursor cursor(store, run, columns, begin, end);
+  while (cursor.Next()) {
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      out[i].insert(out[i].end(), cursor.block()[i].begin(), cursor.block()[i].end());
+    }
+  }
+  return out;
 }
 
 std::string Pragma(const std::string& db, const std::string& sql) {
@@ -139,40 +171,81 @@ TEST(Store, FinishWritesSeriesMetricsAndStatusTogether) {
   EXPECT_EQ(run.stats.rhs_evals, 42);
   EXPECT_DOUBLE_EQ(*run.t_reached, 12.3);
 
-  const auto all = store.ReadSeries(id, {0, 1}, 0, series.rows());
-  EXPECT_EQ(all[0], series.columns[0]);
-  EXPECT_EQ(all[1], series.columns[1]);
-  // A window across chunk boundaries.
+  EXPECT_EQ(ReadWindow(store, id, {0, 1}, 0, series.rows()), series.columns);
+  // A window across chunk boundaries, in blocks of at most one chunk.
   const std::size_t b = kChunkRows - 5, e = 2 * kChunkRows + 9;
-  const auto window = store.ReadSeries(id, {1}, b, e);
-  ASSERT_EQ(window[0].size(), e - b);
-  for (std::size_t k = b; k < e; ++k) EXPECT_EQ(window[0][k - b], series.columns[1][k]);
-  EXPECT_TRUE(store.ReadSeries(id, {1}, 5, 5)[0].empty());
-  // Past the end: clipped.
-  EXPECT_EQ(store.ReadSeries(id, {1}, series.rows() - 2, series.rows() + 50)[0].size(), 2u);
+  SeriesCursor cursor(store, id, {1}, b, e);
+  std::vector<std::size_t> starts;
+  while (cursor.Next()) starts.push_back(cursor.row());
+  EXPECT_EQ(starts, std::vector<std::size_t>({b, kChunkRows, 2 * kChunkRows}));
+  const std::vector<double> window = ReadWindow(store, id, {1}, b, e)[0];
+  ASSERT_EQ(window.size(), e - b);
+  for (std::size_t k = b; k < e; ++k) EXPECT_EQ(window[k - b], series.columns[1][k]);
+  EXPECT_TRUE(ReadWindow(store, id, {1}, 5, 5)[0].empty());
   EXPECT_FALSE(store.FinishRun(id, end));  // already finished
 
-  // Whole decoded columns, served from the cache the second time; gone with the run.
-  const std::vector<Store::Column> cols = store.ReadColumns(id, series.rows(), {1, 0});
-  EXPECT_EQ(*cols[0], series.columns[1]);
-  EXPECT_EQ(*cols[1], series.columns[0]);
-  EXPECT_EQ(store.ReadColumns(id, series.rows(), {1})[0], cols[0]);  // the same object
+  // Decoded chunks come from the cache the second time; they go with the run.
+  const std::vector<Chunk> chunk = store.ReadChunks(id, {1, 0}, 1);
+  EXPECT_EQ(chunk[0]->size(), kChunkRows);
+  EXPECT_EQ((*chunk[1])[0], series.columns[0][kChunkRows]);
+  EXPECT_EQ(store.ReadChunks(id, {1}, 1)[0], chunk[0]);  // the same object
   ASSERT_TRUE(store.DeleteRun(id));
-  EXPECT_TRUE(store.ReadColumns(id, series.rows(), {1})[0]->empty());
+  EXPECT_THROW(store.ReadChunks(id, {1}, 1), StoreError);
+}
+
+TEST(Store, ConcurrentReadersDecodeEachChunkOnceWithinTheDecodingBudget) {
+  TempDir dir;
+  Store store((dir.path() / "a.db").string());
+  const Series series = MakeSeries(64 * kChunkRows);
+  const std::int64_t id = StoreFinishedRun(store, series);
+  std::vector<std::thread> readers;
+  std::atomic<int> wrong{0};
+  for (int i = 0; i < 12; ++i) {
+    readers.emplace_back([&] {
+      if (ReadWindow(store, id, {0, 1}, 0, series.rows()) != series.columns) ++wrong;
+    });
+  }
+  for (std::thread& t : readers) t.join();
+  EXPECT_EQ(wrong, 0);
+  const ChunkCacheStats stats = store.chunk_cache_stats();
+  EXPECT_EQ(stats.decodes, 2u * 64);  // 12 readers, one decode per chunk
+  EXPECT_EQ(stats.hits + stats.shared, 11u * 2 * 64);
+  EXPECT_LE(stats.peak_decoding, Store::kMaxDecodingBytes);
+  EXPECT_LE(stats.bytes, Store::kChunkCacheBytes);
+}
+
+TEST(Store, AShortOrMissingChunkIsAnErrorNotAShortAnswer) {
+  TempDir dir;
+  const std::string db = (dir.path() / "a.db").string();
+  Store store(db);
+  const Series series = MakeSeries(3 * kChunkRows);
+  const std::int64_t id = StoreFinishedRun(store, series);
+  {  // Damage the store behind its back: one chunk is shorter, another is gone.
+    sqlite3* c = nullptr;
+    sqlite3_open(db.c_str(), &c);
+    const std::string blob = EncodeChunk(std::span<const double>(series.columns[1].data(), 10));
+    sqlite3_stmt* s = nullptr;
+    sqlite3_prepare_v2(c, "UPDATE series_chunks SET data = ? WHERE col = 1 AND chunk = 1", -1, &s,
+                       nullptr);
+    sqlite3_bind_blob(s, 1, blob.data(), static_cast<int>(blob.size()), SQLITE_STATIC);
+    sqlite3_step(s);
+    sqlite3_finalize(s);
+    sqlite3_exec(c, "DELETE FROM series_chunks WHERE col = 0 AND chunk = 2", nullptr, nullptr,
+                 nullptr);
+    sqlite3_close(c);
+  }
+  EXPECT_THROW(ReadWindow(store, id, {1}, 0, series.rows()), StoreError);
+  EXPECT_THROW(ReadWindow(store, id, {0}, 2 * kChunkRows, series.rows()), StoreError);
+  EXPECT_EQ(ReadWindow(store, id, {1}, kChunkRows, kChunkRows + 10)[0].size(), 10u);
 }
 
 TEST(Store, DeleteRemovesRunSeriesAndFinallyTheJob) {
   TempDir dir;
   const std::string db = (dir.path() / "a.db").string();
   Store store(db);
-  const CreateJobOutcome job = store.CreateJob(TwoRunJob(), 0);
   const Series series = MakeSeries(5000);
-  for (std::int64_t id : job.run_ids) {
-    ASSERT_TRUE(store.MarkRunning(id, 1));
-    FinishedRun end;
-    end.series = &series;
-    ASSERT_TRUE(store.FinishRun(id, end));
-  }
+  const CreateJobOutcome job = store.CreateJob(TwoRunJob(), 0);
+  for (std::int64_t id : job.run_ids) FinishWithSeries(store, id, series);
   EXPECT_TRUE(store.DeleteRun(job.run_ids[0]));
   EXPECT_FALSE(store.DeleteRun(job.run_ids[0]));
   EXPECT_FALSE(store.GetRun(job.run_ids[0]));
