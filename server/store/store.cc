@@ -1,6 +1,8 @@
 #include "server/store/store.h"
 
+#include <locale.h>
 #include <sqlite3.h>
+#include <wctype.h>
 
 #include <algorithm>
 #include <array>
@@ -84,6 +86,70 @@ class Statement {
   sqlite3_stmt* stmt_;
 };
 
+namespace {
+
+/// Simple case folding of UTF-8 text, one code point at a time: lower(upper(c)) in the C.UTF-8
+/// locale ("Ä" -> "ä", "ς" and "Σ" -> "σ", "ſ" -> "s"), so that names compare case-insensitively
+/// in any script; no folding to several characters ("ß" stays "ß"). Bytes that are not UTF-8 are
+/// kept as they are.
+std::string FoldCase(std::string_view text) {
+  static const locale_t utf8 = newlocale(LC_CTYPE_MASK, "C.UTF-8", static_cast<locale_t>(nullptr));
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size();) {
+    const auto lead = static_cast<unsigned char>(text[i]);
+    const std::size_t n = lead < 0x80                    ? 1
+                          : lead >= 0xC2 && lead <= 0xDF ? 2
+                          : lead >= 0xE0 && lead <= 0xEF ? 3
+                          : lead >= 0xF0 && lead <= 0xF4 ? 4
+                                                         : 0;
+    bool valid = n > 0 && i + n <= text.size();
+    char32_t c = n == 1 ? lead : n == 2 ? lead & 0x1F : n == 3 ? lead & 0x0F : lead & 0x07;
+    for (std::size_t k = 1; valid && k < n; ++k) {
+      const auto next = static_cast<unsigned char>(text[i + k]);
+      valid = (next & 0xC0) == 0x80;
+      c = (c << 6) | (next & 0x3F);
+    }
+    if (!valid) {
+      out += text[i++];
+      continue;
+    }
+    i += n;
+    if (utf8) c = static_cast<char32_t>(towlower_l(towupper_l(static_cast<wint_t>(c), utf8), utf8));
+    if (c < 0x80) {
+      out += static_cast<char>(c < 'A' || c > 'Z' ? c : c + ('a' - 'A'));
+    } else if (c < 0x800) {
+      out += static_cast<char>(0xC0 | (c >> 6));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    } else if (c < 0x10000) {
+      out += static_cast<char>(0xE0 | (c >> 12));
+      out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    } else {
+      out += static_cast<char>(0xF0 | (c >> 18));
+      out += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
+      out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    }
+  }
+  return out;
+}
+
+/// The SQL function nonholo_fold(text): FoldCase.
+void FoldFunction(sqlite3_context* context, int, sqlite3_value** args) {
+  const auto* text = reinterpret_cast<const char*>(sqlite3_value_text(args[0]));
+  if (!text) return sqlite3_result_null(context);
+  try {
+    const std::string folded =
+        FoldCase(std::string_view(text, static_cast<std::size_t>(sqlite3_value_bytes(args[0]))));
+    sqlite3_result_text(context, folded.data(), static_cast<int>(folded.size()), SQLITE_TRANSIENT);
+  } catch (const std::bad_alloc&) {
+    sqlite3_result_error_nomem(context);
+  }
+}
+
+}  // namespace
+
 /// What a connection is for.
 enum class Role {
   kWriter,        ///< the one writer
@@ -102,6 +168,9 @@ class Connection {
       throw StoreError("cannot open database " + path + ": " + message);
     }
     sqlite3_extended_result_codes(db_, 1);
+    sqlite3_create_function_v2(db_, "nonholo_fold", 1,
+                               SQLITE_UTF8 | SQLITE_DETERMINISTIC | SQLITE_INNOCUOUS, nullptr,
+                               &FoldFunction, nullptr, nullptr, nullptr);
     Exec("PRAGMA busy_timeout = 10000");
     Exec("PRAGMA foreign_keys = ON");
     Exec("PRAGMA synchronous = FULL");
@@ -476,13 +545,13 @@ std::vector<RunRecord> Store::ListRuns(const RunQuery& query) {
     sql += ")";
   }
   if (!query.controller.empty()) sql += " AND controller = ?";
-  if (!query.name_contains.empty()) sql += " AND name LIKE ? ESCAPE '\\'";
+  if (!query.name_contains.empty()) sql += " AND nonholo_fold(name) LIKE ? ESCAPE '\\'";
   sql += " ORDER BY id DESC LIMIT ?";
 
   std::string pattern;
   if (!query.name_contains.empty()) {
     pattern = "%";
-    for (char ch : query.name_contains) {
+    for (char ch : FoldCase(query.name_contains)) {
       if (ch == '%' || ch == '_' || ch == '\\') pattern += '\\';
       pattern += ch;
     }

@@ -119,7 +119,7 @@ struct RunQuery {
   std::optional<std::int64_t> before_id;  ///< only ids below this (the cursor)
   std::vector<RunState> states;           ///< any of these; empty: all
   std::string controller;                 ///< exact controller type; empty: all
-  std::string name_contains;              ///< substring of the scenario name; empty: all
+  std::string name_contains;  ///< substring of the scenario name, ignoring case; empty: all
   std::size_t limit = 50;
 };
 

@@ -477,6 +477,7 @@ TEST_F(ApiTest, ListingPaginatesNewestFirstAndFilters) {
   EXPECT_EQ(ids, std::vector<int>({6, 5, 4, 3, 2, 1}));
   EXPECT_EQ(Body(client_.Get("/api/runs?controller=double_stage"))["runs"].size(), 3u);
   EXPECT_EQ(Body(client_.Get("/api/runs?q=special"))["runs"].size(), 2u);
+  EXPECT_EQ(Body(client_.Get("/api/runs?q=SPECIAL_R"))["runs"].size(), 2u);
   EXPECT_EQ(Body(client_.Get("/api/runs?status=succeeded,failed"))["runs"].size(), 6u);
   EXPECT_EQ(Body(client_.Get("/api/runs?status=queued"))["runs"].size(), 0u);
   ExpectProblem(client_.Get("/api/runs?limit=0"), 400, "invalid-parameter");

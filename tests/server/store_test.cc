@@ -304,6 +304,31 @@ TEST(Store, ListsNewestFirstWithFiltersAndPages) {
   EXPECT_EQ(store.CountStates().total, 10);
 }
 
+TEST(Store, TheNameFilterIgnoresCaseInEveryScript) {
+  TempDir dir;
+  Store store((dir.path() / "a.db").string());
+  for (const char* name : {"Ärger im Ödland", "ΟΔΥΣΣΕΙΑ", "Жуковский", "plain ASCII", "Straße"}) {
+    NewJob job = TwoRunJob();
+    job.name = name;
+    store.CreateJob(job, 0);
+  }
+  const auto count = [&](const std::string& q) {
+    RunQuery query;
+    query.name_contains = q;
+    return store.ListRuns(query).size() / 2;  // two runs per job
+  };
+  EXPECT_EQ(count("ärger IM öd"), 1u);
+  EXPECT_EQ(count("ÄRGER"), 1u);
+  EXPECT_EQ(count("οδυσσεια"), 1u);
+  EXPECT_EQ(count("Οδυσσεια"), 1u);
+  EXPECT_EQ(count("ςεια"), 1u);  // final sigma folds like sigma
+  EXPECT_EQ(count("жуков"), 1u);
+  EXPECT_EQ(count("PLAIN ascii"), 1u);
+  EXPECT_EQ(count("STRASSE"), 0u);  // no folding to several characters
+  EXPECT_EQ(count("STRAẞE"), 1u);   // capital sharp s folds to ß
+  EXPECT_EQ(count("\xff"), 0u);     // bytes that are not UTF-8 match themselves only
+}
+
 TEST(Store, RecoveryRequeuesRunningRunsThenInterruptsThem) {
   TempDir dir;
   Store store((dir.path() / "a.db").string());
