@@ -60,6 +60,15 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b) {
   return diff == 0;
 }
 
+/// The credentials of an Authorization header of the Bearer scheme, whose name is
+/// case-insensitive (RFC 9110 11.1); empty for another scheme.
+std::string_view BearerToken(std::string_view header) {
+  header = Trim(header);
+  const std::size_t space = header.find(' ');
+  if (space == std::string_view::npos || Lower(header.substr(0, space)) != "bearer") return {};
+  return Trim(header.substr(space + 1));
+}
+
 /// The host part of a Host header ("[::1]:8080" -> "::1", "localhost:80" -> "localhost").
 std::string HostPart(const std::string& header) {
   if (header.starts_with("[")) {
@@ -140,8 +149,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
     }
     if (!options.token.empty() && IsMutating(req.method)) {
       const std::string auth = req.get_header_value("Authorization");
-      if (!auth.starts_with("Bearer ") ||
-          !ConstantTimeEquals(std::string_view(auth).substr(7), options.token)) {
+      if (!ConstantTimeEquals(BearerToken(auth), options.token)) {
         throw Problem(ProblemKind::kUnauthorized, "send Authorization: Bearer <token>")
             .WithHeader("WWW-Authenticate", "Bearer realm=\"nonholo\"");
       }

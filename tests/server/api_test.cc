@@ -444,6 +444,11 @@ TEST_F(ApiTest, TransportErrors) {
                                            "Content-Type: application/json\r\n\r\n{}")),
             411);
   EXPECT_EQ(RawStatus(RawRequest(port, "GARBAGE\r\n\r\n")), 400);
+  // A request target over the library's 8192 bytes: 414, as a problem document.
+  const std::string long_target = RawRequest(
+      port, "GET /api/runs?q=" + std::string(9000, 'a') + " HTTP/1.1\r\n" + host + "\r\n");
+  EXPECT_EQ(RawStatus(long_target), 414);
+  EXPECT_NE(long_target.find("urn:nonholo:problem:uri-too-long"), std::string::npos);
   EXPECT_EQ(RawStatus(RawRequest(
                 port, "GET /api/health HTTP/1.1\r\n" + host + "Content-Length: x\r\n\r\n")),
             400);
@@ -556,10 +561,18 @@ TEST(ApiSecurity, ATokenGuardsEveryMutatingRequest) {
       c.Post("/api/runs", {{"Authorization", "Bearer wrong"}}, Paper(0.2), "application/json"), 401,
       "unauthorized");
   ExpectProblem(c.Delete("/api/runs/1"), 401, "unauthorized");
-  EXPECT_EQ(
-      c.Post("/api/runs", {{"Authorization", "Bearer s3cret"}}, Paper(0.2), "application/json")
-          ->status,
-      202);
+  // The scheme's name is case-insensitive (RFC 9110 11.1); the token is not.
+  for (const char* auth : {"Bearer s3cret", "bearer s3cret", "BEARER  s3cret"}) {
+    EXPECT_EQ(
+        c.Post("/api/runs", {{"Authorization", auth}}, Paper(0.2), "application/json")->status, 202)
+        << auth;
+  }
+  ExpectProblem(
+      c.Post("/api/runs", {{"Authorization", "Bearer S3CRET"}}, Paper(0.2), "application/json"),
+      401, "unauthorized");
+  ExpectProblem(
+      c.Post("/api/runs", {{"Authorization", "Basic s3cret"}}, Paper(0.2), "application/json"), 401,
+      "unauthorized");
   EXPECT_EQ(c.Get("/api/runs")->status, 200);  // reading needs no token
 }
 
