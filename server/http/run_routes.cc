@@ -62,9 +62,13 @@ void HttpServer::Impl::CreateRuns(Exchange& ex) {
     return errors;
   };
   if (!decoded.issues.empty()) {
+    // With this server's limits, so that one answer names everything there is to change.
+    std::vector<ScenarioIssue> issues = decoded.issues;
+    MergeIssues(issues, service.CheckLimits(decoded.scenario));
+    const std::string over = issues.size() > decoded.issues.size() ? " or over its limits" : "";
     throw Problem(ProblemKind::kInvalidScenario,
-                  std::to_string(decoded.issues.size()) + " field(s) of the scenario are invalid",
-                  as_errors(decoded.issues));
+                  std::to_string(issues.size()) + " field(s) of the scenario are invalid" + over,
+                  as_errors(issues));
   }
 
   const SubmitOutcome out = service.Submit(decoded.scenario, key);

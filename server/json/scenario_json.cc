@@ -52,7 +52,16 @@ class LimitedDomBuilder {
   bool boolean(bool v) { return Put(v); }
   bool number_integer(json::number_integer_t v) { return Put(v); }
   bool number_unsigned(json::number_unsigned_t v) { return Put(v); }
-  bool number_float(json::number_float_t v, const json::string_t&) { return Put(v); }
+  bool number_float(json::number_float_t v, const json::string_t& literal) {
+    // strtod gives 0 for a literal below the smallest subnormal double: refuse it rather than
+    // let 1e-400 pass as 0.
+    if (v == 0 && std::any_of(literal.begin(), literal.begin() + MantissaEnd(literal),
+                              [](char c) { return c >= '1' && c <= '9'; })) {
+      return Fail(NextPointer(),
+                  "number " + literal + " is below the smallest positive double (4.9e-324)");
+    }
+    return Put(v);
+  }
   bool string(json::string_t& v) { return Put(std::move(v)); }
   bool binary(json::binary_t& v) { return Put(std::move(v)); }
   bool start_object(std::size_t) { return Open(json::object()); }
@@ -68,7 +77,7 @@ class LimitedDomBuilder {
     return true;
   }
 
-  bool parse_error(std::size_t position, const std::string&, const json::exception& ex) {
+  bool parse_error(std::size_t position, const std::string& last_token, const json::exception& ex) {
     result_.position = position;
     std::string what = ex.what();
     // Drop the "[json.exception.parse_error.101] " prefix; the rest says line and column.
@@ -78,7 +87,7 @@ class LimitedDomBuilder {
     }
     if (ex.id == 406) {  // a number out of double range, e.g. 1e999
       result_.pointer = NextPointer();
-      what = "number out of double range (" + what + ")";
+      what = "number " + last_token + " is out of double range (largest 1.7976931348623157e+308)";
     }
     result_.error = std::move(what);
     return false;
@@ -109,6 +118,12 @@ class LimitedDomBuilder {
     return out;
   }
   std::string NextPointer() const { return PointerTo(stack_.size()); }
+
+  /// Length of the mantissa of a JSON number literal (up to its exponent, if any).
+  static std::size_t MantissaEnd(const std::string& literal) {
+    const std::size_t e = literal.find_first_of("eE");
+    return e == std::string::npos ? literal.size() : e;
+  }
 
   bool Fail(std::string pointer, std::string message) {
     result_.pointer = std::move(pointer);
@@ -299,6 +314,20 @@ class ValueReader {
     return true;
   }
 
+  /// A string of at most `max_chars` characters (Unicode code points).
+  bool ReadText(const json& v, const std::string& pointer, std::string* out,
+                std::size_t max_chars) const {
+    if (!Read(v, pointer, out)) return false;
+    // The parser accepts only valid UTF-8: every byte but a continuation byte starts a character.
+    const auto chars = static_cast<std::size_t>(std::count_if(out->begin(), out->end(), [](char c) {
+      return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+    }));
+    if (chars <= max_chars) return true;
+    Fail(pointer, "must be at most " + std::to_string(max_chars) + " characters (got " +
+                      std::to_string(chars) + ")");
+    return false;
+  }
+
   bool Read(const json& v, const std::string& pointer, bool* out) const {
     if (!v.is_boolean()) return WrongType(v, pointer, "true or false");
     *out = v.get<bool>();
@@ -368,6 +397,12 @@ class ObjectReader {
   bool Read(std::string_view key, T* out, bool required = false, std::string_view hint = {}) {
     const json* v = Get(key, required, hint);
     return v && values_.Read(*v, Pointer(key), out);
+  }
+
+  /// Reads the string member `key` of at most `max_chars` characters into `out` if present.
+  bool ReadText(std::string_view key, std::string* out, std::size_t max_chars) {
+    const json* v = Get(key);
+    return v && values_.ReadText(*v, Pointer(key), out, max_chars);
   }
 
   /// Reads the fields of a table into `out`.
@@ -468,7 +503,7 @@ void ReadControllers(const json& list, const std::string& pointer, Issues* issue
       c = ControllerConfig{};
       continue;
     }
-    if (!r.Read("label", &c.label)) c.label = type;
+    if (!r.ReadText("label", &c.label, kMaxNameChars)) c.label = type;
     std::visit([&](auto& params) { r.ReadFields(FieldsOf(params), &params); }, c.params);
     r.set_context(" for controller type '" + type + "'");
     r.RejectUnknown();
@@ -539,8 +574,8 @@ DecodeResult DecodeScenario(const json& doc) {
   Scenario& s = result.scenario;
   Issues& issues = result.issues;
   ObjectReader top(doc, "", &issues);
-  top.Read("name", &s.name);
-  top.Read("description", &s.description);
+  top.ReadText("name", &s.name, kMaxNameChars);
+  top.ReadText("description", &s.description, kMaxDescriptionChars);
   top.Object("plant", true, [&](ObjectReader& r) {
     r.Read("type", &s.plant.type, true, "one of " + Join(PlantTypes()));
     r.ReadFields(kPlantFields, &s.plant);
@@ -558,14 +593,18 @@ DecodeResult DecodeScenario(const json& doc) {
   top.RejectUnknown();
   if (!top.valid()) return result;
 
-  const std::size_t decode_issues = issues.size();
-  for (ScenarioIssue& issue : Validate(s)) {
+  MergeIssues(issues, Validate(s));
+  return result;
+}
+
+void MergeIssues(std::vector<ScenarioIssue>& issues, std::vector<ScenarioIssue> more) {
+  const std::size_t before = issues.size();
+  for (ScenarioIssue& issue : more) {
     const bool reported = std::any_of(
-        issues.begin(), issues.begin() + decode_issues,
+        issues.begin(), issues.begin() + static_cast<std::ptrdiff_t>(before),
         [&](const ScenarioIssue& seen) { return Overlaps(seen.pointer, issue.pointer); });
     if (!reported) issues.push_back(std::move(issue));
   }
-  return result;
 }
 
 json EncodeScenario(const Scenario& s) {

@@ -31,9 +31,15 @@ struct ParseResult {
 };
 
 /// Parses `body` as one JSON document. Rejects malformed JSON (with line, column and byte
-/// offset), nesting deeper than `max_depth` arrays/objects, numbers out of double range
-/// (e.g. 1e999, reported with their pointer) and duplicate object keys. Never throws.
+/// offset), nesting deeper than `max_depth` arrays/objects, numbers out of double range (e.g.
+/// 1e999, or 1e-400, which would read as 0; reported with their pointer and literal text) and
+/// duplicate object keys. Never throws.
 ParseResult ParseJsonLimited(std::string_view body, int max_depth = 32);
+
+/// Most characters (Unicode code points) of the scenario's `name` and of a controller's `label`.
+inline constexpr std::size_t kMaxNameChars = 200;
+/// Most characters of the scenario's `description`.
+inline constexpr std::size_t kMaxDescriptionChars = 2000;
 
 /// The outcome of DecodeScenario. `scenario` is meaningful only when `issues` is empty.
 struct DecodeResult {
@@ -43,13 +49,17 @@ struct DecodeResult {
 
 /// Reads a scenario document into a default-constructed Scenario (the defaults are those of
 /// engine/scenario.h). Reports, each with its JSON pointer: wrong types, non-finite numbers,
+/// a name or label longer than kMaxNameChars (a description longer than kMaxDescriptionChars),
 /// unknown fields at every level (naming the allowed ones), missing required fields
 /// (plant.type, reference.type, controllers), unknown controller and reference types, an
-/// unknown `knowledge`. Then appends the issues of Validate(), except those whose pointer equals,
-/// contains or lies inside the pointer of an issue already reported (so that no field is
-/// reported twice). A controller without a label gets its type name as label. The reference
-/// object may carry only the fields of its type, a controller only those of its type.
+/// unknown `knowledge`. Then merges the issues of Validate() (MergeIssues). A controller without a
+/// label gets its type name as label. The reference object may carry only the fields of its type, a
+/// controller only those of its type.
 DecodeResult DecodeScenario(const nlohmann::json& doc);
+
+/// Appends to `issues` those of `more` whose pointer neither equals, contains nor lies inside the
+/// pointer of an issue in `issues` as it was (so that no field is reported twice).
+void MergeIssues(std::vector<ScenarioIssue>& issues, std::vector<ScenarioIssue> more);
 
 /// The full resolved document: every field with its value (defaults applied). The reference
 /// carries only the fields of its type; each controller carries "type", "label" and the fields

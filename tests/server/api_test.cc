@@ -388,6 +388,23 @@ TEST_F(ApiTest, BadScenariosAreRefusedWithPointersAndNothingIsStored) {
   for (const json& e : budget_problem["errors"]) over.insert(e["pointer"]);
   EXPECT_TRUE(over.contains("/simulation/wall_time_limit"));
   EXPECT_TRUE(over.contains("/simulation/max_rhs_evals"));
+  // A server limit comes with the scenario's other errors, in one answer.
+  json both = json::parse(Paper(700));
+  both["plant"]["m"] = -1;
+  both["name"] = std::string(500000, 'n');
+  const httplib::Result all_at_once = Post("/api/runs", both.dump());
+  ExpectProblem(all_at_once, 422, "invalid-scenario");
+  std::set<std::string> named;
+  const json all_problem = Body(all_at_once);
+  for (const json& e : all_problem["errors"]) named.insert(e["pointer"]);
+  EXPECT_EQ(named, std::set<std::string>({"/plant/m", "/simulation/duration", "/name"}));
+  // A number that reads as 0 is named with its text.
+  const httplib::Result tiny =
+      Post("/api/runs", R"({"plant":{"type":"wmr","m":1e-400},"reference":{"type":"circle"},)"
+                        R"("controllers":[{"type":"single_stage"}]})");
+  ExpectProblem(tiny, 400, "malformed-json");
+  EXPECT_EQ(Body(tiny)["errors"][0]["pointer"], "/plant/m");
+  EXPECT_NE(Body(tiny)["detail"].get<std::string>().find("1e-400"), std::string::npos);
   json crowd = json::parse(Paper(1.0));
   crowd["controllers"] = json::array();
   for (int i = 0; i < 17; ++i) crowd["controllers"].push_back({{"type", "single_stage"}});

@@ -239,9 +239,42 @@ TEST(Numbers, OutOfDoubleRangeIsRejectedWithItsPointer) {
   EXPECT_EQ(r.pointer, "/plant/m");
   EXPECT_THAT(r.error, HasSubstr("out of double range"));
 
+  EXPECT_THAT(r.error, HasSubstr("number 1e999 "));
+
   r = ParseJsonLimited(R"({"initial": {"q": [1, -1e999, 0]}})");
   EXPECT_FALSE(r.value);
   EXPECT_EQ(r.pointer, "/initial/q/1");
+}
+
+TEST(Numbers, ALiteralThatReadsAsZeroIsRejectedWithItsText) {
+  // strtod gives 0 (or -0) for these: they must not pass as 0.
+  for (const char* literal : {"1e-400", "-2.5E-999", "0.000001e-330"}) {
+    SCOPED_TRACE(literal);
+    const ParseResult r =
+        ParseJsonLimited(std::string(R"({"plant": {"type": "wmr", "m": )") + literal + "}}");
+    EXPECT_FALSE(r.value);
+    EXPECT_EQ(r.pointer, "/plant/m");
+    EXPECT_THAT(r.error, HasSubstr(std::string("number ") + literal +
+                                   " is below the smallest positive double"));
+  }
+  // Zero written as zero, and the smallest subnormal, are numbers like any other.
+  for (const char* literal : {"0", "0.0", "-0e5", "0e-400", "5e-324"}) {
+    SCOPED_TRACE(literal);
+    EXPECT_TRUE(ParseJsonLimited(std::string(R"({"m": )") + literal + "}").value);
+  }
+}
+
+TEST(Strings, NameAndLabelAreAtMost200Characters) {
+  const std::string greek_200 = [] {
+    std::string s;
+    for (int i = 0; i < 100; ++i) s += "\u03a3\u03c3";  // 2 bytes each in UTF-8
+    return s;
+  }();
+  EXPECT_TRUE(IssuesAfter([&](json& d) { d["name"] = greek_200; }).empty());  // 400 bytes
+  ExpectRejected("/name", std::string(201, 'n'), "at most 200 characters (got 201)");
+  ExpectRejected("/name", std::string(500000, 'n'), "at most 200 characters (got 500000)");
+  ExpectRejected("/controllers/1/label", greek_200 + "x", "at most 200 characters (got 201)");
+  ExpectRejected("/description", std::string(2001, 'd'), "at most 2000 characters (got 2001)");
 }
 
 TEST(Numbers, NonNumbersAreRejected) {
