@@ -92,15 +92,25 @@ void HttpServer::Impl::CreateRuns(Exchange& ex) {
   }
   // Each waiting request holds an HTTP thread: at most a quarter of them wait, so that the API
   // and the dashboard keep answering; past that the answer is the 202 without waiting.
-  bool finished = false;
+  WaitOutcome waited = WaitOutcome::kTimedOut;
   if (wait && waiters.fetch_add(1) < std::max(1, options.threads / 4)) {
-    finished = service.WaitForRuns(out.run_ids, options.wait_timeout);
+    waited = service.WaitForRuns(out.run_ids, options.wait_timeout);
   }
   if (wait) waiters.fetch_sub(1);
   const std::optional<JobRecord> job = store.GetJob(out.job_id);
   if (!job) throw Problem(ProblemKind::kNotFound, "the job was deleted meanwhile");
-  ex.res.set_header("Location", "/api/jobs/" + std::to_string(out.job_id));
-  WriteJson(ex, finished ? 200 : 202, JobJson(*job));
+  const std::string location = "/api/jobs/" + std::to_string(out.job_id);
+  ex.res.set_header("Location", location);
+  const json body = JobJson(*job);
+  if (waited == WaitOutcome::kStopping && body.at("status") != "finished") {
+    // Shutting down: the runs that did not run stay queued for the next start.
+    throw Problem(ProblemKind::kUnavailable,
+                  "the server is shutting down; job " + std::to_string(out.job_id) +
+                      " stays queued and resumes when the server starts again: " + location)
+        .WithHeader("Location", location)
+        .WithHeader("Retry-After", "5");
+  }
+  WriteJson(ex, waited == WaitOutcome::kTimedOut ? 202 : 200, body);
 }
 
 void HttpServer::Impl::ListRuns(Exchange& ex) {

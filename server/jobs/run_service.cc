@@ -4,22 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <sstream>
 #include <utility>
 
+#include "engine/format.h"
 #include "engine/simulation.h"
 #include "server/json/scenario_json.h"
 
 namespace nonholo {
-namespace {
-
-std::string FormatNumber(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
-
-}  // namespace
 
 std::int64_t NowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -57,6 +48,7 @@ void RunService::Shutdown() {
     for (auto& [id, active] : active_) active->cancel = true;
   }
   work_cv_.notify_all();
+  done_cv_.notify_all();  // waiters whose runs are all queued need not wait for the workers
   for (std::thread& t : threads_) t.join();
   threads_.clear();
   done_cv_.notify_all();
@@ -90,6 +82,12 @@ std::vector<ScenarioIssue> RunService::CheckLimits(const Scenario& scenario) con
                       "a wall-clock budget of " + FormatNumber(sim.wall_time_limit) +
                           " s exceeds the limit of " + FormatNumber(lim.max_wall_time) + " s"});
   }
+  if (scenario.controllers.size() > lim.max_queue) {
+    issues.push_back({"/controllers", std::to_string(scenario.controllers.size()) +
+                                          " controllers make as many runs, more than the " +
+                                          std::to_string(lim.max_queue) +
+                                          " the queue can ever hold"});
+  }
   if (sim.max_rhs_evals > lim.max_rhs_evals) {
     issues.push_back(
         {"/simulation/max_rhs_evals", "a budget of " + FormatNumber(sim.max_rhs_evals) +
@@ -101,11 +99,6 @@ std::vector<ScenarioIssue> RunService::CheckLimits(const Scenario& scenario) con
 
 SubmitOutcome RunService::Submit(const Scenario& scenario, const std::string& idempotency_key) {
   SubmitOutcome out;
-  out.issues = CheckLimits(scenario);
-  if (!out.issues.empty()) {
-    out.kind = SubmitOutcome::Kind::kOverLimit;
-    return out;
-  }
   NewJob job;
   job.name = scenario.name;
   job.scenario_json = EncodeScenario(scenario).dump();
@@ -114,6 +107,24 @@ SubmitOutcome RunService::Submit(const Scenario& scenario, const std::string& id
   for (std::size_t i = 0; i < scenario.controllers.size(); ++i) {
     const ControllerConfig& c = scenario.controllers[i];
     job.runs.push_back({static_cast<int>(i), ControllerType(c), c.label});
+  }
+  const auto earlier = [&](const CreateJobOutcome& found) {
+    out.job_id = found.job_id;
+    out.run_ids = found.run_ids;
+    out.kind = found.kind == CreateJobOutcome::Kind::kReplayed ? SubmitOutcome::Kind::kReplayed
+                                                               : SubmitOutcome::Kind::kKeyConflict;
+    return out;
+  };
+  if (!idempotency_key.empty()) {
+    if (const std::optional<CreateJobOutcome> found =
+            store_.FindIdempotent(idempotency_key, job.scenario_json)) {
+      return earlier(*found);
+    }
+  }
+  out.issues = CheckLimits(scenario);
+  if (!out.issues.empty()) {
+    out.kind = SubmitOutcome::Kind::kOverLimit;
+    return out;
   }
 
   std::lock_guard admission(submit_mutex_);
@@ -131,19 +142,11 @@ SubmitOutcome RunService::Submit(const Scenario& scenario, const std::string& id
       return out;
     }
   }
+  // CreateJob looks the key up again: a concurrent request with it may have won meanwhile.
   const CreateJobOutcome created = store_.CreateJob(job, NowMs());
+  if (created.kind != CreateJobOutcome::Kind::kCreated) return earlier(created);
   out.job_id = created.job_id;
   out.run_ids = created.run_ids;
-  switch (created.kind) {
-    case CreateJobOutcome::Kind::kKeyConflict:
-      out.kind = SubmitOutcome::Kind::kKeyConflict;
-      return out;
-    case CreateJobOutcome::Kind::kReplayed:
-      out.kind = SubmitOutcome::Kind::kReplayed;
-      return out;
-    case CreateJobOutcome::Kind::kCreated:
-      break;
-  }
   {
     std::lock_guard lock(mutex_);
     for (std::int64_t id : created.run_ids) {
@@ -214,15 +217,19 @@ bool RunService::Delete(std::int64_t run_id) {
   return deleted;
 }
 
-bool RunService::WaitForRuns(const std::vector<std::int64_t>& run_ids,
-                             std::chrono::milliseconds timeout) {
-  const auto all_ended = [&] {
+WaitOutcome RunService::WaitForRuns(const std::vector<std::int64_t>& run_ids,
+                                    std::chrono::milliseconds timeout) {
+  const auto none_in = [&](const auto& set) {
     return std::none_of(run_ids.begin(), run_ids.end(),
-                        [&](std::int64_t id) { return pending_.contains(id); });
+                        [&](std::int64_t id) { return set.contains(id); });
   };
   std::unique_lock lock(mutex_);
-  done_cv_.wait_for(lock, timeout, [&] { return stopping_ || all_ended(); });
-  return all_ended();
+  done_cv_.wait_for(lock, timeout,
+                    [&] { return none_in(pending_) || (stopping_ && none_in(active_)); });
+  // While stopping, a run a worker took but did not start leaves pending_ yet stays queued: only
+  // the store knows how each run ended.
+  if (stopping_ && none_in(active_)) return WaitOutcome::kStopping;
+  return none_in(pending_) ? WaitOutcome::kEnded : WaitOutcome::kTimedOut;
 }
 
 void RunService::WorkerLoop() {
@@ -241,8 +248,9 @@ void RunService::WorkerLoop() {
     try {
       Execute(run_id, *active);
     } catch (const std::exception& e) {
-      // The store failed (disk full, I/O error): record the run as failed if the store lets us;
-      // if even that fails, the run stays as stored and the next start recovers it.
+      // The store failed (disk full, I/O error, a refused write): record the run as failed,
+      // whether it had started or not, if the store lets us; if even that fails, the run stays
+      // as stored and the next start recovers it.
       std::fprintf(stderr, "nonholo: run %lld: %s\n", static_cast<long long>(run_id), e.what());
       try {
         FinishedRun end;
@@ -250,7 +258,7 @@ void RunService::WorkerLoop() {
         end.finished_ms = NowMs();
         end.error_reason = "internal";
         end.error_message = "the run's results could not be stored";
-        store_.FinishRun(run_id, end);
+        if (!store_.FinishRun(run_id, end)) store_.FailQueued(run_id, end.finished_ms);
       } catch (const std::exception& again) {
         std::fprintf(stderr, "nonholo: run %lld: %s\n", static_cast<long long>(run_id),
                      again.what());

@@ -66,6 +66,14 @@ enum class CancelOutcome {
   kPending,    ///< cancellation was requested but the run has not stopped within the wait
 };
 
+/// How WaitForRuns ended.
+enum class WaitOutcome {
+  kEnded,     ///< every run has ended (or no longer exists)
+  kTimedOut,  ///< the timeout passed first
+  kStopping,  ///< the service is shutting down: none of the runs is running any more (each has
+              ///< ended, interrupted ones included, or stays queued for the next start)
+};
+
 /// Start-up summary, for the log.
 struct StartReport {
   RecoveryReport recovery;
@@ -94,7 +102,9 @@ class RunService {
   std::vector<ScenarioIssue> CheckLimits(const Scenario& scenario) const;
 
   /// Stores a job for a valid scenario (see Validate) and queues one run per controller.
-  /// `idempotency_key` may be empty.
+  /// `idempotency_key` may be empty. A key used before is looked up first: a retry of an
+  /// accepted job gets that job back (or the conflict) whatever the limits, the queue or a
+  /// shutdown would say now.
   SubmitOutcome Submit(const Scenario& scenario, const std::string& idempotency_key);
 
   /// Fraction of simulated time done for a running run; empty for any other run.
@@ -106,9 +116,10 @@ class RunService {
   /// Deletes a run and its data, stopping it first if it runs. False if there is no such run.
   bool Delete(std::int64_t run_id);
 
-  /// Waits until none of the runs is queued or running, the timeout passes or the service
-  /// stops. True if all have ended (or no longer exist).
-  bool WaitForRuns(const std::vector<std::int64_t>& run_ids, std::chrono::milliseconds timeout);
+  /// Waits until none of the runs is queued or running, or the timeout passes, or the service
+  /// stops and none of them is running any more (the store then holds each one's last state).
+  WaitOutcome WaitForRuns(const std::vector<std::int64_t>& run_ids,
+                          std::chrono::milliseconds timeout);
 
   /// Number of worker threads.
   int workers() const { return options_.workers; }

@@ -364,6 +364,26 @@ RunRecord ReadRunRow(const Statement& s) {
   return r;
 }
 
+/// The job an idempotency key names: replayed when its scenario is `scenario_json`, else a
+/// conflict; nothing when the key is new.
+std::optional<CreateJobOutcome> LookUpKey(Connection& c, const std::string& key,
+                                          const std::string& scenario_json) {
+  Statement s = c.Prepare("SELECT id, scenario FROM jobs WHERE idempotency_key = ?");
+  s.Bind(1, key);
+  if (!s.Step()) return std::nullopt;
+  CreateJobOutcome out;
+  out.job_id = s.Int(0);
+  if (s.Text(1) != scenario_json) {
+    out.kind = CreateJobOutcome::Kind::kKeyConflict;
+    return out;
+  }
+  out.kind = CreateJobOutcome::Kind::kReplayed;
+  Statement runs = c.Prepare("SELECT id FROM runs WHERE job_id = ? ORDER BY id");
+  runs.Bind(1, out.job_id);
+  while (runs.Step()) out.run_ids.push_back(runs.Int(0));
+  return out;
+}
+
 void DeleteSeries(Connection& c, std::int64_t run_id) {
   c.Prepare("DELETE FROM series_chunks WHERE run_id = ?").Bind(1, run_id).Run();
   c.Prepare("DELETE FROM series_columns WHERE run_id = ?").Bind(1, run_id).Run();
@@ -456,23 +476,13 @@ CreateJobOutcome Store::CreateJob(const NewJob& job, std::int64_t now_ms) {
   std::lock_guard lock(write_mutex_);
   Connection& w = *writer_;
   WriteTransaction tx(w);
-  CreateJobOutcome out;
   if (!job.idempotency_key.empty()) {
-    Statement s = w.Prepare("SELECT id, scenario FROM jobs WHERE idempotency_key = ?");
-    s.Bind(1, job.idempotency_key);
-    if (s.Step()) {
-      out.job_id = s.Int(0);
-      if (s.Text(1) != job.scenario_json) {
-        out.kind = CreateJobOutcome::Kind::kKeyConflict;
-        return out;
-      }
-      out.kind = CreateJobOutcome::Kind::kReplayed;
-      Statement runs = w.Prepare("SELECT id FROM runs WHERE job_id = ? ORDER BY id");
-      runs.Bind(1, out.job_id);
-      while (runs.Step()) out.run_ids.push_back(runs.Int(0));
-      return out;
+    if (std::optional<CreateJobOutcome> found =
+            LookUpKey(w, job.idempotency_key, job.scenario_json)) {
+      return *found;
     }
   }
+  CreateJobOutcome out;
   {
     Statement s = w.Prepare(
         "INSERT INTO jobs (name, scenario, idempotency_key, created_ms) VALUES (?, ?, ?, ?) "
@@ -495,6 +505,13 @@ CreateJobOutcome Store::CreateJob(const NewJob& job, std::int64_t now_ms) {
   tx.Commit();
   out.kind = CreateJobOutcome::Kind::kCreated;
   return out;
+}
+
+std::optional<CreateJobOutcome> Store::FindIdempotent(const std::string& key,
+                                                      const std::string& scenario_json) {
+  Lease c = Reader();
+  ReadTransaction tx(*c);
+  return LookUpKey(*c, key, scenario_json);
 }
 
 std::optional<JobRecord> Store::GetJob(std::int64_t id) {
@@ -663,6 +680,14 @@ bool Store::CancelQueued(std::int64_t run_id, std::int64_t now_ms) {
       "UPDATE runs SET state = 'cancelled', finished_ms = ?, t_reached = 0, "
       "error_reason = 'cancelled', error_message = 'cancelled before it started' "
       "WHERE id = ? AND state = 'queued' RETURNING id",
+      run_id, now_ms);
+}
+
+bool Store::FailQueued(std::int64_t run_id, std::int64_t now_ms) {
+  return UpdateQueuedRun(
+      "UPDATE runs SET state = 'failed', finished_ms = ?, t_reached = 0, "
+      "error_reason = 'internal', error_message = 'the run could not be started: the database "
+      "refused to record its start' WHERE id = ? AND state = 'queued' RETURNING id",
       run_id, now_ms);
 }
 

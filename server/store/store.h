@@ -155,6 +155,10 @@ class Store {
 
   /// Creates a job with its runs (all queued) in one transaction, honouring the idempotency key.
   CreateJobOutcome CreateJob(const NewJob& job, std::int64_t now_ms);
+  /// What CreateJob would answer for an idempotency key used before: kReplayed (the same
+  /// scenario) or kKeyConflict; nothing for a new key. Writes nothing.
+  std::optional<CreateJobOutcome> FindIdempotent(const std::string& key,
+                                                 const std::string& scenario_json);
   /// The job, or nothing.
   std::optional<JobRecord> GetJob(std::int64_t id);
   /// The run, or nothing.
@@ -173,6 +177,9 @@ class Store {
   bool FinishRun(std::int64_t run_id, const FinishedRun& end);
   /// queued -> cancelled. False if the run is not queued.
   bool CancelQueued(std::int64_t run_id, std::int64_t now_ms);
+  /// queued -> failed ("internal": the run could not be started). False if the run is not
+  /// queued.
+  bool FailQueued(std::int64_t run_id, std::int64_t now_ms);
   /// Deletes the run and its series (and its job when it was the job's last run). False if
   /// there is no such run.
   bool DeleteRun(std::int64_t run_id);

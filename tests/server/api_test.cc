@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
@@ -611,10 +612,65 @@ TEST(ApiLimits, AFullQueueAnswers429) {
   TestServer server(dir.path() / "q.db", {}, service);
   httplib::Client c = server.Client();
   const json first = json::parse(c.Post("/api/runs", Paper(600, 0), "application/json")->body);
-  const httplib::Result full = c.Post("/api/runs", Paper(1), "application/json");
+  for (int i = 0; i < 2000 && server.store().CountStates().running == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const httplib::Headers key = {{"Idempotency-Key", "queued-1"}};
+  const httplib::Result queued = c.Post("/api/runs", key, Paper(1, 1), "application/json");
+  ASSERT_EQ(queued->status, 202) << queued->body;
+  const httplib::Result full = c.Post("/api/runs", Paper(1, 1), "application/json");
   ExpectProblem(full, 429, "queue-full");
   EXPECT_FALSE(full->get_header_value("Retry-After").empty());
+  // A retry of the accepted job is answered from the store, full queue or not.
+  const httplib::Result retry = c.Post("/api/runs", key, Paper(1, 1), "application/json");
+  ASSERT_EQ(retry->status, 202) << retry->body;
+  EXPECT_EQ(retry->get_header_value("Idempotent-Replayed"), "true");
+  EXPECT_EQ(Body(retry)["id"], Body(queued)["id"]);
+  // A job with more runs than the queue can ever hold is not a matter of retrying later.
+  const httplib::Result crowd = c.Post("/api/runs", Paper(1), "application/json");
+  ExpectProblem(crowd, 422, "limit-exceeded");
+  EXPECT_FALSE(crowd->has_header("Retry-After"));
+  EXPECT_EQ(Body(crowd)["errors"][0]["pointer"], "/controllers");
   c.Post(("/api/runs/" + std::to_string(first["run_ids"][0].get<int>()) + "/cancel").c_str());
+}
+
+/// POSTs `scenario` with ?wait=true, waits until a run is running, shuts the service down (what
+/// SIGTERM does first) and returns the answer to the POST.
+httplib::Result WaitThroughAShutdown(TestServer& server, const std::string& scenario) {
+  std::future<httplib::Result> answer = std::async(std::launch::async, [&] {
+    httplib::Client c = server.Client();
+    c.set_read_timeout(120);
+    return c.Post("/api/runs?wait=true", scenario, "application/json");
+  });
+  for (int i = 0; i < 2000 && server.store().CountStates().running == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  server.service().Shutdown();
+  return answer.get();
+}
+
+TEST(ApiLimits, ASigtermDuringAWaitAnswersWhatTheDatabaseRecords) {
+  TempDir dir;
+  ServiceOptions service;
+  service.workers = 1;
+  {  // Two runs, one at a time: the first is running and the second queued when it stops.
+    TestServer server(dir.path() / "two.db", {}, service);
+    const httplib::Result both = WaitThroughAShutdown(server, Paper(600));
+    ExpectProblem(both, 503, "unavailable");
+    EXPECT_EQ(both->get_header_value("Location"), "/api/jobs/1");
+    EXPECT_FALSE(both->get_header_value("Retry-After").empty());
+    EXPECT_EQ(server.store().GetRun(1)->state, RunState::kInterrupted);
+    EXPECT_EQ(server.store().GetRun(2)->state, RunState::kQueued);
+  }
+  {  // A job whose every run has ended, interrupted or not, gets its final statuses.
+    TestServer server(dir.path() / "one.db", {}, service);
+    const httplib::Result single = WaitThroughAShutdown(server, Paper(600, 0));
+    ASSERT_TRUE(single);
+    ASSERT_EQ(single->status, 200) << single->body;
+    EXPECT_EQ(Body(single)["runs"][0]["status"], "interrupted");
+    EXPECT_EQ(server.store().GetRun(1)->state, RunState::kInterrupted);
+  }
 }
 
 TEST(ApiLimits, OnlyAQuarterOfTheHttpThreadsWaitForRuns) {
@@ -729,7 +785,7 @@ TEST(ApiLoad, TwoHundredPostsFromEightClientsAllComplete) {
   }
   for (std::thread& t : clients) t.join();
   EXPECT_EQ(accepted, 200);
-  ASSERT_TRUE(server.service().WaitForRuns(run_ids, std::chrono::minutes(5)));
+  ASSERT_EQ(server.service().WaitForRuns(run_ids, std::chrono::minutes(5)), WaitOutcome::kEnded);
   RunQuery q;
   q.limit = 1000;
   q.states = {RunState::kSucceeded};

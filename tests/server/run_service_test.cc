@@ -2,6 +2,7 @@
 #include "server/jobs/run_service.h"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <chrono>
 #include <nlohmann/json.hpp>
@@ -52,7 +53,7 @@ TEST_F(RunServiceTest, RunsOneRunPerControllerAndStoresEverything) {
   const SubmitOutcome out = service.Submit(Paper(0.5), "");
   ASSERT_EQ(out.kind, SubmitOutcome::Kind::kAccepted);
   ASSERT_EQ(out.run_ids.size(), 2u);
-  ASSERT_TRUE(service.WaitForRuns(out.run_ids, std::chrono::minutes(2)));
+  ASSERT_EQ(service.WaitForRuns(out.run_ids, std::chrono::minutes(2)), WaitOutcome::kEnded);
   for (std::int64_t id : out.run_ids) {
     const RunRecord run = *store.GetRun(id);
     EXPECT_EQ(run.state, RunState::kSucceeded);
@@ -125,7 +126,7 @@ TEST_F(RunServiceTest, DeletingARunningRunStopsItAndRemovesIt) {
   EXPECT_FALSE(service.Delete(long_job.run_ids[0]));
   // The worker is free again.
   const SubmitOutcome next = service.Submit(Paper(0.2, {1}), "");
-  ASSERT_TRUE(service.WaitForRuns(next.run_ids, std::chrono::minutes(1)));
+  ASSERT_EQ(service.WaitForRuns(next.run_ids, std::chrono::minutes(1)), WaitOutcome::kEnded);
   EXPECT_EQ(store.GetRun(next.run_ids[0])->state, RunState::kSucceeded);
   EXPECT_FALSE(store.GetRun(long_job.run_ids[0]));
 }
@@ -151,7 +152,7 @@ TEST_F(RunServiceTest, ShutdownInterruptsRunningRunsAndARestartResumesQueuedOnes
   RunService service(store, {});
   const StartReport report = service.Start();
   EXPECT_EQ(report.queued, 1u);
-  ASSERT_TRUE(service.WaitForRuns({queued}, std::chrono::minutes(1)));
+  ASSERT_EQ(service.WaitForRuns({queued}, std::chrono::minutes(1)), WaitOutcome::kEnded);
   EXPECT_EQ(store.GetRun(queued)->state, RunState::kSucceeded);
   EXPECT_EQ(store.GetRun(running)->state, RunState::kInterrupted);
 }
@@ -168,7 +169,7 @@ TEST_F(RunServiceTest, RunsLeftRunningByACrashAreRerun) {
   RunService service(store, {});
   const StartReport report = service.Start();
   EXPECT_EQ(report.recovery.requeued, std::vector<std::int64_t>{id});
-  ASSERT_TRUE(service.WaitForRuns({id}, std::chrono::minutes(1)));
+  ASSERT_EQ(service.WaitForRuns({id}, std::chrono::minutes(1)), WaitOutcome::kEnded);
   EXPECT_EQ(store.GetRun(id)->state, RunState::kSucceeded);
   EXPECT_EQ(store.GetRun(id)->attempts, 2);
 }
@@ -182,7 +183,7 @@ TEST_F(RunServiceTest, RefusesWorkBeyondTheLimitsWithTheLimitInTheMessage) {
   options.limits.max_queue = 1;
   RunService service(store, options);
   service.Start();
-  const SubmitOutcome too_long = service.Submit(Paper(150), "");
+  const SubmitOutcome too_long = service.Submit(Paper(150, {0}), "");
   ASSERT_EQ(too_long.kind, SubmitOutcome::Kind::kOverLimit);
   EXPECT_EQ(too_long.issues[0].pointer, "/simulation/duration");
   EXPECT_NE(too_long.issues[0].message.find("100"), std::string::npos);
@@ -190,13 +191,100 @@ TEST_F(RunServiceTest, RefusesWorkBeyondTheLimitsWithTheLimitInTheMessage) {
   EXPECT_EQ(too_long.issues[1].pointer, "/simulation/record_rate");
   EXPECT_NE(too_long.issues[1].message.find("50000"), std::string::npos);
 
+  // Two controllers are two runs: more than a queue of one can ever hold.
+  const SubmitOutcome crowd = service.Submit(Paper(1), "");
+  ASSERT_EQ(crowd.kind, SubmitOutcome::Kind::kOverLimit);
+  ASSERT_EQ(crowd.issues.size(), 1u);
+  EXPECT_EQ(crowd.issues[0].pointer, "/controllers");
+  EXPECT_NE(crowd.issues[0].message.find("more than the 1 "), std::string::npos);
+
   const SubmitOutcome first = service.Submit(Paper(40, {0}), "");
   WaitUntilRunning(service, first.run_ids[0]);
-  const SubmitOutcome full = service.Submit(Paper(1), "");  // 2 runs, room for 1
+  const SubmitOutcome second = service.Submit(Paper(1, {1}), "");  // queued behind it
+  ASSERT_EQ(second.kind, SubmitOutcome::Kind::kAccepted);
+  const SubmitOutcome full = service.Submit(Paper(1, {1}), "");
   ASSERT_EQ(full.kind, SubmitOutcome::Kind::kQueueFull);
   EXPECT_NE(full.message.find("at most 1 "), std::string::npos);
-  EXPECT_EQ(store.CountStates().total, 1);  // nothing stored
+  EXPECT_EQ(store.CountStates().total, 2);  // nothing stored
   service.Cancel(first.run_ids[0], std::chrono::seconds(5));
+}
+
+TEST_F(RunServiceTest, LimitsArePrintedExactly) {
+  Store store(db_);
+  RunService service(store, {});
+  Scenario s = Paper(1);
+  s.simulation.max_rhs_evals = 500000001;
+  const std::vector<ScenarioIssue> issues = service.CheckLimits(s);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].message,
+            "a budget of 500000001 right-hand-side evaluations exceeds the limit of 5e+08");
+}
+
+TEST_F(RunServiceTest, ARetryIsReplayedEvenWhenTheQueueIsFullOrTheServiceStops) {
+  Store store(db_);
+  ServiceOptions options;
+  options.workers = 1;
+  options.limits.max_queue = 1;
+  RunService service(store, options);
+  service.Start();
+  const SubmitOutcome first = service.Submit(Paper(40, {0}), "first");
+  WaitUntilRunning(service, first.run_ids[0]);
+  const SubmitOutcome second = service.Submit(Paper(1, {1}), "second");  // fills the queue
+  ASSERT_EQ(service.Submit(Paper(1, {0}), "").kind, SubmitOutcome::Kind::kQueueFull);
+  const SubmitOutcome retry = service.Submit(Paper(1, {1}), "second");
+  EXPECT_EQ(retry.kind, SubmitOutcome::Kind::kReplayed);
+  EXPECT_EQ(retry.run_ids, second.run_ids);
+  EXPECT_EQ(service.Submit(Paper(2, {1}), "second").kind, SubmitOutcome::Kind::kKeyConflict);
+  service.Shutdown();
+  const SubmitOutcome late = service.Submit(Paper(40, {0}), "first");
+  EXPECT_EQ(late.kind, SubmitOutcome::Kind::kReplayed);
+  EXPECT_EQ(late.job_id, first.job_id);
+  EXPECT_EQ(service.Submit(Paper(1, {0}), "third").kind, SubmitOutcome::Kind::kStopping);
+  EXPECT_EQ(store.CountStates().total, 2);
+}
+
+TEST_F(RunServiceTest, AWaitThatAShutdownEndsReportsWhatTheStoreRecords) {
+  Store store(db_);
+  ServiceOptions options;
+  options.workers = 1;
+  RunService service(store, options);
+  service.Start();
+  const SubmitOutcome job = service.Submit(Paper(600), "");  // one runs, one waits
+  WaitUntilRunning(service, job.run_ids[0]);
+  WaitOutcome waited = WaitOutcome::kEnded;
+  std::thread waiter([&] { waited = service.WaitForRuns(job.run_ids, std::chrono::minutes(5)); });
+  std::this_thread::sleep_for(milliseconds(50));
+  service.Shutdown();
+  waiter.join();
+  EXPECT_EQ(waited, WaitOutcome::kStopping);
+  EXPECT_EQ(store.GetRun(job.run_ids[0])->state, RunState::kInterrupted);
+  EXPECT_EQ(store.GetRun(job.run_ids[1])->state, RunState::kQueued);
+  // Once stopped, a wait returns at once, whatever the runs.
+  EXPECT_EQ(service.WaitForRuns(job.run_ids, std::chrono::minutes(5)), WaitOutcome::kStopping);
+}
+
+TEST_F(RunServiceTest, ARunWhoseStartCannotBeRecordedEndsFailedNotQueuedForever) {
+  {  // The database refuses to record any run as running.
+    Store store(db_);
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(db_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "CREATE TRIGGER refuse_start BEFORE UPDATE OF state ON runs "
+                           "WHEN NEW.state = 'running' BEGIN SELECT RAISE(ABORT, 'refused'); END",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  Store store(db_);
+  RunService service(store, {});
+  service.Start();
+  const SubmitOutcome job = service.Submit(Paper(0.2, {1}), "");
+  ASSERT_EQ(service.WaitForRuns(job.run_ids, std::chrono::minutes(1)), WaitOutcome::kEnded);
+  const RunRecord run = *store.GetRun(job.run_ids[0]);
+  EXPECT_EQ(run.state, RunState::kFailed);
+  EXPECT_EQ(run.error_reason, "internal");
+  EXPECT_NE(run.error_message.find("could not be started"), std::string::npos);
+  EXPECT_TRUE(run.finished_ms);
 }
 
 TEST_F(RunServiceTest, IdempotencyKeysReplayOrConflict) {
