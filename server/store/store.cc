@@ -1,6 +1,8 @@
 #include "server/store/store.h"
 
+#include <locale.h>
 #include <sqlite3.h>
+#include <wctype.h>
 
 #include <algorithm>
 #include <array>
@@ -84,10 +86,81 @@ class Statement {
   sqlite3_stmt* stmt_;
 };
 
+namespace {
+
+/// Simple case folding of UTF-8 text, one code point at a time: lower(upper(c)) in the C.UTF-8
+/// locale ("Ä" -> "ä", "ς" and "Σ" -> "σ", "ſ" -> "s"), so that names compare case-insensitively
+/// in any script; no folding to several characters ("ß" stays "ß"). Bytes that are not UTF-8 are
+/// kept as they are.
+std::string FoldCase(std::string_view text) {
+  static const locale_t utf8 = newlocale(LC_CTYPE_MASK, "C.UTF-8", static_cast<locale_t>(nullptr));
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size();) {
+    const auto lead = static_cast<unsigned char>(text[i]);
+    const std::size_t n = lead < 0x80                    ? 1
+                          : lead >= 0xC2 && lead <= 0xDF ? 2
+                          : lead >= 0xE0 && lead <= 0xEF ? 3
+                          : lead >= 0xF0 && lead <= 0xF4 ? 4
+                                                         : 0;
+    bool valid = n > 0 && i + n <= text.size();
+    char32_t c = n == 1 ? lead : n == 2 ? lead & 0x1F : n == 3 ? lead & 0x0F : lead & 0x07;
+    for (std::size_t k = 1; valid && k < n; ++k) {
+      const auto next = static_cast<unsigned char>(text[i + k]);
+      valid = (next & 0xC0) == 0x80;
+      c = (c << 6) | (next & 0x3F);
+    }
+    if (!valid) {
+      out += text[i++];
+      continue;
+    }
+    i += n;
+    if (utf8) c = static_cast<char32_t>(towlower_l(towupper_l(static_cast<wint_t>(c), utf8), utf8));
+    if (c < 0x80) {
+      out += static_cast<char>(c < 'A' || c > 'Z' ? c : c + ('a' - 'A'));
+    } else if (c < 0x800) {
+      out += static_cast<char>(0xC0 | (c >> 6));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    } else if (c < 0x10000) {
+      out += static_cast<char>(0xE0 | (c >> 12));
+      out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    } else {
+      out += static_cast<char>(0xF0 | (c >> 18));
+      out += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
+      out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    }
+  }
+  return out;
+}
+
+/// The SQL function nonholo_fold(text): FoldCase.
+void FoldFunction(sqlite3_context* context, int, sqlite3_value** args) {
+  const auto* text = reinterpret_cast<const char*>(sqlite3_value_text(args[0]));
+  if (!text) return sqlite3_result_null(context);
+  try {
+    const std::string folded =
+        FoldCase(std::string_view(text, static_cast<std::size_t>(sqlite3_value_bytes(args[0]))));
+    sqlite3_result_text(context, folded.data(), static_cast<int>(folded.size()), SQLITE_TRANSIENT);
+  } catch (const std::bad_alloc&) {
+    sqlite3_result_error_nomem(context);
+  }
+}
+
+}  // namespace
+
+/// What a connection is for.
+enum class Role {
+  kWriter,        ///< the one writer
+  kReader,        ///< a reader of rows, one per concurrent request
+  kSeriesReader,  ///< the one reader of series chunks
+};
+
 /// One SQLite connection with its cache of prepared statements. Used by one thread at a time.
 class Connection {
  public:
-  Connection(const std::string& path, bool reader) {
+  Connection(const std::string& path, Role role) {
     const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
     if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
       const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
@@ -95,15 +168,24 @@ class Connection {
       throw StoreError("cannot open database " + path + ": " + message);
     }
     sqlite3_extended_result_codes(db_, 1);
+    sqlite3_create_function_v2(db_, "nonholo_fold", 1,
+                               SQLITE_UTF8 | SQLITE_DETERMINISTIC | SQLITE_INNOCUOUS, nullptr,
+                               &FoldFunction, nullptr, nullptr, nullptr);
     Exec("PRAGMA busy_timeout = 10000");
     Exec("PRAGMA foreign_keys = ON");
     Exec("PRAGMA synchronous = FULL");
-    if (reader) {
-      Exec("PRAGMA query_only = ON");
-      // Series chunks are read in bulk: map the file instead of one pread per page.
+    if (role == Role::kWriter) return;
+    Exec("PRAGMA query_only = ON");
+    if (role == Role::kSeriesReader) {
+      // Chunks are read page by page: a map of the file saves a system call per page (tens of
+      // microseconds each on a virtual machine). One connection maps it, so that the mapped
+      // pages count once in the resident set (they are the kernel's page cache, reclaimable).
       Exec("PRAGMA mmap_size = 1073741824");
-      Exec("PRAGMA cache_size = -16384");
+    } else {
+      Exec("PRAGMA mmap_size = 0");
     }
+    // Decoded chunks are cached above SQLite: its page cache only needs the b-tree's inner pages.
+    Exec("PRAGMA cache_size = -2048");
   }
   ~Connection() {
     for (auto& [sql, stmt] : cache_) sqlite3_finalize(stmt);
@@ -282,6 +364,26 @@ RunRecord ReadRunRow(const Statement& s) {
   return r;
 }
 
+/// The job an idempotency key names: replayed when its scenario is `scenario_json`, else a
+/// conflict; nothing when the key is new.
+std::optional<CreateJobOutcome> LookUpKey(Connection& c, const std::string& key,
+                                          const std::string& scenario_json) {
+  Statement s = c.Prepare("SELECT id, scenario FROM jobs WHERE idempotency_key = ?");
+  s.Bind(1, key);
+  if (!s.Step()) return std::nullopt;
+  CreateJobOutcome out;
+  out.job_id = s.Int(0);
+  if (s.Text(1) != scenario_json) {
+    out.kind = CreateJobOutcome::Kind::kKeyConflict;
+    return out;
+  }
+  out.kind = CreateJobOutcome::Kind::kReplayed;
+  Statement runs = c.Prepare("SELECT id FROM runs WHERE job_id = ? ORDER BY id");
+  runs.Bind(1, out.job_id);
+  while (runs.Step()) out.run_ids.push_back(runs.Int(0));
+  return out;
+}
+
 void DeleteSeries(Connection& c, std::int64_t run_id) {
   c.Prepare("DELETE FROM series_chunks WHERE run_id = ?").Bind(1, run_id).Run();
   c.Prepare("DELETE FROM series_columns WHERE run_id = ?").Bind(1, run_id).Run();
@@ -327,7 +429,7 @@ class Store::Lease {
 };
 
 Store::Store(const std::string& path) : path_(path) {
-  writer_ = std::make_unique<Connection>(path_, false);
+  writer_ = std::make_unique<Connection>(path_, Role::kWriter);
   Connection& w = *writer_;
   if (w.QueryText("PRAGMA journal_mode = WAL") != "wal") {
     throw StoreError("cannot switch database " + path_ + " to WAL mode");
@@ -349,7 +451,9 @@ Store::Store(const std::string& path) : path_(path) {
 
 Store::~Store() = default;
 
-std::unique_ptr<Connection> Store::Open() { return std::make_unique<Connection>(path_, true); }
+std::unique_ptr<Connection> Store::Open() {
+  return std::make_unique<Connection>(path_, Role::kReader);
+}
 
 Store::Lease Store::Reader() {
   {
@@ -372,23 +476,13 @@ CreateJobOutcome Store::CreateJob(const NewJob& job, std::int64_t now_ms) {
   std::lock_guard lock(write_mutex_);
   Connection& w = *writer_;
   WriteTransaction tx(w);
-  CreateJobOutcome out;
   if (!job.idempotency_key.empty()) {
-    Statement s = w.Prepare("SELECT id, scenario FROM jobs WHERE idempotency_key = ?");
-    s.Bind(1, job.idempotency_key);
-    if (s.Step()) {
-      out.job_id = s.Int(0);
-      if (s.Text(1) != job.scenario_json) {
-        out.kind = CreateJobOutcome::Kind::kKeyConflict;
-        return out;
-      }
-      out.kind = CreateJobOutcome::Kind::kReplayed;
-      Statement runs = w.Prepare("SELECT id FROM runs WHERE job_id = ? ORDER BY id");
-      runs.Bind(1, out.job_id);
-      while (runs.Step()) out.run_ids.push_back(runs.Int(0));
-      return out;
+    if (std::optional<CreateJobOutcome> found =
+            LookUpKey(w, job.idempotency_key, job.scenario_json)) {
+      return *found;
     }
   }
+  CreateJobOutcome out;
   {
     Statement s = w.Prepare(
         "INSERT INTO jobs (name, scenario, idempotency_key, created_ms) VALUES (?, ?, ?, ?) "
@@ -411,6 +505,13 @@ CreateJobOutcome Store::CreateJob(const NewJob& job, std::int64_t now_ms) {
   tx.Commit();
   out.kind = CreateJobOutcome::Kind::kCreated;
   return out;
+}
+
+std::optional<CreateJobOutcome> Store::FindIdempotent(const std::string& key,
+                                                      const std::string& scenario_json) {
+  Lease c = Reader();
+  ReadTransaction tx(*c);
+  return LookUpKey(*c, key, scenario_json);
 }
 
 std::optional<JobRecord> Store::GetJob(std::int64_t id) {
@@ -461,13 +562,13 @@ std::vector<RunRecord> Store::ListRuns(const RunQuery& query) {
     sql += ")";
   }
   if (!query.controller.empty()) sql += " AND controller = ?";
-  if (!query.name_contains.empty()) sql += " AND name LIKE ? ESCAPE '\\'";
+  if (!query.name_contains.empty()) sql += " AND nonholo_fold(name) LIKE ? ESCAPE '\\'";
   sql += " ORDER BY id DESC LIMIT ?";
 
   std::string pattern;
   if (!query.name_contains.empty()) {
     pattern = "%";
-    for (char ch : query.name_contains) {
+    for (char ch : FoldCase(query.name_contains)) {
       if (ch == '%' || ch == '_' || ch == '\\') pattern += '\\';
       pattern += ch;
     }
@@ -582,20 +683,16 @@ bool Store::CancelQueued(std::int64_t run_id, std::int64_t now_ms) {
       run_id, now_ms);
 }
 
+bool Store::FailQueued(std::int64_t run_id, std::int64_t now_ms) {
+  return UpdateQueuedRun(
+      "UPDATE runs SET state = 'failed', finished_ms = ?, t_reached = 0, "
+      "error_reason = 'internal', error_message = 'the run could not be started: the database "
+      "refused to record its start' WHERE id = ? AND state = 'queued' RETURNING id",
+      run_id, now_ms);
+}
+
 bool Store::DeleteRun(std::int64_t run_id) {
-  {
-    std::lock_guard lock(cache_mutex_);
-    for (auto it = cache_order_.begin(); it != cache_order_.end();) {
-      if (it->first != run_id) {
-        ++it;
-        continue;
-      }
-      auto entry = cache_.find(*it);
-      cache_bytes_ -= entry->second.column->size() * sizeof(double);
-      cache_.erase(entry);
-      it = cache_order_.erase(it);
-    }
-  }
+  chunks_.DropRun(run_id);
   std::lock_guard lock(write_mutex_);
   Connection& w = *writer_;
   WriteTransaction tx(w);
@@ -645,74 +742,34 @@ RecoveryReport Store::Recover(int max_attempts, std::int64_t now_ms) {
   return report;
 }
 
-std::vector<std::vector<double>> Store::ReadSeries(std::int64_t run_id,
-                                                   const std::vector<int>& columns,
-                                                   std::size_t row_begin, std::size_t row_end) {
-  std::vector<std::vector<double>> out(columns.size());
-  if (row_end <= row_begin) return out;
-  const std::size_t first_chunk = row_begin / kChunkRows;
-  const std::size_t last_chunk = (row_end - 1) / kChunkRows;
-  const std::size_t offset = row_begin - first_chunk * kChunkRows;
-  Lease c = Reader();
-  ReadTransaction tx(*c);
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    std::vector<double>& decoded = out[i];
-    decoded.reserve((last_chunk - first_chunk + 1) * kChunkRows);
-    Statement s = c->Prepare(
-        "SELECT format, data FROM series_chunks WHERE run_id = ? AND col = ? "
-        "AND chunk BETWEEN ? AND ? ORDER BY chunk");
-    s.Bind(1, run_id).Bind(2, columns[i]).Bind(3, static_cast<std::int64_t>(first_chunk));
-    s.Bind(4, static_cast<std::int64_t>(last_chunk));
-    while (s.Step()) {
+std::vector<Chunk> Store::ReadChunks(std::int64_t run_id, const std::vector<int>& columns,
+                                     std::size_t chunk, bool scan) {
+  std::vector<Chunk> out;
+  out.reserve(columns.size());
+  for (int column : columns) {
+    const auto load = [&](std::vector<double>& values) {
+      const std::string where = "run " + std::to_string(run_id) + ", column " +
+                                std::to_string(column) + ", chunk " + std::to_string(chunk);
+      int format = 0;
+      std::string blob;
+      {
+        std::lock_guard lock(series_mutex_);
+        if (!series_reader_)
+          series_reader_ = std::make_unique<Connection>(path_, Role::kSeriesReader);
+        Statement s = series_reader_->Prepare(
+            "SELECT format, data FROM series_chunks WHERE run_id = ? AND col = ? AND chunk = ?");
+        s.Bind(1, run_id).Bind(2, column).Bind(3, static_cast<std::int64_t>(chunk));
+        if (!s.Step()) throw StoreError(where + ": series chunk missing");
+        format = static_cast<int>(s.Int(0));
+        blob = s.Blob(1);
+      }
       try {
-        DecodeChunk(static_cast<int>(s.Int(0)), s.Blob(1), decoded);
+        DecodeChunk(format, blob, values);
       } catch (const std::runtime_error& e) {
-        throw StoreError("run " + std::to_string(run_id) + ": " + e.what());
+        throw StoreError(where + ": " + e.what());
       }
-    }
-    const std::size_t begin = std::min(offset, decoded.size());
-    const std::size_t end = std::min(offset + (row_end - row_begin), decoded.size());
-    decoded.resize(end);
-    decoded.erase(decoded.begin(), decoded.begin() + static_cast<std::ptrdiff_t>(begin));
-  }
-  return out;
-}
-
-std::vector<Store::Column> Store::ReadColumns(std::int64_t run_id, std::size_t rows,
-                                              const std::vector<int>& columns) {
-  std::vector<Column> out(columns.size());
-  std::vector<int> missing;
-  {
-    std::lock_guard lock(cache_mutex_);
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      auto it = cache_.find({run_id, columns[i]});
-      if (it == cache_.end()) {
-        missing.push_back(columns[i]);
-        continue;
-      }
-      cache_order_.splice(cache_order_.begin(), cache_order_, it->second.age);
-      out[i] = it->second.column;
-    }
-  }
-  if (missing.empty()) return out;
-  std::vector<std::vector<double>> read = ReadSeries(run_id, missing, 0, rows);
-  std::lock_guard lock(cache_mutex_);
-  for (std::size_t m = 0; m < missing.size(); ++m) {
-    auto column = std::make_shared<const std::vector<double>>(std::move(read[m]));
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      if (columns[i] == missing[m]) out[i] = column;
-    }
-    const ColumnKey key{run_id, missing[m]};
-    if (cache_.contains(key)) continue;
-    cache_order_.push_front(key);
-    cache_.emplace(key, CacheEntry{column, cache_order_.begin()});
-    cache_bytes_ += column->size() * sizeof(double);
-  }
-  while (cache_bytes_ > kColumnCacheBytes && !cache_order_.empty()) {
-    auto it = cache_.find(cache_order_.back());
-    cache_bytes_ -= it->second.column->size() * sizeof(double);
-    cache_.erase(it);
-    cache_order_.pop_back();
+    };
+    out.push_back(chunks_.Get({run_id, column, static_cast<std::int64_t>(chunk)}, load, scan));
   }
   return out;
 }
@@ -720,6 +777,42 @@ std::vector<Store::Column> Store::ReadColumns(std::int64_t run_id, std::size_t r
 std::string Store::IntegrityCheck() {
   Lease c = Reader();
   return c->QueryText("PRAGMA integrity_check");
+}
+
+// ---------------------------------------------------------------------------------------------
+// SeriesCursor
+
+SeriesCursor::SeriesCursor(Store& store, std::int64_t run_id, std::vector<int> columns,
+                           std::size_t begin, std::size_t end, bool scan)
+    : store_(store),
+      run_id_(run_id),
+      columns_(std::move(columns)),
+      next_(begin),
+      end_(end),
+      scan_(scan),
+      block_(columns_.size()) {}
+
+bool SeriesCursor::Next() {
+  if (next_ >= end_) return false;
+  const std::size_t chunk = next_ / kChunkRows;
+  const std::size_t first = chunk * kChunkRows;
+  const std::size_t lo = next_ - first;
+  const std::size_t hi = std::min(end_ - first, kChunkRows);
+  chunks_.clear();  // one block at a time
+  chunks_ = store_.ReadChunks(run_id_, columns_, chunk, scan_);
+  for (std::size_t i = 0; i < chunks_.size(); ++i) {
+    const std::vector<double>& values = *chunks_[i];
+    if (values.size() < hi) {
+      throw StoreError("run " + std::to_string(run_id_) + ", column " +
+                       std::to_string(columns_[i]) + ", chunk " + std::to_string(chunk) + ": " +
+                       std::to_string(values.size()) + " rows stored, " + std::to_string(hi) +
+                       " recorded");
+    }
+    block_[i] = std::span<const double>(values.data() + lo, hi - lo);
+  }
+  row_ = next_;
+  next_ = first + hi;
+  return true;
 }
 
 }  // namespace nonholo

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
@@ -262,6 +263,38 @@ TEST_F(ApiTest, SubmitWaitReadSeriesAndCsv) {
   EXPECT_TRUE(csv->get_header_value("Content-Type").starts_with("text/csv"));
   EXPECT_TRUE(csv->body.starts_with("t,q.x,q.y,q.phi,"));
   EXPECT_EQ(std::count(csv->body.begin(), csv->body.end(), '\n'), 1002);  // header + rows
+  // Streamed, and still revalidated: the tag names the rows, not a body held in memory.
+  EXPECT_EQ(csv->get_header_value("Transfer-Encoding"), "chunked");
+  const std::string csv_etag = csv->get_header_value("ETag");
+  ASSERT_FALSE(csv_etag.empty());
+  EXPECT_EQ(client_.Get((base + "?format=csv").c_str(), {{"If-None-Match", csv_etag}})->status,
+            304);
+  EXPECT_NE(client_.Get((base + "?format=csv&t0=0.5").c_str())->get_header_value("ETag"), csv_etag);
+  const httplib::Result head = client_.Head((base + "?format=csv").c_str());
+  EXPECT_EQ(head->status, 200);
+  EXPECT_TRUE(head->body.empty());
+
+  // max_points bounds the rows exactly, whatever the number of channels.
+  for (const char* max_points : {"2", "10", "57", "100"}) {
+    const json few = Body(client_.Get((base + "?max_points=" + max_points).c_str()));
+    EXPECT_LE(few["rows"].get<int>(), std::stoi(max_points)) << max_points;
+    EXPECT_DOUBLE_EQ(few["data"][0].front().get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(few["data"][0].back().get<double>(), 1.0);
+  }
+  // The window is echoed as asked, also where the run has no rows.
+  const json past = Body(client_.Get((base + "?t0=5&t1=6").c_str()));
+  EXPECT_EQ(past["t0"], 5.0);
+  EXPECT_EQ(past["t1"], 6.0);
+  EXPECT_EQ(past["window_rows"], 0);
+  EXPECT_EQ(past["rows"], 0);
+  EXPECT_EQ(past["data"][0], json::array());
+  const json whole = Body(client_.Get(base.c_str()));
+  EXPECT_EQ(whole["t0"], 0.0);
+  EXPECT_EQ(whole["t1"], 1.0);  // the last recorded time
+  EXPECT_EQ(Body(client_.Get((base + "?t0=-1&t1=0.5").c_str()))["t0"], -1.0);
+  const httplib::Result empty_csv = client_.Get((base + "?format=csv&t0=5&channels=tau").c_str());
+  ASSERT_EQ(empty_csv->status, 200);
+  EXPECT_EQ(empty_csv->body, "t,tau.r,tau.l\n");
 
   ExpectProblem(client_.Get((base + "?channels=e_q,bogus").c_str()), 400, "invalid-parameter");
   EXPECT_EQ(Body(client_.Get((base + "?channels=bogus").c_str()))["errors"][0]["parameter"],
@@ -356,6 +389,23 @@ TEST_F(ApiTest, BadScenariosAreRefusedWithPointersAndNothingIsStored) {
   for (const json& e : budget_problem["errors"]) over.insert(e["pointer"]);
   EXPECT_TRUE(over.contains("/simulation/wall_time_limit"));
   EXPECT_TRUE(over.contains("/simulation/max_rhs_evals"));
+  // A server limit comes with the scenario's other errors, in one answer.
+  json both = json::parse(Paper(700));
+  both["plant"]["m"] = -1;
+  both["name"] = std::string(500000, 'n');
+  const httplib::Result all_at_once = Post("/api/runs", both.dump());
+  ExpectProblem(all_at_once, 422, "invalid-scenario");
+  std::set<std::string> named;
+  const json all_problem = Body(all_at_once);
+  for (const json& e : all_problem["errors"]) named.insert(e["pointer"]);
+  EXPECT_EQ(named, std::set<std::string>({"/plant/m", "/simulation/duration", "/name"}));
+  // A number that reads as 0 is named with its text.
+  const httplib::Result tiny =
+      Post("/api/runs", R"({"plant":{"type":"wmr","m":1e-400},"reference":{"type":"circle"},)"
+                        R"("controllers":[{"type":"single_stage"}]})");
+  ExpectProblem(tiny, 400, "malformed-json");
+  EXPECT_EQ(Body(tiny)["errors"][0]["pointer"], "/plant/m");
+  EXPECT_NE(Body(tiny)["detail"].get<std::string>().find("1e-400"), std::string::npos);
   json crowd = json::parse(Paper(1.0));
   crowd["controllers"] = json::array();
   for (int i = 0; i < 17; ++i) crowd["controllers"].push_back({{"type", "single_stage"}});
@@ -412,6 +462,11 @@ TEST_F(ApiTest, TransportErrors) {
                                            "Content-Type: application/json\r\n\r\n{}")),
             411);
   EXPECT_EQ(RawStatus(RawRequest(port, "GARBAGE\r\n\r\n")), 400);
+  // A request target over the library's 8192 bytes: 414, as a problem document.
+  const std::string long_target = RawRequest(
+      port, "GET /api/runs?q=" + std::string(9000, 'a') + " HTTP/1.1\r\n" + host + "\r\n");
+  EXPECT_EQ(RawStatus(long_target), 414);
+  EXPECT_NE(long_target.find("urn:nonholo:problem:uri-too-long"), std::string::npos);
   EXPECT_EQ(RawStatus(RawRequest(
                 port, "GET /api/health HTTP/1.1\r\n" + host + "Content-Length: x\r\n\r\n")),
             400);
@@ -445,6 +500,7 @@ TEST_F(ApiTest, ListingPaginatesNewestFirstAndFilters) {
   EXPECT_EQ(ids, std::vector<int>({6, 5, 4, 3, 2, 1}));
   EXPECT_EQ(Body(client_.Get("/api/runs?controller=double_stage"))["runs"].size(), 3u);
   EXPECT_EQ(Body(client_.Get("/api/runs?q=special"))["runs"].size(), 2u);
+  EXPECT_EQ(Body(client_.Get("/api/runs?q=SPECIAL_R"))["runs"].size(), 2u);
   EXPECT_EQ(Body(client_.Get("/api/runs?status=succeeded,failed"))["runs"].size(), 6u);
   EXPECT_EQ(Body(client_.Get("/api/runs?status=queued"))["runs"].size(), 0u);
   ExpectProblem(client_.Get("/api/runs?limit=0"), 400, "invalid-parameter");
@@ -523,10 +579,18 @@ TEST(ApiSecurity, ATokenGuardsEveryMutatingRequest) {
       c.Post("/api/runs", {{"Authorization", "Bearer wrong"}}, Paper(0.2), "application/json"), 401,
       "unauthorized");
   ExpectProblem(c.Delete("/api/runs/1"), 401, "unauthorized");
-  EXPECT_EQ(
-      c.Post("/api/runs", {{"Authorization", "Bearer s3cret"}}, Paper(0.2), "application/json")
-          ->status,
-      202);
+  // The scheme's name is case-insensitive (RFC 9110 11.1); the token is not.
+  for (const char* auth : {"Bearer s3cret", "bearer s3cret", "BEARER  s3cret"}) {
+    EXPECT_EQ(
+        c.Post("/api/runs", {{"Authorization", auth}}, Paper(0.2), "application/json")->status, 202)
+        << auth;
+  }
+  ExpectProblem(
+      c.Post("/api/runs", {{"Authorization", "Bearer S3CRET"}}, Paper(0.2), "application/json"),
+      401, "unauthorized");
+  ExpectProblem(
+      c.Post("/api/runs", {{"Authorization", "Basic s3cret"}}, Paper(0.2), "application/json"), 401,
+      "unauthorized");
   EXPECT_EQ(c.Get("/api/runs")->status, 200);  // reading needs no token
 }
 
@@ -548,10 +612,65 @@ TEST(ApiLimits, AFullQueueAnswers429) {
   TestServer server(dir.path() / "q.db", {}, service);
   httplib::Client c = server.Client();
   const json first = json::parse(c.Post("/api/runs", Paper(600, 0), "application/json")->body);
-  const httplib::Result full = c.Post("/api/runs", Paper(1), "application/json");
+  for (int i = 0; i < 2000 && server.store().CountStates().running == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const httplib::Headers key = {{"Idempotency-Key", "queued-1"}};
+  const httplib::Result queued = c.Post("/api/runs", key, Paper(1, 1), "application/json");
+  ASSERT_EQ(queued->status, 202) << queued->body;
+  const httplib::Result full = c.Post("/api/runs", Paper(1, 1), "application/json");
   ExpectProblem(full, 429, "queue-full");
   EXPECT_FALSE(full->get_header_value("Retry-After").empty());
+  // A retry of the accepted job is answered from the store, full queue or not.
+  const httplib::Result retry = c.Post("/api/runs", key, Paper(1, 1), "application/json");
+  ASSERT_EQ(retry->status, 202) << retry->body;
+  EXPECT_EQ(retry->get_header_value("Idempotent-Replayed"), "true");
+  EXPECT_EQ(Body(retry)["id"], Body(queued)["id"]);
+  // A job with more runs than the queue can ever hold is not a matter of retrying later.
+  const httplib::Result crowd = c.Post("/api/runs", Paper(1), "application/json");
+  ExpectProblem(crowd, 422, "limit-exceeded");
+  EXPECT_FALSE(crowd->has_header("Retry-After"));
+  EXPECT_EQ(Body(crowd)["errors"][0]["pointer"], "/controllers");
   c.Post(("/api/runs/" + std::to_string(first["run_ids"][0].get<int>()) + "/cancel").c_str());
+}
+
+/// POSTs `scenario` with ?wait=true, waits until a run is running, shuts the service down (what
+/// SIGTERM does first) and returns the answer to the POST.
+httplib::Result WaitThroughAShutdown(TestServer& server, const std::string& scenario) {
+  std::future<httplib::Result> answer = std::async(std::launch::async, [&] {
+    httplib::Client c = server.Client();
+    c.set_read_timeout(120);
+    return c.Post("/api/runs?wait=true", scenario, "application/json");
+  });
+  for (int i = 0; i < 2000 && server.store().CountStates().running == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  server.service().Shutdown();
+  return answer.get();
+}
+
+TEST(ApiLimits, ASigtermDuringAWaitAnswersWhatTheDatabaseRecords) {
+  TempDir dir;
+  ServiceOptions service;
+  service.workers = 1;
+  {  // Two runs, one at a time: the first is running and the second queued when it stops.
+    TestServer server(dir.path() / "two.db", {}, service);
+    const httplib::Result both = WaitThroughAShutdown(server, Paper(600));
+    ExpectProblem(both, 503, "unavailable");
+    EXPECT_EQ(both->get_header_value("Location"), "/api/jobs/1");
+    EXPECT_FALSE(both->get_header_value("Retry-After").empty());
+    EXPECT_EQ(server.store().GetRun(1)->state, RunState::kInterrupted);
+    EXPECT_EQ(server.store().GetRun(2)->state, RunState::kQueued);
+  }
+  {  // A job whose every run has ended, interrupted or not, gets its final statuses.
+    TestServer server(dir.path() / "one.db", {}, service);
+    const httplib::Result single = WaitThroughAShutdown(server, Paper(600, 0));
+    ASSERT_TRUE(single);
+    ASSERT_EQ(single->status, 200) << single->body;
+    EXPECT_EQ(Body(single)["runs"][0]["status"], "interrupted");
+    EXPECT_EQ(server.store().GetRun(1)->state, RunState::kInterrupted);
+  }
 }
 
 TEST(ApiLimits, OnlyAQuarterOfTheHttpThreadsWaitForRuns) {
@@ -666,7 +785,7 @@ TEST(ApiLoad, TwoHundredPostsFromEightClientsAllComplete) {
   }
   for (std::thread& t : clients) t.join();
   EXPECT_EQ(accepted, 200);
-  ASSERT_TRUE(server.service().WaitForRuns(run_ids, std::chrono::minutes(5)));
+  ASSERT_EQ(server.service().WaitForRuns(run_ids, std::chrono::minutes(5)), WaitOutcome::kEnded);
   RunQuery q;
   q.limit = 1000;
   q.states = {RunState::kSucceeded};
