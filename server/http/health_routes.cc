@@ -1,7 +1,8 @@
-// GET /api/health, GET /api/presets, GET /api/presets/{name}.
+// GET /api/health, GET /api/presets, GET /api/presets/{name}[?resolved=true].
 #include <algorithm>
 #include <filesystem>
 
+#include "server/http/query.h"
 #include "server/http/route_context.h"
 #include "server/http/static_files.h"
 #include "server/json/run_json.h"
@@ -46,7 +47,18 @@ void HttpServer::Impl::GetPreset(Exchange& ex) {
   const std::optional<std::string> text = path ? ReadFile(*path) : std::nullopt;
   const ParseResult doc = text ? ParseJsonLimited(*text) : ParseResult{};
   if (!doc.value) throw Problem(ProblemKind::kNotFound, "no preset named '" + name + "'");
-  WriteJson(ex, 200, *doc.value);
+  if (!ParseFlag("resolved", ex.Param("resolved"))) {
+    WriteJson(ex, 200, *doc.value);
+    return;
+  }
+  // As a run of it would store it: every default applied.
+  const DecodeResult decoded = DecodeScenario(*doc.value);
+  if (!decoded.issues.empty()) {
+    throw Problem(ProblemKind::kInternal,
+                  "preset '" + name + "' is not a valid scenario: " + decoded.issues[0].pointer +
+                      ": " + decoded.issues[0].message);
+  }
+  WriteJson(ex, 200, EncodeScenario(decoded.scenario));
 }
 
 }  // namespace nonholo

@@ -64,6 +64,7 @@ json EncodeRun(const RunRecord& run, std::optional<double> live_progress,
             {"controller_index", run.controller_index},
             {"status", ToString(run.state)},
             {"progress", RunProgress(run, live_progress)},
+            {"horizon", run.duration},
             {"created_at", FormatTimestamp(run.created_ms)},
             {"started_at", Timestamp(run.started_ms)},
             {"finished_at", Timestamp(run.finished_ms)}};

@@ -23,7 +23,8 @@ double RunProgress(const RunRecord& run, std::optional<double> live);
 
 /// A run object. With `scenario_json` (the job's resolved scenario) the full object of
 /// GET /api/runs/{id}, including "scenario" and "series"; without it, the summary used in
-/// listings, jobs and comparisons.
+/// listings, jobs and comparisons. Both carry "horizon", the simulated horizon T of the
+/// scenario (s), which "progress" is a fraction of.
 nlohmann::json EncodeRun(const RunRecord& run, std::optional<double> live_progress,
                          const std::string* scenario_json);
 

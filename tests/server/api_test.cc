@@ -193,6 +193,20 @@ TEST_F(ApiTest, Presets) {
   ExpectProblem(client_.Get("/api/presets/..%2Fpaper"), 404, "not-found");
 }
 
+TEST_F(ApiTest, AResolvedPresetIsTheScenarioItsRunsStore) {
+  const json raw = Body(client_.Get("/api/presets/paper-cdc2022"));
+  EXPECT_FALSE(raw["simulation"].contains("settling_tol"));
+  const json resolved = Body(client_.Get("/api/presets/paper-cdc2022?resolved=true"));
+  EXPECT_EQ(resolved["simulation"]["settling_tol"], 0.05);
+  EXPECT_EQ(resolved["controllers"][0]["K"], raw["controllers"][0]["K"]);
+  const httplib::Result r = Post("/api/runs?wait=true", raw.dump());
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json run =
+      Body(client_.Get(("/api/runs/" + std::to_string(Body(r)["run_ids"][0].get<int>())).c_str()));
+  EXPECT_EQ(run["scenario"], resolved);
+  ExpectProblem(client_.Get("/api/presets/paper-cdc2022?resolved=maybe"), 400, "invalid-parameter");
+}
+
 TEST_F(ApiTest, SubmitWaitReadSeriesAndCsv) {
   const httplib::Result r = Post("/api/runs?wait=true", Paper(1.0));
   ASSERT_EQ(r->status, 200) << r->body;
@@ -211,6 +225,8 @@ TEST_F(ApiTest, SubmitWaitReadSeriesAndCsv) {
   const json run = Body(got);
   EXPECT_EQ(run["status"], "succeeded");
   EXPECT_EQ(run["progress"], 1.0);
+  EXPECT_EQ(run["horizon"], 1.0);
+  EXPECT_EQ(job["runs"][0]["horizon"], 1.0);
   EXPECT_EQ(run["controller"], "single_stage");
   EXPECT_EQ(run["scenario"]["simulation"]["duration"], 1.0);
   EXPECT_TRUE(run["metrics"]["table1"].contains("e_q"));
