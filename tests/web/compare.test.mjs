@@ -2,16 +2,14 @@
 // 1 kHz that differ only in the gain K: time to interactive, request sizes, legends, the
 // metrics and parameter tables, zoom with refetch, and resizing.
 import assert from 'node:assert/strict';
-import { after, before, describe, test } from 'node:test';
+import { before, describe, test } from 'node:test';
 import {
   PHONE,
   assertFiguresDrawn,
   assertNoHorizontalOverflow,
   figuresReady,
-  launchBrowser,
   screenshot,
-  startServer,
-  watchedPagePerTest,
+  browserSuite,
 } from './harness.mjs';
 
 const INTERACTIVE_MS = 1000;
@@ -20,15 +18,17 @@ const TIME_FIGURES = ['fig2', 'fig3', 'fig4', 'gains', 'xi'];
 
 describe('compare view', () => {
   let server;
-  let browser;
   let page;
   let watcher;
   let runs;
   let url;
 
+  const suite = browserSuite({}, (p, w) => {
+    page = p;
+    watcher = w;
+  });
   before(async () => {
-    server = await startServer();
-    browser = await launchBrowser();
+    ({ server } = suite);
     const preset = await server.get('/api/presets/long-20s');
     const [single] = preset.controllers;
     assert.equal(preset.simulation.duration, 20);
@@ -49,17 +49,6 @@ describe('compare view', () => {
     for (const run of runs) assert.equal(run.status, 'succeeded', JSON.stringify(run.error));
     url = `${server.base}/compare?runs=${runs.map((r) => r.id).join(',')}`;
   });
-  after(async () => {
-    await browser?.close();
-    await server?.stop();
-  });
-  watchedPagePerTest(
-    () => browser,
-    (p, w) => {
-      page = p;
-      watcher = w;
-    },
-  );
 
   test('is interactive within 1 s of navigation and no request transfers over 500 kB', async () => {
     // As a reader would: the dashboard is open (the browser has started), then the compare URL
@@ -94,12 +83,12 @@ describe('compare view', () => {
       assert.ok(size(e) <= MAX_TRANSFER, `${e.url}: ${e.transfer} / ${e.body} bytes`);
   });
 
-  test('names both runs in every legend and the metrics table; shows only the differing gains', async () => {
+  test('names both runs in the one legend of each figure and the metrics table; shows only the differing gains', async () => {
     await page.goto(url);
     await figuresReady(page);
     await assertFiguresDrawn(page, [...TIME_FIGURES, 'fig5']);
-    const legends = await page.$$eval('.figures .u-legend', (ls) => ls.map((l) => l.innerText));
-    assert.equal(legends.length, 13, '12 time charts and the path');
+    const legends = await page.$$eval('.figures [data-legend]', (ls) => ls.map((l) => l.innerText));
+    assert.equal(legends.length, 6, 'one legend per figure: five of time charts and the path');
     for (const legend of legends) {
       for (const run of runs)
         assert.ok(legend.includes(`#${run.id} gains-20s · single-stage`), legend);

@@ -2,42 +2,32 @@
 // paper preset submitted from the New run page, an invalid field, a failed run, the runs list
 // (filters, live progress, compare selection, delete) and every page at phone width.
 import assert from 'node:assert/strict';
-import { after, before, describe, test } from 'node:test';
+import { before, describe, test } from 'node:test';
 import {
   PHONE,
   assertFiguresDrawn,
   assertNoHorizontalOverflow,
   figuresReady,
-  launchBrowser,
+  paperChecked,
   screenshot,
-  startServer,
-  watchedPagePerTest,
+  browserSuite,
 } from './harness.mjs';
 
 const PAPER_FIGURES = ['fig2', 'fig3', 'fig4', 'fig5', 'gains'];
 
 describe('dashboard', () => {
   let server;
-  let browser;
   let page;
   let watcher;
   const ids = {};
 
+  const suite = browserSuite({}, (p, w) => {
+    page = p;
+    watcher = w;
+  });
   before(async () => {
-    server = await startServer();
-    browser = await launchBrowser();
+    ({ server } = suite);
   });
-  after(async () => {
-    await browser?.close();
-    await server?.stop();
-  });
-  watchedPagePerTest(
-    () => browser,
-    (p, w) => {
-      page = p;
-      watcher = w;
-    },
-  );
 
   async function openNewRun(preset = 'paper-cdc2022') {
     await page.goto(`${server.base}/new?preset=${preset}`);
@@ -94,6 +84,7 @@ describe('dashboard', () => {
         assert.equal(shown, run.metrics.table1[key].toFixed(2), `run ${id} ${key}`);
       }
     }
+    await paperChecked(page);
     assert.equal(await page.locator('th.paper').count(), 2, 'paper Table I beside each paper run');
     assert.match(
       await page.locator('.assumptions .warning').first().innerText(),
@@ -102,7 +93,7 @@ describe('dashboard', () => {
     await screenshot(page, 'compare-paper');
 
     // The run view of the single-stage run: the same figures, metrics and the warning.
-    await page.locator(`.run-list [data-run="${single}"] a`).click();
+    await page.locator(`.run-list [data-run="${single}"] a.run-chip`).click();
     await page.waitForURL(new RegExp(`/runs/${single}$`));
     await figuresReady(page);
     await assertFiguresDrawn(page, [...PAPER_FIGURES, 'xi']);

@@ -7,7 +7,7 @@ import { once } from 'node:events';
 import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
-import { afterEach, beforeEach } from 'node:test';
+import { after, afterEach, before, beforeEach } from 'node:test';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
@@ -22,8 +22,11 @@ const sleep = (ms) =>
     setTimeout(resolve, ms);
   });
 
-/** Starts `nonholo serve` ($NONHOLO_BIN) and resolves once /api/health answers. */
-export async function startServer() {
+/**
+ * Starts `nonholo serve` ($NONHOLO_BIN) with the dashboard of web/ ($NONHOLO_WEB instead when
+ * set) and resolves once /api/health answers. `token`: the server's --token, which `api` sends.
+ */
+export async function startServer({ token } = {}) {
   const bin = process.env.NONHOLO_BIN;
   assert.ok(bin, 'set NONHOLO_BIN to the nonholo executable');
   const dir = mkdtempSync(path.join(tmpdir(), 'nonholo-web-'));
@@ -36,10 +39,11 @@ export async function startServer() {
       '--db',
       path.join(dir, 'test.db'),
       '--web',
-      path.join(ROOT, 'web'),
+      process.env.NONHOLO_WEB || path.join(ROOT, 'web'),
       '--presets',
       path.join(ROOT, 'data/presets'),
       '--quiet',
+      ...(token ? ['--token', token] : []),
     ],
     { stdio: ['ignore', 'pipe', 'pipe'] },
   );
@@ -72,9 +76,11 @@ export async function startServer() {
   }
 
   async function api(route, { method = 'GET', body } = {}) {
+    const headers = body ? { 'Content-Type': 'application/json' } : {};
+    if (token) headers.Authorization = `Bearer ${token}`;
     const res = await fetch(base + route, {
       method,
-      headers: body ? { 'Content-Type': 'application/json' } : {},
+      headers,
       body: body ? JSON.stringify(body) : undefined,
     });
     const text = await res.text();
@@ -89,6 +95,12 @@ export async function startServer() {
       const res = await api(route);
       assert.equal(res.status, 200, `GET ${route}: ${JSON.stringify(res.body)}`);
       return res.body;
+    },
+    /** Submits a scenario and waits for its runs to end; returns them, in controller order. */
+    async runJob(scenario) {
+      const job = await api('/api/runs?wait=true', { method: 'POST', body: scenario });
+      assert.equal(job.status, 200, JSON.stringify(job.body));
+      return Promise.all(job.body.run_ids.map((id) => this.get(`/api/runs/${id}`)));
     },
     /** Polls a run until it has ended; returns it. */
     async waitForRun(id, timeoutMs = 180000) {
@@ -110,6 +122,19 @@ export async function startServer() {
       }
       rmSync(dir, { recursive: true, force: true });
     },
+  };
+}
+
+/**
+ * The paper preset's single-stage controller under RK4 at h = 2e-3: it diverges at about
+ * t = 0.09 s of the 4 s horizon, a failed run with what it recorded until then.
+ */
+export function divergingScenario(preset) {
+  return {
+    ...preset,
+    name: 'rk4-diverges',
+    controllers: [preset.controllers[0]],
+    simulation: { ...preset.simulation, integrator: 'rk4', dt: 0.002 },
   };
 }
 
@@ -188,15 +213,45 @@ export function watchedPagePerTest(getBrowser, use) {
   });
 }
 
+/**
+ * Registers the hooks of a suite of browser tests: a server (startServer's `options`) and
+ * Chromium for the suite, a fresh watched page per test handed to `use(page, watcher)` (see
+ * watchedPagePerTest). Returns {server, browser}, filled in before the suite's own hooks run.
+ */
+export function browserSuite(options, use) {
+  const suite = {};
+  before(async () => {
+    suite.server = await startServer(options);
+    suite.browser = await launchBrowser();
+  });
+  after(async () => {
+    await suite.browser?.close();
+    await suite.server?.stop();
+  });
+  watchedPagePerTest(() => suite.browser, use);
+  return suite;
+}
+
 /** Saves a full-page screenshot as tests/web/screenshots/NAME.png. */
 export async function screenshot(page, name) {
   mkdirSync(SCREENSHOTS, { recursive: true });
   await page.screenshot({ path: path.join(SCREENSHOTS, `${name}.png`), fullPage: true });
 }
 
+/** Saves a screenshot of one element (a locator) as tests/web/screenshots/NAME.png. */
+export async function screenshotOf(locator, name) {
+  mkdirSync(SCREENSHOTS, { recursive: true });
+  await locator.screenshot({ path: path.join(SCREENSHOTS, `${name}.png`) });
+}
+
 /** Waits until every chart of the page's figures has drawn its data. */
 export async function figuresReady(page, timeout = 30000) {
   await page.waitForSelector('.figures[data-ready="true"]', { timeout });
+}
+
+/** Waits until the metrics table knows which runs get the paper's Table I beside them. */
+export async function paperChecked(page, timeout = 30000) {
+  await page.waitForSelector('[data-paper-checked] table.metrics', { timeout });
 }
 
 /**

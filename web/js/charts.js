@@ -1,7 +1,5 @@
 // uPlot wrappers: time charts that share a cursor and a zoom range, and an XY path chart with
 // equal axis scales and start/end markers. uPlot is loaded as a classic script (window.uPlot).
-import { num } from './format.js';
-
 const { uPlot } = window;
 
 const FONT = '12px system-ui, -apple-system, "Segoe UI", sans-serif';
@@ -79,33 +77,62 @@ export class TimeGroup {
   }
 }
 
+/**
+ * The x range of a time chart: as asked, unless the data spans less than `span` seconds (a run
+ * that recorded a single sample), which then gets `span` seconds from its start rather than
+ * uPlot's 0 to 100.
+ */
+function timeRange(span) {
+  return (u, min, max) => {
+    const t = u.data[0];
+    return t.length && t[t.length - 1] - t[0] < span ? [t[0], t[0] + span] : [min, max];
+  };
+}
+
+/** What both kinds of chart do with their uPlot instance `u` and their ResizeObserver. */
+class Chart {
+  /** Shows or hides series `i` (0-based, as in opts.series). */
+  show(i, shown) {
+    this.u.setSeries(i + 1, { show: shown });
+  }
+
+  destroy() {
+    this.observer.disconnect();
+    this.u.destroy();
+  }
+}
+
 /** One quantity against simulated time; one series per run. */
-export class TimeChart {
+export class TimeChart extends Chart {
   /**
    * @param el container; the chart follows its width
-   * @param opts {width, height, group, label, unit, series: [{label, color}], data: [t, ...ys]}
+   * @param opts {width, height, group, label, unit, span, series: [{color, dash}], data: [t, ...ys],
+   *   onCursor}: `span` the shortest x range shown (s), `onCursor(u)` called when the cursor
+   *   moves (here or on a synced chart; u.cursor.idx is null when it is off the chart)
    */
-  constructor(el, { width, height, group, label, unit, series, data }) {
+  constructor(el, { width, height, group, label, unit, span, series, data, onCursor }) {
+    super();
     this.height = height;
     const opts = {
       width,
       height,
-      scales: { x: { time: false } },
+      scales: { x: { time: false, range: timeRange(span) } },
       series: [
-        { label: 't (s)', value: (u, v) => (v == null ? '—' : v.toFixed(3)) },
+        {},
         ...series.map((s) => ({
-          label: s.label,
           stroke: s.color,
+          dash: s.dash,
           width: 1.5,
           spanGaps: true,
-          value: (u, v) => num(v),
+          points: { size: 6 },
         })),
       ],
       axes: [
         { ...AXIS, label: 'time (s)', size: 32, values: tickValues },
         { ...AXIS, label: unit ? `${label} (${unit})` : label, size: axisSize, values: tickValues },
       ],
-      legend: { live: true },
+      // One legend per figure (legend.js) shows the values under the cursor instead.
+      legend: { show: false },
       cursor: {
         // Cursor positions are shared; zoom and reset go through the group instead, so that
         // every chart refetches its data for the new range.
@@ -114,6 +141,13 @@ export class TimeChart {
         bind: { dblclick: () => () => group.reset() },
       },
       hooks: {
+        setCursor: onCursor ? [onCursor] : [],
+        // The time range shown, in the page (data-x-range="t0,t1") for whoever reads it.
+        setScale: [
+          (u, key) => {
+            if (key === 'x') el.dataset.xRange = `${u.scales.x.min},${u.scales.x.max}`;
+          },
+        ],
         setSelect: [
           (u) => {
             const { left, width } = u.select;
@@ -142,11 +176,6 @@ export class TimeChart {
     this.u.setData(data, !range);
     if (range) this.u.setScale('x', { min: range[0], max: range[1] });
   }
-
-  destroy() {
-    this.observer.disconnect();
-    this.u.destroy();
-  }
 }
 
 /** Expands [x0, x1] x [y0, y1] so that one metre spans as many pixels on both axes. */
@@ -174,7 +203,8 @@ function extentOf(data) {
     }
   }
   if (!Number.isFinite(box[0])) return [-1, 1, -1, 1];
-  const pad = 0.05 * Math.max(box[1] - box[0], box[3] - box[2], 1e-6);
+  // A path that hardly moved (a run that stopped at once) still gets axes of tens of centimetres.
+  const pad = 0.05 * Math.max(box[1] - box[0], box[3] - box[2], 1);
   return [box[0] - pad, box[1] + pad, box[2] - pad, box[3] + pad];
 }
 
@@ -202,12 +232,13 @@ function diamond(ctx, x, y, r) {
  * `markers` get a star at their first point and a diamond at their last. Drag zooms a box,
  * double-click shows everything again.
  */
-export class PathChart {
+export class PathChart extends Chart {
   /**
-   * @param opts {width, maxSize, series: [{label, color, dash, markers}]
+   * @param opts {width, maxSize, series: [{color, dash, width, markers}]
    *   data: [null, [xs, ys], ...] in the order of the series}
    */
   constructor(el, { width, maxSize, series, data }) {
+    super();
     this.maxSize = maxSize;
     this.markers = series.map((s) => (s.markers ? s.color : null));
     this.extent = extentOf(data);
@@ -221,9 +252,8 @@ export class PathChart {
       series: [
         {},
         ...series.map((s) => ({
-          label: s.label,
           stroke: s.color,
-          width: s.markers ? 1.75 : 2.5,
+          width: s.width,
           dash: s.dash,
           points: { show: false },
         })),
@@ -232,7 +262,7 @@ export class PathChart {
         { ...AXIS, label: 'x (m)', size: 32, values: tickValues },
         { ...AXIS, label: 'y (m)', size: axisSize, values: tickValues },
       ],
-      legend: { live: false },
+      legend: { show: false },
       cursor: {
         drag: { x: true, y: true, setScale: false },
         points: { show: false },
@@ -315,10 +345,5 @@ export class PathChart {
       }
     });
     ctx.restore();
-  }
-
-  destroy() {
-    this.observer.disconnect();
-    this.u.destroy();
   }
 }

@@ -1,11 +1,15 @@
 // The paper's figures for one or more runs: Fig. 2 (position errors), Fig. 3 (velocity errors),
 // Fig. 4 (wheel torques), Fig. 5 (the path in the plane), the adaptive gains and |xi|.
-// Every run is one series with its own colour. Data is fetched decimated to about twice the
-// chart's pixel width, and again for the visible range when the time charts are zoomed.
+// Every run is one series in its own style (colour and dash, colors.js); each figure has one
+// legend with the values under the cursor. Data is fetched decimated to about twice the chart's
+// pixel width, and again for the visible range when the time charts are zoomed.
 import { api } from './api.js';
 import { PathChart, TimeChart, TimeGroup } from './charts.js';
+import { SHARED_COLOR, lighter } from './colors.js';
 import { h } from './dom.js';
-import { DESIRED_COLOR, runTitle } from './runs.js';
+import { num } from './format.js';
+import { Legend } from './legend.js';
+import { runTitle } from './runs.js';
 
 const { uPlot } = window;
 
@@ -107,6 +111,42 @@ function figureSection(id, title, note) {
   );
 }
 
+/** A chart's place on the page, with a loading indicator until the chart replaces it. */
+function chartHolder(column, minHeight) {
+  return h(
+    'div',
+    { class: 'chart', 'data-column': column, style: minHeight && `min-height:${minHeight}px` },
+    h('div', { class: 'loading', role: 'status' }, h('span', { class: 'spinner' }), 'Loading…'),
+  );
+}
+
+/** Removes the loading indicator of a holder whose chart has been drawn. */
+function loaded(holder) {
+  holder.querySelector(':scope > .loading')?.remove();
+}
+
+/**
+ * The value of `ys` nearest to index `i` among its non-null values, or null where the series
+ * has none (before its first or after its last sample: a run that ended early has no value
+ * there). `span` is [first, last] index of its non-null values.
+ */
+function nearestValue(ys, i, [first, last]) {
+  if (i < first || i > last) return null;
+  for (let k = 0; ; k++) {
+    if (ys[i - k] != null) return ys[i - k];
+    if (ys[i + k] != null) return ys[i + k];
+  }
+}
+
+/** [first, last] index of the non-null values of `ys` ([Infinity, -1] when there are none). */
+function valueSpan(ys) {
+  let first = 0;
+  let last = ys.length - 1;
+  while (first < ys.length && ys[first] == null) first++;
+  while (last >= 0 && ys[last] == null) last--;
+  return first > last ? [Infinity, -1] : [first, last];
+}
+
 /**
  * What the time figures and the path figure share: the runs' series sources and the order of
  * work that makes a page interactive soon. The empty figure is laid out first (its width says
@@ -149,7 +189,10 @@ class Figure {
   }
 }
 
-/** A figure of time charts, one chart per quantity, sharing the page's time group. */
+/**
+ * A figure of time charts, one chart per quantity, sharing the page's time group, and one
+ * legend: a row per run, a column per chart with the value under the cursor.
+ */
 class TimeFigure extends Figure {
   constructor(parent, def, entries, group, signal) {
     super(entries, () => def.charts.map((c) => c.column), signal);
@@ -158,18 +201,24 @@ class TimeFigure extends Figure {
       ...c,
       runs: entries.filter((e) => hasColumn(e.run, c.column)),
     }));
-    this.holders = def.charts.map((c) =>
-      h('div', {
-        class: 'chart',
-        'data-column': c.column,
-        style: `min-height:${CHART_HEIGHT}px`,
-      }),
-    );
+    // The shortest time axis: one recording interval of the slowest-recorded run.
+    this.span = Math.max(...entries.map((e) => 1 / (e.run.series?.rate || 1)));
+    this.holders = def.charts.map((c) => chartHolder(c.column, CHART_HEIGHT));
+    this.legend = new Legend({
+      rows: entries.map((e) => ({ label: runTitle(e.run), style: e.style })),
+      columns: def.charts,
+      onToggle: (row, shown) =>
+        this.specs.forEach((spec, i) => {
+          const j = spec.runs.indexOf(entries[row]);
+          if (j >= 0) this.charts[i]?.show(j, shown);
+        }),
+    });
     const cols = def.charts.length === 4 ? 2 : Math.min(def.charts.length, 3);
     const section = figureSection(def.id, def.title);
-    section.append(h('div', { class: `chart-grid cols-${cols}` }, this.holders));
+    section.append(this.legend.el, h('div', { class: `chart-grid cols-${cols}` }, this.holders));
     parent.append(section);
     this.charts = [];
+    this.spans = [];
     this.seq = 0;
   }
 
@@ -191,10 +240,12 @@ class TimeFigure extends Figure {
         return [res.data[0], column(res, spec.column)];
       });
       const data = tables.length === 1 ? tables[0] : uPlot.join(tables);
+      this.spans[i] = data.slice(1).map(valueSpan);
       if (this.charts[i]) {
         this.charts[i].setData(data, range);
         return;
       }
+      loaded(this.holders[i]);
       this.charts[i] = new TimeChart(this.holders[i], {
         width: this.widths[i],
         height: CHART_HEIGHT,
@@ -202,34 +253,83 @@ class TimeFigure extends Figure {
         data,
         label: spec.label,
         unit: spec.unit,
-        series: spec.runs.map((e) => ({ label: runTitle(e.run), color: e.color })),
+        span: this.span,
+        series: spec.runs.map((e) => e.style),
+        onCursor: (u) => this.cursorMoved(i, u),
       });
+    });
+  }
+
+  /** Shows in the legend the values of chart `i` under its cursor. */
+  cursorMoved(i, u) {
+    const { idx } = u.cursor;
+    const spec = this.specs[i];
+    if (idx == null) this.legend.setCursor(null);
+    else this.legend.setCursor(`t = ${u.data[0][idx].toFixed(4)} s`);
+    spec.runs.forEach((e, j) => {
+      const v = idx == null ? null : nearestValue(u.data[j + 1], idx, this.spans[i][j]);
+      this.legend.setValue(this.entries.indexOf(e), i, idx == null ? '' : num(v));
     });
   }
 }
 
 /**
- * Fig. 5: the desired path (solid green; one per distinct reference), each run's actual path
- * (dashed, in the run's colour), a star where each run starts and a diamond where it ends.
+ * Runs grouped by the desired path they follow (the same reference over the same horizon):
+ * [{key, entries}] in the order of their first run.
+ */
+function byReference(entries) {
+  const groups = new Map();
+  for (const e of entries) {
+    const key = JSON.stringify([e.run.scenario?.reference, e.run.scenario?.simulation?.duration]);
+    if (!groups.has(key)) groups.set(key, []);
+    groups.get(key).push(e);
+  }
+  return [...groups.values()];
+}
+
+/**
+ * Fig. 5: the desired path drawn wide and light (grey when all runs follow the same one; else
+ * each in the colour of the first run that follows it), each run's actual path in the run's
+ * style, a star where each run starts and a diamond where it ends; one legend naming every line.
  */
 class PathFigure extends Figure {
   constructor(parent, entries, signal) {
-    const references = new Map();
-    for (const e of entries) {
-      const key = JSON.stringify([e.run.scenario?.reference, e.run.scenario?.simulation?.duration]);
-      if (!references.has(key)) references.set(key, e);
-    }
-    const desired = [...references.values()];
-    super(entries, (e) => (desired.includes(e) ? PATH_COLUMNS : PATH_COLUMNS.slice(0, 2)), signal);
-    this.desired = desired;
+    const groups = byReference(entries);
+    const leaders = groups.map((g) => g[0]);
+    super(entries, (e) => (leaders.includes(e) ? PATH_COLUMNS : PATH_COLUMNS.slice(0, 2)), signal);
+    this.groups = groups;
+    const common = groups.length === 1;
+    this.lines = [
+      ...groups.map((g) => ({
+        label: common
+          ? 'desired path'
+          : `desired path of ${g.map((e) => `#${e.run.id}`).join(', ')}`,
+        style: common
+          ? { color: lighter(SHARED_COLOR, 0.35), dash: [] }
+          : { color: g[0].style.light, dash: g[0].style.dash },
+        width: 5,
+      })),
+      ...entries.map((e) => ({
+        label: runTitle(e.run),
+        style: e.style,
+        width: 1.75,
+        markers: true,
+      })),
+    ];
+    this.legend = new Legend({
+      rows: this.lines,
+      onToggle: (row, shown) => this.charts[0]?.show(row, shown),
+    });
     const section = figureSection(
       'fig5',
       'Fig. 5 — path in the plane',
-      'Desired path (solid green), actual paths (dashed); ★ start, ◆ end. Equal scales on both ' +
-        'axes; drag to zoom a box.',
+      'Desired paths wide and light (in the colour of their first run when the runs follow ' +
+        'different ones), actual paths in the style of their run; ★ start, ◆ end. Equal scales ' +
+        'on both axes; drag to zoom a box.',
     );
-    this.holders = [h('div', { class: 'chart path-chart', 'data-column': 'path' })];
-    section.append(this.holders[0]);
+    this.holders = [chartHolder('path')];
+    this.holders[0].classList.add('path-chart');
+    section.append(this.legend.el, this.holders[0]);
     parent.append(section);
     this.charts = [];
   }
@@ -245,24 +345,15 @@ class PathFigure extends Figure {
 
   show(results) {
     const pair = (res, x, y) => [column(res, x), column(res, y)];
-    const desiredLabel = (e) =>
-      this.desired.length > 1 ? `desired path of #${e.run.id}` : 'desired path';
+    loaded(this.holders[0]);
     this.charts = [
       new PathChart(this.holders[0], {
         width: this.widths[0],
         maxSize: PATH_MAX_SIZE,
-        series: [
-          ...this.desired.map((e) => ({ label: desiredLabel(e), color: DESIRED_COLOR })),
-          ...this.entries.map((e) => ({
-            label: runTitle(e.run),
-            color: e.color,
-            dash: [7, 4],
-            markers: true,
-          })),
-        ],
+        series: this.lines.map((l) => ({ ...l.style, width: l.width, markers: l.markers })),
         data: [
           null,
-          ...this.desired.map((e) => pair(results.get(e.run.id), 'q_d.x', 'q_d.y')),
+          ...this.groups.map((g) => pair(results.get(g[0].run.id), 'q_d.x', 'q_d.y')),
           ...this.entries.map((e) => pair(results.get(e.run.id), 'q.x', 'q.y')),
         ],
       }),
@@ -271,8 +362,9 @@ class PathFigure extends Figure {
 }
 
 /**
- * All figures for `entries` ([{run, color}], runs that have recorded samples), appended to
- * `parent`. `ready` settles when every chart has drawn its first data.
+ * All figures for `entries` ([{run, style}], runs that have recorded samples; style from
+ * colors.js runStyle), appended to `parent`. `ready` settles when every chart has drawn its
+ * first data.
  */
 export class FigureBoard {
   constructor(parent, entries, { signal }) {
@@ -280,8 +372,9 @@ export class FigureBoard {
       h(
         'p',
         { class: 'hint' },
-        'Drag across a chart to zoom in (the time charts ' +
-          'zoom together and fetch full detail), double-click to reset.',
+        'Each legend shows the values under the cursor. Drag across a chart to zoom in (the ' +
+          'time charts zoom together and fetch full detail), double-click to reset; press a ' +
+          'name in a legend to hide or show that run.',
       ),
     );
     const group = new TimeGroup();

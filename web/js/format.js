@@ -24,19 +24,40 @@ export function duration(s) {
   return `${m} min ${String(Math.round(s - 60 * m)).padStart(2, '0')} s`;
 }
 
-/** An ISO timestamp in the reader's locale, to the minute. */
+/** A simulated time in seconds: "4 s", "0.0921 s". */
+export function seconds(x) {
+  return x == null || !Number.isFinite(x) ? '—' : `${num(x)} s`;
+}
+
+function parsed(iso) {
+  const d = iso ? new Date(iso) : null;
+  return d && !Number.isNaN(d.getTime()) ? d : null;
+}
+
+/** An ISO timestamp in the reader's locale, to the second: "15 Dec 2026, 13:48:43". */
 export function dateTime(iso) {
-  if (!iso) return '—';
-  const d = new Date(iso);
-  return Number.isNaN(d.getTime())
-    ? iso
-    : d.toLocaleString(undefined, {
-        year: 'numeric',
-        month: 'short',
-        day: 'numeric',
-        hour: '2-digit',
-        minute: '2-digit',
-      });
+  const d = parsed(iso);
+  if (!d) return iso || '—';
+  return d.toLocaleString(undefined, {
+    year: 'numeric',
+    month: 'short',
+    day: 'numeric',
+    hour: '2-digit',
+    minute: '2-digit',
+    second: '2-digit',
+  });
+}
+
+/** The time of day of an ISO timestamp, to the second or, with `ms`, the millisecond. */
+export function timeOfDay(iso, { ms = false } = {}) {
+  const d = parsed(iso);
+  if (!d) return iso || '—';
+  return d.toLocaleTimeString(undefined, {
+    hour: '2-digit',
+    minute: '2-digit',
+    second: '2-digit',
+    fractionalSecondDigits: ms ? 3 : undefined,
+  });
 }
 
 /** Seconds between two ISO timestamps (to now when `to` is missing). */

@@ -1,10 +1,13 @@
-// Entry point: routes of the dashboard (history API; the server answers index.html for each).
+// Entry point: routes of the dashboard (history API; the server answers index.html for each),
+// and the question for the access token of a server started with --token.
+import { onTokenNeeded } from './api.js';
 import { h } from './dom.js';
 import { createRouter } from './router.js';
 import { comparePage } from './pages/compare.js';
 import { newRunPage } from './pages/new-run.js';
 import { runPage } from './pages/run.js';
 import { runsListPage } from './pages/runs-list.js';
+import { tokenDialog } from './ui.js';
 
 async function notFound(ctx) {
   ctx.outlet.append(
@@ -20,6 +23,8 @@ const routes = [
   { pattern: /^\/compare$/, page: comparePage, nav: 'runs', title: 'Compare' },
   { pattern: /^/, page: notFound, title: 'Not found' },
 ];
+
+onTokenNeeded(tokenDialog);
 
 createRouter(routes, document.getElementById('app'), {
   onChange(url, route) {

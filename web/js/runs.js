@@ -1,26 +1,18 @@
-// What every page says about a run: its display name, status badge, progress and colour.
+// What every page says about a run: its display name, status badge, progress, the part of its
+// horizon it covers, and its chip (its style from colors.js and its title).
+import { swatch } from './colors.js';
 import { h } from './dom.js';
+import { seconds } from './format.js';
 
 export const CONTROLLERS = {
   single_stage: 'single-stage (proposed)',
   double_stage: 'double-stage (Fierro-Lewis)',
 };
 
-export const STATUSES = ['queued', 'running', 'succeeded', 'failed', 'cancelled', 'interrupted'];
+/** The most runs /api/compare takes, and so a comparison holds. */
+export const MAX_COMPARE = 20;
 
-/** One fixed colour per run of a page, by its position (blue, red, then a readable palette). */
-const PALETTE = [
-  '#1f6fd1',
-  '#d62f2f',
-  '#8e44ad',
-  '#e08a00',
-  '#0f9fb0',
-  '#8c5a3c',
-  '#d6458f',
-  '#5f6b7a',
-];
-export const DESIRED_COLOR = '#2a9d3a';
-export const runColor = (index) => PALETTE[index % PALETTE.length];
+export const STATUSES = ['queued', 'running', 'succeeded', 'failed', 'cancelled', 'interrupted'];
 
 export const isActive = (run) => run.status === 'queued' || run.status === 'running';
 export const hasSeries = (run) => (run.series?.rows ?? 0) > 0;
@@ -51,13 +43,22 @@ export function statusCell(run) {
   );
 }
 
-/** A coloured swatch followed by the run's title, linking to its run view. */
-export function runChip(run, color) {
+/** A sample of the run's line style followed by its title, linking to its run view. */
+export function runChip(run, style) {
+  return h('a', { class: 'run-chip', href: `/runs/${run.id}` }, swatch(style), runTitle(run));
+}
+
+/** "/new?from=7&compare=7": a new run from this one's scenario, then both side by side. */
+export function editLink(run, compareWith = [run.id]) {
   return h(
     'a',
-    { class: 'run-chip', href: `/runs/${run.id}` },
-    h('span', { class: 'swatch', style: `background:${color}` }),
-    runTitle(run),
+    {
+      class: 'button',
+      'data-action': 'edit',
+      href: `/new?from=${run.id}&compare=${compareWith.join(',')}`,
+      title: `Open New run with the scenario of #${run.id}`,
+    },
+    'Edit as new run',
   );
 }
 
@@ -66,4 +67,30 @@ export function failureText(run) {
   if (!run.error) return null;
   const { reason, t_reached: t } = run.error;
   return `${reason || run.status}${Number.isFinite(t) ? ` at t = ${t.toFixed(4)} s` : ''}`;
+}
+
+/** The simulated horizon T of the run's scenario (s). */
+export const horizon = (run) => run.horizon ?? run.scenario?.simulation?.duration ?? null;
+
+/**
+ * Whether the run ended before its horizon (failed, cancelled, interrupted): its metrics then
+ * cover [0, t_reached] only.
+ */
+export const isPartial = (run) => !isActive(run) && run.status !== 'succeeded';
+
+/** The simulated time the run's samples and metrics cover, up to (s); null when unknown. */
+export function reached(run) {
+  if (run.status === 'succeeded') return horizon(run);
+  return Number.isFinite(run.error?.t_reached) ? run.error.t_reached : null;
+}
+
+/**
+ * The simulated time a run covers, for tables: "0–4 s" for a finished run, "0–0.092 s of 4 s"
+ * for one that ended early, "4 s" before it has run.
+ */
+export function coverageText(run) {
+  const T = horizon(run);
+  if (!isPartial(run)) return isActive(run) ? seconds(T) : `0–${seconds(T)}`;
+  const t = reached(run);
+  return `0–${t == null ? '?' : seconds(t)} of ${seconds(T)}`;
 }

@@ -1,7 +1,10 @@
 // The scenario form of the New run page: the parameters users change most, each bound to the
 // JSON pointer of its field in the scenario document, so that the API's validation errors
-// ({pointer, message}) can be shown beside the field they name.
+// ({pointer, message}) can be shown beside the field they name. A number field whose text is
+// not a number keeps that text, is shown invalid and leaves the document unchanged; `invalid()`
+// lists such fields, so that the page can refuse to submit.
 import { h } from './dom.js';
+import { checkNumber, numberInput } from './number-field.js';
 
 const decode = (token) => token.replaceAll('~1', '/').replaceAll('~0', '~');
 const tokens = (pointer) => pointer.split('/').slice(1).map(decode);
@@ -76,6 +79,15 @@ const CONTROLLER_FIELDS = {
   ],
 };
 
+/** The robot's body parameters under `p` ("/plant", "/nominal"), their symbols marked `mark`. */
+const bodyFields = (p, mark) => [
+  number(`${p}/m`, `mass m${mark}`, 'kg'),
+  number(`${p}/Ic`, `inertia I${mark}_c`, 'kg m²'),
+  number(`${p}/d`, `mass-centre offset d${mark}`, 'm'),
+  number(`${p}/R`, `wheel radius R${mark}`, 'm'),
+  number(`${p}/L`, `half axle L${mark}`, 'm'),
+];
+
 function sections(model) {
   const sim = model.simulation ?? {};
   const reference = model.reference?.type ?? 'circle';
@@ -120,38 +132,44 @@ function sections(model) {
       fields: [
         flag('/disturbance/enabled', 'enabled'),
         vector('/disturbance/amplitude', 'amplitude a', XYPHI, 'N, N, N m'),
+        number('/disturbance/omega', 'angular frequency ω', 'rad/s'),
+        vector('/disturbance/phase', 'phase p', XYPHI, 'rad'),
       ],
     },
     {
-      title: 'Nominal values (what the controllers are told)',
+      title: 'True plant (what is simulated)',
       fields: [
-        number('/nominal/m', 'mass m̂', 'kg'),
-        number('/nominal/Ic', 'inertia Î_c', 'kg m²'),
-        number('/nominal/d', 'mass-centre offset d̂', 'm'),
-        number('/nominal/R', 'wheel radius R̂', 'm'),
-        number('/nominal/L', 'half axle L̂', 'm'),
+        ...bodyFields('/plant', ''),
+        vector('/plant/friction', 'friction F = [c_x (x′ + sin x), c_y y′, c_φ (φ′ − sin φ)]', [
+          'c_x',
+          'c_y',
+          'c_φ',
+        ]),
       ],
+    },
+    // U+0302, the combining circumflex: m̂ is the nominal value of m.
+    {
+      title: 'Nominal values (what the controllers are told)',
+      fields: bodyFields('/nominal', '\u0302'),
     },
   ];
 }
 
-function numberInput(pointer, value, label) {
-  return h('input', {
-    type: 'number',
-    step: 'any',
-    inputmode: 'decimal',
+/** A number field of the form; `typed` is text the reader left that is not a number. */
+function numberField(pointer, value, label, typed) {
+  const input = numberInput(typed ?? value, label, {
     'data-pointer': pointer,
-    value: value ?? '',
     placeholder: 'default',
-    'aria-label': label,
   });
+  if (typed != null) checkNumber(input);
+  return input;
 }
 
-function control(spec, model) {
+function control(spec, model, typed) {
   const value = getAt(model, spec.pointer);
   switch (spec.kind) {
     case 'number':
-      return numberInput(spec.pointer, value, spec.label);
+      return numberField(spec.pointer, value, spec.label, typed.get(spec.pointer));
     case 'vector':
       return h(
         'div',
@@ -161,7 +179,12 @@ function control(spec, model) {
             'label',
             { class: 'part' },
             h('span', {}, part),
-            numberInput(`${spec.pointer}/${i}`, value?.[i], `${spec.label} ${part}`),
+            numberField(
+              `${spec.pointer}/${i}`,
+              value?.[i],
+              `${spec.label} ${part}`,
+              typed.get(`${spec.pointer}/${i}`),
+            ),
           ),
         ),
       );
@@ -188,8 +211,9 @@ function control(spec, model) {
   }
 }
 
-function field(spec, model) {
-  return h(
+/** A field: its label, its control and its error messages (those of typed text first). */
+function field(spec, model, typed) {
+  const el = h(
     'div',
     { class: `field field-${spec.kind}`, 'data-field': spec.pointer },
     h(
@@ -198,15 +222,21 @@ function field(spec, model) {
       spec.label,
       spec.unit && h('span', { class: 'unit' }, ` (${spec.unit})`),
     ),
-    control(spec, model),
+    control(spec, model, typed),
     h('div', { class: 'field-error' }),
   );
+  for (const input of el.querySelectorAll('[data-number][aria-invalid]')) showTypo(input);
+  return el;
 }
 
-function readInput(input) {
-  if (input.type === 'checkbox') return input.checked;
-  if (input.type === 'number') return input.value === '' ? undefined : Number(input.value);
-  return input.value;
+/** Shows beside a number input why its text is not a number (or removes that message). */
+function showTypo(input) {
+  const holder = input.closest('.field')?.querySelector('.field-error');
+  const pointer = input.dataset.pointer;
+  holder?.querySelector(`[data-typo-for="${CSS.escape(pointer)}"]`)?.remove();
+  if (input.validationMessage && holder) {
+    holder.append(h('p', { 'data-typo-for': pointer }, input.validationMessage));
+  }
 }
 
 /**
@@ -215,10 +245,13 @@ function readInput(input) {
  * field and returns those that name no field of the form.
  */
 export class ScenarioForm {
+  /** `onChange(pointer)` follows every edit (`pointer` null for a controller ticked or not). */
   constructor({ onChange }) {
     this.onChange = onChange;
     this.model = {};
     this.excluded = new Set();
+    /** Texts of number fields that are not numbers, by pointer. */
+    this.typed = new Map();
     this.el = h('div', { class: 'scenario-form' });
     this.el.addEventListener('input', (e) => this.edit(e.target));
     this.el.addEventListener('change', (e) => {
@@ -227,25 +260,47 @@ export class ScenarioForm {
     });
   }
 
-  set(doc) {
+  /** Loads `doc`; `excluded` lists the indices of controllers left out. */
+  set(doc, excluded = []) {
     this.model = structuredClone(doc);
-    this.excluded.clear();
+    this.excluded = new Set(excluded);
+    this.typed.clear();
     this.render();
   }
 
   edit(input) {
+    const { pointer } = input.dataset;
     if (input.dataset.include !== undefined) {
       const i = Number(input.dataset.include);
       if (input.checked) this.excluded.delete(i);
       else this.excluded.add(i);
-    } else if (input.dataset.pointer) {
-      setAt(this.model, input.dataset.pointer, readInput(input));
-      input.removeAttribute('aria-invalid');
-      input.closest('.field')?.querySelector('.field-error')?.replaceChildren();
-    } else {
+      this.onChange(null);
       return;
     }
-    this.onChange();
+    if (!pointer) return;
+    // The server's messages about this field were about its previous value.
+    for (const el of input.closest('.field')?.querySelectorAll('[data-error-for]') ?? [])
+      el.remove();
+    input.removeAttribute('aria-invalid');
+    if (input.dataset.number !== undefined) {
+      const { value, error } = checkNumber(input);
+      showTypo(input);
+      if (error) {
+        this.typed.set(pointer, input.value);
+        this.onChange(pointer);
+        return;
+      }
+      this.typed.delete(pointer);
+      setAt(this.model, pointer, value);
+    } else {
+      setAt(this.model, pointer, input.type === 'checkbox' ? input.checked : input.value);
+    }
+    this.onChange(pointer);
+  }
+
+  /** The number fields whose text is not a number: [{pointer, text}]. */
+  invalid() {
+    return [...this.typed].map(([pointer, text]) => ({ pointer, text }));
   }
 
   /** Indices in the model of the controllers that are submitted. */
@@ -283,7 +338,7 @@ export class ScenarioForm {
           ),
         ),
         [text(`${p}/label`, 'label'), ...(CONTROLLER_FIELDS[c.type]?.(p) ?? [])].map((s) =>
-          field(s, this.model),
+          field(s, this.model, this.typed),
         ),
       );
     });
@@ -293,16 +348,19 @@ export class ScenarioForm {
           'fieldset',
           { class: 'section' },
           h('legend', {}, s.title),
-          s.fields.map((f) => field(f, this.model)),
+          s.fields.map((f) => field(f, this.model, this.typed)),
         ),
       ),
       ...controllers,
     );
   }
 
+  /** Removes the server's messages (those about typed text that is no number stay). */
   clearErrors() {
-    for (const el of this.el.querySelectorAll('.field-error')) el.replaceChildren();
-    for (const el of this.el.querySelectorAll('[aria-invalid]')) el.removeAttribute('aria-invalid');
+    for (const el of this.el.querySelectorAll('[data-error-for]')) el.remove();
+    for (const el of this.el.querySelectorAll('[aria-invalid]')) {
+      if (!el.validationMessage) el.removeAttribute('aria-invalid');
+    }
   }
 
   /** Errors of the submitted document, whose controller indices differ when some are left out. */

@@ -1,4 +1,4 @@
-// Small interface pieces shared by pages: error boxes and the confirmation dialog.
+// Small interface pieces shared by pages: error boxes, dialogs (confirmation, access token).
 import { h } from './dom.js';
 
 /**
@@ -21,8 +21,11 @@ export function errorBox(err, errors = err.problem?.errors ?? []) {
   );
 }
 
-/** A modal yes/no question; resolves true when the reader confirms. */
-export function confirmDialog(question, detail, confirmLabel) {
+/**
+ * A modal dialog of `content` (nodes) and two buttons; resolves to `result(dialog)` when the
+ * reader presses `confirmLabel`, to null otherwise (Cancel, Escape).
+ */
+function modal(content, confirmLabel, { danger = false, result = () => true } = {}) {
   return new Promise((resolve) => {
     const dialog = h(
       'dialog',
@@ -30,23 +33,70 @@ export function confirmDialog(question, detail, confirmLabel) {
       h(
         'form',
         { method: 'dialog' },
-        h('p', { class: 'question' }, question),
-        detail && h('p', { class: 'muted' }, detail),
+        content,
         h(
           'div',
           { class: 'actions' },
-          h('button', { value: 'cancel', type: 'submit' }, 'Cancel'),
-          h('button', { value: 'confirm', type: 'submit', class: 'danger' }, confirmLabel),
+          h('button', { value: 'cancel', type: 'submit', formnovalidate: true }, 'Cancel'),
+          h(
+            'button',
+            { value: 'confirm', type: 'submit', class: danger ? 'danger' : 'primary' },
+            confirmLabel,
+          ),
         ),
       ),
     );
     dialog.addEventListener('close', () => {
-      resolve(dialog.returnValue === 'confirm');
+      resolve(dialog.returnValue === 'confirm' ? result(dialog) : null);
       dialog.remove();
     });
     document.body.append(dialog);
     dialog.showModal();
   });
+}
+
+/** A modal yes/no question; resolves true when the reader confirms. */
+export async function confirmDialog(question, detail, confirmLabel) {
+  const content = [
+    h('p', { class: 'question' }, question),
+    detail && h('p', { class: 'muted' }, detail),
+  ];
+  return (await modal(content, confirmLabel, { danger: true })) === true;
+}
+
+/**
+ * Asks for the access token of a server started with --token; `refused` says that the last
+ * one was wrong. Resolves to the token, or null.
+ */
+export function tokenDialog({ refused }) {
+  const input = h('input', {
+    type: 'password',
+    name: 'token',
+    required: true,
+    autocomplete: 'off',
+    'aria-label': 'access token',
+  });
+  const content = [
+    h(
+      'p',
+      { class: 'question' },
+      refused ? 'The server refused that access token' : 'This server needs its access token',
+    ),
+    refused &&
+      h(
+        'p',
+        { class: 'warning', role: 'alert' },
+        'HTTP 401: the token sent is not the one the server was started with. Enter it again.',
+      ),
+    h(
+      'p',
+      { class: 'muted' },
+      'It was started with --token (or NONHOLO_TOKEN): submitting, cancelling and deleting ' +
+        'need that token. It is kept for this tab only, until you close it.',
+    ),
+    h('label', { class: 'token-field' }, 'Token ', input),
+  ];
+  return modal(content, 'Send', { result: () => input.value.trim() || null });
 }
 
 /**

@@ -1,9 +1,22 @@
 // Runs list ("/"): newest first, paginated, filtered by status, controller and name; select runs
-// to compare; delete with confirmation. Queued and running runs update in place.
+// to compare (at most as many as a comparison holds); delete with confirmation. Queued and
+// running runs update in place. Each page and each filter is a history entry: its URL holds the
+// filters, the page's cursor and the cursors of the newer pages, so Back, Forward, reload and a
+// shared link all show the same page, and Newer goes one page up from there.
 import { api } from '../api.js';
 import { h, replace } from '../dom.js';
-import { dateTime, duration, fixed, secondsBetween } from '../format.js';
-import { CONTROLLERS, STATUSES, controllerName, isActive, statusCell } from '../runs.js';
+import { dateTime, duration, fixed, secondsBetween, seconds } from '../format.js';
+import {
+  CONTROLLERS,
+  MAX_COMPARE,
+  STATUSES,
+  controllerName,
+  coverageText,
+  isActive,
+  isPartial,
+  reached,
+  statusCell,
+} from '../runs.js';
 import { confirmDialog, errorBox, poll } from '../ui.js';
 
 const PAGE_SIZE = 20;
@@ -32,15 +45,35 @@ function select(name, label, options, value) {
   );
 }
 
+/** The norm of a run's Table I column, marked with the time it covers when it ended early. */
+function normCell(run, key, label) {
+  const partial = isPartial(run) && run.metrics;
+  const t = reached(run);
+  return h(
+    'td',
+    {
+      class: partial ? 'num partial' : 'num',
+      'data-metric': `table1.${key}`,
+      'data-label': label,
+      title: partial ? `over 0–${seconds(t)} only: the run was ${run.status}` : null,
+    },
+    fixed(run.metrics?.table1?.[key]),
+    partial && h('span', { class: 'partial-mark' }, `to ${t == null ? '?' : seconds(t)}`),
+  );
+}
+
 export async function runsListPage(ctx) {
-  const filters = {
-    status: ctx.query.get('status') || '',
-    controller: ctx.query.get('controller') || '',
-    q: ctx.query.get('q') || '',
-  };
+  const filters = {};
+  let newer = [];
+  let cursor = '';
+  /** Reads filters, cursor and the newer pages' cursors from a query. */
+  function fromQuery(query) {
+    for (const k of ['status', 'controller', 'q']) filters[k] = query.get(k) || '';
+    cursor = query.get('cursor') || '';
+    newer = cursor ? (query.get('newer') || '').split(',').filter(Boolean) : [];
+  }
+  fromQuery(ctx.query);
   const selected = new Set();
-  const newer = [];
-  let cursor = ctx.query.get('cursor') || '';
   let runs = [];
   let nextCursor = null;
 
@@ -88,9 +121,9 @@ export async function runsListPage(ctx) {
           'tr',
           {},
           h('th', { scope: 'col' }, h('span', { class: 'sr-only' }, 'select')),
-          ['run', 'controller', 'status', 'created', 'duration'].map((t) =>
-            h('th', { scope: 'col' }, t),
-          ),
+          ['run', 'controller', 'status', 'created'].map((t) => h('th', { scope: 'col' }, t)),
+          h('th', { scope: 'col', title: 'the part of the horizon T simulated' }, 'simulated time'),
+          h('th', { scope: 'col', title: 'how long the simulation took' }, 'wall-clock time'),
           NORMS.map(([, label]) =>
             h('th', { scope: 'col', class: 'num', title: 'Table I norm' }, label),
           ),
@@ -120,18 +153,26 @@ export async function runsListPage(ctx) {
     pager,
   );
 
+  const full = () => selected.size >= MAX_COMPARE;
+  const boxTitle = (box) =>
+    box.disabled ? `a comparison holds at most ${MAX_COMPARE} runs: untick one first` : null;
+
   function updateCompare() {
     compareButton.disabled = selected.size < 1;
     compareButton.textContent = selected.size
-      ? `Compare selected (${selected.size})`
+      ? `Compare selected (${selected.size}${full() ? `, the most a comparison holds` : ''})`
       : 'Compare selected';
+    for (const box of tbody.querySelectorAll('input[type="checkbox"]')) {
+      box.disabled = full() && !box.checked;
+      box.title = boxTitle(box) ?? '';
+    }
   }
 
   function row(run) {
-    const t1 = run.metrics?.table1;
     const box = h('input', {
       type: 'checkbox',
       checked: selected.has(run.id),
+      disabled: full() && !selected.has(run.id),
       'aria-label': `select run ${run.id}`,
       onchange: (e) => {
         if (e.target.checked) selected.add(run.id);
@@ -139,6 +180,7 @@ export async function runsListPage(ctx) {
         updateCompare();
       },
     });
+    box.title = boxTitle(box) ?? '';
     return h(
       'tr',
       { 'data-run': run.id, 'data-status': run.status },
@@ -147,14 +189,13 @@ export async function runsListPage(ctx) {
       h('td', { class: 'controller' }, controllerName(run)),
       h('td', { class: 'status' }, statusCell(run)),
       h('td', { class: 'created nowrap' }, dateTime(run.created_at)),
-      h('td', { class: 'duration nowrap' }, duration(runDuration(run))),
-      NORMS.map(([k, label]) =>
-        h(
-          'td',
-          { class: 'num', 'data-metric': `table1.${k}`, 'data-label': label },
-          fixed(t1?.[k]),
-        ),
+      h(
+        'td',
+        { class: `horizon nowrap${isPartial(run) ? ' partial' : ''}`, 'data-label': 'simulated' },
+        coverageText(run),
       ),
+      h('td', { class: 'duration nowrap', 'data-label': 'wall clock' }, duration(runDuration(run))),
+      NORMS.map(([k, label]) => normCell(run, k, label)),
       h(
         'td',
         { class: 'actions' },
@@ -218,8 +259,20 @@ export async function runsListPage(ctx) {
     replace(
       pager,
       h(
+        'span',
+        { class: 'muted', 'data-page': cursor ? newer.length + 2 : 1 },
+        `page ${cursor ? newer.length + 2 : 1}`,
+      ),
+      h(
         'button',
-        { type: 'button', disabled: !cursor, onclick: () => goTo(newer.pop() ?? '') },
+        {
+          type: 'button',
+          disabled: !cursor,
+          onclick: () => {
+            cursor = newer.pop() ?? '';
+            goTo();
+          },
+        },
         '← Newer',
       ),
       h(
@@ -228,20 +281,24 @@ export async function runsListPage(ctx) {
           type: 'button',
           disabled: !nextCursor,
           onclick: () => {
-            newer.push(cursor);
-            goTo(nextCursor);
+            if (cursor) newer.push(cursor);
+            cursor = nextCursor;
+            goTo();
           },
         },
         'Older →',
       ),
     );
+    updateCompare();
   }
 
   const load = poll(
     ctx,
     POLL_MS,
     async () => {
+      const asked = JSON.stringify([filters, cursor]);
       const page = await api.runs({ ...filters, cursor, limit: PAGE_SIZE }, { signal: ctx.signal });
+      if (asked !== JSON.stringify([filters, cursor])) return false; // another page was asked for
       runs = page.runs;
       nextCursor = page.next_cursor;
       render();
@@ -250,11 +307,18 @@ export async function runsListPage(ctx) {
     (err) => replace(message, errorBox(err)),
   );
 
-  function goTo(c) {
-    cursor = c || '';
-    ctx.replaceQuery({ ...filters, cursor });
+  /** Shows the page `cursor` of `filters`, as a new history entry. */
+  function goTo() {
+    ctx.setQuery({ ...filters, cursor, newer: newer.join(',') }, { push: true });
     load();
   }
+
+  // Back and Forward between pages and filters of this list.
+  ctx.onQueryChange((query) => {
+    fromQuery(query);
+    for (const [k, v] of Object.entries(filters)) form.elements[k].value = v;
+    load();
+  });
 
   async function removeRun(run) {
     const ok = await confirmDialog(
@@ -279,8 +343,9 @@ export async function runsListPage(ctx) {
     clearTimeout(typing);
     typing = setTimeout(
       () => {
-        newer.length = 0;
-        goTo('');
+        newer = [];
+        cursor = '';
+        goTo();
       },
       e.target.type === 'search' ? 250 : 0,
     );
