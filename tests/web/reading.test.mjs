@@ -301,6 +301,20 @@ describe('reading figures and tables', () => {
     await compare(sweep);
     await assertNoHorizontalOverflow(page);
     await screenshot(page, 'compare-16-phone');
+    // Each row's name stays in view while its values scroll sideways.
+    const wrap = page.locator('table.metrics').locator('xpath=..');
+    await wrap.evaluate((el) => {
+      el.scrollLeft = el.scrollWidth;
+    });
+    const wrapBox = await wrap.boundingBox();
+    for (const th of await page.locator('table.metrics tbody th').all()) {
+      const box = await th.boundingBox();
+      assert.ok(
+        box.x >= wrapBox.x - 1 && box.x < wrapBox.x + 20,
+        `${await th.innerText()} at ${box.x}`,
+      );
+    }
+    await screenshotOf(page.locator('table.metrics'), 'compare-16-phone-metrics-scrolled');
     await compare(paper);
     await paperChecked(page);
     assert.equal(await page.locator('th.paper').count(), 2);
