@@ -9,35 +9,13 @@
 #include <variant>
 
 #include "engine/registry.h"
+#include "server/json/json_reader.h"
 
 namespace nonholo {
 
 using nlohmann::json;
 
 namespace {
-
-using Issues = std::vector<ScenarioIssue>;
-
-std::string Join(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
-
-/// One reference token of a JSON pointer (RFC 6901): "~" -> "~0", "/" -> "~1".
-std::string EscapeToken(std::string_view key) {
-  std::string out;
-  for (char ch : key) {
-    if (ch == '~') {
-      out += "~0";
-    } else if (ch == '/') {
-      out += "~1";
-    } else {
-      out += ch;
-    }
-  }
-  return out;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Parsing with limits.
@@ -262,157 +240,6 @@ constexpr std::pair<ModelKnowledge, std::string_view> kKnowledgeNames[] = {
 // ---------------------------------------------------------------------------------------------
 // Decoding.
 
-/// Reads one JSON value into a field of the matching C++ type, reporting type errors.
-class ValueReader {
- public:
-  explicit ValueReader(Issues* issues) : issues_(issues) {}
-
-  void Fail(const std::string& pointer, std::string message) const {
-    issues_->push_back({pointer, std::move(message)});
-  }
-
-  bool Read(const json& v, const std::string& pointer, double* out) const {
-    if (!v.is_number()) return WrongType(v, pointer, "a number");
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) {
-      Fail(pointer, "must be a finite number");
-      return false;
-    }
-    *out = x;
-    return true;
-  }
-
-  bool Read(const json& v, const std::string& pointer, std::vector<double>* out) const {
-    if (!v.is_array()) return WrongType(v, pointer, "an array of numbers");
-    std::vector<double> values(v.size());
-    bool ok = true;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      ok = Read(v[i], pointer + "/" + std::to_string(i), &values[i]) && ok;
-    }
-    if (ok) *out = std::move(values);
-    return ok;
-  }
-
-  bool Read(const json& v, const std::string& pointer, std::string* out) const {
-    if (!v.is_string()) return WrongType(v, pointer, "a string");
-    *out = v.get<std::string>();
-    return true;
-  }
-
-  bool Read(const json& v, const std::string& pointer, bool* out) const {
-    if (!v.is_boolean()) return WrongType(v, pointer, "true or false");
-    *out = v.get<bool>();
-    return true;
-  }
-
-  bool Read(const json& v, const std::string& pointer, ModelKnowledge* out) const {
-    std::string name;
-    if (!Read(v, pointer, &name)) return false;
-    std::vector<std::string> allowed;
-    for (const auto& [value, known] : kKnowledgeNames) {
-      if (known == name) {
-        *out = value;
-        return true;
-      }
-      allowed.emplace_back(known);
-    }
-    Fail(pointer, "unknown value '" + name + "'; allowed: " + Join(allowed));
-    return false;
-  }
-
-  Issues* issues() const { return issues_; }
-
- private:
-  bool WrongType(const json& v, const std::string& pointer, std::string_view expected) const {
-    Fail(pointer, "must be " + std::string(expected) + " (got " + v.type_name() + ")");
-    return false;
-  }
-
-  Issues* issues_;
-};
-
-/// Walks one JSON object: reads its members by name, remembers which names are allowed and
-/// finally reports the members that were never asked for.
-class ObjectReader {
- public:
-  /// Reports `value` not being an object (then nothing is read).
-  ObjectReader(const json& value, std::string pointer, Issues* issues)
-      : object_(value.is_object() ? &value : nullptr),
-        pointer_(std::move(pointer)),
-        values_(issues) {
-    if (!object_) {
-      values_.Fail(pointer_, std::string("must be an object (got ") + value.type_name() + ")");
-    }
-  }
-
-  bool valid() const { return object_ != nullptr; }
-  std::string Pointer(std::string_view key) const { return pointer_ + "/" + EscapeToken(key); }
-  const ValueReader& values() const { return values_; }
-
-  /// The member `key` (now an allowed name), or null when it is absent; a missing required
-  /// member is reported, with `hint` saying what it may be.
-  const json* Get(std::string_view key, bool required = false, std::string_view hint = {}) {
-    allowed_.emplace_back(key);
-    if (!object_) return nullptr;
-    const auto it = object_->find(key);
-    if (it != object_->end()) return &*it;
-    if (required) {
-      values_.Fail(Pointer(key),
-                   "required field is missing" + (hint.empty() ? "" : "; " + std::string(hint)));
-    }
-    return nullptr;
-  }
-
-  /// Reads member `key` into `out` if present; returns whether it was present and valid.
-  template <class T>
-  bool Read(std::string_view key, T* out, bool required = false, std::string_view hint = {}) {
-    const json* v = Get(key, required, hint);
-    return v && values_.Read(*v, Pointer(key), out);
-  }
-
-  /// Reads the fields of a table into `out`.
-  template <class T>
-  void ReadFields(FieldsArg<T> fields, T* out) {
-    for (const auto& f : fields) {
-      std::visit([&](auto member) { Read(f.name, &(out->*member)); }, f.member);
-    }
-  }
-
-  /// Reads the object member `key` with `fn(ObjectReader&)`, then reports its unknown members
-  /// (unless `fn` gave up on it). A missing required member is reported.
-  template <class Fn>
-  void Object(std::string_view key, bool required, Fn fn) {
-    const json* v = Get(key, required);
-    if (!v) return;
-    ObjectReader sub(*v, Pointer(key), values_.issues());
-    if (!sub.valid()) return;
-    fn(sub);
-    sub.RejectUnknown();
-  }
-
-  /// Stops the check for unknown members (when the allowed names cannot be known).
-  void GiveUp() { gave_up_ = true; }
-  /// Words appended to the unknown-field message, e.g. " for reference type 'circle'".
-  void set_context(std::string context) { context_ = std::move(context); }
-
-  void RejectUnknown() const {
-    if (!object_ || gave_up_) return;
-    for (const auto& [key, value] : object_->items()) {
-      if (std::find(allowed_.begin(), allowed_.end(), key) != allowed_.end()) continue;
-      values_.Fail(Pointer(key),
-                   "unknown field '" + key + "'" + context_ + "; allowed: " + Join(allowed_));
-    }
-  }
-
- private:
-  const json* object_;
-  std::string pointer_;
-  ValueReader values_;
-  std::vector<std::string> allowed_;
-  std::string context_;
-  bool gave_up_ = false;
-};
-
 void ReadReference(ObjectReader& r, ReferenceConfig* out) {
   const std::string allowed = Join(ReferenceTypes());
   const ReferenceShape* shape = nullptr;
@@ -527,6 +354,21 @@ json EncodeSignal(const SignalMetrics& s) {
 }
 
 }  // namespace
+
+bool ValueReader::Read(const json& v, const std::string& pointer, ModelKnowledge* out) const {
+  std::string name;
+  if (!Read(v, pointer, &name)) return false;
+  std::vector<std::string> allowed;
+  for (const auto& [value, known] : kKnowledgeNames) {
+    if (known == name) {
+      *out = value;
+      return true;
+    }
+    allowed.emplace_back(known);
+  }
+  Fail(pointer, "unknown value '" + name + "'; allowed: " + Join(allowed));
+  return false;
+}
 
 ParseResult ParseJsonLimited(std::string_view body, int max_depth) {
   LimitedDomBuilder builder(max_depth);

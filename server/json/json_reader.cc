@@ -1,0 +1,54 @@
+#include "server/json/json_reader.h"
+
+#include <cmath>
+
+namespace nonholo {
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+std::string EscapeToken(std::string_view key) {
+  std::string out;
+  for (char ch : key) {
+    if (ch == '~') {
+      out += "~0";
+    } else if (ch == '/') {
+      out += "~1";
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+bool ValueReader::ReadInteger(const nlohmann::json& v, const std::string& pointer, std::int64_t min,
+                              std::int64_t max, std::int64_t* out) const {
+  const std::string range =
+      "a whole number from " + std::to_string(min) + " to " + std::to_string(max);
+  if (!v.is_number()) return WrongType(v, pointer, range);
+  const double x = v.get<double>();
+  bool ok = false;
+  std::int64_t n = 0;
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    ok = u <= static_cast<std::uint64_t>(max);
+    n = static_cast<std::int64_t>(u);
+  } else if (v.is_number_integer()) {
+    n = v.get<std::int64_t>();
+    ok = true;
+  } else if (std::isfinite(x) && x == std::floor(x) && std::abs(x) < 9.2e18) {
+    n = static_cast<std::int64_t>(x);
+    ok = true;
+  }
+  if (!ok || n < min || n > max) {
+    Fail(pointer, "must be " + range + " (got " + v.dump() + ")");
+    return false;
+  }
+  *out = n;
+  return true;
+}
+
+}  // namespace nonholo
