@@ -1,21 +1,25 @@
 #pragma once
 /// @file store.h
-/// The SQLite store: jobs, runs and their series. The only code that speaks SQL. Every
+/// The SQLite store: jobs, runs and their series; studies and their sample rows. The only code
+/// that speaks SQL. Every
 /// statement is prepared with bound parameters. One writer at a time (BEGIN IMMEDIATE behind a
 /// mutex) and a pool of reader connections; WAL, synchronous=FULL, busy_timeout, foreign keys.
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <list>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 #include "engine/simulation.h"
+#include "engine/study_statistics.h"
 
 struct sqlite3;
 
@@ -135,6 +139,118 @@ struct StateCounts {
   std::int64_t total = 0;
 };
 
+/// Lifecycle of a stored study. kIncomplete: some samples are missing and nothing is running
+/// them (shards imported so far).
+enum class StudyState {
+  kQueued,
+  kRunning,
+  kSucceeded,
+  kFailed,
+  kCancelled,
+  kInterrupted,
+  kIncomplete
+};
+
+/// "queued", "running", "succeeded", "failed", "cancelled", "interrupted", "incomplete".
+std::string ToString(StudyState s);
+/// Inverse of ToString; empty for an unknown name.
+std::optional<StudyState> ParseStudyState(const std::string& name);
+/// Whether the study is neither queued nor running.
+bool IsTerminal(StudyState s);
+
+/// Rows of a study by status and failure reason ("" for a run that succeeded).
+struct StudyCount {
+  std::string status;  ///< "succeeded" or "failed"
+  std::string reason;  ///< failure reason ("diverged", ...); "" when succeeded
+  std::int64_t n = 0;
+};
+
+/// A study as stored. Timestamps are milliseconds since the Unix epoch.
+struct StudyRecord {
+  std::int64_t id = 0;
+  std::string name;
+  std::string description;
+  std::string document;  ///< the resolved study document (canonical JSON text)
+  std::string design;    ///< design type
+  StudyState state = StudyState::kQueued;
+  std::int64_t samples = 0;      ///< N, samples of the whole study
+  std::int64_t controllers = 0;  ///< runs per sample
+  /// This study runs the samples k with k mod shard_count = shard_index (1: all of them).
+  std::int64_t shard_index = 0;
+  std::int64_t shard_count = 1;
+  std::int64_t samples_done = 0;  ///< samples whose rows are stored
+  std::int64_t created_ms = 0;
+  std::optional<std::int64_t> started_ms;
+  std::optional<std::int64_t> finished_ms;
+  int attempts = 0;  ///< starts in a row without a stored sample in between
+  std::string error_reason;
+  std::string error_message;
+  std::string executor = "local";
+  std::vector<StudyCount> counts;  ///< rows by status and reason
+};
+
+/// A study to create.
+struct NewStudy {
+  std::string name;
+  std::string description;
+  std::string document;
+  std::string design;
+  std::int64_t samples = 0;
+  std::int64_t controllers = 0;
+  std::int64_t shard_index = 0;
+  std::int64_t shard_count = 1;
+  std::string executor = "local";
+  StudyState state = StudyState::kQueued;
+};
+
+/// Filter and page of a study listing (newest first).
+struct StudyQuery {
+  std::optional<std::int64_t> before_id;  ///< only ids below this (the cursor)
+  std::vector<StudyState> states;         ///< any of these; empty: all
+  std::string name_contains;              ///< substring of the name; empty: all
+  std::size_t limit = 50;
+};
+
+/// Where a page of sample rows starts: after the row with this sort key.
+struct StudyRowKey {
+  std::optional<double> value;  ///< the sorted metric (empty: NULL, i.e. not a number)
+  std::uint64_t sample = 0;
+  std::size_t controller = 0;
+};
+
+/// Which sample rows, in which order.
+struct StudyRowQuery {
+  std::int64_t study_id = 0;
+  std::optional<std::size_t> controller;  ///< only this controller's rows
+  std::optional<RunStatus> status;        ///< only succeeded or only failed rows
+  /// Sort by this metric (index into SampleMetrics()), rows without a number last, ties by
+  /// (sample, controller); empty: by (sample, controller).
+  std::optional<std::size_t> metric;
+  bool descending = false;           ///< the metric (or the sample) in descending order
+  std::optional<StudyRowKey> after;  ///< keyset cursor: rows after this one
+  std::size_t limit = 0;             ///< most rows; 0: all
+};
+
+/// What AddStudyRows did.
+struct StudyBatchOutcome {
+  bool found = false;              ///< the study exists (else nothing was written)
+  std::int64_t samples_added = 0;  ///< samples whose rows were new
+  std::int64_t samples_done = 0;   ///< samples stored now
+};
+
+/// What MergeStudy did.
+struct StudyMergeOutcome {
+  std::int64_t rows_added = 0;
+  std::int64_t samples_done = 0;
+  StudyState state = StudyState::kIncomplete;
+};
+
+/// What start-up recovery did with studies found `running`.
+struct StudyRecoveryReport {
+  std::vector<std::int64_t> requeued;     ///< set back to queued, to resume
+  std::vector<std::int64_t> interrupted;  ///< started too often without progress
+};
+
 class Connection;
 
 /// The database. Thread-safe: any thread may call any method.
@@ -197,6 +313,53 @@ class Store {
 
   /// Result of `PRAGMA integrity_check` ("ok" when healthy).
   std::string IntegrityCheck();
+
+  // --- studies (study_store.cc) ---------------------------------------------------------------
+
+  /// Creates a study in state `study.state`; returns its id.
+  std::int64_t CreateStudy(const NewStudy& study, std::int64_t now_ms);
+  /// The study with its counts, or nothing.
+  std::optional<StudyRecord> GetStudy(std::int64_t id);
+  /// Studies matching the query, newest first, at most query.limit, with their counts.
+  std::vector<StudyRecord> ListStudies(const StudyQuery& query);
+  /// Ids of the studies with exactly this document and shard, oldest first.
+  std::vector<std::int64_t> FindStudies(const std::string& document, std::int64_t shard_index,
+                                        std::int64_t shard_count);
+  /// Ids of the queued studies, oldest first.
+  std::vector<std::int64_t> QueuedStudyIds();
+  /// queued -> running: started_ms (the first time), attempts (1 after progress since the last
+  /// start, else + 1). False if the study is not queued.
+  bool StartStudy(std::int64_t id, std::int64_t now_ms);
+  /// Calls `fn(k)` for every sample k of the study whose rows are stored, ascending.
+  void ForEachStoredSample(std::int64_t id, const std::function<void(std::uint64_t)>& fn);
+  /// Stores the rows of whole samples (every controller of each) in one transaction. A row
+  /// stored already is left as it is (so a sample is never stored twice); samples_done and the
+  /// counts grow by what is new. Rows with status kCancelled are refused (std::invalid_argument).
+  StudyBatchOutcome AddStudyRows(std::int64_t id, std::span<const SampleRow> rows);
+  /// queued or running -> `state` (terminal), with an error (reason, message) unless empty.
+  /// False if the study is neither.
+  bool FinishStudy(std::int64_t id, StudyState state, const std::string& error_reason,
+                   const std::string& error_message, std::int64_t now_ms);
+  /// running -> queued (the service stops; it resumes at the next start), attempts back to 0:
+  /// an orderly stop is not a failed attempt. False if the study is not running.
+  bool RequeueStudy(std::int64_t id);
+  /// Deletes the study and its rows. False if there is no such study.
+  bool DeleteStudy(std::int64_t id);
+  /// Start-up recovery: studies found `running` go back to queued, unless they were started
+  /// `max_attempts` times in a row without a stored sample: those are marked interrupted.
+  StudyRecoveryReport RecoverStudies(int max_attempts, std::int64_t now_ms);
+  /// Calls `fn(row)` for the rows of the query, in its order, until `fn` returns false. Rows
+  /// come with their parameter values (SampleRow::values) but not their numbers.
+  void ForEachStudyRow(const StudyRowQuery& query, const std::function<bool(const SampleRow&)>& fn);
+  /// The rows of the query (ForEachStudyRow), collected.
+  std::vector<SampleRow> ReadStudyRows(const StudyRowQuery& query);
+  /// Copies the rows of study `source_id` in the database file `source_path` into study
+  /// `target_id` (rows it has already are left as they are), recounts samples_done and the
+  /// counts, and marks an incomplete or interrupted study that is now complete succeeded (other
+  /// states are left to whoever runs the study). One transaction. Throws StoreError when the
+  /// source cannot be read or has another schema version.
+  StudyMergeOutcome MergeStudy(std::int64_t target_id, const std::string& source_path,
+                               std::int64_t source_id, std::int64_t now_ms);
 
  private:
   class Lease;

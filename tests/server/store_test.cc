@@ -59,12 +59,12 @@ TEST(Store, CreatesTheSchemaInWalModeAndReopens) {
   const std::string db = (dir.path() / "a.db").string();
   {
     Store store(db);
-    EXPECT_EQ(store.SchemaVersion(), 1);
+    EXPECT_EQ(store.SchemaVersion(), 2);
     EXPECT_EQ(store.IntegrityCheck(), "ok");
   }
   EXPECT_EQ(Pragma(db, "PRAGMA journal_mode"), "wal");
   Store again(db);
-  EXPECT_EQ(again.SchemaVersion(), 1);
+  EXPECT_EQ(again.SchemaVersion(), 2);
 }
 
 TEST(Store, RefusesAFileThatIsNotADatabase) {
