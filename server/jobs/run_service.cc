@@ -41,21 +41,23 @@ StartReport RunService::Start() {
   std::lock_guard lock(mutex_);
   if (started_ || stopping_) return report;
   started_ = true;
-  for (std::int64_t id : queued) {
+  for (std::int64_t id : queued) {  // oldest first
     if (pending_.insert(id).second) queue_.push_back(id);
   }
-  std::sort(queue_.begin(), queue_.end());
-  report.queued = queue_.size();
+  report.queued = queued.size();
   for (int i = 0; i < options_.workers; ++i) threads_.emplace_back([this] { WorkerLoop(); });
   return report;
 }
 
 void RunService::Shutdown() {
+  std::vector<std::function<void()>> hooks;
   {
     std::lock_guard lock(mutex_);
     stopping_ = true;
     for (auto& [id, active] : active_) active->cancel = true;
+    hooks.swap(shutdown_hooks_);
   }
+  for (const auto& hook : hooks) hook();
   work_cv_.notify_all();
   for (std::thread& t : threads_) t.join();
   threads_.clear();
@@ -123,10 +125,12 @@ SubmitOutcome RunService::Submit(const Scenario& scenario, const std::string& id
       out.kind = SubmitOutcome::Kind::kStopping;
       return out;
     }
-    if (queue_.size() + job.runs.size() > options_.limits.max_queue) {
+    const auto runs = static_cast<std::size_t>(
+        std::count_if(queue_.begin(), queue_.end(), [](const Item& i) { return i.index() == 0; }));
+    if (runs + job.runs.size() > options_.limits.max_queue) {
       out.kind = SubmitOutcome::Kind::kQueueFull;
       out.message = "the queue holds at most " + std::to_string(options_.limits.max_queue) +
-                    " runs; " + std::to_string(queue_.size()) + " are queued and this job adds " +
+                    " runs; " + std::to_string(runs) + " are queued and this job adds " +
                     std::to_string(job.runs.size());
       return out;
     }
@@ -171,7 +175,7 @@ CancelOutcome RunService::Cancel(std::int64_t run_id, std::chrono::milliseconds 
     if (auto it = active_.find(run_id); it != active_.end()) {
       active = it->second;
       active->cancel = true;
-    } else if (auto q = std::find(queue_.begin(), queue_.end(), run_id); q != queue_.end()) {
+    } else if (auto q = FindQueued(run_id); q != queue_.end()) {
       queue_.erase(q);
       pending_.erase(run_id);
       was_queued = true;
@@ -204,9 +208,7 @@ bool RunService::Delete(std::int64_t run_id) {
     if (auto it = active_.find(run_id); it != active_.end()) {
       it->second->cancel = true;
     }
-    if (auto q = std::find(queue_.begin(), queue_.end(), run_id); q != queue_.end()) {
-      queue_.erase(q);
-    }
+    if (auto q = FindQueued(run_id); q != queue_.end()) queue_.erase(q);
     pending_.erase(run_id);
   }
   const bool deleted = store_.DeleteRun(run_id);
@@ -225,18 +227,54 @@ bool RunService::WaitForRuns(const std::vector<std::int64_t>& run_ids,
   return all_ended();
 }
 
+bool RunService::Post(Task task) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return false;
+    queue_.push_back(std::move(task));
+  }
+  work_cv_.notify_one();
+  return true;
+}
+
+void RunService::OnShutdown(std::function<void()> hook) {
+  std::lock_guard lock(mutex_);
+  shutdown_hooks_.push_back(std::move(hook));
+}
+
+std::deque<RunService::Item>::iterator RunService::FindQueued(std::int64_t run_id) {
+  return std::find_if(queue_.begin(), queue_.end(), [&](const Item& item) {
+    const std::int64_t* id = std::get_if<std::int64_t>(&item);
+    return id && *id == run_id;
+  });
+}
+
 void RunService::WorkerLoop() {
   while (true) {
     std::int64_t run_id = 0;
     std::shared_ptr<Active> active;
+    Task task;
     {
       std::unique_lock lock(mutex_);
       work_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
       if (stopping_) return;
-      run_id = queue_.front();
+      Item item = std::move(queue_.front());
       queue_.pop_front();
-      active = std::make_shared<Active>();
-      active_[run_id] = active;
+      if (Task* t = std::get_if<Task>(&item)) {
+        task = std::move(*t);
+      } else {
+        run_id = std::get<std::int64_t>(item);
+        active = std::make_shared<Active>();
+        active_[run_id] = active;
+      }
+    }
+    if (task) {
+      try {
+        task();
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "nonholo: a task failed: %s\n", e.what());
+      }
+      continue;
     }
     try {
       Execute(run_id, *active);

@@ -2,7 +2,9 @@
 /// @file run_service.h
 /// The run service: turns a validated scenario into a job with one run per controller, runs
 /// queued runs on a pool of worker threads, reports live progress, cancels, deletes, and
-/// recovers after a restart. Knows nothing of HTTP; the store is its only memory that survives.
+/// recovers after a restart. The same workers run tasks posted by others (a batch of a study's
+/// samples), in the same queue. Knows nothing of HTTP; the store is its only memory that
+/// survives.
 
 #include <atomic>
 #include <chrono>
@@ -10,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -17,6 +20,7 @@
 #include <string>
 #include <thread>
 #include <unordered_set>
+#include <variant>
 #include <vector>
 
 #include "engine/scenario.h"
@@ -110,6 +114,16 @@ class RunService {
   /// stops. True if all have ended (or no longer exist).
   bool WaitForRuns(const std::vector<std::int64_t>& run_ids, std::chrono::milliseconds timeout);
 
+  /// Work for the workers other than a run (a batch of a study's samples).
+  using Task = std::function<void()>;
+  /// Queues `task` behind everything queued so far; a worker runs it (an exception it throws is
+  /// logged). False, and the task is dropped, when the service is stopping; tasks still queued
+  /// at Shutdown() are dropped too.
+  bool Post(Task task);
+  /// Registers `hook` to be called at the start of Shutdown(), before the workers are joined:
+  /// where a task's owner stops the tasks that are running.
+  void OnShutdown(std::function<void()> hook);
+
   /// Number of worker threads.
   int workers() const { return options_.workers; }
   /// The configured limits.
@@ -122,7 +136,12 @@ class RunService {
     std::atomic<double> progress{0.0};
   };
 
+  /// A queued item: a run id or a task.
+  using Item = std::variant<std::int64_t, Task>;
+
   void WorkerLoop();
+  /// Where run `run_id` waits in the queue, or queue_.end().
+  std::deque<Item>::iterator FindQueued(std::int64_t run_id);
   void Execute(std::int64_t run_id, Active& active);
   void Finished(std::int64_t run_id);
 
@@ -134,7 +153,8 @@ class RunService {
   mutable std::mutex mutex_;  // guards everything below
   std::condition_variable work_cv_;
   std::condition_variable done_cv_;
-  std::deque<std::int64_t> queue_;
+  std::deque<Item> queue_;
+  std::vector<std::function<void()>> shutdown_hooks_;
   std::map<std::int64_t, std::shared_ptr<Active>> active_;
   std::unordered_set<std::int64_t> pending_;  // queued or running
   bool started_ = false;

@@ -1,0 +1,169 @@
+#pragma once
+/// @file study_service.h
+/// The study service: stores a validated study and runs its samples on the run service's
+/// workers, in batches, and computes its statistics from the stored rows. Knows nothing of HTTP.
+///
+/// Execution: a study is one task in the run service's queue. A worker that takes it claims the
+/// study's next not-yet-stored sample, queues the study again at the back (so another worker
+/// can run the next batch beside it, and runs submitted meanwhile come first), then runs
+/// samples one at a time (every controller on each) until the batch is full (batch_samples
+/// samples or batch_time of wall time, whichever comes first) and stores the batch's rows in one
+/// transaction. Memory is constant in N: one bit per sample (stored or not), the expansion and
+/// one batch of rows. A restart resumes where the rows stop: stored samples are never run
+/// again, and a sample is stored whole or not at all.
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "engine/study.h"
+#include "engine/study_statistics.h"
+#include "server/jobs/run_service.h"
+#include "server/store/store.h"
+
+namespace nonholo {
+
+/// Configuration of the study service.
+struct StudyServiceOptions {
+  std::uint64_t max_samples = 100000;  ///< largest N of one study (--max-study-samples)
+  std::size_t batch_samples = 64;      ///< most samples of one batch (one transaction)
+  /// A batch ends once it has run this long (after its current sample), so that runs queued
+  /// meanwhile wait at most about this long.
+  std::chrono::milliseconds batch_time{1000};
+  /// Statistics of a running study are recomputed at most this often; a finished study's once.
+  std::chrono::milliseconds statistics_refresh{1000};
+  int max_attempts = 2;  ///< starts in a row without progress before a study is interrupted
+};
+
+/// The samples one study runs: k with k mod count = index (a shard of a study split N ways).
+struct StudyShard {
+  std::int64_t index = 0;
+  std::int64_t count = 1;
+};
+
+/// What SubmitStudy did.
+struct StudySubmitOutcome {
+  enum class Kind {
+    kAccepted,   ///< stored and queued
+    kOverLimit,  ///< a sample asks for more than the run service's limits; see issues
+    kStopping,   ///< the service is shutting down
+  };
+  Kind kind = Kind::kAccepted;
+  std::int64_t study_id = 0;
+  std::vector<StudyIssue> issues;
+};
+
+/// The empirical CDF of one metric of one controller, thinned: points (x_i, p_i) with p_i the
+/// fraction of the controller's runs (that ran) whose value is <= x_i.
+struct Ecdf {
+  std::vector<double> x;
+  std::vector<double> p;
+};
+
+/// Most points of a thinned ECDF.
+inline constexpr std::size_t kEcdfPoints = 200;
+
+/// The statistics of a study's stored rows, with what the study page draws.
+struct StudyReport {
+  std::int64_t samples_done = 0;  ///< the rows of this many samples went in
+  StudyStatistics statistics;
+  /// ecdf[c][m]: controller c, metric statistics.metrics[m], over its succeeded runs (runs
+  /// with an infinite value, a settling time never reached, count in n but have no point).
+  std::vector<std::vector<Ecdf>> ecdf;
+  /// For a grid of two parameters and a controller with Tbar (not varied): the points where
+  /// |T| = Tbar, interpolated linearly between neighbouring grid points along each axis, in
+  /// the axes' numbers; empty otherwise.
+  std::vector<std::array<double, 2>> tbar_boundary;
+};
+
+/// Studies on the run service's workers. Thread-safe.
+class StudyService {
+ public:
+  /// A service over `store` and `runs` (both must outlive it).
+  StudyService(Store& store, RunService& runs, StudyServiceOptions options);
+  /// Stops the studies it runs (Shutdown).
+  ~StudyService();
+  StudyService(const StudyService&) = delete;
+  StudyService& operator=(const StudyService&) = delete;
+
+  /// Recovers studies found running (re-queued, or interrupted after max_attempts starts
+  /// without progress) and queues every queued study, oldest first.
+  StudyRecoveryReport Start();
+  /// Stops: running batches stop within one sample, their finished samples are stored and the
+  /// studies go back to queued, to resume at the next start; returns when they have. Idempotent;
+  /// also called when the run service shuts down (whose workers must still be running).
+  void Shutdown();
+
+  /// The bounds on studies: N at most max_samples.
+  StudyLimits limits() const { return {options_.max_samples}; }
+  /// The run service's limits the study breaks, checked on the base and, when a parameter
+  /// varies a /simulation field, on every sample (pointers into the study document).
+  std::vector<StudyIssue> CheckLimits(const Study& study) const;
+
+  /// Stores a valid study (see ValidateStudy) and queues it. `shard` selects its samples.
+  StudySubmitOutcome Submit(const Study& study, StudyShard shard = {});
+  /// Queues a stored queued study (one that Start() did not queue). False if it is not queued.
+  bool Queue(std::int64_t id);
+
+  /// Cancels a queued study at once, or a running one, waiting up to `wait` for its batches to
+  /// stop (their finished samples are kept).
+  CancelOutcome Cancel(std::int64_t id, std::chrono::milliseconds wait);
+  /// Deletes a study and its rows, stopping it first. False if there is no such study.
+  bool Delete(std::int64_t id);
+  /// Waits until the study is neither queued nor running here, the timeout passes or the
+  /// service stops. True if it has ended (or no longer exists).
+  bool Wait(std::int64_t id, std::chrono::milliseconds timeout);
+
+  /// The study of a stored record (its resolved document), ready to expand. Throws
+  /// std::runtime_error when the stored document cannot be read.
+  static StudyExpansion Expansion(const StudyRecord& study);
+  /// The statistics of the study's stored rows: cached per (study, samples_done); while the
+  /// study runs, recomputed at most every statistics_refresh.
+  std::shared_ptr<const StudyReport> Report(const StudyRecord& study);
+
+ private:
+  struct Active;
+  void RunBatch(std::int64_t id);
+  std::shared_ptr<Active> Activate(std::int64_t id);
+  /// The next sample of `a` to run, claimed; empty when none is left. Requires mutex_.
+  std::optional<std::uint64_t> Claim(Active& a);
+  /// Ends an active study whose batches have all stopped: stored as succeeded, cancelled,
+  /// failed, or queued again when the service stops.
+  void Conclude(const std::shared_ptr<Active>& a);
+  bool Post(std::int64_t id);
+
+  Store& store_;
+  RunService& runs_;
+  StudyServiceOptions options_;
+
+  mutable std::mutex mutex_;  // guards the members below
+  std::condition_variable done_cv_;
+  std::map<std::int64_t, std::shared_ptr<Active>> active_;
+  std::set<std::int64_t> pending_;    // queued or running here
+  std::set<std::int64_t> cancelled_;  // cancelled before a worker took them
+  bool stopping_ = false;
+
+  struct Cached {
+    std::shared_ptr<const StudyReport> report;
+    std::chrono::steady_clock::time_point computed;
+  };
+  std::mutex report_mutex_;  // one report computed at a time; guards cache_
+  std::map<std::int64_t, Cached> cache_;
+
+  /// What the tasks in the run service's queue and its shutdown hook hold: they reach this
+  /// service only while it lives, and its destructor waits for the batches that are running.
+  struct Link;
+  std::shared_ptr<Link> link_;
+};
+
+}  // namespace nonholo
