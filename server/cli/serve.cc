@@ -16,6 +16,7 @@
 #include "server/cli/commands.h"
 #include "server/http/http_server.h"
 #include "server/jobs/run_service.h"
+#include "server/jobs/study_service.h"
 #include "server/store/store.h"
 
 namespace nonholo {
@@ -24,9 +25,9 @@ namespace {
 constexpr const char* kServeUsage =
     "usage: nonholo serve [options]\n"
     "\n"
-    "Serves the dashboard and the REST API; runs submitted scenarios as background jobs and\n"
-    "stores everything in SQLite. Ctrl-C or SIGTERM stop it: running runs are recorded as\n"
-    "interrupted, queued runs resume on the next start.\n"
+    "Serves the dashboard and the REST API; runs submitted scenarios and studies as background\n"
+    "jobs and stores everything in SQLite. Ctrl-C or SIGTERM stop it: running runs are recorded\n"
+    "as interrupted, queued runs and running studies resume on the next start.\n"
     "\n"
     "options:\n"
     "  --host ADDR           address to bind (default 127.0.0.1; any other needs a token)\n"
@@ -35,6 +36,7 @@ constexpr const char* kServeUsage =
     "  --workers N           simulation threads (default: the number of cores)\n"
     "  --web DIR             dashboard files (default web)\n"
     "  --presets DIR         scenario presets (default data/presets)\n"
+    "  --study-presets DIR   study presets (default data/studies)\n"
     "  --token TOKEN         bearer token for POST and DELETE (default $NONHOLO_TOKEN)\n"
     "  --quiet               no request log on stderr\n"
     "  --max-duration S      longest simulated duration accepted (default 600 s)\n"
@@ -42,6 +44,7 @@ constexpr const char* kServeUsage =
     "  --max-wall-time S     largest simulation.wall_time_limit accepted (default 600 s)\n"
     "  --max-rhs-evals N     largest simulation.max_rhs_evals accepted (default 5e8)\n"
     "  --max-queue N         most queued runs (default 1000)\n"
+    "  --max-study-samples N most samples of one study (default 100000)\n"
     "  --max-body BYTES      largest request body (default 1048576)\n"
     "  --max-attempts N      starts of a run before a restart marks it interrupted (default 2)\n"
     "  --http-threads N      HTTP threads, one per open connection (default 32)\n"
@@ -50,6 +53,7 @@ constexpr const char* kServeUsage =
 struct ServeConfig {
   std::string db = "data/nonholo.db";
   ServiceOptions service;
+  StudyServiceOptions studies;
   HttpOptions http;
 };
 
@@ -112,6 +116,10 @@ bool ParseFlags(int argc, char** argv, ServeConfig& config) {
       config.http.web_dir = value();
     } else if (flag == "--presets") {
       config.http.presets_dir = value();
+    } else if (flag == "--study-presets") {
+      config.http.study_presets_dir = value();
+    } else if (flag == "--max-study-samples") {
+      config.studies.max_samples = static_cast<std::uint64_t>(Integer(flag, value(), 1, 1e9));
     } else if (flag == "--token") {
       config.http.token = value();
     } else if (flag == "--max-duration") {
@@ -128,6 +136,7 @@ bool ParseFlags(int argc, char** argv, ServeConfig& config) {
       config.http.max_body = static_cast<std::size_t>(Integer(flag, value(), 1024, 1 << 30));
     } else if (flag == "--max-attempts") {
       config.service.limits.max_attempts = Integer(flag, value(), 1, 100);
+      config.studies.max_attempts = config.service.limits.max_attempts;
     } else if (flag == "--http-threads") {
       config.http.threads = Integer(flag, value(), 4, 1024);
     } else if (flag == "--wait-timeout") {
@@ -169,13 +178,21 @@ int RunServeCommand(int argc, char** argv) {
     if (!parent.empty()) std::filesystem::create_directories(parent);
     Store store(config.db);
     RunService service(store, config.service);
-    HttpServer http(service, store, config.http);
+    StudyService studies(store, service, config.studies);
+    HttpServer http(service, studies, store, config.http);
     const int port = http.Bind();
     const StartReport start = service.Start();
     if (!start.recovery.requeued.empty() || !start.recovery.interrupted.empty()) {
       std::fprintf(stderr,
                    "nonholo: recovered runs left running: %zu re-queued, %zu marked interrupted\n",
                    start.recovery.requeued.size(), start.recovery.interrupted.size());
+    }
+    const StudyRecoveryReport resumed = studies.Start();
+    if (!resumed.requeued.empty() || !resumed.interrupted.empty()) {
+      std::fprintf(stderr,
+                   "nonholo: recovered studies left running: %zu resumed, %zu marked "
+                   "interrupted\n",
+                   resumed.requeued.size(), resumed.interrupted.size());
     }
     std::printf("nonholo: serving %s (database %s, %d workers, %zu runs queued); Ctrl-C stops\n",
                 Url(config.http.host, port).c_str(), config.db.c_str(), service.workers(),
@@ -187,7 +204,8 @@ int RunServeCommand(int argc, char** argv) {
       int sig = 0;
       sigwait(&signals, &sig);
       std::fprintf(stderr, "nonholo: stopping (%s)\n", strsignal(sig));
-      service.Shutdown();  // running runs become interrupted; ?wait=true requests return
+      service.Shutdown();  // running runs become interrupted, running studies queued again;
+                           // ?wait=true requests return
       // A signal taken during start-up comes before Listen() runs, when Stop() does nothing:
       // repeat it until Listen() has returned.
       while (!listen_returned.load()) {

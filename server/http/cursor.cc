@@ -4,10 +4,9 @@
 
 namespace nonholo {
 
-std::string EncodeCursor(std::int64_t id) {
+std::string EncodeOpaque(std::string_view raw) {
   static constexpr char kAlphabet[] =
       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
-  const std::string raw = "v1:" + std::to_string(id);
   std::string out;
   std::uint32_t buffer = 0;
   int bits = 0;
@@ -23,7 +22,7 @@ std::string EncodeCursor(std::int64_t id) {
   return out;
 }
 
-std::optional<std::int64_t> DecodeCursor(std::string_view cursor) {
+std::optional<std::string> DecodeOpaque(std::string_view cursor) {
   std::string raw;
   std::uint32_t buffer = 0;
   int bits = 0;
@@ -42,8 +41,15 @@ std::optional<std::int64_t> DecodeCursor(std::string_view cursor) {
       raw += static_cast<char>((buffer >> bits) & 0xff);
     }
   }
-  if (!raw.starts_with("v1:")) return std::nullopt;
-  const std::optional<std::int64_t> id = ParseInteger(std::string_view(raw).substr(3));
+  return raw;
+}
+
+std::string EncodeCursor(std::int64_t id) { return EncodeOpaque("v1:" + std::to_string(id)); }
+
+std::optional<std::int64_t> DecodeCursor(std::string_view cursor) {
+  const std::optional<std::string> raw = DecodeOpaque(cursor);
+  if (!raw || !raw->starts_with("v1:")) return std::nullopt;
+  const std::optional<std::int64_t> id = ParseInteger(std::string_view(*raw).substr(3));
   if (!id || *id < 1) return std::nullopt;
   return id;
 }

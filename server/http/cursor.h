@@ -1,7 +1,7 @@
 #pragma once
 /// @file cursor.h
-/// Opaque pagination cursors: "v1:<id>" in unpadded base64url. A cursor names the last item of
-/// a page; the next page starts after it.
+/// Opaque pagination cursors: "v1:<id>" (or another text) in unpadded base64url. A cursor names
+/// the last item of a page; the next page starts after it.
 
 #include <cstdint>
 #include <optional>
@@ -9,6 +9,12 @@
 #include <string_view>
 
 namespace nonholo {
+
+/// `raw` in unpadded base64url.
+std::string EncodeOpaque(std::string_view raw);
+
+/// The text of an EncodeOpaque cursor; empty for anything that is not base64url.
+std::optional<std::string> DecodeOpaque(std::string_view cursor);
 
 /// The cursor of the item with id `id`.
 std::string EncodeCursor(std::int64_t id);

@@ -36,6 +36,18 @@ const std::vector<HttpServer::Impl::Route>& HttpServer::Impl::Table() {
       {"GET", "/api/runs/{id}/series", false, &Impl::GetSeries},
       {"POST", "/api/runs/{id}/cancel", false, &Impl::CancelRun},
       {"GET", "/api/compare", false, &Impl::Compare},
+      {"POST", "/api/studies", true, &Impl::CreateStudy},
+      {"GET", "/api/studies", false, &Impl::ListStudies},
+      {"GET", "/api/studies/{id}", false, &Impl::GetStudy},
+      {"DELETE", "/api/studies/{id}", false, &Impl::DeleteStudy},
+      {"GET", "/api/studies/{id}/samples", false, &Impl::GetStudySamples},
+      {"GET", "/api/studies/{id}/scatter", false, &Impl::GetStudyScatter},
+      {"POST", "/api/studies/{id}/samples/{k}/runs", false, &Impl::RerunStudySample},
+      {"POST", "/api/studies/{id}/cancel", false, &Impl::CancelStudy},
+      {"GET", "/api/study-presets", false, &Impl::ListStudyPresets},
+      {"GET", "/api/study-presets/{name}", false, &Impl::GetStudyPreset},
+      {"GET", "/api/scenario-fields", false, &Impl::GetScenarioFields},
+      {"POST", "/api/scenario-fields", true, &Impl::PostScenarioFields},
       {"GET", "/api/openapi.json", false, &Impl::OpenApi},
   };
   return table;
@@ -144,8 +156,9 @@ void HttpServer::Impl::WriteValidated(Exchange& ex, std::string body,
 
 // ---------------------------------------------------------------------------------------------
 
-HttpServer::HttpServer(RunService& service, Store& store, HttpOptions options)
-    : impl_(std::make_unique<Impl>(service, store, std::move(options))) {
+HttpServer::HttpServer(RunService& service, StudyService& studies, Store& store,
+                       HttpOptions options)
+    : impl_(std::make_unique<Impl>(service, studies, store, std::move(options))) {
   impl_->loopback = IsLoopbackHost(impl_->options.host);
   impl_->Configure();
 }

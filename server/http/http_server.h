@@ -13,17 +13,19 @@ namespace nonholo {
 
 class RunService;
 class Store;
+class StudyService;
 
 /// Configuration of the HTTP side.
 struct HttpOptions {
-  std::string host = "127.0.0.1";            ///< address to bind
-  int port = 8080;                           ///< port; 0 picks a free one
-  std::string web_dir = "web";               ///< dashboard files (index.html, js/, css/)
-  std::string presets_dir = "data/presets";  ///< scenario presets served by /api/presets
-  std::string token;                         ///< bearer token for mutating requests; empty: none
-  std::size_t max_body = 1 << 20;            ///< largest request body (bytes)
-  int threads = 32;                          ///< HTTP worker threads (one per open connection)
-  bool log_requests = true;                  ///< one JSON line per request on stderr
+  std::string host = "127.0.0.1";                  ///< address to bind
+  int port = 8080;                                 ///< port; 0 picks a free one
+  std::string web_dir = "web";                     ///< dashboard files (index.html, js/, css/)
+  std::string presets_dir = "data/presets";        ///< scenario presets served by /api/presets
+  std::string study_presets_dir = "data/studies";  ///< study presets (/api/study-presets)
+  std::string token;               ///< bearer token for mutating requests; empty: none
+  std::size_t max_body = 1 << 20;  ///< largest request body (bytes)
+  int threads = 32;                ///< HTTP worker threads (one per open connection)
+  bool log_requests = true;        ///< one JSON line per request on stderr
   std::chrono::milliseconds wait_timeout{std::chrono::minutes(5)};  ///< longest ?wait=true
   std::chrono::milliseconds cancel_wait{std::chrono::seconds(2)};   ///< cancel waits this long
 };
@@ -37,8 +39,8 @@ struct RouteInfo {
 /// The HTTP server. Bind(), then Listen() on some thread; Stop() from any thread.
 class HttpServer {
  public:
-  /// A server over `service` and `store` (both must outlive it).
-  HttpServer(RunService& service, Store& store, HttpOptions options);
+  /// A server over `service`, `studies` and `store` (all must outlive it).
+  HttpServer(RunService& service, StudyService& studies, Store& store, HttpOptions options);
   ~HttpServer();
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;

@@ -69,8 +69,8 @@ std::string HostPart(const std::string& header) {
   return header.substr(0, header.find(':'));
 }
 
-/// Matches a path against a template whose segments may be "{id}" (decimal, up to 18 digits)
-/// or "{name}" (letters, digits, '-', '_'). Fills the captures.
+/// Matches a path against a template whose segments may be "{name}" (letters, digits, '-',
+/// '_') or any other "{...}" ("{id}", "{k}": decimal, up to 18 digits). Fills the captures.
 bool MatchTemplate(std::string_view pattern, std::string_view path,
                    std::vector<std::string>& captures) {
   const std::vector<std::string_view> want = Split(pattern, '/');
@@ -79,7 +79,7 @@ bool MatchTemplate(std::string_view pattern, std::string_view path,
   captures.clear();
   for (std::size_t i = 0; i < want.size(); ++i) {
     const std::string_view w = want[i], h = have[i];
-    if (w == "{id}") {
+    if (w.starts_with('{') && w.ends_with('}') && w != "{name}") {
       if (h.empty() || h.size() > 18 ||
           !std::all_of(h.begin(), h.end(), [](char c) { return c >= '0' && c <= '9'; })) {
         return false;

@@ -10,7 +10,7 @@ struct Entry {
   ProblemInfo info;
 };
 
-constexpr std::array<Entry, 19> kProblems = {{
+constexpr std::array<Entry, 21> kProblems = {{
     {ProblemKind::kBadRequest, {400, "bad-request", "Bad request"}},
     {ProblemKind::kMalformedJson, {400, "malformed-json", "Malformed JSON body"}},
     {ProblemKind::kInvalidParameter, {400, "invalid-parameter", "Invalid query parameter"}},
@@ -19,12 +19,14 @@ constexpr std::array<Entry, 19> kProblems = {{
     {ProblemKind::kNotFound, {404, "not-found", "Not found"}},
     {ProblemKind::kMethodNotAllowed, {405, "method-not-allowed", "Method not allowed"}},
     {ProblemKind::kConflict, {409, "run-finished", "Run already finished"}},
+    {ProblemKind::kStudyFinished, {409, "study-finished", "Study already ended"}},
     {ProblemKind::kNotFinished, {409, "run-not-finished", "Run has not ended"}},
     {ProblemKind::kLengthRequired, {411, "length-required", "Content-Length required"}},
     {ProblemKind::kPayloadTooLarge, {413, "payload-too-large", "Request body too large"}},
     {ProblemKind::kUriTooLong, {414, "uri-too-long", "Request target too long"}},
     {ProblemKind::kUnsupportedMediaType, {415, "unsupported-media-type", "Unsupported media type"}},
     {ProblemKind::kInvalidScenario, {422, "invalid-scenario", "Invalid scenario"}},
+    {ProblemKind::kInvalidStudy, {422, "invalid-study", "Invalid study"}},
     {ProblemKind::kLimitExceeded, {422, "limit-exceeded", "Scenario exceeds a service limit"}},
     {ProblemKind::kIdempotencyConflict,
      {422, "idempotency-key-reused", "Idempotency-Key reused with a different body"}},
@@ -79,6 +81,8 @@ nlohmann::json Problem::ToJson() const {
         item["parameter"] = e.parameter;
       }
       item["message"] = e.message;
+      if (e.sample) item["sample"] = *e.sample;
+      if (!e.field.empty()) item["field"] = e.field;
       list.push_back(std::move(item));
     }
     body["errors"] = std::move(list);

@@ -3,7 +3,9 @@
 /// RFC 9457 problem details: the one shape of every error the API answers with. Each kind of
 /// problem has a stable `type` URI (urn:nonholo:problem:<slug>), an HTTP status and a title.
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -21,12 +23,14 @@ enum class ProblemKind {
   kNotFound,              ///< 404 unknown route or resource
   kMethodNotAllowed,      ///< 405 the route exists, the method does not
   kConflict,              ///< 409 the run has already finished
+  kStudyFinished,         ///< 409 the study has already ended
   kNotFinished,           ///< 409 the run has not ended yet (its series is not stored)
   kLengthRequired,        ///< 411 a body without Content-Length
   kPayloadTooLarge,       ///< 413 body over the limit, or a chunked body
   kUriTooLong,            ///< 414 request target over the limit
   kUnsupportedMediaType,  ///< 415 not application/json, or a content coding
   kInvalidScenario,       ///< 422 the scenario does not validate
+  kInvalidStudy,          ///< 422 the study document does not validate
   kLimitExceeded,         ///< 422 the scenario asks for more work than the configured limits
   kIdempotencyConflict,   ///< 422 an Idempotency-Key reused with another body
   kQueueFull,             ///< 429 too many queued runs
@@ -55,6 +59,9 @@ struct FieldError {
   std::string pointer;    ///< e.g. "/plant/m"; empty for a query parameter
   std::string parameter;  ///< e.g. "t0"; empty for a body field
   std::string message;
+  /// A study: the expanded sample that is invalid, and the field of its scenario at fault.
+  std::optional<std::uint64_t> sample = std::nullopt;
+  std::string field = {};
 };
 
 /// A problem to answer with; thrown by handlers and turned into a response by the router.
@@ -73,7 +80,8 @@ class Problem : public std::runtime_error {
   Problem& WithHeader(std::string name, std::string value);
 
   /// The application/problem+json body: type, title, status, detail and, when there are field
-  /// errors, "errors": [{"pointer" | "parameter", "message"}].
+  /// errors, "errors": [{"pointer" | "parameter", "message"}], with "sample" and "field" when
+  /// an error is about one sample of a study.
   nlohmann::json ToJson() const;
 
  private:

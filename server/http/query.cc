@@ -27,6 +27,16 @@ std::optional<double> ParseFinite(std::string_view s) {
   return v;
 }
 
+std::size_t ParseLimit(const std::string& name, const std::optional<std::string>& value,
+                       std::size_t fallback, std::size_t max) {
+  if (!value) return fallback;
+  const std::optional<std::int64_t> n = ParseInteger(*value);
+  if (!n || *n < 1 || *n > static_cast<std::int64_t>(max)) {
+    throw BadParameter(name, "must be an integer from 1 to " + std::to_string(max));
+  }
+  return static_cast<std::size_t>(*n);
+}
+
 bool ParseFlag(const std::string& name, const std::optional<std::string>& value) {
   if (!value) return false;
   if (*value == "true" || *value == "1") return true;

@@ -9,6 +9,7 @@
 // <resolv.h>, whose _res macro breaks Eigen's headers.
 #include "engine/registry.h"
 #include "server/jobs/run_service.h"
+#include "server/jobs/study_service.h"
 #include "server/store/store.h"
 #include <httplib.h>
 // clang-format on
@@ -16,6 +17,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -48,6 +50,7 @@ struct Exchange {
 
 struct HttpServer::Impl {
   RunService& service;
+  StudyService& studies;
   Store& store;
   HttpOptions options;
   httplib::Server server;
@@ -64,7 +67,8 @@ struct HttpServer::Impl {
   /// Every API route, in registration order (http_server.cc).
   static const std::vector<Route>& Table();
 
-  Impl(RunService& s, Store& st, HttpOptions o) : service(s), store(st), options(std::move(o)) {}
+  Impl(RunService& s, StudyService& studies_, Store& st, HttpOptions o)
+      : service(s), studies(studies_), store(st), options(std::move(o)) {}
 
   // --- plumbing (http_server.cc, pre_routing.cc) ---------------------------------------------
 
@@ -90,6 +94,20 @@ struct HttpServer::Impl {
   nlohmann::json Summary(const RunRecord& run);
   /// The job object with its runs' summaries.
   nlohmann::json JobJson(const JobRecord& job);
+  /// The JSON body parsed with ParseJsonLimited, or a malformed-json problem.
+  nlohmann::json ParseBody(Exchange& ex);
+  /// The body decoded as a scenario, or an invalid-scenario problem naming every bad field.
+  Scenario ScenarioBody(Exchange& ex);
+  /// Throws the problem of a submission that was not accepted (over a limit, queue full, ...).
+  static void CheckSubmitted(const SubmitOutcome& out, const std::string& idempotency_key);
+  /// Holds the request until `done(timeout)` returns for ?wait=true, for at most a quarter of
+  /// the HTTP threads at once (past that, at once); whether it ended.
+  bool WaitIfAsked(bool wait, const std::function<bool(std::chrono::milliseconds)>& done);
+
+  // --- studies (study_routes.cc) ---------------------------------------------------------------
+
+  /// The study, or a 404 problem.
+  StudyRecord RequireStudy(std::int64_t id);
 
   // --- static files (static_files.cc) --------------------------------------------------------
 
@@ -98,18 +116,30 @@ struct HttpServer::Impl {
 
   // --- handlers, one file per resource -------------------------------------------------------
 
-  void Health(Exchange& ex);       // health_routes.cc
-  void ListPresets(Exchange& ex);  // health_routes.cc
-  void GetPreset(Exchange& ex);    // health_routes.cc
-  void CreateRuns(Exchange& ex);   // run_routes.cc
-  void ListRuns(Exchange& ex);     // run_routes.cc
-  void GetRun(Exchange& ex);       // run_routes.cc
-  void GetSeries(Exchange& ex);    // run_routes.cc
-  void CancelRun(Exchange& ex);    // run_routes.cc
-  void DeleteRun(Exchange& ex);    // run_routes.cc
-  void GetJob(Exchange& ex);       // job_routes.cc
-  void Compare(Exchange& ex);      // compare_routes.cc
-  void OpenApi(Exchange& ex);      // openapi_routes.cc
+  void Health(Exchange& ex);              // health_routes.cc
+  void ListPresets(Exchange& ex);         // health_routes.cc
+  void GetPreset(Exchange& ex);           // health_routes.cc
+  void CreateRuns(Exchange& ex);          // run_routes.cc
+  void ListRuns(Exchange& ex);            // run_routes.cc
+  void GetRun(Exchange& ex);              // run_routes.cc
+  void GetSeries(Exchange& ex);           // run_routes.cc
+  void CancelRun(Exchange& ex);           // run_routes.cc
+  void DeleteRun(Exchange& ex);           // run_routes.cc
+  void GetJob(Exchange& ex);              // job_routes.cc
+  void Compare(Exchange& ex);             // compare_routes.cc
+  void CreateStudy(Exchange& ex);         // study_routes.cc
+  void ListStudies(Exchange& ex);         // study_routes.cc
+  void GetStudy(Exchange& ex);            // study_routes.cc
+  void DeleteStudy(Exchange& ex);         // study_routes.cc
+  void GetStudySamples(Exchange& ex);     // study_routes.cc
+  void GetStudyScatter(Exchange& ex);     // study_routes.cc
+  void RerunStudySample(Exchange& ex);    // study_routes.cc
+  void CancelStudy(Exchange& ex);         // study_routes.cc
+  void ListStudyPresets(Exchange& ex);    // study_routes.cc
+  void GetStudyPreset(Exchange& ex);      // study_routes.cc
+  void GetScenarioFields(Exchange& ex);   // study_routes.cc
+  void PostScenarioFields(Exchange& ex);  // study_routes.cc
+  void OpenApi(Exchange& ex);             // openapi_routes.cc
 };
 
 }  // namespace nonholo

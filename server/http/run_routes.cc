@@ -24,6 +24,12 @@ constexpr std::size_t kMaxPoints = 200000;
 constexpr std::size_t kMaxIdempotencyKey = 200;
 constexpr std::size_t kMaxNameFilter = 200;
 
+std::vector<FieldError> IssueErrors(const std::vector<ScenarioIssue>& issues) {
+  std::vector<FieldError> errors;
+  for (const ScenarioIssue& i : issues) errors.push_back({i.pointer, "", i.message});
+  return errors;
+}
+
 }  // namespace
 
 RunRecord HttpServer::Impl::RequireRun(std::int64_t id) {
@@ -36,38 +42,43 @@ json HttpServer::Impl::Summary(const RunRecord& run) {
   return EncodeRun(run, service.Progress(run.id), nullptr);
 }
 
-void HttpServer::Impl::CreateRuns(Exchange& ex) {
-  const bool wait = ParseFlag("wait", ex.Param("wait"));
-  const std::string key = ex.req.get_header_value("Idempotency-Key");
-  if (key.size() > kMaxIdempotencyKey ||
-      !std::all_of(key.begin(), key.end(), [](char c) { return c > ' ' && c < 127; })) {
-    throw Problem(ProblemKind::kBadRequest, "Idempotency-Key must be 1 to " +
-                                                std::to_string(kMaxIdempotencyKey) +
-                                                " visible ASCII characters");
-  }
-
-  const ParseResult parsed = ParseJsonLimited(ex.req.body, 32);
+json HttpServer::Impl::ParseBody(Exchange& ex) {
+  ParseResult parsed = ParseJsonLimited(ex.req.body, 32);
   if (!parsed.value) {
     std::vector<FieldError> errors;
     if (!parsed.pointer.empty()) errors.push_back({parsed.pointer, "", parsed.error});
     throw Problem(ProblemKind::kMalformedJson, parsed.error, std::move(errors));
   }
-  const DecodeResult decoded = DecodeScenario(*parsed.value);
-  const auto as_errors = [](const std::vector<ScenarioIssue>& issues) {
-    std::vector<FieldError> errors;
-    for (const ScenarioIssue& i : issues) errors.push_back({i.pointer, "", i.message});
-    return errors;
-  };
+  return *std::move(parsed.value);
+}
+
+bool HttpServer::Impl::WaitIfAsked(bool wait,
+                                   const std::function<bool(std::chrono::milliseconds)>& done) {
+  if (!wait) return false;
+  // Each waiting request holds an HTTP thread: at most a quarter of them wait, so that the API
+  // and the dashboard keep answering; past that the answer is the 202 without waiting.
+  bool finished = false;
+  if (waiters.fetch_add(1) < std::max(1, options.threads / 4))
+    finished = done(options.wait_timeout);
+  waiters.fetch_sub(1);
+  return finished;
+}
+
+Scenario HttpServer::Impl::ScenarioBody(Exchange& ex) {
+  DecodeResult decoded = DecodeScenario(ParseBody(ex));
   if (!decoded.issues.empty()) {
     throw Problem(ProblemKind::kInvalidScenario,
                   std::to_string(decoded.issues.size()) + " field(s) of the scenario are invalid",
-                  as_errors(decoded.issues));
+                  IssueErrors(decoded.issues));
   }
+  return std::move(decoded.scenario);
+}
 
-  const SubmitOutcome out = service.Submit(decoded.scenario, key);
+void HttpServer::Impl::CheckSubmitted(const SubmitOutcome& out, const std::string& key) {
   switch (out.kind) {
     case SubmitOutcome::Kind::kOverLimit:
-      throw Problem(ProblemKind::kLimitExceeded, out.issues.front().message, as_errors(out.issues));
+      throw Problem(ProblemKind::kLimitExceeded, out.issues.front().message,
+                    IssueErrors(out.issues));
     case SubmitOutcome::Kind::kQueueFull:
       throw Problem(ProblemKind::kQueueFull, out.message).WithHeader("Retry-After", "5");
     case SubmitOutcome::Kind::kKeyConflict:
@@ -78,18 +89,27 @@ void HttpServer::Impl::CreateRuns(Exchange& ex) {
       throw Problem(ProblemKind::kUnavailable, "the server is shutting down")
           .WithHeader("Retry-After", "5");
     case SubmitOutcome::Kind::kReplayed:
-      ex.res.set_header("Idempotent-Replayed", "true");
-      break;
     case SubmitOutcome::Kind::kAccepted:
       break;
   }
-  // Each waiting request holds an HTTP thread: at most a quarter of them wait, so that the API
-  // and the dashboard keep answering; past that the answer is the 202 without waiting.
-  bool finished = false;
-  if (wait && waiters.fetch_add(1) < std::max(1, options.threads / 4)) {
-    finished = service.WaitForRuns(out.run_ids, options.wait_timeout);
+}
+
+void HttpServer::Impl::CreateRuns(Exchange& ex) {
+  const bool wait = ParseFlag("wait", ex.Param("wait"));
+  const std::string key = ex.req.get_header_value("Idempotency-Key");
+  if (key.size() > kMaxIdempotencyKey ||
+      !std::all_of(key.begin(), key.end(), [](char c) { return c > ' ' && c < 127; })) {
+    throw Problem(ProblemKind::kBadRequest, "Idempotency-Key must be 1 to " +
+                                                std::to_string(kMaxIdempotencyKey) +
+                                                " visible ASCII characters");
   }
-  if (wait) waiters.fetch_sub(1);
+
+  const SubmitOutcome out = service.Submit(ScenarioBody(ex), key);
+  if (out.kind == SubmitOutcome::Kind::kReplayed) ex.res.set_header("Idempotent-Replayed", "true");
+  CheckSubmitted(out, key);
+  const bool finished = WaitIfAsked(wait, [&](std::chrono::milliseconds timeout) {
+    return service.WaitForRuns(out.run_ids, timeout);
+  });
   const std::optional<JobRecord> job = store.GetJob(out.job_id);
   if (!job) throw Problem(ProblemKind::kNotFound, "the job was deleted meanwhile");
   ex.res.set_header("Location", "/api/jobs/" + std::to_string(out.job_id));
@@ -98,14 +118,7 @@ void HttpServer::Impl::CreateRuns(Exchange& ex) {
 
 void HttpServer::Impl::ListRuns(Exchange& ex) {
   RunQuery query;
-  query.limit = kDefaultListLimit;
-  if (const std::optional<std::string> v = ex.Param("limit")) {
-    const std::optional<std::int64_t> n = ParseInteger(*v);
-    if (!n || *n < 1 || *n > static_cast<std::int64_t>(kMaxListLimit)) {
-      throw BadParameter("limit", "must be an integer from 1 to " + std::to_string(kMaxListLimit));
-    }
-    query.limit = static_cast<std::size_t>(*n);
-  }
+  query.limit = ParseLimit("limit", ex.Param("limit"), kDefaultListLimit, kMaxListLimit);
   if (const std::optional<std::string> v = ex.Param("cursor"); v && !v->empty()) {
     query.before_id = DecodeCursor(*v);
     if (!query.before_id) throw BadParameter("cursor", "is not a cursor this server issued");

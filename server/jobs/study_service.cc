@@ -295,7 +295,7 @@ bool StudyService::Post(std::int64_t id) {
   return runs_.Post([link = link_, id] { link->With([id](StudyService& s) { s.RunBatch(id); }); });
 }
 
-StudyExpansion StudyService::Expansion(const StudyRecord& study) {
+Study StudyService::StoredStudy(const StudyRecord& study) {
   const ParseResult parsed = ParseJsonLimited(study.document);
   if (!parsed.value) throw std::runtime_error("stored study document unreadable: " + parsed.error);
   StudyDecodeResult decoded = ReadStudy(*parsed.value, {});
@@ -303,9 +303,12 @@ StudyExpansion StudyService::Expansion(const StudyRecord& study) {
     throw std::runtime_error("stored study document invalid at " + decoded.issues[0].pointer +
                              ": " + decoded.issues[0].message);
   }
-  return StudyExpansion(
-      std::move(decoded.study),
-      StudyLimits{static_cast<std::uint64_t>(std::max<std::int64_t>(1, study.samples))});
+  return std::move(decoded.study);
+}
+
+StudyExpansion StudyService::Expansion(const StudyRecord& study) {
+  const auto n = static_cast<std::uint64_t>(std::max<std::int64_t>(1, study.samples));
+  return StudyExpansion(StoredStudy(study), StudyLimits{n});
 }
 
 std::shared_ptr<StudyService::Active> StudyService::Activate(std::int64_t id) {

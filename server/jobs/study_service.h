@@ -29,6 +29,7 @@
 #include "engine/study.h"
 #include "engine/study_statistics.h"
 #include "server/jobs/run_service.h"
+#include "server/jobs/study_report.h"
 #include "server/store/store.h"
 
 namespace nonholo {
@@ -61,29 +62,6 @@ struct StudySubmitOutcome {
   Kind kind = Kind::kAccepted;
   std::int64_t study_id = 0;
   std::vector<StudyIssue> issues;
-};
-
-/// The empirical CDF of one metric of one controller, thinned: points (x_i, p_i) with p_i the
-/// fraction of the controller's runs (that ran) whose value is <= x_i.
-struct Ecdf {
-  std::vector<double> x;
-  std::vector<double> p;
-};
-
-/// Most points of a thinned ECDF.
-inline constexpr std::size_t kEcdfPoints = 200;
-
-/// The statistics of a study's stored rows, with what the study page draws.
-struct StudyReport {
-  std::int64_t samples_done = 0;  ///< the rows of this many samples went in
-  StudyStatistics statistics;
-  /// ecdf[c][m]: controller c, metric statistics.metrics[m], over its succeeded runs (runs
-  /// with an infinite value, a settling time never reached, count in n but have no point).
-  std::vector<std::vector<Ecdf>> ecdf;
-  /// For a grid of two parameters and a controller with Tbar (not varied): the points where
-  /// |T| = Tbar, interpolated linearly between neighbouring grid points along each axis, in
-  /// the axes' numbers; empty otherwise.
-  std::vector<std::array<double, 2>> tbar_boundary;
 };
 
 /// Studies on the run service's workers. Thread-safe.
@@ -124,8 +102,10 @@ class StudyService {
   /// service stops. True if it has ended (or no longer exists).
   bool Wait(std::int64_t id, std::chrono::milliseconds timeout);
 
-  /// The study of a stored record (its resolved document), ready to expand. Throws
-  /// std::runtime_error when the stored document cannot be read.
+  /// The study of a stored record (its resolved document). Throws std::runtime_error when the
+  /// stored document cannot be read.
+  static Study StoredStudy(const StudyRecord& study);
+  /// StoredStudy, ready to expand.
   static StudyExpansion Expansion(const StudyRecord& study);
   /// The statistics of the study's stored rows: cached per (study, samples_done); while the
   /// study runs, recomputed at most every statistics_refresh.

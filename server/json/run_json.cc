@@ -203,6 +203,14 @@ void AppendJsonNumber(std::string& out, double v) {
 
 void AppendJsonString(std::string& out, const std::string& s) { out += json(s).dump(); }
 
+void AppendCsvNumber(std::string& out, double v) {
+  if (std::isfinite(v)) {
+    AppendJsonNumber(out, v);
+  } else {
+    out += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+  }
+}
+
 std::string EncodeSeriesCsv(const SeriesWindow& w) {
   const auto& [run, columns, data, begin, end] = w;
   const std::size_t got = end - begin;
@@ -215,12 +223,7 @@ std::string EncodeSeriesCsv(const SeriesWindow& w) {
   for (std::size_t r = begin; r < end; ++r) {
     for (std::size_t i = 0; i < data.size(); ++i) {
       if (i) body += ',';
-      const double v = (*data[i])[r];
-      if (std::isfinite(v)) {
-        AppendJsonNumber(body, v);
-      } else {
-        body += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
-      }
+      AppendCsvNumber(body, (*data[i])[r]);
     }
     body += '\n';
   }

@@ -69,6 +69,9 @@ void AppendJsonNumber(std::string& out, double v);
 /// Appends a JSON string literal.
 void AppendJsonString(std::string& out, const std::string& s);
 
+/// Appends the shortest round-trip decimal form of v, or nan, inf or -inf (for CSV).
+void AppendCsvNumber(std::string& out, double v);
+
 /// A window of a run's stored series: rows [begin, end) of the columns `columns` (indices into
 /// run.series_names, t first), whose values are `data` (full columns, in the same order).
 struct SeriesWindow {

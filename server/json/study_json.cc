@@ -2,12 +2,15 @@
 #include "server/json/study_json.h"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <span>
 #include <string_view>
 #include <utility>
 #include <variant>
 
 #include "server/json/json_reader.h"
+#include "server/json/run_json.h"
 #include "server/json/scenario_json.h"
 
 namespace nonholo {
@@ -266,6 +269,324 @@ json EncodeStudy(const Study& study) {
           {"base", EncodeScenario(study.base)},
           {"design", std::move(design)},
           {"parameters", std::move(parameters)}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// API bodies.
+
+namespace {
+
+json OrNull(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+json Timestamp(const std::optional<std::int64_t>& ms) {
+  return ms ? json(FormatTimestamp(*ms)) : json(nullptr);
+}
+
+std::string MetricName(std::size_t m) { return std::string(SampleMetrics()[m].name); }
+
+/// Samples a study of N samples runs as shard `index` of `count`.
+std::int64_t ShardSamples(std::int64_t n, std::int64_t index, std::int64_t count) {
+  if (count <= 1) return n;
+  return index < n ? (n - index + count - 1) / count : 0;
+}
+
+/// A value per grid point as an array (one parameter) or a matrix (two, the first the rows).
+template <class F>
+json GridArray(const GridTable& grid, F value) {
+  const std::size_t cols = grid.axes.back().size();
+  if (grid.axes.size() == 1) {
+    json row = json::array();
+    for (std::size_t g = 0; g < cols; ++g) row.push_back(value(g));
+    return row;
+  }
+  json matrix = json::array();
+  for (std::size_t i = 0; i < grid.axes[0].size(); ++i) {
+    json row = json::array();
+    for (std::size_t j = 0; j < cols; ++j) row.push_back(value(i * cols + j));
+    matrix.push_back(std::move(row));
+  }
+  return matrix;
+}
+
+json EncodeProportion(const Proportion& p) {
+  return {{"p", OrNull(p.rate)},
+          {"lo", p.interval ? json(p.interval->low) : json(nullptr)},
+          {"hi", p.interval ? json(p.interval->high) : json(nullptr)}};
+}
+
+json EncodeMetricSummary(const MetricSummary& m, const Ecdf& ecdf,
+                         const std::vector<std::optional<double>>& spearman, const Study& study) {
+  json rho = json::object();
+  for (std::size_t p = 0; p < study.parameters.size() && p < spearman.size(); ++p) {
+    rho[study.parameters[p].pointer] = OrNull(spearman[p]);
+  }
+  const auto sample = [](const std::optional<std::uint64_t>& k) {
+    return k ? json(*k) : json(nullptr);
+  };
+  return {{"n", m.n},
+          {"mean", OrNull(m.mean)},
+          {"mean_lo", m.mean_interval ? json(m.mean_interval->low) : json(nullptr)},
+          {"mean_hi", m.mean_interval ? json(m.mean_interval->high) : json(nullptr)},
+          {"min", OrNull(m.min)},
+          {"p5", OrNull(m.p5)},
+          {"p25", OrNull(m.p25)},
+          {"median", OrNull(m.median)},
+          {"p75", OrNull(m.p75)},
+          {"p95", OrNull(m.p95)},
+          {"max", OrNull(m.max)},
+          {"argmin", sample(m.argmin)},
+          {"argmax", sample(m.argmax)},
+          {"ecdf", {{"x", ecdf.x}, {"p", ecdf.p}}},
+          {"spearman", std::move(rho)}};
+}
+
+void AppendCsvText(std::string& out, const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) {
+    out += text;
+    return;
+  }
+  out += '"';
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+}
+
+}  // namespace
+
+json EncodeStudySummary(const StudyRecord& record, const Study& study) {
+  json controllers = json::array();
+  for (std::size_t c = 0; c < study.base.controllers.size(); ++c) {
+    const ControllerConfig& cfg = study.base.controllers[c];
+    controllers.push_back({{"index", c}, {"type", ControllerType(cfg)}, {"label", cfg.label}});
+  }
+  json parameters = json::array();
+  Scenario probe = study.base;
+  for (const Parameter& p : study.parameters) {
+    parameters.push_back(
+        {{"pointer", p.pointer},
+         {"unit", FindNumericLeaf(probe, p.pointer).unit},
+         {"relative_to", p.relative_to.empty() ? json(nullptr) : json(p.relative_to)}});
+  }
+  std::int64_t succeeded = 0, failed = 0;
+  json by_reason = json::object();
+  for (const StudyCount& c : record.counts) {
+    if (c.status == "succeeded") {
+      succeeded += c.n;
+    } else {
+      failed += c.n;
+      by_reason[c.reason] = c.n;
+    }
+  }
+  const std::int64_t runs = ShardSamples(record.samples, record.shard_index, record.shard_count);
+  return {{"id", record.id},
+          {"name", record.name},
+          {"description", record.description},
+          {"design", record.design},
+          {"status", ToString(record.state)},
+          {"samples", record.samples},
+          {"samples_done", record.samples_done},
+          {"progress", runs > 0 ? std::min(1.0, static_cast<double>(record.samples_done) /
+                                                    static_cast<double>(runs))
+                                : 1.0},
+          {"controllers", std::move(controllers)},
+          {"parameters", std::move(parameters)},
+          {"counts", {{"succeeded", succeeded}, {"failed", failed}, {"by_reason", by_reason}}},
+          {"created_at", FormatTimestamp(record.created_ms)},
+          {"started_at", Timestamp(record.started_ms)},
+          {"finished_at", Timestamp(record.finished_ms)},
+          {"error", record.error_reason.empty() ? json(nullptr)
+                                                : json({{"reason", record.error_reason},
+                                                        {"message", record.error_message}})},
+          {"executor", record.executor},
+          {"shard", {{"index", record.shard_index}, {"count", record.shard_count}}}};
+}
+
+json EncodeStudyStatistics(const StudyReport& report, const Study& study,
+                           const std::vector<std::size_t>& grid_metrics) {
+  const StudyStatistics& st = report.statistics;
+  json names = json::array();
+  for (std::size_t m : st.metrics) names.push_back(MetricName(m));
+  json controllers = json::array();
+  for (std::size_t c = 0; c < st.controllers.size(); ++c) {
+    const ControllerStatistics& cs = st.controllers[c];
+    const ControllerConfig& cfg = study.base.controllers.at(c);
+    json by_reason = json::object();
+    for (const auto& [reason, n] : cs.failed_by_reason) by_reason[ToString(reason)] = n;
+    json metrics = json::object();
+    for (std::size_t i = 0; i < st.metrics.size(); ++i) {
+      std::vector<std::optional<double>> rho;
+      for (const auto& per_parameter : cs.spearman) rho.push_back(per_parameter.at(i));
+      metrics[MetricName(st.metrics[i])] =
+          EncodeMetricSummary(cs.metrics[i], report.ecdf.at(c).at(i), rho, study);
+    }
+    controllers.push_back(
+        {{"index", c},
+         {"label", cfg.label},
+         {"type", ControllerType(cfg)},
+         {"n", cs.n},
+         {"n_succeeded", cs.n_succeeded},
+         {"n_failed", cs.n_failed},
+         {"failed_by_reason", std::move(by_reason)},
+         {"failure_rate", EncodeProportion(cs.failure_rate)},
+         {"assumption2_fraction", cs.assumption2 ? OrNull(cs.assumption2->rate) : json(nullptr)},
+         {"metrics", std::move(metrics)}});
+  }
+  json paired = json::array();
+  for (const PairStatistics& pair : st.pairs) {
+    json metrics = json::object();
+    for (std::size_t i = 0; i < st.metrics.size(); ++i) {
+      const PairedMetric& pm = pair.metrics[i];
+      const json rate = EncodeProportion(pm.win_rate);
+      metrics[MetricName(st.metrics[i])] = {
+          {"n", pm.n},        {"wins", pm.wins},       {"losses", pm.losses},
+          {"ties", pm.ties},  {"win_rate", rate["p"]}, {"lo", rate["lo"]},
+          {"hi", rate["hi"]}, {"n_ratio", pm.n_ratio}, {"median_ratio", OrNull(pm.median_ratio)}};
+    }
+    paired.push_back({{"a", pair.a}, {"b", pair.b}, {"metrics", std::move(metrics)}});
+  }
+  json grid = nullptr;
+  if (st.grid) {
+    const GridTable& g = *st.grid;
+    json pointers = json::array();
+    for (std::size_t p : g.parameters) pointers.push_back(study.parameters.at(p).pointer);
+    json cells = json::object();
+    for (std::size_t m : grid_metrics) {
+      const auto i = static_cast<std::size_t>(std::find(st.metrics.begin(), st.metrics.end(), m) -
+                                              st.metrics.begin());
+      if (i == st.metrics.size()) continue;
+      json per_controller = json::array();
+      for (const std::vector<GridCell>& c : g.cells) {
+        per_controller.push_back(
+            GridArray(g, [&](std::size_t at) { return OrNull(c[at].median[i]); }));
+      }
+      cells[MetricName(m)] = std::move(per_controller);
+    }
+    json failed = json::array();
+    for (const std::vector<GridCell>& c : g.cells) {
+      failed.push_back(GridArray(g, [&](std::size_t at) { return c[at].n_failed; }));
+    }
+    json boundary = nullptr;
+    if (!report.tbar_boundary.empty()) {
+      boundary = json::array();
+      for (const auto& [x, y] : report.tbar_boundary) boundary.push_back({x, y});
+    }
+    grid = {{"parameters", std::move(pointers)},
+            {"values", g.axes},
+            {"cells", std::move(cells)},
+            {"failed", std::move(failed)},
+            {"tbar_boundary", std::move(boundary)}};
+  }
+  return {{"samples", report.samples_done},
+          {"metrics", std::move(names)},
+          {"controllers", std::move(controllers)},
+          {"paired", std::move(paired)},
+          {"grid", std::move(grid)}};
+}
+
+json EncodeSampleRow(const SampleRow& row, const Study& study) {
+  json metrics = json::object();
+  for (std::size_t m = 0; m < kSampleMetricCount; ++m) {
+    const double v = row.metrics[m];
+    metrics[MetricName(m)] = std::isfinite(v) ? json(v) : json(nullptr);
+  }
+  return {
+      {"sample", row.sample},
+      {"controller", row.controller},
+      {"label", study.base.controllers.at(row.controller).label},
+      {"status", ToString(row.status)},
+      {"reason", row.reason == FailureReason::kNone ? json(nullptr) : json(ToString(row.reason))},
+      {"message", row.message.empty() ? json(nullptr) : json(row.message)},
+      {"t_reached", row.t_reached},
+      {"parameters", row.values},
+      {"metrics", std::move(metrics)},
+      {"t_norm", row.t_norm},
+      {"assumption2_holds", row.assumption2 ? json(*row.assumption2) : json(nullptr)},
+      {"rhs_evals", row.rhs_evals},
+      {"wall_time", row.wall_time}};
+}
+
+json EncodeSamplePage(const std::vector<SampleRow>& rows, const Study& study,
+                      const std::optional<std::string>& next_cursor) {
+  json pointers = json::array();
+  for (const Parameter& p : study.parameters) pointers.push_back(p.pointer);
+  json metrics = json::array();
+  for (std::size_t m = 0; m < kSampleMetricCount; ++m) metrics.push_back(MetricName(m));
+  json samples = json::array();
+  for (const SampleRow& row : rows) samples.push_back(EncodeSampleRow(row, study));
+  return {{"parameters", std::move(pointers)},
+          {"metrics", std::move(metrics)},
+          {"samples", std::move(samples)},
+          {"next_cursor", next_cursor ? json(*next_cursor) : json(nullptr)}};
+}
+
+std::string StudyCsvHeader(const Study& study) {
+  std::string out = "sample,controller,label,status,reason,t_reached";
+  for (const Parameter& p : study.parameters) {
+    out += ',';
+    AppendCsvText(out, p.pointer);
+  }
+  for (std::size_t m = 0; m < kSampleMetricCount; ++m) {
+    out += ',';
+    out += SampleMetrics()[m].name;
+  }
+  return out + ",t_norm,assumption2_holds,rhs_evals,wall_time\n";
+}
+
+void AppendStudyCsvRow(std::string& out, const SampleRow& row, const Study& study) {
+  out += std::to_string(row.sample) + ',' + std::to_string(row.controller) + ',';
+  AppendCsvText(out, study.base.controllers.at(row.controller).label);
+  out += ',' + ToString(row.status) + ',' + ToString(row.reason) + ',';
+  AppendCsvNumber(out, row.t_reached);
+  for (double v : row.values) {
+    out += ',';
+    AppendCsvNumber(out, v);
+  }
+  for (double v : row.metrics) {
+    out += ',';
+    AppendCsvNumber(out, v);
+  }
+  out += ',';
+  AppendCsvNumber(out, row.t_norm);
+  out += row.assumption2 ? (*row.assumption2 ? ",true," : ",false,") : ",,";
+  out += std::to_string(row.rhs_evals) + ',';
+  AppendCsvNumber(out, row.wall_time);
+  out += '\n';
+}
+
+json EncodeScatter(const std::string& x, const std::string& y, const Study& study,
+                   const std::vector<ScatterSeries>& series) {
+  json controllers = json::array();
+  for (std::size_t c = 0; c < series.size(); ++c) {
+    const ScatterSeries& s = series[c];
+    json ys = json::array();
+    for (double v : s.y) ys.push_back(std::isfinite(v) ? json(v) : json(nullptr));
+    controllers.push_back({{"index", c},
+                           {"label", study.base.controllers.at(c).label},
+                           {"n_succeeded", s.n_succeeded},
+                           {"n_failed", s.n_failed},
+                           {"sample", s.sample},
+                           {"x", s.x},
+                           {"y", std::move(ys)},
+                           {"failed", s.failed}});
+  }
+  return {{"x", x}, {"y", y}, {"controllers", std::move(controllers)}};
+}
+
+json EncodeNumericFields(const std::vector<NumericField>& fields) {
+  json out = json::array();
+  for (const NumericField& f : fields) {
+    out.push_back({{"pointer", f.pointer},
+                   {"description", f.description},
+                   {"unit", f.unit},
+                   {"value", f.value},
+                   {"min", f.min},
+                   {"max", f.max},
+                   {"log_scale", f.log_scale},
+                   {"integer", f.integer}});
+  }
+  return out;
 }
 
 }  // namespace nonholo

@@ -1,7 +1,7 @@
 #pragma once
 /// @file study_json.h
-/// The study document (SPEC section 8) <-> engine/study.h structs: the only code that knows the
-/// study document's field names.
+/// The study document (SPEC section 8) <-> engine/study.h structs, and the JSON (and CSV) bodies
+/// of the study API: the only code that knows their field names.
 ///
 ///     {"name", "description",
 ///      "base": a scenario document | {"preset": NAME},
@@ -21,7 +21,11 @@
 #include <string>
 #include <vector>
 
+#include "engine/scenario_fields.h"
 #include "engine/study.h"
+#include "engine/study_statistics.h"
+#include "server/jobs/study_report.h"
+#include "server/store/store.h"
 
 namespace nonholo {
 
@@ -56,5 +60,56 @@ StudyDecodeResult DecodeStudy(const nlohmann::json& doc, const PresetLookup& pre
 /// relative_to when it has one and its numbers as given. ReadStudy(EncodeStudy(s)) gives back s;
 /// its dump() is canonical (object keys sorted), so equal studies have equal text.
 nlohmann::json EncodeStudy(const Study& study);
+
+// ---------------------------------------------------------------------------------------------
+// API bodies.
+
+/// The summary of a stored study (`study` is its decoded document): {"id", "name",
+/// "description", "design", "status", "samples", "samples_done", "progress" (samples_done over
+/// the samples it runs), "controllers": [{"index", "type", "label"}], "parameters": [{"pointer",
+/// "unit", "relative_to" (null when none)}], "counts": {"succeeded", "failed", "by_reason"},
+/// "created_at", "started_at", "finished_at", "error" (null or {"reason", "message"}),
+/// "executor", "shard": {"index", "count"}}.
+nlohmann::json EncodeStudySummary(const StudyRecord& record, const Study& study);
+
+/// The statistics object of GET /api/studies/{id} (README, "Studies"); `grid_metrics` (indices
+/// into SampleMetrics()) are the metrics whose grid cells are included.
+nlohmann::json EncodeStudyStatistics(const StudyReport& report, const Study& study,
+                                     const std::vector<std::size_t>& grid_metrics);
+
+/// One sample row: {"sample", "controller", "label", "status", "reason" (null unless failed),
+/// "message" (null when empty), "t_reached", "parameters": [values], "metrics": {name:
+/// value|null}, "t_norm", "assumption2_holds" (null without Tbar), "rhs_evals", "wall_time"}.
+nlohmann::json EncodeSampleRow(const SampleRow& row, const Study& study);
+
+/// A page of rows: {"parameters": [pointers], "metrics": [names], "samples": [rows],
+/// "next_cursor"}.
+nlohmann::json EncodeSamplePage(const std::vector<SampleRow>& rows, const Study& study,
+                                const std::optional<std::string>& next_cursor);
+
+/// The CSV header: sample, controller, label, status, reason, t_reached, the parameters'
+/// pointers, every metric's name, t_norm, assumption2_holds, rhs_evals, wall_time.
+std::string StudyCsvHeader(const Study& study);
+/// Appends one CSV line of a row (non-finite numbers as nan, inf or -inf).
+void AppendStudyCsvRow(std::string& out, const SampleRow& row, const Study& study);
+
+/// One controller's points of a scatter plot.
+struct ScatterSeries {
+  std::vector<std::uint64_t> sample;
+  std::vector<double> x;
+  std::vector<double> y;
+  std::vector<bool> failed;
+  std::size_t n_succeeded = 0;  ///< succeeded runs, before thinning
+  std::size_t n_failed = 0;     ///< failed runs, before thinning
+};
+
+/// {"x", "y", "controllers": [{"index", "label", "n_succeeded", "n_failed", "sample", "x", "y",
+/// "failed"}]}.
+nlohmann::json EncodeScatter(const std::string& x, const std::string& y, const Study& study,
+                             const std::vector<ScatterSeries>& series);
+
+/// The numeric fields of a scenario: [{"pointer", "description", "unit", "value", "min",
+/// "max", "log_scale", "integer"}].
+nlohmann::json EncodeNumericFields(const std::vector<NumericField>& fields);
 
 }  // namespace nonholo

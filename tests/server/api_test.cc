@@ -166,10 +166,14 @@ TEST_F(ApiTest, OpenApiDescribesExactlyTheRoutesTheServerAnswers) {
   // Every route the description lists answers something other than 404/405.
   for (const auto& [method, path] : served) {
     std::string concrete = path;
-    if (auto p = concrete.find("{id}"); p != std::string::npos) concrete.replace(p, 4, "1");
-    if (auto p = concrete.find("{name}"); p != std::string::npos) {
-      concrete.replace(p, 6, "paper-cdc2022");
-    }
+    const auto substitute = [&](const std::string& placeholder, const std::string& value) {
+      if (auto p = concrete.find(placeholder); p != std::string::npos) {
+        concrete = concrete.substr(0, p) + value + concrete.substr(p + placeholder.size());
+      }
+    };
+    substitute("{id}", "1");
+    substitute("{k}", "1");
+    substitute("{name}", path.starts_with("/api/study-") ? "mismatch-grid" : "paper-cdc2022");
     const std::string answer =
         RawRequest(server_->port(), method + " " + concrete +
                                         " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n"
@@ -534,9 +538,10 @@ TEST(ApiSecurity, NonLoopbackNeedsAToken) {
   TempDir dir;
   Store store((dir.path() / "x.db").string());
   RunService service(store, {});
+  StudyService studies(store, service, {});
   HttpOptions http;
   http.host = "0.0.0.0";
-  HttpServer server(service, store, http);
+  HttpServer server(service, studies, store, http);
   EXPECT_THROW(server.Bind(), std::runtime_error);  // refused before anything is bound
 }
 

@@ -7,6 +7,7 @@
 // The project's headers (Eigen) come before httplib.h, whose <resolv.h> _res macro breaks Eigen.
 #include "server/http/http_server.h"
 #include "server/jobs/run_service.h"
+#include "server/jobs/study_service.h"
 #include "server/store/store.h"
 #include <httplib.h>
 // clang-format on
@@ -53,11 +54,11 @@ inline std::string PaperPreset() {
   return ReadText(std::filesystem::path(NONHOLO_SOURCE_DIR) / "data/presets/paper-cdc2022.json");
 }
 
-/// The store, run service and HTTP server of `nonholo serve`, in this process.
+/// The store, run service, study service and HTTP server of `nonholo serve`, in this process.
 class TestServer {
  public:
   explicit TestServer(const std::filesystem::path& db, HttpOptions http = {},
-                      ServiceOptions service = {}) {
+                      ServiceOptions service = {}, StudyServiceOptions studies = {}) {
     http.host = "127.0.0.1";
     http.port = 0;
     http.log_requests = false;
@@ -65,11 +66,16 @@ class TestServer {
     if (http.presets_dir == "data/presets") {
       http.presets_dir = std::string(NONHOLO_SOURCE_DIR) + "/data/presets";
     }
+    if (http.study_presets_dir == "data/studies") {
+      http.study_presets_dir = std::string(NONHOLO_SOURCE_DIR) + "/data/studies";
+    }
     store_ = std::make_unique<Store>(db.string());
     service_ = std::make_unique<RunService>(*store_, service);
-    http_ = std::make_unique<HttpServer>(*service_, *store_, http);
+    studies_ = std::make_unique<StudyService>(*store_, *service_, studies);
+    http_ = std::make_unique<HttpServer>(*service_, *studies_, *store_, http);
     port_ = http_->Bind();
     service_->Start();
+    studies_->Start();
     thread_ = std::thread([this] { http_->Listen(); });
     while (!http_->IsRunning()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
@@ -82,6 +88,7 @@ class TestServer {
   int port() const { return port_; }
   Store& store() { return *store_; }
   RunService& service() { return *service_; }
+  StudyService& studies() { return *studies_; }
   httplib::Client Client() const {
     httplib::Client c("127.0.0.1", port_);
     c.set_read_timeout(30);
@@ -91,6 +98,7 @@ class TestServer {
  private:
   std::unique_ptr<Store> store_;
   std::unique_ptr<RunService> service_;
+  std::unique_ptr<StudyService> studies_;
   std::unique_ptr<HttpServer> http_;
   std::thread thread_;
   int port_ = 0;

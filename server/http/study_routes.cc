@@ -1,0 +1,438 @@
+// POST /api/studies, GET /api/studies, GET and DELETE /api/studies/{id},
+// GET /api/studies/{id}/samples, GET /api/studies/{id}/scatter,
+// POST /api/studies/{id}/samples/{k}/runs, POST /api/studies/{id}/cancel,
+// GET /api/study-presets[/{name}], GET and POST /api/scenario-fields.
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <memory>
+
+#include "engine/scenario_fields.h"
+#include "server/http/cursor.h"
+#include "server/http/query.h"
+#include "server/http/route_context.h"
+#include "server/http/text.h"
+#include "server/json/preset_files.h"
+#include "server/json/run_json.h"
+#include "server/json/scenario_json.h"
+#include "server/json/study_json.h"
+
+namespace nonholo {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::size_t kDefaultListLimit = 50;
+constexpr std::size_t kMaxListLimit = 200;
+constexpr std::size_t kDefaultSampleLimit = 100;
+constexpr std::size_t kMaxSampleLimit = 500;
+constexpr std::size_t kDefaultScatterPoints = 2000;
+constexpr std::size_t kMaxScatterPoints = 20000;
+constexpr std::size_t kMaxNameFilter = 200;
+constexpr std::size_t kCsvPage = 1000;
+
+std::vector<FieldError> StudyErrors(const std::vector<StudyIssue>& issues) {
+  std::vector<FieldError> errors;
+  for (const StudyIssue& i : issues)
+    errors.push_back({i.pointer, "", i.message, i.sample, i.field});
+  return errors;
+}
+
+std::string MetricNames() {
+  std::string names;
+  for (const SampleMetric& m : SampleMetrics())
+    names += (names.empty() ? "" : ", ") + std::string(m.name);
+  return names;
+}
+
+/// A metric named by query parameter `name`, or a problem listing the metrics.
+std::size_t MetricParameter(const std::string& name, const std::string& value) {
+  const std::optional<std::size_t> m = FindSampleMetric(value);
+  if (!m) throw BadParameter(name, "unknown metric '" + value + "'; use one of " + MetricNames());
+  return *m;
+}
+
+/// The cursor after `row` of a page sorted by `sort`: "s1:<sort>:<value bits or n>:<k>:<c>".
+std::string SampleCursor(const std::string& sort, const std::optional<std::size_t>& metric,
+                         const SampleRow& row) {
+  std::string value = "n";
+  if (metric && !std::isnan(row.metrics[*metric])) {
+    char hex[17];
+    const auto end = std::to_chars(hex, hex + sizeof hex,
+                                   std::bit_cast<std::uint64_t>(row.metrics[*metric]), 16);
+    value.assign(hex, end.ptr);
+  }
+  return EncodeOpaque("s1:" + sort + ":" + value + ":" + std::to_string(row.sample) + ":" +
+                      std::to_string(row.controller));
+}
+
+std::optional<StudyRowKey> ParseSampleCursor(const std::string& cursor, const std::string& sort) {
+  const std::optional<std::string> raw = DecodeOpaque(cursor);
+  if (!raw) return std::nullopt;
+  const std::vector<std::string_view> parts = Split(*raw, ':');
+  if (parts.size() != 5 || parts[0] != "s1" || parts[1] != sort) return std::nullopt;
+  StudyRowKey key;
+  if (parts[2] != "n") {
+    std::uint64_t bits = 0;
+    const auto r = std::from_chars(parts[2].data(), parts[2].data() + parts[2].size(), bits, 16);
+    if (r.ec != std::errc() || r.ptr != parts[2].data() + parts[2].size()) return std::nullopt;
+    key.value = std::bit_cast<double>(bits);
+  }
+  const std::optional<std::int64_t> sample = ParseInteger(parts[3]);
+  const std::optional<std::int64_t> controller = ParseInteger(parts[4]);
+  if (!sample || !controller || *sample < 0 || *controller < 0) return std::nullopt;
+  key.sample = static_cast<std::uint64_t>(*sample);
+  key.controller = static_cast<std::size_t>(*controller);
+  return key;
+}
+
+/// Indices of `count` of n items evenly spread, first and last included (all when count >= n).
+std::vector<std::size_t> Spread(std::size_t n, std::size_t count) {
+  std::vector<std::size_t> out;
+  if (n <= count) {
+    for (std::size_t i = 0; i < n; ++i) out.push_back(i);
+    return out;
+  }
+  for (std::size_t j = 0; j < count; ++j) out.push_back(j * (n - 1) / (count - 1));
+  return out;
+}
+
+}  // namespace
+
+StudyRecord HttpServer::Impl::RequireStudy(std::int64_t id) {
+  std::optional<StudyRecord> study = store.GetStudy(id);
+  if (!study) {
+    throw Problem(ProblemKind::kNotFound, "study " + std::to_string(id) + " does not exist");
+  }
+  return *std::move(study);
+}
+
+void HttpServer::Impl::CreateStudy(Exchange& ex) {
+  const bool wait = ParseFlag("wait", ex.Param("wait"));
+  const json doc = ParseBody(ex);
+  const PresetFiles presets(options.presets_dir);
+  const StudyDecodeResult decoded = DecodeStudy(
+      doc, [&](const std::string& name) { return presets.Find(name); }, studies.limits());
+  if (!decoded.issues.empty()) {
+    throw Problem(ProblemKind::kInvalidStudy,
+                  decoded.issues.size() == 1
+                      ? decoded.issues[0].pointer + ": " + decoded.issues[0].message
+                      : std::to_string(decoded.issues.size()) + " fields of the study are invalid",
+                  StudyErrors(decoded.issues));
+  }
+  const StudySubmitOutcome out = studies.Submit(decoded.study);
+  switch (out.kind) {
+    case StudySubmitOutcome::Kind::kOverLimit:
+      throw Problem(ProblemKind::kLimitExceeded, out.issues.front().message,
+                    StudyErrors(out.issues));
+    case StudySubmitOutcome::Kind::kStopping:
+      throw Problem(ProblemKind::kUnavailable, "the server is shutting down")
+          .WithHeader("Retry-After", "5");
+    case StudySubmitOutcome::Kind::kAccepted:
+      break;
+  }
+  const bool finished = WaitIfAsked(
+      wait, [&](std::chrono::milliseconds timeout) { return studies.Wait(out.study_id, timeout); });
+  const StudyRecord record = RequireStudy(out.study_id);
+  ex.res.set_header("Location", "/api/studies/" + std::to_string(out.study_id));
+  WriteJson(ex, finished ? 200 : 202, EncodeStudySummary(record, decoded.study));
+}
+
+void HttpServer::Impl::ListStudies(Exchange& ex) {
+  StudyQuery query;
+  query.limit = ParseLimit("limit", ex.Param("limit"), kDefaultListLimit, kMaxListLimit);
+  if (const std::optional<std::string> v = ex.Param("cursor"); v && !v->empty()) {
+    query.before_id = DecodeCursor(*v);
+    if (!query.before_id) throw BadParameter("cursor", "is not a cursor this server issued");
+  }
+  if (const std::optional<std::string> v = ex.Param("status"); v && !v->empty()) {
+    for (std::string_view s : Split(*v, ',')) {
+      const std::optional<StudyState> state = ParseStudyState(std::string(Trim(s)));
+      if (!state) {
+        throw BadParameter("status", "unknown status '" + std::string(s) +
+                                         "'; use queued, running, succeeded, failed, "
+                                         "cancelled, interrupted or incomplete");
+      }
+      if (std::find(query.states.begin(), query.states.end(), *state) == query.states.end()) {
+        query.states.push_back(*state);
+      }
+    }
+  }
+  if (const std::optional<std::string> v = ex.Param("q")) {
+    if (v->size() > kMaxNameFilter) {
+      throw BadParameter("q", "is longer than " + std::to_string(kMaxNameFilter) + " characters");
+    }
+    query.name_contains = *v;
+  }
+  const std::size_t limit = query.limit;
+  query.limit = limit + 1;
+  std::vector<StudyRecord> records = store.ListStudies(query);
+  json next = nullptr;
+  if (records.size() > limit) {
+    records.resize(limit);
+    next = EncodeCursor(records.back().id);
+  }
+  json list = json::array();
+  for (const StudyRecord& r : records) {
+    list.push_back(EncodeStudySummary(r, StudyService::StoredStudy(r)));
+  }
+  WriteJson(ex, 200, {{"studies", std::move(list)}, {"next_cursor", std::move(next)}});
+}
+
+void HttpServer::Impl::GetStudy(Exchange& ex) {
+  const StudyRecord record = RequireStudy(ex.Id());
+  const Study study = StudyService::StoredStudy(record);
+  std::vector<std::size_t> grid_metrics;
+  if (const std::optional<std::string> v = ex.Param("grid_metrics"); v && !v->empty()) {
+    for (std::string_view name : Split(*v, ',')) {
+      const std::size_t m = MetricParameter("grid_metrics", std::string(Trim(name)));
+      if (std::find(grid_metrics.begin(), grid_metrics.end(), m) == grid_metrics.end()) {
+        grid_metrics.push_back(m);
+      }
+    }
+  } else {
+    for (const char* name : {"e_q.table_norm", "e_u.table_norm", "tau.table_norm"}) {
+      grid_metrics.push_back(*FindSampleMetric(name));
+    }
+  }
+  json body = EncodeStudySummary(record, study);
+  body["document"] = json::parse(record.document);
+  body["statistics"] = EncodeStudyStatistics(*studies.Report(record), study, grid_metrics);
+  if (IsTerminal(record.state)) return WriteValidated(ex, Dump(body), kJson);
+  WriteJson(ex, 200, body);
+}
+
+void HttpServer::Impl::DeleteStudy(Exchange& ex) {
+  if (!studies.Delete(ex.Id())) {
+    throw Problem(ProblemKind::kNotFound, "study " + ex.captures[0] + " does not exist");
+  }
+  ex.res.status = 204;
+}
+
+void HttpServer::Impl::GetStudySamples(Exchange& ex) {
+  const StudyRecord record = RequireStudy(ex.Id());
+  const Study study = StudyService::StoredStudy(record);
+  StudyRowQuery query;
+  query.study_id = record.id;
+  if (const std::optional<std::string> v = ex.Param("controller"); v && !v->empty()) {
+    const std::optional<std::int64_t> c = ParseInteger(*v);
+    if (!c || *c < 0 || *c >= record.controllers) {
+      std::string known;
+      for (std::size_t i = 0; i < study.base.controllers.size(); ++i) {
+        known += (i ? ", " : "") + std::to_string(i) + " (" + study.base.controllers[i].label + ")";
+      }
+      throw BadParameter("controller", "must be the index of a controller: " + known);
+    }
+    query.controller = static_cast<std::size_t>(*c);
+  }
+  if (const std::optional<std::string> v = ex.Param("status"); v && !v->empty()) {
+    if (*v != "succeeded" && *v != "failed") {
+      throw BadParameter("status", "must be succeeded or failed");
+    }
+    query.status = *v == "succeeded" ? RunStatus::kSucceeded : RunStatus::kFailed;
+  }
+  std::string sort = ex.Param("sort").value_or("sample");
+  if (sort.empty()) sort = "sample";
+  query.descending = sort.starts_with('-');
+  const std::string key = query.descending ? sort.substr(1) : sort;
+  if (key != "sample") {
+    if (!FindSampleMetric(key)) {
+      throw BadParameter("sort", "unknown sort '" + sort + "'; use sample or a metric (" +
+                                     MetricNames() + "), '-' first for descending");
+    }
+    query.metric = FindSampleMetric(key);
+  }
+  bool csv = false;
+  if (const std::optional<std::string> f = ex.Param("format")) {
+    if (*f == "csv") {
+      csv = true;
+    } else if (*f != "json") {
+      throw BadParameter("format", "must be json or csv");
+    }
+  }
+  const std::size_t limit =
+      ParseLimit("limit", ex.Param("limit"), kDefaultSampleLimit, kMaxSampleLimit);
+  if (const std::optional<std::string> v = ex.Param("cursor"); v && !v->empty()) {
+    query.after = ParseSampleCursor(*v, sort);
+    if (!query.after) {
+      throw BadParameter("cursor", "is not a cursor this server issued for sort=" + sort);
+    }
+  }
+
+  if (csv) {
+    // Streamed a page at a time: constant memory for any number of rows.
+    struct Stream {
+      Store* store;
+      StudyRowQuery query;
+      Study study;
+      bool header = true;
+    };
+    auto stream = std::make_shared<Stream>(Stream{&store, query, study});
+    stream->query.limit = kCsvPage;
+    ex.res.set_header("Content-Disposition",
+                      "attachment; filename=\"study-" + std::to_string(record.id) + ".csv\"");
+    ex.res.set_header("Cache-Control", "no-store");
+    ex.res.set_chunked_content_provider(
+        "text/csv; charset=utf-8", [stream](std::size_t, httplib::DataSink& sink) {
+          std::string text;
+          if (stream->header) {
+            text = StudyCsvHeader(stream->study);
+            stream->header = false;
+          }
+          std::size_t rows = 0;
+          stream->store->ForEachStudyRow(stream->query, [&](const SampleRow& row) {
+            AppendStudyCsvRow(text, row, stream->study);
+            const std::optional<std::size_t> m = stream->query.metric;
+            const double v = m ? row.metrics[*m] : 0.0;
+            stream->query.after =
+                StudyRowKey{m && !std::isnan(v) ? std::optional<double>(v) : std::nullopt,
+                            row.sample, row.controller};
+            ++rows;
+            return true;
+          });
+          if (!text.empty() && !sink.write(text.data(), text.size())) return false;
+          if (rows < kCsvPage) sink.done();
+          return true;
+        });
+    return;
+  }
+  query.limit = limit + 1;
+  std::vector<SampleRow> rows = store.ReadStudyRows(query);
+  std::optional<std::string> next;
+  if (rows.size() > limit) {
+    rows.resize(limit);
+    next = SampleCursor(sort, query.metric, rows.back());
+  }
+  WriteJson(ex, 200, EncodeSamplePage(rows, study, next));
+}
+
+void HttpServer::Impl::GetStudyScatter(Exchange& ex) {
+  const StudyRecord record = RequireStudy(ex.Id());
+  const Study study = StudyService::StoredStudy(record);
+  const std::string x = ex.Param("x").value_or("");
+  std::size_t parameter = study.parameters.size();
+  std::string pointers;
+  for (std::size_t p = 0; p < study.parameters.size(); ++p) {
+    if (study.parameters[p].pointer == x) parameter = p;
+    pointers += (p ? ", " : "") + study.parameters[p].pointer;
+  }
+  if (parameter == study.parameters.size()) {
+    throw BadParameter("x", "must be the pointer of a varied parameter: " + pointers);
+  }
+  const std::optional<std::string> y = ex.Param("y");
+  if (!y) throw BadParameter("y", "name the metric to plot, e.g. y=e_q.table_norm");
+  const std::size_t metric = MetricParameter("y", *y);
+  const std::size_t max_points =
+      ParseLimit("max_points", ex.Param("max_points"), kDefaultScatterPoints, kMaxScatterPoints);
+  if (max_points < 2) throw BadParameter("max_points", "must be an integer from 2 to 20000");
+
+  std::vector<ScatterSeries> series;
+  for (std::size_t c = 0; c < study.base.controllers.size(); ++c) {
+    struct Point {
+      std::uint64_t sample;
+      double x, y;
+    };
+    std::vector<Point> succeeded, failed;
+    StudyRowQuery query;
+    query.study_id = record.id;
+    query.controller = c;
+    store.ForEachStudyRow(query, [&](const SampleRow& row) {
+      const Point p{row.sample, row.values.at(parameter), row.metrics[metric]};
+      (row.status == RunStatus::kSucceeded ? succeeded : failed).push_back(p);
+      return true;
+    });
+    std::vector<std::pair<const Point*, bool>> kept;
+    for (std::size_t i : Spread(succeeded.size(), max_points))
+      kept.emplace_back(&succeeded[i], false);
+    for (std::size_t i : Spread(failed.size(), max_points)) kept.emplace_back(&failed[i], true);
+    std::sort(kept.begin(), kept.end(),
+              [](const auto& a, const auto& b) { return a.first->sample < b.first->sample; });
+    ScatterSeries s;
+    s.n_succeeded = succeeded.size();
+    s.n_failed = failed.size();
+    for (const auto& [p, is_failed] : kept) {
+      s.sample.push_back(p->sample);
+      s.x.push_back(p->x);
+      s.y.push_back(p->y);
+      s.failed.push_back(is_failed);
+    }
+    series.push_back(std::move(s));
+  }
+  WriteJson(ex, 200, EncodeScatter(x, *y, study, series));
+}
+
+void HttpServer::Impl::RerunStudySample(Exchange& ex) {
+  const StudyRecord record = RequireStudy(ex.Id());
+  const std::int64_t k = ex.Id(1);
+  if (k >= record.samples) {
+    throw Problem(ProblemKind::kNotFound, "study " + ex.captures[0] + " has samples 0 to " +
+                                              std::to_string(record.samples - 1));
+  }
+  const StudyExpansion expansion = StudyService::Expansion(record);
+  const Sample sample = expansion.Expand(static_cast<std::uint64_t>(k));
+  Scenario scenario = expansion.Materialize(sample);
+  scenario.name = record.name + " sample " + std::to_string(k);
+  std::string values;
+  for (std::size_t i = 0; i < sample.values.size(); ++i) {
+    std::string number;
+    AppendJsonNumber(number, sample.values[i]);
+    values += (i ? ", " : "") + expansion.study().parameters[i].pointer + " = " + number;
+  }
+  scenario.description = "sample " + std::to_string(k) + " of study " + ex.captures[0] + " (" +
+                         record.name + "): " + values;
+  const SubmitOutcome out = service.Submit(scenario, "");
+  CheckSubmitted(out, "");
+  const std::optional<JobRecord> job = store.GetJob(out.job_id);
+  if (!job) throw Problem(ProblemKind::kNotFound, "the job was deleted meanwhile");
+  ex.res.set_header("Location", "/api/jobs/" + std::to_string(out.job_id));
+  WriteJson(ex, 202, JobJson(*job));
+}
+
+void HttpServer::Impl::CancelStudy(Exchange& ex) {
+  const std::int64_t id = ex.Id();
+  const CancelOutcome outcome = studies.Cancel(id, options.cancel_wait);
+  if (outcome == CancelOutcome::kNotFound) {
+    throw Problem(ProblemKind::kNotFound, "study " + ex.captures[0] + " does not exist");
+  }
+  const StudyRecord record = RequireStudy(id);
+  if (outcome == CancelOutcome::kFinished) {
+    throw Problem(ProblemKind::kStudyFinished,
+                  "study " + ex.captures[0] + " has already ended as " + ToString(record.state));
+  }
+  WriteJson(ex, outcome == CancelOutcome::kCancelled ? 200 : 202,
+            EncodeStudySummary(record, StudyService::StoredStudy(record)));
+}
+
+void HttpServer::Impl::ListStudyPresets(Exchange& ex) {
+  WriteJson(ex, 200, EncodePresetList(PresetFiles(options.study_presets_dir).All()));
+}
+
+void HttpServer::Impl::GetStudyPreset(Exchange& ex) {
+  const std::string& name = ex.captures.at(0);
+  const std::optional<json> doc = PresetFiles(options.study_presets_dir).Find(name);
+  if (!doc) throw Problem(ProblemKind::kNotFound, "no study preset named '" + name + "'");
+  WriteJson(ex, 200, *doc);
+}
+
+void HttpServer::Impl::GetScenarioFields(Exchange& ex) {
+  const std::optional<std::string> name = ex.Param("preset");
+  if (!name || name->empty()) {
+    throw BadParameter("preset",
+                       "name a scenario preset, e.g. preset=paper-cdc2022 (or POST a "
+                       "scenario)");
+  }
+  const std::optional<json> doc = PresetFiles(options.presets_dir).Find(*name);
+  if (!doc) throw Problem(ProblemKind::kNotFound, "no preset named '" + *name + "'");
+  const DecodeResult decoded = DecodeScenario(*doc);
+  if (!decoded.issues.empty()) {
+    throw Problem(ProblemKind::kInternal, "preset '" + *name + "' is not a valid scenario");
+  }
+  WriteJson(ex, 200, EncodeNumericFields(NumericFields(decoded.scenario)));
+}
+
+void HttpServer::Impl::PostScenarioFields(Exchange& ex) {
+  WriteJson(ex, 200, EncodeNumericFields(NumericFields(ScenarioBody(ex))));
+}
+
+}  // namespace nonholo

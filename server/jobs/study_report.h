@@ -1,0 +1,40 @@
+#pragma once
+/// @file study_report.h
+/// What the study page shows of a study's stored rows: the engine's statistics with the thinned
+/// ECDFs and the |T| = Tbar boundary (computed by the study service, encoded by study_json).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "engine/study_statistics.h"
+
+namespace nonholo {
+
+/// The empirical CDF of one metric of one controller, thinned: points (x_i, p_i) with p_i the
+/// fraction of the controller's runs (that ran) whose value is <= x_i.
+struct Ecdf {
+  std::vector<double> x;
+  std::vector<double> p;
+};
+
+/// Most points of a thinned ECDF.
+inline constexpr std::size_t kEcdfPoints = 200;
+
+/// The statistics of a study's stored rows, with what the study page draws.
+struct StudyReport {
+  std::int64_t samples_done = 0;  ///< the rows of this many samples went in
+  StudyStatistics statistics;
+  /// ecdf[c][m]: controller c, metric statistics.metrics[m]. Its points are the finite values
+  /// of the succeeded runs; every run that ran counts in the fractions, so the curve ends at the
+  /// fraction of runs that succeeded with a finite value (failed runs and settling times never
+  /// reached are worse than any point).
+  std::vector<std::vector<Ecdf>> ecdf;
+  /// For a grid of two parameters and a controller with Tbar (not varied): the points where
+  /// |T| = Tbar, interpolated linearly between neighbouring grid points along each axis, in
+  /// the axes' numbers; empty otherwise.
+  std::vector<std::array<double, 2>> tbar_boundary;
+};
+
+}  // namespace nonholo
