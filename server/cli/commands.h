@@ -10,4 +10,10 @@ int RunSimulateCommand(int argc, char** argv);
 /// `nonholo serve [--host H] [--port P] [--db FILE] [--workers N] [--web DIR] ...`: the service.
 int RunServeCommand(int argc, char** argv);
 
+/// `nonholo study FILE [--shard K/N] [--out FILE.db] [--csv FILE] [--threads T]`: headless study.
+int RunStudyCommand(int argc, char** argv);
+
+/// `nonholo import FILE.db... [--db DB] [--study ID]`: merges study databases.
+int RunImportCommand(int argc, char** argv);
+
 }  // namespace nonholo

@@ -12,6 +12,8 @@ constexpr const char* kUsage =
     "commands:\n"
     "  serve      start the dashboard and REST API (default http://127.0.0.1:8080/)\n"
     "  simulate   run a scenario file headless and print the Table I comparison\n"
+    "  study      run a study file (many samples, every controller on each) headless\n"
+    "  import     merge study databases (shards) into the server's database\n"
     "\n"
     "`nonholo <command> --help` describes a command's options.\n";
 
@@ -28,6 +30,8 @@ int main(int argc, char** argv) {
   }
   if (std::strcmp(argv[1], "serve") == 0) return nonholo::RunServeCommand(argc - 1, argv + 1);
   if (std::strcmp(argv[1], "simulate") == 0) return nonholo::RunSimulateCommand(argc - 1, argv + 1);
+  if (std::strcmp(argv[1], "study") == 0) return nonholo::RunStudyCommand(argc - 1, argv + 1);
+  if (std::strcmp(argv[1], "import") == 0) return nonholo::RunImportCommand(argc - 1, argv + 1);
   std::fprintf(stderr, "nonholo: unknown command '%s'\n\n%s", argv[1], kUsage);
   return 2;
 }

@@ -18,6 +18,7 @@
 
 #include "engine/simulation.h"
 #include "server/cli/commands.h"
+#include "server/cli/terminal.h"
 #include "server/json/scenario_json.h"
 
 namespace nonholo {
@@ -101,35 +102,11 @@ std::optional<Options> ParseArguments(int argc, char** argv, bool* help) {
   return o;
 }
 
-std::optional<std::string> ReadInput(const std::string& file) {
-  if (file == "-") {
-    return std::string(std::istreambuf_iterator<char>(std::cin), {});
-  }
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 /// Reads, parses and decodes the scenario; prints every problem to stderr.
 std::optional<Scenario> LoadScenario(const std::string& file) {
-  const std::optional<std::string> text = ReadInput(file);
-  if (!text) {
-    std::fprintf(stderr, "nonholo simulate: cannot read '%s': %s\n", file.c_str(),
-                 std::strerror(errno));
-    return std::nullopt;
-  }
-  ParseResult parsed = ParseJsonLimited(*text);
-  if (!parsed.value) {
-    if (!parsed.pointer.empty()) {
-      std::fprintf(stderr, "%s: %s\n", parsed.pointer.c_str(), parsed.error.c_str());
-    } else {
-      std::fprintf(stderr, "%s: invalid JSON: %s\n", file.c_str(), parsed.error.c_str());
-    }
-    return std::nullopt;
-  }
-  DecodeResult decoded = DecodeScenario(*parsed.value);
+  const std::optional<nlohmann::json> doc = LoadJsonFile(file, "nonholo simulate");
+  if (!doc) return std::nullopt;
+  DecodeResult decoded = DecodeScenario(*doc);
   for (const ScenarioIssue& issue : decoded.issues) {
     std::fprintf(stderr, "%s: %s\n", issue.pointer.empty() ? "(document)" : issue.pointer.c_str(),
                  issue.message.c_str());
@@ -155,65 +132,6 @@ std::optional<std::vector<std::size_t>> SelectControllers(const Scenario& s,
   }
   return picked;
 }
-
-// --- cancellation and progress --------------------------------------------------------------
-
-std::atomic<bool> g_cancel{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-void OnInterrupt(int) { g_cancel.store(true); }
-
-/// Installs the SIGINT handler for its lifetime.
-class InterruptScope {
- public:
-  InterruptScope() : previous_(std::signal(SIGINT, OnInterrupt)) {}
-  ~InterruptScope() { std::signal(SIGINT, previous_); }
-  InterruptScope(const InterruptScope&) = delete;
-  InterruptScope& operator=(const InterruptScope&) = delete;
-
- private:
-  void (*previous_)(int);
-};
-
-/// A progress bar on stderr, shown only on a terminal and only for a long run (simulated
-/// horizon >= 10 s, or more than 0.5 s of wall time so far).
-class ProgressBar {
- public:
-  ProgressBar(std::string label, double duration)
-      : label_(std::move(label)),
-        enabled_(isatty(STDERR_FILENO) == 1),
-        long_horizon_(duration >= 10.0),
-        start_(Clock::now()),
-        last_draw_(start_) {}
-  ~ProgressBar() {
-    if (drawn_) std::fputs("\r\033[K", stderr);  // leave a clean line for the table
-  }
-  ProgressBar(const ProgressBar&) = delete;
-  ProgressBar& operator=(const ProgressBar&) = delete;
-
-  void Update(double fraction) {
-    if (!enabled_) return;
-    const auto now = Clock::now();
-    if (!long_horizon_ && now - start_ < std::chrono::milliseconds(500)) return;
-    if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100) && fraction < 1.0) return;
-    constexpr int kWidth = 30;
-    const int filled = static_cast<int>(fraction * kWidth + 0.5);
-    std::fprintf(stderr, "\r[%-*s] %3d%%  %s", kWidth, std::string(filled, '#').c_str(),
-                 static_cast<int>(fraction * 100.0), label_.c_str());
-    std::fflush(stderr);
-    drawn_ = true;
-    last_draw_ = now;
-  }
-
- private:
-  using Clock = std::chrono::steady_clock;
-  std::string label_;
-  bool enabled_;
-  bool long_horizon_;
-  Clock::time_point start_;
-  Clock::time_point last_draw_;
-  bool drawn_ = false;
-};
 
 // --- output ---------------------------------------------------------------------------------
 
@@ -359,12 +277,12 @@ int RunSimulateCommand(int argc, char** argv) {
   std::vector<Run> runs;
   int status = kExitOk;
   {
-    g_cancel.store(false);
     InterruptScope interrupt;
     for (std::size_t index : *selected) {
-      ProgressBar bar(scenario->controllers[index].label, scenario->simulation.duration);
+      // Drawn at once for a long horizon, else only once the run has taken 0.5 s.
+      ProgressBar bar(scenario->controllers[index].label, scenario->simulation.duration >= 10.0);
       RunOptions run_options;
-      run_options.cancel = &g_cancel;
+      run_options.cancel = &g_interrupted;
       run_options.progress = [&bar](double fraction) { bar.Update(fraction); };
       try {
         runs.push_back({index, Simulate(*scenario, index, run_options)});

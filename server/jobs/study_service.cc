@@ -114,68 +114,6 @@ std::optional<std::size_t> TbarController(const Study& study) {
   return std::nullopt;
 }
 
-std::shared_ptr<const StudyReport> ComputeReport(Store& store, const StudyRecord& record) {
-  const StudyExpansion e = StudyService::Expansion(record);
-  StudyStatisticsBuilder builder(e);
-  const std::size_t controllers = e.study().base.controllers.size();
-  const std::size_t metrics = kSampleMetricCount;
-  std::vector<std::vector<std::vector<double>>> values(controllers,
-                                                       std::vector<std::vector<double>>(metrics));
-  std::vector<std::size_t> ran(controllers, 0);
-  const bool grid2 = e.grid_parameters().size() == 2;
-  const std::optional<std::size_t> tbar_controller =
-      grid2 ? TbarController(e.study()) : std::nullopt;
-  std::vector<std::vector<double>> t_norms(tbar_controller ? e.grid_points() : 0);
-
-  auto report = std::make_shared<StudyReport>();
-  std::vector<SampleRow> group;
-  const auto flush = [&] {
-    if (group.empty()) return;
-    const Sample sample = e.Expand(group.front().sample);
-    for (SampleRow& row : group) {
-      row.numbers = sample.numbers;
-      ++ran[row.controller];
-      if (row.status == RunStatus::kSucceeded) {
-        for (std::size_t m = 0; m < metrics; ++m) {
-          if (std::isfinite(row.metrics[m])) values[row.controller][m].push_back(row.metrics[m]);
-        }
-      }
-      if (tbar_controller && row.controller == *tbar_controller) {
-        t_norms[sample.grid_point].push_back(row.t_norm);
-      }
-    }
-    builder.Add(group);
-    ++report->samples_done;
-    group.clear();
-  };
-  StudyRowQuery query;
-  query.study_id = record.id;
-  store.ForEachStudyRow(query, [&](const SampleRow& row) {
-    if (row.sample >= e.size() || row.controller >= controllers) return true;  // not this study's
-    if (!group.empty() && group.front().sample != row.sample) flush();
-    group.push_back(row);
-    return true;
-  });
-  flush();
-  report->statistics = builder.Finish();
-  report->ecdf.resize(controllers);
-  for (std::size_t c = 0; c < controllers; ++c) {
-    for (std::size_t m = 0; m < metrics; ++m) {
-      std::sort(values[c][m].begin(), values[c][m].end());
-      report->ecdf[c].push_back(ThinEcdf(values[c][m], ran[c]));
-      std::vector<double>().swap(values[c][m]);
-    }
-  }
-  if (tbar_controller && report->statistics.grid) {
-    std::vector<double> medians;
-    for (std::vector<double>& t : t_norms) medians.push_back(Median(t));
-    const double tbar =
-        std::get<SingleStageConfig>(e.study().base.controllers[*tbar_controller].params).Tbar;
-    report->tbar_boundary = TbarBoundary(*report->statistics.grid, medians, tbar);
-  }
-  return report;
-}
-
 /// Whether pointer `a` equals `b` or one contains the other.
 bool Overlaps(std::string_view a, std::string_view b) {
   if (a.size() > b.size()) std::swap(a, b);
@@ -309,6 +247,73 @@ Study StudyService::StoredStudy(const StudyRecord& study) {
 StudyExpansion StudyService::Expansion(const StudyRecord& study) {
   const auto n = static_cast<std::uint64_t>(std::max<std::int64_t>(1, study.samples));
   return StudyExpansion(StoredStudy(study), StudyLimits{n});
+}
+
+std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
+                                                               const StudyRecord& record,
+                                                               std::vector<std::size_t> metrics) {
+  const StudyExpansion e = Expansion(record);
+  if (metrics.empty()) {
+    for (std::size_t m = 0; m < kSampleMetricCount; ++m) metrics.push_back(m);
+  }
+  StudyStatisticsBuilder builder(e, metrics);
+  const std::size_t controllers = e.study().base.controllers.size();
+  std::vector<std::vector<std::vector<double>>> values(
+      controllers, std::vector<std::vector<double>>(metrics.size()));
+  std::vector<std::size_t> ran(controllers, 0);
+  const bool grid2 = e.grid_parameters().size() == 2;
+  const std::optional<std::size_t> tbar_controller =
+      grid2 ? TbarController(e.study()) : std::nullopt;
+  std::vector<std::vector<double>> t_norms(tbar_controller ? e.grid_points() : 0);
+
+  auto report = std::make_shared<StudyReport>();
+  std::vector<SampleRow> group;
+  const auto flush = [&] {
+    if (group.empty()) return;
+    const Sample sample = e.Expand(group.front().sample);
+    for (SampleRow& row : group) {
+      row.numbers = sample.numbers;
+      ++ran[row.controller];
+      if (row.status == RunStatus::kSucceeded) {
+        for (std::size_t i = 0; i < metrics.size(); ++i) {
+          const double v = row.metrics[metrics[i]];
+          if (std::isfinite(v)) values[row.controller][i].push_back(v);
+        }
+      }
+      if (tbar_controller && row.controller == *tbar_controller) {
+        t_norms[sample.grid_point].push_back(row.t_norm);
+      }
+    }
+    builder.Add(group);
+    ++report->samples_done;
+    group.clear();
+  };
+  StudyRowQuery query;
+  query.study_id = record.id;
+  store.ForEachStudyRow(query, [&](const SampleRow& row) {
+    if (row.sample >= e.size() || row.controller >= controllers) return true;  // not this study's
+    if (!group.empty() && group.front().sample != row.sample) flush();
+    group.push_back(row);
+    return true;
+  });
+  flush();
+  report->statistics = builder.Finish();
+  report->ecdf.resize(controllers);
+  for (std::size_t c = 0; c < controllers; ++c) {
+    for (std::vector<double>& v : values[c]) {
+      std::sort(v.begin(), v.end());
+      report->ecdf[c].push_back(ThinEcdf(v, ran[c]));
+      std::vector<double>().swap(v);
+    }
+  }
+  if (tbar_controller && report->statistics.grid) {
+    std::vector<double> medians;
+    for (std::vector<double>& t : t_norms) medians.push_back(Median(t));
+    const double tbar =
+        std::get<SingleStageConfig>(e.study().base.controllers[*tbar_controller].params).Tbar;
+    report->tbar_boundary = TbarBoundary(*report->statistics.grid, medians, tbar);
+  }
+  return report;
 }
 
 std::shared_ptr<StudyService::Active> StudyService::Activate(std::int64_t id) {

@@ -107,8 +107,13 @@ class StudyService {
   static Study StoredStudy(const StudyRecord& study);
   /// StoredStudy, ready to expand.
   static StudyExpansion Expansion(const StudyRecord& study);
-  /// The statistics of the study's stored rows: cached per (study, samples_done); while the
-  /// study runs, recomputed at most every statistics_refresh.
+  /// The statistics of the study's stored rows over `metrics` (indices into SampleMetrics();
+  /// empty: all), computed now from the rows streamed out of the store: memory grows with the
+  /// succeeded runs times the metrics (8 bytes each), not with the rows' other columns.
+  static std::shared_ptr<const StudyReport> ComputeReport(Store& store, const StudyRecord& study,
+                                                          std::vector<std::size_t> metrics = {});
+  /// ComputeReport over every metric, cached per (study, samples_done); while the study runs,
+  /// recomputed at most every statistics_refresh.
   std::shared_ptr<const StudyReport> Report(const StudyRecord& study);
 
  private:

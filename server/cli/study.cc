@@ -1,0 +1,357 @@
+// `nonholo study`: runs a study file headless into a study database (the server's schema) and
+// prints the statistics summary.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "server/cli/commands.h"
+#include "server/cli/terminal.h"
+#include "server/jobs/run_service.h"
+#include "server/jobs/study_service.h"
+#include "server/json/preset_files.h"
+#include "server/json/study_json.h"
+#include "server/store/store.h"
+
+namespace nonholo {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: nonholo study FILE [--shard K/N] [--out FILE.db] [--csv FILE] [--threads T]\n"
+    "                          [--presets DIR] [--max-study-samples N]\n"
+    "\n"
+    "Runs the study document FILE (\"-\" reads standard input): every controller of its base on\n"
+    "each of its samples, on T threads, storing one row per sample and controller in a SQLite\n"
+    "database with the server's schema. Shows a progress bar on stderr, then prints per\n"
+    "controller the failure rate and the median and p95 of each Table I norm, and the paired\n"
+    "win rates.\n"
+    "\n"
+    "options:\n"
+    "  --shard K/N            run only the samples k with k mod N = K (0 <= K < N); the N shard\n"
+    "                         databases together hold the rows of the whole study\n"
+    "  --out FILE.db          the study database (default: a temporary one, removed at exit);\n"
+    "                         running the same command again resumes a stopped study, and\n"
+    "                         `nonholo import` merges shard databases\n"
+    "  --csv FILE             write every row (header, one line per sample and controller)\n"
+    "  --threads T            simulation threads (default: the number of cores)\n"
+    "  --presets DIR          scenario presets for a base {\"preset\": NAME} (default "
+    "data/presets)\n"
+    "  --max-study-samples N  most samples of the study (default 100000)\n"
+    "  -h, --help             show this help\n"
+    "\n"
+    "Ctrl-C stops after the current samples, which are kept: the same command resumes. Exit\n"
+    "status: 0 when the study ran (its runs may have failed: see the failure rates), 1 when it\n"
+    "could not run or was stopped, 2 for invalid input or usage.\n";
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitUsage = 2;
+
+struct Options {
+  std::string file;
+  StudyShard shard;
+  std::optional<std::string> out;
+  std::optional<std::string> csv;
+  int threads = 0;
+  std::string presets = "data/presets";
+  std::uint64_t max_samples = 100000;
+};
+
+/// The whole number `text` in [min, max], or nothing.
+std::optional<long long> Whole(const std::string& text, long long min, long long max) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno != 0 || v < min || v > max) return std::nullopt;
+  return v;
+}
+
+std::optional<Options> ParseArguments(int argc, char** argv, bool* help) {
+  Options o;
+  const unsigned cores = std::thread::hardware_concurrency();
+  o.threads = cores > 0 ? static_cast<int>(cores) : 2;
+  bool have_file = false;
+  const auto fail = [](const std::string& message) {
+    std::fprintf(stderr, "nonholo study: %s\n", message.c_str());
+    return std::nullopt;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "-h" || arg == "--help") {
+      *help = true;
+      return o;
+    }
+    const bool takes_value = arg == "--shard" || arg == "--out" || arg == "--csv" ||
+                             arg == "--threads" || arg == "--presets" ||
+                             arg == "--max-study-samples";
+    if (takes_value && i + 1 >= argc) return fail(arg + " needs a value");
+    if (arg == "--shard") {
+      const std::string v = argv[++i];
+      const std::size_t slash = v.find('/');
+      const std::optional<long long> n =
+          slash == std::string::npos ? std::nullopt : Whole(v.substr(slash + 1), 1, 1000000);
+      const std::optional<long long> k =
+          n ? Whole(v.substr(0, slash), 0, *n - 1) : std::optional<long long>();
+      if (!k) return fail("--shard needs K/N with 0 <= K < N, not '" + v + "'");
+      o.shard = {*k, *n};
+    } else if (arg == "--out") {
+      o.out = argv[++i];
+    } else if (arg == "--csv") {
+      o.csv = argv[++i];
+    } else if (arg == "--threads") {
+      const std::optional<long long> t = Whole(argv[++i], 1, 256);
+      if (!t) return fail("--threads needs a whole number from 1 to 256");
+      o.threads = static_cast<int>(*t);
+    } else if (arg == "--presets") {
+      o.presets = argv[++i];
+    } else if (arg == "--max-study-samples") {
+      const std::optional<long long> n = Whole(argv[++i], 1, 1000000000);
+      if (!n) return fail("--max-study-samples needs a whole number from 1 to 1000000000");
+      o.max_samples = static_cast<std::uint64_t>(*n);
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      return fail("unknown option '" + arg + "'");
+    } else if (have_file) {
+      return fail("more than one FILE ('" + arg + "')");
+    } else {
+      o.file = arg;
+      have_file = true;
+    }
+  }
+  if (!have_file) return fail("missing FILE");
+  return o;
+}
+
+/// A directory removed with everything in it at exit (the default study database's).
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "nonholo-study-XXXXXX").string();
+    if (mkdtemp(pattern.data())) path_ = pattern;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+std::string Percent(const std::optional<double>& p) {
+  if (!p) return "-";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.1f %%", 100.0 * *p);
+  return buffer;
+}
+
+std::string Interval(const Proportion& p) {
+  if (!p.interval) return "";
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, " [%.1f, %.1f]", 100.0 * p.interval->low,
+                100.0 * p.interval->high);
+  return buffer;
+}
+
+std::string Number(const std::optional<double>& v) {
+  if (!v) return "-";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.2f", *v);
+  return buffer;
+}
+
+/// The summary: per controller the failure rate and median / p95 of the Table I norms; the
+/// paired win rates of each pair on them.
+void PrintSummary(const StudyRecord& record, const Study& study, const StudyReport& report) {
+  const StudyStatistics& st = report.statistics;
+  std::printf("study %s: %lld samples x %zu controllers, design %s%s\n", record.name.c_str(),
+              static_cast<long long>(report.samples_done), study.base.controllers.size(),
+              record.design.c_str(),
+              record.shard_count > 1 ? (" (shard " + std::to_string(record.shard_index) + "/" +
+                                        std::to_string(record.shard_count) + ")")
+                                           .c_str()
+                                     : "");
+  std::printf("\n%-28s %22s %20s %20s %20s\n", "controller", "failed [95 % CI]",
+              "|e_q| median / p95", "|e_u| median / p95", "|tau| median / p95");
+  for (std::size_t c = 0; c < st.controllers.size(); ++c) {
+    const ControllerStatistics& cs = st.controllers[c];
+    std::printf("%-28s %22s", study.base.controllers[c].label.c_str(),
+                (Percent(cs.failure_rate.rate) + Interval(cs.failure_rate)).c_str());
+    for (const MetricSummary& m : cs.metrics) {
+      std::printf(" %20s", (Number(m.median) + " / " + Number(m.p95)).c_str());
+    }
+    std::printf("\n");
+    for (const auto& [reason, n] : cs.failed_by_reason) {
+      std::printf("  %zu failed: %s\n", n, ToString(reason).c_str());
+    }
+    if (cs.assumption2) {
+      std::printf("  Assumption 2 (|T| <= Tbar) held in %s of the runs\n",
+                  Percent(cs.assumption2->rate).c_str());
+    }
+  }
+  for (const PairStatistics& pair : st.pairs) {
+    std::printf("\n%s beats %s (lower norm; a failed run loses) [95 %% CI]:\n",
+                study.base.controllers[pair.a].label.c_str(),
+                study.base.controllers[pair.b].label.c_str());
+    for (std::size_t i = 0; i < st.metrics.size(); ++i) {
+      const PairedMetric& pm = pair.metrics[i];
+      std::printf("  %-16s %s%s of %zu samples (%zu ties); median ratio %s\n",
+                  std::string(SampleMetrics()[st.metrics[i]].name).c_str(),
+                  Percent(pm.win_rate.rate).c_str(), Interval(pm.win_rate).c_str(), pm.n, pm.ties,
+                  Number(pm.median_ratio).c_str());
+    }
+  }
+}
+
+bool WriteCsv(Store& store, std::int64_t id, const Study& study, const std::string& path) {
+  std::ofstream out(path, std::ios::binary);
+  out << StudyCsvHeader(study);
+  StudyRowQuery query;
+  query.study_id = id;
+  std::string line;
+  store.ForEachStudyRow(query, [&](const SampleRow& row) {
+    line.clear();
+    AppendStudyCsvRow(line, row, study);
+    out << line;
+    return static_cast<bool>(out);
+  });
+  out.close();
+  return static_cast<bool>(out);
+}
+
+/// The study of `document` and `shard` in the database: resumed, or created. Refuses a database
+/// holding runs or another study.
+std::optional<std::int64_t> FindOrCreate(Store& store, StudyService& studies, const Study& study,
+                                         const StudyShard& shard, const std::string& path) {
+  if (store.CountStates().total > 0) {
+    std::fprintf(stderr,
+                 "nonholo study: %s holds runs; give each study a database of its own "
+                 "(`nonholo import` merges it into the server's)\n",
+                 path.c_str());
+    return std::nullopt;
+  }
+  const std::string document = EncodeStudy(study).dump();
+  for (const StudyRecord& other : store.ListStudies({})) {
+    if (other.document == document && other.shard_index == shard.index &&
+        other.shard_count == shard.count) {
+      return other.id;
+    }
+    std::fprintf(stderr,
+                 "nonholo study: %s holds another study (%lld, '%s'%s); give this one a "
+                 "database of its own\n",
+                 path.c_str(), static_cast<long long>(other.id), other.name.c_str(),
+                 other.document == document ? ", another shard" : "");
+    return std::nullopt;
+  }
+  const StudySubmitOutcome out = studies.Submit(study, shard);
+  if (out.kind != StudySubmitOutcome::Kind::kAccepted) {
+    for (const StudyIssue& issue : out.issues) {
+      std::fprintf(stderr, "%s: %s\n", issue.pointer.c_str(), issue.message.c_str());
+    }
+    return std::nullopt;
+  }
+  return out.study_id;
+}
+
+}  // namespace
+
+int RunStudyCommand(int argc, char** argv) {
+  bool help = false;
+  const std::optional<Options> options = ParseArguments(argc, argv, &help);
+  if (help) {
+    std::fputs(kUsage, stdout);
+    return kExitOk;
+  }
+  if (!options) {
+    std::fputs(kUsage, stderr);
+    return kExitUsage;
+  }
+  const std::optional<nlohmann::json> doc = LoadJsonFile(options->file, "nonholo study");
+  if (!doc) return kExitUsage;
+  const PresetFiles presets(options->presets);
+  const StudyDecodeResult decoded = DecodeStudy(
+      *doc, [&](const std::string& name) { return presets.Find(name); },
+      StudyLimits{options->max_samples});
+  for (const StudyIssue& issue : decoded.issues) {
+    std::fprintf(stderr, "%s: %s\n", issue.pointer.empty() ? "(document)" : issue.pointer.c_str(),
+                 issue.message.c_str());
+  }
+  if (!decoded.issues.empty()) return kExitUsage;
+  if (options->csv && !std::ofstream(*options->csv)) {
+    std::fprintf(stderr, "nonholo study: cannot write '%s'\n", options->csv->c_str());
+    return kExitUsage;
+  }
+
+  ScratchDir scratch;
+  const std::string path = options->out ? *options->out : scratch.path() + "/study.db";
+  try {
+    Store store(path);
+    RunService runs(store, ServiceOptions{options->threads, {}});
+    StudyServiceOptions study_options;
+    study_options.max_samples = options->max_samples;
+    StudyService studies(store, runs, study_options);
+    const std::optional<std::int64_t> id =
+        FindOrCreate(store, studies, decoded.study, options->shard, path);
+    if (!id) return kExitUsage;
+    const auto start = std::chrono::steady_clock::now();
+    const std::int64_t before = store.GetStudy(*id)->samples_done;
+    runs.Start();
+    studies.Start();  // resumes the study if it was stopped
+    StudyRecord record = *store.GetStudy(*id);
+    const std::int64_t n =
+        (record.samples - record.shard_index + record.shard_count - 1) / record.shard_count;
+    {
+      InterruptScope interrupt;
+      ProgressBar bar(record.name, true);
+      while (!studies.Wait(*id, std::chrono::milliseconds(100)) && !g_interrupted.load()) {
+        record = *store.GetStudy(*id);
+        bar.Update(n > 0 ? static_cast<double>(record.samples_done) / static_cast<double>(n) : 1,
+                   std::to_string(record.samples_done) + "/" + std::to_string(n) + " samples");
+      }
+      if (g_interrupted.load()) runs.Shutdown();  // the study is queued again, to resume
+    }
+    record = *store.GetStudy(*id);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "%lld samples run in %.2f s on %d threads; %lld of %lld stored in %s\n",
+                 static_cast<long long>(record.samples_done - before), seconds, options->threads,
+                 static_cast<long long>(record.samples_done), static_cast<long long>(n),
+                 options->out ? path.c_str() : "a temporary database");
+    if (record.state != StudyState::kSucceeded) {
+      std::fprintf(stderr, "nonholo study: the study is %s%s%s%s\n", ToString(record.state).c_str(),
+                   record.error_message.empty() ? "" : ": ", record.error_message.c_str(),
+                   record.state == StudyState::kQueued && options->out
+                       ? "; run the same command again to resume"
+                       : "");
+      return kExitFailed;
+    }
+    std::vector<std::size_t> table1;
+    for (const char* name : {"e_q.table_norm", "e_u.table_norm", "tau.table_norm"}) {
+      table1.push_back(*FindSampleMetric(name));
+    }
+    PrintSummary(record, decoded.study, *StudyService::ComputeReport(store, record, table1));
+    if (options->csv) {
+      if (!WriteCsv(store, *id, decoded.study, *options->csv)) {
+        std::fprintf(stderr, "nonholo study: cannot write '%s'\n", options->csv->c_str());
+        return kExitFailed;
+      }
+      std::fprintf(stderr, "wrote %s\n", options->csv->c_str());
+    }
+    return kExitOk;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "nonholo study: %s\n", e.what());
+    return kExitFailed;
+  }
+}
+
+}  // namespace nonholo
