@@ -299,6 +299,7 @@ int RunStudyCommand(int argc, char** argv) {
     RunService runs(store, ServiceOptions{options->threads, {}});
     StudyServiceOptions study_options;
     study_options.max_samples = options->max_samples;
+    study_options.log = false;  // this command says what it did itself
     StudyService studies(store, runs, study_options);
     const std::optional<std::int64_t> id =
         FindOrCreate(store, studies, decoded.study, options->shard, path);

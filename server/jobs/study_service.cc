@@ -16,9 +16,10 @@ struct StudyService::Active {
   std::int64_t id = 0;
   std::unique_ptr<const StudyExpansion> expansion;
   StudyShard shard;
-  std::vector<bool> stored;  ///< per sample: its rows are stored
-  std::uint64_t next = 0;    ///< samples below `next` are stored, claimed or not in the shard
-  int in_flight = 0;         ///< batches running
+  std::vector<bool> stored;       ///< per sample: its rows are stored
+  std::uint64_t next = 0;         ///< samples below `next` are stored, claimed or not in the shard
+  int in_flight = 0;              ///< batches running
+  std::uint64_t samples_run = 0;  ///< samples run here (whole ones)
   std::atomic<bool> cancel{false};  ///< stops the simulations of its batches
   bool cancel_requested = false;
   bool deleting = false;
@@ -442,6 +443,8 @@ void StudyService::RunBatch(std::int64_t id) {
   bool conclude = false;
   {
     std::lock_guard lock(mutex_);
+    a->samples_run +=
+        rows.size() / std::max<std::size_t>(1, a->expansion->study().base.controllers.size());
     if (failure.empty()) {
       for (const SampleRow& row : rows) a->stored[row.sample] = true;
     } else if (a->error.empty()) {
@@ -490,6 +493,14 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
     store_.RequeueStudy(a->id);
   } else {
     store_.FinishStudy(a->id, StudyState::kSucceeded, "", "", now);
+  }
+  if (options_.log) {
+    if (const std::optional<StudyRecord> s = store_.GetStudy(a->id)) {
+      std::fprintf(stderr, "nonholo: study %lld %s: %llu samples run here, %lld of %lld stored\n",
+                   static_cast<long long>(a->id), ToString(s->state).c_str(),
+                   static_cast<unsigned long long>(a->samples_run),
+                   static_cast<long long>(s->samples_done), static_cast<long long>(s->samples));
+    }
   }
   done_cv_.notify_all();
 }

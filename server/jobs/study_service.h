@@ -44,6 +44,9 @@ struct StudyServiceOptions {
   /// Statistics of a running study are recomputed at most this often; a finished study's once.
   std::chrono::milliseconds statistics_refresh{1000};
   int max_attempts = 2;  ///< starts in a row without progress before a study is interrupted
+  /// One line on stderr when a study ends or stops here: how many samples this process ran
+  /// and how many are stored.
+  bool log = true;
 };
 
 /// The samples one study runs: k with k mod count = index (a shard of a study split N ways).

@@ -138,3 +138,16 @@ check_recorded_answers() {
     check "ajv is installed (server/install_deps.sh)" false
   fi
 }
+
+# study_rows DB [STUDY_ID]: the sample rows of a study (the only one when no id is given), one
+# line per sample and controller in (sample, controller) order, every column but the study id
+# and the wall time, numbers with 17 significant digits: equal lines mean equal rows.
+study_rows() {
+  local db="$1" where=""
+  [ -n "${2:-}" ] && where="WHERE study_id = $2"
+  local columns
+  columns="$(sqlite3 -batch -noheader "$db" "SELECT group_concat(CASE WHEN type = 'REAL' THEN
+    'printf(''%!.17g'', ' || name || ')' ELSE 'quote(' || name || ')' END, ' || '','' || ')
+    FROM pragma_table_info('study_samples') WHERE name NOT IN ('study_id', 'wall_time')")"
+  sqlite3 -batch -noheader "$db" "SELECT $columns FROM study_samples $where ORDER BY sample, controller"
+}
