@@ -76,7 +76,9 @@ export class OpenApi {
       const want = template.split('/');
       if (want.length !== have.length) continue;
       const matches = want.every((w, i) =>
-        w === '{id}' ? /^[0-9]{1,18}$/.test(have[i]) : w === '{name}' ? /^[A-Za-z0-9_-]+$/.test(have[i]) : w === have[i]);
+        w === '{name}' ? /^[A-Za-z0-9_-]+$/.test(have[i])
+          : /^\{.+\}$/.test(w) ? /^[0-9]{1,18}$/.test(have[i]) // {id}, {k}: as the server matches them
+          : w === have[i]);
       if (!matches) continue;
       const operation = item[method.toLowerCase()];
       return operation ? { template, operation } : { template, operation: null };
