@@ -204,6 +204,14 @@ void AppendJsonNumber(std::string& out, double v) {
 
 void AppendJsonString(std::string& out, const std::string& s) { out += json(s).dump(); }
 
+void AppendCsvNumber(std::string& out, double v) {
+  if (std::isfinite(v)) {
+    AppendJsonNumber(out, v);
+  } else {
+    out += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+  }
+}
+
 std::string SeriesCsvHeader(const RunRecord& run, const std::vector<int>& columns) {
   std::string line;
   for (std::size_t i = 0; i < columns.size(); ++i) {
@@ -217,12 +225,7 @@ void AppendSeriesCsv(std::string& out, std::span<const std::span<const double>> 
   for (std::size_t r = 0; r < rows; ++r) {
     for (std::size_t i = 0; i < block.size(); ++i) {
       if (i) out += ',';
-      const double v = block[i][r];
-      if (std::isfinite(v)) {
-        AppendJsonNumber(out, v);
-      } else {
-        out += std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
-      }
+      AppendCsvNumber(out, block[i][r]);
     }
     out += '\n';
   }

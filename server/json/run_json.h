@@ -71,6 +71,9 @@ void AppendJsonNumber(std::string& out, double v);
 /// Appends a JSON string literal.
 void AppendJsonString(std::string& out, const std::string& s);
 
+/// Appends the shortest round-trip decimal form of v, or nan, inf or -inf (for CSV).
+void AppendCsvNumber(std::string& out, double v);
+
 /// The first line of a series CSV: the names of `columns` (indices into run.series_names),
 /// comma-separated, and a newline.
 std::string SeriesCsvHeader(const RunRecord& run, const std::vector<int>& columns);

@@ -37,7 +37,7 @@ function(nonholo_fuzz name)
 endfunction()
 
 # One line per target (tests/CMakeLists.txt registers a test for every *_fuzz.cc).
-nonholo_fuzz(scenario server/json/scenario_json.cc LIBS fuzz_engine)
+nonholo_fuzz(scenario server/json/scenario_json.cc server/json/json_reader.cc LIBS fuzz_engine)
 nonholo_fuzz(series_chunk server/store/series_codec.cc)
 nonholo_fuzz(cursor server/http/cursor.cc server/http/query.cc server/http/problem.cc)
 nonholo_fuzz(query server/http/query.cc server/http/text.cc server/http/problem.cc)
