@@ -41,6 +41,7 @@ constexpr const char* kServeUsage =
     "  --quiet               no request log on stderr\n"
     "  --max-duration S      longest simulated duration accepted (default 600 s)\n"
     "  --max-samples N       most recorded samples per run (default 2000000)\n"
+    "  --max-metric-samples N most metric grid points per run (default 20000000)\n"
     "  --max-wall-time S     largest simulation.wall_time_limit accepted (default 600 s)\n"
     "  --max-rhs-evals N     largest simulation.max_rhs_evals accepted (default 5e8)\n"
     "  --max-queue N         most queued runs (default 1000)\n"
@@ -126,10 +127,12 @@ bool ParseFlags(int argc, char** argv, ServeConfig& config) {
       config.service.limits.max_duration = Number(flag, value(), 0.001, 1e7);
     } else if (flag == "--max-samples") {
       config.service.limits.max_samples = Number(flag, value(), 2, 1e9);
+    } else if (flag == "--max-metric-samples") {
+      config.service.limits.max_metric_samples = Number(flag, value(), 2, 1e8);
     } else if (flag == "--max-wall-time") {
       config.service.limits.max_wall_time = Number(flag, value(), 0.001, 1e7);
     } else if (flag == "--max-rhs-evals") {
-      config.service.limits.max_rhs_evals = Number(flag, value(), 1, 1e15);
+      config.service.limits.max_rhs_evals = Number(flag, value(), 1, 1e18);
     } else if (flag == "--max-queue") {
       config.service.limits.max_queue = static_cast<std::size_t>(Integer(flag, value(), 1, 1e8));
     } else if (flag == "--max-body") {

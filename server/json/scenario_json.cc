@@ -32,8 +32,8 @@ class LimitedDomBuilder {
   bool number_unsigned(json::number_unsigned_t v) { return Put(v); }
   bool number_float(json::number_float_t v, const json::string_t& literal) {
     // strtod gives 0 for a literal below the smallest subnormal double: refuse it rather than
-    // let 1e-400 pass as 0.
-    if (v == 0 && std::any_of(literal.begin(), literal.begin() + MantissaEnd(literal),
+    // let 1e-400 pass as 0. (A document that is a bare number is refused later, as no object.)
+    if (!stack_.empty() && v == 0 && std::any_of(literal.begin(), literal.begin() + MantissaEnd(literal),
                               [](char c) { return c >= '1' && c <= '9'; })) {
       return Fail(NextPointer(),
                   "number " + literal + " is below the smallest positive double (4.9e-324)");

@@ -39,7 +39,7 @@ type Run = paths['/api/runs/{id}']['get']['responses'][200]['content']['applicat
 
 export const firstRun = (job: Job): number => job.run_ids[0];
 export const positionNorm = (run: Run): number | null => run.metrics?.table1.e_q ?? null;
-export const holds = (run: Run): boolean | undefined => run.assumptions?.assumption2_holds;
+export const holds = (run: Run): boolean | null | undefined => run.assumptions?.assumption2_holds;
 export const mass = (run: Run): number | undefined => run.scenario.plant.m;
 export const failedFields = (p: Unprocessable): string[] =>
   (p.errors ?? []).map((e) => ('pointer' in e ? e.pointer : e.parameter));

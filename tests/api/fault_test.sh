@@ -32,7 +32,9 @@ no_half_writes() {
 
 # --- kill -9 with jobs queued and running ---------------------------------------------------
 start_server "$db" --workers 2 --quiet
-jq '.name = "long" | .simulation.duration = 120' "$preset" >"$WORK/long.json"
+# About 3 s of work per run (6e6 fixed RK4 steps): still running when the server is killed.
+jq '.name = "long" | .simulation.duration = 120 | .simulation.integrator = "rk4" |
+    .simulation.dt = 2e-5' "$preset" >"$WORK/long.json"
 jq '.name = "short" | .simulation.duration = 1' "$preset" >"$WORK/short.json"
 : >"$WORK/jobs"
 for file in long long short short short; do

@@ -18,13 +18,16 @@ cleanup() {
   rm -rf "$WORK"
 }
 trap cleanup EXIT
+# A command outside `check` that fails ends the script (set -e): say which one.
+trap 'echo "FAILED: ${BASH_SOURCE[0]##*/} line $LINENO: $BASH_COMMAND (exit $?)" >&2' ERR
 
 # start_server DB [serve options...]: starts the server, sets SERVER_PID and BASE (its URL).
 start_server() {
   local db="$1"
   shift
   : >"$WORK/serve.out"
-  "$NONHOLO" serve --port 0 --db "$db" --web "$TOP/web" --presets "$TOP/data/presets" "$@" \
+  "$NONHOLO" serve --port 0 --db "$db" --web "$TOP/web" --presets "$TOP/data/presets" \
+    --study-presets "$TOP/data/studies" "$@" \
     >"$WORK/serve.out" 2>>"$WORK/serve.err" &
   SERVER_PID=$!
   for _ in $(seq 1 200); do

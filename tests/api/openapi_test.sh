@@ -5,7 +5,10 @@
 # break a document; and the client types openapi-typescript generates from it compile with tsc
 # and are exact (client_types.ts).
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-start_server "$WORK/o.db"
+# At the engine's own limits, so that the schema is compared with the codec rather than with
+# this server's configured limits (reported with the same pointers).
+start_server "$WORK/o.db" --max-duration 3600 --max-samples 1e9 --max-metric-samples 1e8 \
+  --max-rhs-evals 1e18 --max-wall-time 1e7
 modules="$TOP/tests/api/node_modules"
 curl -fsS "$BASE/api/openapi.json" >"$WORK/openapi.json"
 check "servers names the address served" test "$(jq -r '.servers[0].url' "$WORK/openapi.json")" = "$BASE"

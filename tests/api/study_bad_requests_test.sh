@@ -127,7 +127,7 @@ bad_doc 422 /parameters/0/values/1 "a list entry that makes an invalid scenario"
 bad_doc 422 /parameters/1 "a grid point that makes an invalid scenario" '.parameters = [{"pointer": "/simulation/record_rate", "values": [1000, 2000]}, {"pointer": "/simulation/metrics_rate", "values": [10000, 3000]}]'
 check "the bad grid point names sample 3 and its field" \
   jq -e '.errors[0].sample == 3 and .errors[0].field == "/simulation/metrics_rate"' "$WORK/p.json" >/dev/null
-bad_doc 422 /parameters/0 "a random draw that makes an invalid scenario" '.design = {"type": "monte_carlo", "samples": 200, "seed": 1} | .parameters = [{"pointer": "/simulation/dt", "distribution": {"type": "uniform", "min": 0.5, "max": 2}}, {"pointer": "/simulation/duration", "distribution": {"type": "uniform", "min": 0.5, "max": 8}}]'
+bad_doc 422 /parameters/0 "a random draw that makes an invalid scenario" '.base = ($paper[0] | .simulation.integrator = "rk4") | .design = {"type": "monte_carlo", "samples": 200, "seed": 1} | .parameters = [{"pointer": "/simulation/dt", "distribution": {"type": "uniform", "min": 0.5, "max": 2}}, {"pointer": "/simulation/duration", "distribution": {"type": "uniform", "min": 0.5, "max": 8}}]'
 check "the bad draw names its sample" jq -e '.errors[0].sample | type == "number"' "$WORK/p.json" >/dev/null
 bad_doc 422 /parameters/0 "a sample over the duration limit" '.parameters[0] = {"pointer": "/simulation/duration", "values": [1, 601]}'
 check "the sample over the limit is sample 1" jq -e '.type == "urn:nonholo:problem:limit-exceeded" and .errors[0].sample == 1' "$WORK/p.json" >/dev/null

@@ -217,7 +217,7 @@ TEST_F(RunServiceTest, LimitsArePrintedExactly) {
   const std::vector<ScenarioIssue> issues = service.CheckLimits(s);
   ASSERT_EQ(issues.size(), 1u);
   EXPECT_EQ(issues[0].message,
-            "a budget of 500000001 right-hand-side evaluations exceeds the limit of 5e+08");
+            "a budget of 500000001 right-hand-side evaluations exceeds the limit of 500000000");
 }
 
 TEST_F(RunServiceTest, ARetryIsReplayedEvenWhenTheQueueIsFullOrTheServiceStops) {

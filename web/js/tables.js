@@ -212,7 +212,7 @@ export function assumptionReport(run) {
   const holds = a.assumption2_holds;
   const items = [
     ['|T| = |B̄ B̂⁻¹ − I|', num(a.t_norm)],
-    ['T̄ (the controller’s bound)', a.tbar == null ? 'not used by this controller' : num(a.tbar)],
+    ['T̄ (the controller’s bound)', a.tbar == null ? 'none: this controller has no T̄' : num(a.tbar)],
     [
       'Assumption 2 (|T| ≤ T̄ < 1)',
       holds == null ? 'not applicable (no T̄)' : holds ? 'holds' : 'does not hold',
