@@ -74,3 +74,6 @@ export const downloads = {
   csv: (id) => `/api/runs/${id}/series?format=csv`,
   json: (id) => `/api/runs/${id}`,
 };
+
+/** Any route of the API, for the wrappers of other resources (study-api.js). */
+export { request as apiRequest };

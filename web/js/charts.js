@@ -6,7 +6,7 @@ const { uPlot } = window;
 
 const FONT = '12px system-ui, -apple-system, "Segoe UI", sans-serif';
 const LABEL_FONT = `600 ${FONT}`;
-const AXIS = {
+export const AXIS = {
   stroke: '#374151',
   font: FONT,
   labelFont: LABEL_FONT,
@@ -19,7 +19,7 @@ const AXIS = {
  * Tick labels with as many decimals as the tick spacing needs (uPlot's default shows tiny
  * errors such as 3e-7 as "0"), in exponent form for very small or large values.
  */
-function tickValues(u, splits, axisIdx, space, incr) {
+export function tickValues(u, splits, axisIdx, space, incr) {
   const top = Math.max(...splits.map(Math.abs));
   if (incr > 0 && (incr < 1e-4 || top >= 1e5)) {
     const mantissaStep = incr / 10 ** Math.floor(Math.log10(top));
@@ -33,14 +33,14 @@ function tickValues(u, splits, axisIdx, space, incr) {
 }
 
 /** Y axis width that fits its longest tick label (uPlot passes the formatted ticks). */
-function axisSize(u, values) {
+export function axisSize(u, values) {
   if (!values) return 40;
   const longest = values.reduce((n, v) => Math.max(n, String(v ?? '').length), 0);
   return Math.max(36, Math.ceil(longest * 7) + 18);
 }
 
 /** Keeps a chart as wide as its container, created `width` pixels wide. */
-function followWidth(el, width, resize) {
+export function followWidth(el, width, resize) {
   let current = width;
   const observer = new ResizeObserver(([entry]) => {
     const w = Math.floor(entry.contentRect.width);

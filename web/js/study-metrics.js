@@ -1,0 +1,109 @@
+// What the study pages say about metrics, parameters and controllers: names with units, the
+// controller colours (the run views' palette, so controller i of a study has the colour of the
+// i-th run of its re-simulated compare view) and intervals.
+import { num } from './format.js';
+import { runColor } from './runs.js';
+
+/** Controller i's colour on every chart and table of a study. */
+export const controllerColor = (index) => runColor(index);
+
+const SIGNALS = {
+  e_q: { symbol: 'e_q', what: 'position error', unit: 'm, rad' },
+  e_u: { symbol: 'e_u', what: 'velocity error', unit: 'm/s, rad/s' },
+  tau: { symbol: 'τ', what: 'input', unit: 'N m' },
+};
+const KINDS = {
+  table_norm: { label: (s) => `‖${s}‖`, what: 'Table I norm', unit: (u) => u },
+  l2: { label: (s) => `‖${s}‖₂`, what: 'L2 norm', unit: (u) => `${u} · s^½` },
+  rms: { label: (s) => `rms ${s}`, what: 'RMS', unit: (u) => u },
+  max: { label: (s) => `max |${s}|`, what: 'max', unit: (u) => u },
+  final: { label: (s) => `|${s}(T)|`, what: 'final value', unit: (u) => u },
+  settling_time: { label: (s) => `t_s(${s})`, what: 'settling time', unit: () => 's' },
+  ultimate_bound: { label: (s) => `ub(${s})`, what: 'ultimate bound', unit: (u) => u },
+};
+
+/** The Table I norms, the metrics every study view shows first. */
+export const TABLE1_METRICS = ['e_q.table_norm', 'e_u.table_norm', 'tau.table_norm'];
+
+/**
+ * {label, what, unit} of a metric name of the engine's list ("e_q.table_norm", "effort"); an
+ * unknown name is shown as it is.
+ */
+export function metricInfo(name) {
+  if (name === 'effort') return { label: '∫|τ|² dt', what: 'control effort', unit: 'N² m² s' };
+  const [signal, kind] = name.split('.');
+  const s = SIGNALS[signal];
+  const k = KINDS[kind];
+  if (!s || !k) return { label: name, what: name, unit: '' };
+  return { label: k.label(s.symbol), what: `${s.what}, ${k.what}`, unit: k.unit(s.unit) };
+}
+
+/** "‖e_q‖ (m, rad)": an axis title. */
+export function metricAxis(name) {
+  const m = metricInfo(name);
+  return m.unit ? `${m.label} (${m.unit})` : m.label;
+}
+
+/** The metric's label with what it is: "‖e_q‖ — position error, Table I norm". */
+export const metricTitle = (name) => `${metricInfo(name).label} — ${metricInfo(name).what}`;
+
+/** A parameter's axis title from its pointer and unit: "/nominal/R (m)". */
+export function parameterAxis(p) {
+  return p.unit && p.unit !== '1' ? `${p.pointer} (${p.unit})` : p.pointer;
+}
+
+/** "0.31 [0.22, 0.41]": a value with its 95 % interval. */
+export function withInterval(value, lo, hi, format = num) {
+  if (value == null) return '—';
+  return lo == null || hi == null
+    ? format(value)
+    : `${format(value)} [${format(lo)}, ${format(hi)}]`;
+}
+
+/** A proportion as a percentage: "31.0 %". */
+export const percent = (p) => (p == null ? '—' : `${(100 * p).toFixed(1)} %`);
+
+/** A controller's display label: its label, or its type. */
+export const controllerLabel = (c) => c.label || c.type || `controller ${c.index}`;
+
+const list = (xs) =>
+  xs.length > 6
+    ? `${xs
+        .slice(0, 5)
+        .map((x) => num(x))
+        .join(', ')}, … (${xs.length})`
+    : xs.map((x) => num(x)).join(', ');
+
+/** How a parameter of a study document takes its values, in words. */
+export function describeParameter(p) {
+  const d = p.distribution;
+  let text;
+  if (p.values) text = `values ${list(p.values)}`;
+  else if (p.linspace)
+    text = `linspace ${num(p.linspace[0])} → ${num(p.linspace[1])}, ${p.linspace[2]} points`;
+  else if (p.logspace)
+    text = `logspace ${num(p.logspace[0])} → ${num(p.logspace[1])}, ${p.logspace[2]} points`;
+  else if (d?.type === 'normal')
+    text = `normal(mean ${num(d.mean)}, sd ${num(d.sd)}) on [${num(d.min)}, ${num(d.max)}]`;
+  else if (d?.type === 'lognormal')
+    text = `lognormal(μ ${num(d.mu)}, σ ${num(d.sigma)}) on [${num(d.min)}, ${num(d.max)}]`;
+  else if (d) text = `${d.type} on [${num(d.min)}, ${num(d.max)}]`;
+  else text = '—';
+  return p.relative_to ? `${text}, times ${p.relative_to}` : text;
+}
+
+/** The metric sets a reader can choose to show in tables and charts. */
+export function metricSets(names) {
+  const of = (signal) => names.filter((n) => n.startsWith(`${signal}.`));
+  return [
+    {
+      key: 'table1',
+      label: 'Table I norms',
+      metrics: TABLE1_METRICS.filter((n) => names.includes(n)),
+    },
+    { key: 'e_q', label: 'position error e_q: every metric', metrics: of('e_q') },
+    { key: 'e_u', label: 'velocity error e_u: every metric', metrics: of('e_u') },
+    { key: 'tau', label: 'input τ: every metric', metrics: of('tau') },
+    { key: 'effort', label: 'control effort', metrics: names.filter((n) => n === 'effort') },
+  ].filter((s) => s.metrics.length);
+}
