@@ -1,0 +1,769 @@
+// Study view ("/studies/{id}"): what the study is, its statistics with the controllers side by
+// side, the paired win rates, the ECDF of each Table I norm, each metric against each varied
+// parameter, the heat map of a two-parameter grid and the worst samples. Everything is
+// aggregated by the server (statistics, thinned scatter points, one page of samples), so the
+// page of a study of any size loads a few hundred kilobytes. While the study runs the page
+// polls it and fills in; a click on any sample re-simulates it and opens the compare view.
+import { h, replace } from '../dom.js';
+import { dateTime, duration, num, secondsBetween } from '../format.js';
+import { isActive, statusCell } from '../runs.js';
+import { studyApi, studyDownloads } from '../study-api.js';
+import { COLORMAP_CSS, EcdfChart, HeatMap, ScatterChart } from '../study-charts.js';
+import {
+  TABLE1_METRICS,
+  controllerColor,
+  controllerLabel,
+  describeParameter,
+  metricAxis,
+  metricInfo,
+  metricSets,
+  parameterAxis,
+} from '../study-metrics.js';
+import { pairedTable, samplesTable, statisticsTable } from '../study-tables.js';
+import { confirmDialog, errorBox, poll } from '../ui.js';
+
+const POLL_MS = 1000;
+/** Charts that fetch (scatter plots, samples) refresh at most this often while a study runs. */
+const REFETCH_MS = 3000;
+const ECDF_HEIGHT = 230;
+const SCATTER_HEIGHT = 240;
+const WORST_ROWS = 15;
+
+function select(label, options, value, onchange) {
+  return h(
+    'label',
+    { class: 'inline-select' },
+    label,
+    ' ',
+    h(
+      'select',
+      { onchange: (e) => onchange(e.target.value) },
+      options.map(([v, text]) => h('option', { value: v, selected: v === value }, text)),
+    ),
+  );
+}
+
+function card(title, ...children) {
+  return h('section', { class: 'card' }, h('h2', {}, title), ...children);
+}
+
+function facts(items) {
+  return h(
+    'dl',
+    { class: 'facts' },
+    items.filter(Boolean).flatMap(([k, v]) => [h('dt', {}, k), h('dd', {}, v)]),
+  );
+}
+
+/** The controllers of the study with their colours: the key of every chart of the page. */
+function controllerKey(controllers) {
+  return h(
+    'ul',
+    { class: 'controller-key', 'aria-label': 'controllers' },
+    controllers.map((c) =>
+      h(
+        'li',
+        { 'data-controller': c.index },
+        h('span', { class: 'swatch', style: `background:${controllerColor(c.index)}` }),
+        controllerLabel(c),
+      ),
+    ),
+  );
+}
+
+/** The fraction of all samples with J <= x: the server's ECDF (over succeeded runs) scaled. */
+function ecdfSeries(statistics, metric) {
+  return statistics.controllers.map((c) => {
+    const e = c.metrics?.[metric]?.ecdf ?? { x: [], p: [] };
+    const share = c.n ? (c.n_succeeded ?? 0) / c.n : 0;
+    return {
+      label: controllerLabel(c),
+      color: controllerColor(c.index),
+      x: e.x,
+      p: e.p.map((p) => p * share),
+    };
+  });
+}
+
+/** Entry (i, j) of a grid table: a matrix [i][j], or a flat list in grid order. */
+function gridAt(table, i, j, ny) {
+  if (!table) return null;
+  return Array.isArray(table[0]) ? table[i]?.[j] : table[i * ny + j];
+}
+
+/** The boundary as polylines [[[x, y]...]...] (a single polyline may come unwrapped). */
+function polylines(boundary) {
+  if (!boundary?.length) return [];
+  return Array.isArray(boundary[0]?.[0]) ? boundary : [boundary];
+}
+
+export async function studyPage(ctx) {
+  const id = Number(ctx.params[0]);
+  const root = h('div', { class: 'study-view', 'data-study': id });
+  const head = h('div', { class: 'page-head' });
+  const notice = h('div');
+  const summary = h('div');
+  const statsBody = h('div');
+  const pairedBody = h('div');
+  const figures = h('div', { class: 'study-figures' });
+  const worstBody = h('div');
+  replace(ctx.outlet, root);
+  root.append(head, notice, summary);
+
+  let study = null;
+  let metricSet = 'table1';
+  let logMetric = false;
+  let scatterSet = 'table1';
+  let heatMetric = 'e_q.table_norm';
+  const worst = { metric: 'e_q.table_norm', controller: '', status: '' };
+  const charts = { ecdf: [], heat: [], scatter: [] };
+  let observer = null;
+  let busy = false;
+  ctx.onLeave(() => {
+    observer?.disconnect();
+    for (const list of Object.values(charts)) for (const c of list) c.chart?.destroy?.();
+  });
+
+  const statistics = () => study.statistics ?? { metrics: [], controllers: [], paired: [] };
+  const metricNames = () => (statistics().metrics?.length ? statistics().metrics : TABLE1_METRICS);
+  const sets = () => metricSets(metricNames());
+  const setMetrics = (key) => (sets().find((s) => s.key === key) ?? sets()[0])?.metrics ?? [];
+  const parameters = () => study.parameters ?? [];
+  const metricOptions = () =>
+    metricNames().map((m) => [m, `${metricInfo(m).label} — ${metricInfo(m).what}`]);
+
+  /** Re-simulates sample k with every controller and opens the compare view of its runs. */
+  async function pick(k) {
+    if (busy) return;
+    busy = true;
+    replace(
+      notice,
+      h(
+        'p',
+        { class: 'card muted', 'data-resimulating': k },
+        `Re-simulating sample ${k} with full series…`,
+      ),
+    );
+    try {
+      const job = await studyApi.resimulate(id, k, { signal: ctx.signal });
+      ctx.navigate(job.compare ?? `/compare?runs=${job.run_ids.join(',')}`);
+    } catch (err) {
+      busy = false;
+      if (err.name !== 'AbortError') replace(notice, errorBox(err));
+    }
+  }
+
+  async function cancel() {
+    try {
+      await studyApi.cancel(id, { signal: ctx.signal });
+      refresh();
+    } catch (err) {
+      if (err.name !== 'AbortError') replace(notice, errorBox(err));
+    }
+  }
+
+  async function remove() {
+    const ok = await confirmDialog(
+      `Delete study #${id} ${study.name}?`,
+      `Its ${study.samples_done ?? 0} stored samples and its document are removed from the database.`,
+      'Delete',
+    );
+    if (!ok) return;
+    try {
+      await studyApi.remove(id, { signal: ctx.signal });
+      ctx.navigate('/studies');
+    } catch (err) {
+      if (err.name !== 'AbortError') replace(notice, errorBox(err));
+    }
+  }
+
+  function renderHead() {
+    const done = study.samples_done ?? 0;
+    replace(
+      head,
+      h(
+        'div',
+        {},
+        h('h1', {}, `Study #${study.id} ${study.name}`),
+        h(
+          'p',
+          { class: 'subtitle' },
+          statusCell(study),
+          h('span', { 'data-progress': '' }, `${done} of ${study.samples} samples`),
+          study.counts &&
+            h(
+              'span',
+              { class: 'muted' },
+              ` · ${study.counts.succeeded ?? 0} runs succeeded, ${study.counts.failed ?? 0} failed`,
+            ),
+        ),
+      ),
+      h(
+        'div',
+        { class: 'actions' },
+        isActive(study) && h('button', { type: 'button', onclick: cancel }, 'Cancel'),
+        h('a', { class: 'button', href: `/studies/new?from=${id}` }, 'New study from this one'),
+        h(
+          'a',
+          { class: 'button', href: studyDownloads.csv(id), download: `study-${id}.csv` },
+          'CSV',
+        ),
+        h(
+          'a',
+          { class: 'button', href: studyDownloads.json(id), download: `study-${id}.json` },
+          'JSON',
+        ),
+        h('button', { type: 'button', class: 'danger', onclick: remove }, 'Delete'),
+      ),
+    );
+  }
+
+  function renderSummary() {
+    const doc = study.document ?? {};
+    const design = doc.design ?? { type: study.design };
+    const error = study.error;
+    const wall = secondsBetween(study.started_at, study.finished_at);
+    replace(
+      summary,
+      error &&
+        h(
+          'div',
+          { class: 'error-box', role: 'alert' },
+          h('strong', {}, `This study ${study.status}: ${error.reason ?? ''}`),
+          error.message && h('p', {}, error.message),
+        ),
+      h(
+        'div',
+        { class: 'columns' },
+        card(
+          'Design',
+          study.description && h('p', { class: 'muted' }, study.description),
+          facts([
+            ['design', design.type ?? study.design],
+            design.samples != null && ['samples per grid point', String(design.samples)],
+            design.seed != null && ['seed', String(design.seed)],
+            ['samples N', String(study.samples)],
+            ['controllers', controllerKey(study.controllers ?? [])],
+          ]),
+        ),
+        card(
+          'Varied parameters',
+          h(
+            'ul',
+            { class: 'parameter-list' },
+            (doc.parameters ?? parameters()).map((p, i) =>
+              h(
+                'li',
+                { 'data-pointer': p.pointer },
+                h('code', {}, p.pointer),
+                parameters()[i]?.unit &&
+                  h('span', { class: 'muted' }, ` (${parameters()[i].unit})`),
+                p.values || p.linspace || p.logspace || p.distribution
+                  ? `: ${describeParameter(p)}`
+                  : '',
+              ),
+            ),
+          ),
+          facts([
+            ['created', dateTime(study.created_at)],
+            ['started', dateTime(study.started_at)],
+            ['finished', dateTime(study.finished_at)],
+            ['wall time', duration(wall)],
+          ]),
+        ),
+      ),
+    );
+  }
+
+  function renderTables() {
+    const stats = statistics();
+    const shown = setMetrics(metricSet);
+    replace(
+      statsBody,
+      stats.controllers.length
+        ? statisticsTable(stats, shown, parameters(), pick)
+        : h('p', { class: 'muted' }, 'No samples yet.'),
+    );
+    replace(pairedBody, stats.controllers.length ? pairedTable(stats, shown) : null);
+  }
+
+  // --- Figures -------------------------------------------------------------------------------
+
+  function ecdfFigure() {
+    const stats = statistics();
+    const grid = h('div', { class: 'chart-grid cols-3' });
+    const section = h(
+      'section',
+      { class: 'figure card', 'data-figure': 'ecdf' },
+      h('h3', {}, 'Empirical CDF of each Table I norm'),
+      h(
+        'p',
+        { class: 'figure-note' },
+        'Fraction of all samples with a norm at most x. Failed samples count as worse than any ' +
+          'value, so a line ends at 1 − the failure rate. Further left and higher is better.',
+      ),
+      controllerKey(stats.controllers),
+      grid,
+    );
+    charts.ecdf = TABLE1_METRICS.filter((m) => metricNames().includes(m)).map((metric) => {
+      const holder = h('div', {
+        class: 'chart',
+        'data-metric': metric,
+        style: `min-height:${ECDF_HEIGHT + 40}px`,
+      });
+      grid.append(holder);
+      return { metric, holder, chart: null };
+    });
+    return section;
+  }
+
+  function drawEcdf() {
+    for (const entry of charts.ecdf) {
+      const series = ecdfSeries(statistics(), entry.metric);
+      if (entry.chart) entry.chart.update(series, logMetric);
+      else
+        entry.chart = new EcdfChart(entry.holder, {
+          width: entry.holder.clientWidth,
+          height: ECDF_HEIGHT,
+          label: metricAxis(entry.metric),
+          logX: logMetric,
+          series,
+        });
+    }
+  }
+
+  function heatFigure() {
+    const grid = statistics().grid;
+    if (!grid || grid.parameters?.length !== 2) return null;
+    const body = h('div', {
+      class: 'heat-maps',
+      style: `--n:${Math.min(3, statistics().controllers.length)}`,
+    });
+    const section = h(
+      'section',
+      { class: 'figure card', 'data-figure': 'heatmap' },
+      h(
+        'div',
+        { class: 'figure-head' },
+        h('h3', {}, 'Heat map over the grid'),
+        select('metric', metricOptions(), heatMetric, (v) => {
+          heatMetric = v;
+          drawHeat(true);
+        }),
+      ),
+      h(
+        'p',
+        { class: 'figure-note' },
+        `Median of the metric at each grid point (darker is lower). Grey crossed cells: every run failed. ` +
+          (grid.tbar_boundary ? 'Dashed: the boundary |T| = T̄ of Assumption 2. ' : '') +
+          (study.document?.design?.type === 'grid'
+            ? 'Click a cell to re-simulate that sample.'
+            : ''),
+      ),
+      body,
+    );
+    charts.heatBody = body;
+    return section;
+  }
+
+  function drawHeat(rebuild = false) {
+    const grid = statistics().grid;
+    const body = charts.heatBody;
+    if (!grid || !body) return;
+    const [px, py] = grid.parameters;
+    const [xs, ys] = grid.values;
+    const unit = (ptr) => parameters().find((p) => p.pointer === ptr)?.unit;
+    const cells = grid.cells?.[heatMetric] ?? [];
+    const values = cells
+      .flatMap((m) => (Array.isArray(m) ? m.flat() : []))
+      .filter((v) => v != null && Number.isFinite(v));
+    const positive = values.filter((v) => v > 0);
+    const log = logMetric && positive.length > 0;
+    const lo = Math.min(...(log ? positive : values));
+    const hi = Math.max(...(log ? positive : values));
+    const scale = { lo: Number.isFinite(lo) ? lo : 0, hi: Number.isFinite(hi) ? hi : 1, log };
+    const pickable = study.document?.design?.type === 'grid';
+    const boundary = polylines(grid.tbar_boundary);
+    if (rebuild || !charts.heat.length) {
+      for (const c of charts.heat) c.chart.destroy();
+      body.replaceChildren();
+      charts.heat = statistics().controllers.map((c, ci) => {
+        const holder = h('div', { class: 'chart heat', 'data-controller': c.index });
+        const readout = h('p', { class: 'readout muted' }, 'Hover a cell for its value.');
+        body.append(
+          h(
+            'div',
+            { class: 'heat-cell' },
+            h(
+              'h4',
+              {},
+              h('span', { class: 'swatch', style: `background:${controllerColor(c.index)}` }),
+              controllerLabel(c),
+            ),
+            holder,
+            readout,
+          ),
+        );
+        return { holder, readout, ci, chart: null };
+      });
+      const bar = h(
+        'div',
+        { class: 'colorbar', 'data-colorbar': '' },
+        h('span', { class: 'end lo' }),
+        h('span', { class: 'ramp', style: `background:${COLORMAP_CSS}` }),
+        h('span', { class: 'end hi' }),
+        h('span', { class: 'what' }),
+      );
+      body.append(bar);
+      charts.heatBar = bar;
+    }
+    const bar = charts.heatBar;
+    bar.querySelector('.lo').textContent = num(scale.lo);
+    bar.querySelector('.hi').textContent = num(scale.hi);
+    bar.querySelector('.what').textContent =
+      `median ${metricAxis(heatMetric)}${log ? ', log scale' : ''}`;
+    for (const entry of charts.heat) {
+      const matrix = cells[entry.ci];
+      const failed = grid.failed?.[entry.ci];
+      const S = study.document?.design?.samples ?? 1;
+      const opts = {
+        scale,
+        boundary,
+        value: (i, j) => gridAt(matrix, i, j, ys.length),
+        failed: (i, j) => [gridAt(failed, i, j, ys.length) ?? 0, pickable ? 1 : S],
+      };
+      const say = (cell) => {
+        if (!cell) {
+          entry.readout.textContent = 'Hover a cell for its value.';
+          return;
+        }
+        const v = opts.value(cell.i, cell.j);
+        const [nf] = opts.failed(cell.i, cell.j);
+        entry.readout.textContent =
+          `${px} = ${num(xs[cell.i])}, ${py} = ${num(ys[cell.j])}: ` +
+          `${metricInfo(heatMetric).label} ${v == null ? 'none (failed)' : num(v)}` +
+          (nf ? ` · ${nf} failed` : '') +
+          (pickable ? ` · sample #${cell.i * ys.length + cell.j}` : '');
+      };
+      if (entry.chart) {
+        entry.chart.update(opts);
+        continue;
+      }
+      const width = entry.holder.clientWidth;
+      entry.chart = new HeatMap(entry.holder, {
+        ...opts,
+        width,
+        height: Math.round(Math.min(0.8 * width, 420)),
+        x: { label: parameterAxis({ pointer: px, unit: unit(px) }), values: xs },
+        y: { label: parameterAxis({ pointer: py, unit: unit(py) }), values: ys },
+        onHover: say,
+        onPick: pickable ? (cell) => pick(cell.i * ys.length + cell.j) : null,
+      });
+    }
+  }
+
+  function scatterFigure() {
+    const body = h('div');
+    const section = h(
+      'section',
+      { class: 'figure card', 'data-figure': 'scatter' },
+      h(
+        'div',
+        { class: 'figure-head' },
+        h('h3', {}, 'Each metric against each varied parameter'),
+        select(
+          'metrics',
+          sets().map((s) => [s.key, s.label]),
+          scatterSet,
+          (v) => {
+            scatterSet = v;
+            buildScatter();
+          },
+        ),
+      ),
+      h(
+        'p',
+        { class: 'figure-note' },
+        'One point per sample and controller; failed samples are crosses in the band at the top. ' +
+          'Hover a point for its sample, click it to re-simulate that sample; drag to zoom, ' +
+          'double-click to reset.',
+      ),
+      controllerKey(statistics().controllers),
+      body,
+    );
+    charts.scatterBody = body;
+    return section;
+  }
+
+  function buildScatter() {
+    for (const c of charts.scatter) c.chart?.destroy();
+    observer?.disconnect();
+    const body = charts.scatterBody;
+    body.replaceChildren();
+    const params = parameters();
+    const cols = Math.min(params.length, 3);
+    charts.scatter = setMetrics(scatterSet).flatMap((metric) => {
+      const grid = h('div', { class: `chart-grid cols-${cols}` });
+      body.append(
+        h(
+          'h4',
+          { class: 'metric-row' },
+          metricInfo(metric).label,
+          ' ',
+          h('span', { class: 'muted' }, metricInfo(metric).what),
+        ),
+        grid,
+      );
+      return params.map((p) => {
+        const holder = h('div', {
+          class: 'chart scatter',
+          'data-metric': metric,
+          'data-parameter': p.pointer,
+          style: `min-height:${SCATTER_HEIGHT}px`,
+        });
+        grid.append(holder);
+        return { metric, parameter: p, holder, chart: null, seq: 0, visible: false };
+      });
+    });
+    // Charts are fetched when they come near the window: the page's first requests are the ones
+    // a reader sees.
+    observer = new IntersectionObserver(
+      (items) => {
+        for (const item of items) {
+          const entry = charts.scatter.find((c) => c.holder === item.target);
+          if (!entry || !item.isIntersecting || entry.visible) continue;
+          entry.visible = true;
+          loadScatter(entry).catch(ignoreAbort);
+        }
+      },
+      { rootMargin: '300px 0px' },
+    );
+    for (const c of charts.scatter) observer.observe(c.holder);
+  }
+
+  async function loadScatter(entry) {
+    const seq = ++entry.seq;
+    const width = entry.holder.clientWidth;
+    const res = await studyApi.scatter(
+      id,
+      {
+        x: entry.parameter.pointer,
+        y: entry.metric,
+        maxPoints: Math.max(400, Math.min(2000, 2 * width)),
+      },
+      { signal: ctx.signal },
+    );
+    if (seq !== entry.seq) return;
+    const series = res.controllers.map((c) => ({
+      ...c,
+      controller: c.index,
+      label:
+        c.label || controllerLabel(statistics().controllers.find((s) => s.index === c.index) ?? c),
+      color: controllerColor(c.index),
+    }));
+    if (entry.chart) entry.chart.update(series, logMetric);
+    else
+      entry.chart = new ScatterChart(entry.holder, {
+        width,
+        height: SCATTER_HEIGHT,
+        xLabel: parameterAxis(entry.parameter),
+        yLabel: metricAxis(entry.metric),
+        logX: false,
+        logY: logMetric,
+        series,
+        onPick: ({ sample }) => pick(sample),
+        format: (pt) =>
+          `sample #${pt.sample} · ${pt.label}: ${entry.parameter.pointer} = ${num(pt.x)}, ` +
+          (pt.failed ? 'failed' : `${metricInfo(entry.metric).label} = ${num(pt.y)}`),
+      });
+    entry.holder.dataset.loaded = 'true';
+  }
+
+  function refreshScatter() {
+    return Promise.all(charts.scatter.filter((c) => c.visible).map((c) => loadScatter(c)));
+  }
+
+  // --- Worst samples -----------------------------------------------------------------------
+
+  async function loadWorst() {
+    const page = await studyApi.samples(
+      id,
+      {
+        sort: `-${worst.metric}`,
+        controller: worst.controller,
+        status: worst.status,
+        limit: WORST_ROWS,
+      },
+      { signal: ctx.signal },
+    );
+    const shown = [worst.metric, ...TABLE1_METRICS.filter((m) => m !== worst.metric)];
+    replace(
+      worstBody,
+      page.samples.length
+        ? samplesTable(page, shown, statistics().controllers, pick)
+        : h('p', { class: 'muted' }, 'No samples match.'),
+    );
+  }
+
+  function worstSection() {
+    const controllers = statistics().controllers;
+    const reload = () =>
+      loadWorst().catch((err) => err.name !== 'AbortError' && replace(worstBody, errorBox(err)));
+    return h(
+      'section',
+      { class: 'card', 'data-section': 'worst' },
+      h(
+        'div',
+        { class: 'figure-head' },
+        h('h2', {}, 'Worst samples'),
+        h(
+          'div',
+          { class: 'controls' },
+          select('by', metricOptions(), worst.metric, (v) => {
+            worst.metric = v;
+            reload();
+          }),
+          select(
+            'controller',
+            [['', 'all'], ...controllers.map((c) => [String(c.index), controllerLabel(c)])],
+            worst.controller,
+            (v) => {
+              worst.controller = v;
+              reload();
+            },
+          ),
+          select(
+            'status',
+            [
+              ['', 'any'],
+              ['succeeded', 'succeeded'],
+              ['failed', 'failed'],
+            ],
+            worst.status,
+            (v) => {
+              worst.status = v;
+              reload();
+            },
+          ),
+        ),
+      ),
+      h(
+        'p',
+        { class: 'figure-note' },
+        'Sorted by the metric, largest first. Click a row to re-simulate its sample and compare the runs.',
+      ),
+      worstBody,
+    );
+  }
+
+  // --- Layout and updates ------------------------------------------------------------------
+
+  let built = false;
+  function build() {
+    built = true;
+    const logToggle = h('input', {
+      type: 'checkbox',
+      name: 'log-metric',
+      checked: logMetric,
+      onchange: (e) => {
+        logMetric = e.target.checked;
+        drawEcdf();
+        drawHeat();
+        for (const c of charts.scatter) if (c.visible) loadScatter(c).catch(ignoreAbort);
+      },
+    });
+    const heat = heatFigure();
+    root.append(
+      card(
+        'Statistics per controller',
+        h(
+          'div',
+          { class: 'figure-head' },
+          h(
+            'p',
+            { class: 'figure-note' },
+            'Over the succeeded runs of each controller; click a sample number to re-simulate it.',
+          ),
+          select(
+            'metrics',
+            sets().map((s) => [s.key, s.label]),
+            metricSet,
+            (v) => {
+              metricSet = v;
+              renderTables();
+            },
+          ),
+        ),
+        statsBody,
+      ),
+      card(
+        'Paired comparison',
+        h(
+          'p',
+          { class: 'figure-note' },
+          'On the same samples: how often controller a has the lower value (a failed run loses to ' +
+            'a succeeded one; both failed or equal values are ties and left out).',
+        ),
+        pairedBody,
+      ),
+      h(
+        'label',
+        { class: 'toggle log-toggle' },
+        logToggle,
+        ' log scale for the metrics (ECDF x, scatter y, heat map colours)',
+      ),
+      figures,
+      worstSection(),
+    );
+    figures.append(ecdfFigure());
+    if (heat) figures.append(heat);
+    figures.append(scatterFigure());
+    renderTables();
+    drawEcdf();
+    drawHeat(true);
+    buildScatter();
+  }
+
+  let lastDone = -1;
+  let lastStatus = '';
+  let lastFetch = 0;
+  const refresh = poll(
+    ctx,
+    POLL_MS,
+    async () => {
+      study = await studyApi.get(id, { signal: ctx.signal });
+      document.title = `Study #${study.id} ${study.name} · nonholo`;
+      notice.replaceChildren();
+      renderHead();
+      const changed = study.samples_done !== lastDone || study.status !== lastStatus;
+      if (!built) {
+        renderSummary();
+        build();
+        await loadWorst();
+        lastFetch = Date.now();
+        root.dataset.ready = 'true';
+        performance.mark('nonholo:study-ready');
+      } else if (changed) {
+        renderSummary();
+        renderTables();
+        drawEcdf();
+        drawHeat();
+        const finished = !isActive(study);
+        if (finished || Date.now() - lastFetch > REFETCH_MS) {
+          lastFetch = Date.now();
+          await Promise.all([refreshScatter(), loadWorst()]);
+        }
+      }
+      lastDone = study.samples_done;
+      lastStatus = study.status;
+      root.dataset.status = study.status;
+      return isActive(study);
+    },
+    (err) => replace(notice, errorBox(err)),
+  );
+  await refresh();
+}
+
+function ignoreAbort(err) {
+  if (err.name !== 'AbortError') throw err;
+}
