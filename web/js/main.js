@@ -1,6 +1,9 @@
 // Entry point: routes of the dashboard (history API; the server answers index.html for each).
 import { h } from './dom.js';
 import { createRouter } from './router.js';
+import { studiesListPage } from './pages/studies-list.js';
+import { newStudyPage } from './pages/studies-new.js';
+import { studyPage } from './pages/studies-view.js';
 import { comparePage } from './pages/compare.js';
 import { newRunPage } from './pages/new-run.js';
 import { runPage } from './pages/run.js';
@@ -18,6 +21,9 @@ const routes = [
   { pattern: /^\/new$/, page: newRunPage, nav: 'new', title: 'New run' },
   { pattern: /^\/runs\/(\d+)$/, page: runPage, nav: 'runs', title: 'Run' },
   { pattern: /^\/compare$/, page: comparePage, nav: 'runs', title: 'Compare' },
+  { pattern: /^\/studies$/, page: studiesListPage, nav: 'studies', title: 'Studies' },
+  { pattern: /^\/studies\/new$/, page: newStudyPage, nav: 'new-study', title: 'New study' },
+  { pattern: /^\/studies\/(\d+)$/, page: studyPage, nav: 'studies', title: 'Study' },
   { pattern: /^/, page: notFound, title: 'Not found' },
 ];
 
