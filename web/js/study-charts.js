@@ -473,7 +473,7 @@ function edges(values, log) {
 export class HeatMap extends StudyChart {
   /**
    * @param opts {width, height, x: {label, values}, y: {label, values}, value(i, j),
-   *   failed(i, j) -> [failed, ran], scale, boundary, onHover(cell|null), onPick(cell)}
+   *   failed(i, j) -> runs that failed there, scale, boundary, onHover(cell|null), onPick(cell)}
    */
   constructor(el, opts) {
     super(el, opts.width, opts.height);
@@ -542,28 +542,31 @@ export class HeatMap extends StudyChart {
         const y0 = u.valToPos(this.ey[j], 'y', true);
         const y1 = u.valToPos(this.ey[j + 1], 'y', true);
         const v = value(i, j);
-        const [nf, ran] = failed(i, j);
-        const w = x1 - x0;
-        const hgt = y1 - y0;
+        const nf = failed(i, j);
+        // The cell, half a pixel larger on each side so that neighbours leave no hairline.
+        const rx = Math.min(x0, x1) - 0.5;
+        const ry = Math.min(y0, y1) - 0.5;
+        const rw = Math.abs(x1 - x0) + 1;
+        const rh = Math.abs(y1 - y0) + 1;
         if (v == null || !Number.isFinite(v) || (scale.log && v <= 0)) {
           ctx.fillStyle = '#d7dbe0';
-          ctx.fillRect(x0, y0, w, hgt);
+          ctx.fillRect(rx, ry, rw, rh);
           if (nf > 0) {
             ctx.strokeStyle = '#a52020';
             ctx.lineWidth = 1.2 * px;
             ctx.beginPath();
-            cross(ctx, x0 + w / 2, y0 + hgt / 2, Math.min(Math.abs(w), Math.abs(hgt)) * 0.3);
+            cross(ctx, rx + rw / 2, ry + rh / 2, Math.min(rw, rh) * 0.3);
             ctx.stroke();
           }
           continue;
         }
         drawn++;
         ctx.fillStyle = colorAt((f(v) - lo) / span);
-        ctx.fillRect(x0, y0, w, hgt);
-        if (nf > 0 && ran > 0) {
+        ctx.fillRect(rx, ry, rw, rh);
+        if (nf > 0) {
           ctx.fillStyle = '#ffffff';
           ctx.beginPath();
-          ctx.arc(x0 + w * 0.8, y0 + hgt * 0.2, 2.2 * px, 0, 2 * Math.PI);
+          ctx.arc(rx + rw * 0.8, ry + rh * 0.2, 2.2 * px, 0, 2 * Math.PI);
           ctx.fill();
         }
       }

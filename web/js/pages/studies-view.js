@@ -354,7 +354,7 @@ export async function studyPage(ctx) {
       h(
         'p',
         { class: 'figure-note' },
-        `Median of the metric at each grid point (darker is lower). Grey crossed cells: every run failed. ` +
+        `Median of the metric at each grid point (darker is lower). Grey crossed cells: every run there failed; a white dot: some did. ` +
           (grid.tbar_boundary ? 'Dashed: the boundary |T| = T̄ of Assumption 2. ' : '') +
           (study.document?.design?.type === 'grid'
             ? 'Click a cell to re-simulate that sample.'
@@ -425,12 +425,11 @@ export async function studyPage(ctx) {
     for (const entry of charts.heat) {
       const matrix = cells[entry.ci];
       const failed = grid.failed?.[entry.ci];
-      const S = study.document?.design?.samples ?? 1;
       const opts = {
         scale,
         boundary,
         value: (i, j) => gridAt(matrix, i, j, ys.length),
-        failed: (i, j) => [gridAt(failed, i, j, ys.length) ?? 0, pickable ? 1 : S],
+        failed: (i, j) => gridAt(failed, i, j, ys.length) ?? 0,
       };
       const say = (cell) => {
         if (!cell) {
@@ -438,7 +437,7 @@ export async function studyPage(ctx) {
           return;
         }
         const v = opts.value(cell.i, cell.j);
-        const [nf] = opts.failed(cell.i, cell.j);
+        const nf = opts.failed(cell.i, cell.j);
         entry.readout.textContent =
           `${px} = ${num(xs[cell.i])}, ${py} = ${num(ys[cell.j])}: ` +
           `${metricInfo(heatMetric).label} ${v == null ? 'none (failed)' : num(v)}` +
