@@ -33,6 +33,8 @@ export async function startServer() {
       'serve',
       '--port',
       '0',
+      '--study-presets',
+      path.join(ROOT, 'data/studies'),
       '--db',
       path.join(dir, 'test.db'),
       '--web',

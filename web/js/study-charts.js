@@ -615,6 +615,54 @@ export class HeatMap extends StudyChart {
   }
 }
 
+/**
+ * The curve through `points` [[x, y]...], crossings of a level on the edges of the grid xs x ys
+ * (as marching squares finds them), as segments: the crossings on the edges of one grid square
+ * are joined in their order around it (two make a segment; four, a saddle, two segments).
+ */
+export function boundarySegments(points, xs, ys) {
+  const near = (a, b) => Math.abs(a - b) <= 1e-9 * Math.max(1, Math.abs(a), Math.abs(b));
+  const squares = new Map();
+  const add = (i, j, t, p) => {
+    if (i < 0 || j < 0 || i >= xs.length - 1 || j >= ys.length - 1) return;
+    const key = i * ys.length + j;
+    if (!squares.has(key)) squares.set(key, []);
+    squares.get(key).push({ t, p });
+  };
+  // t runs around square (i, j) counter-clockwise from its lower left corner.
+  const along = (v, a, b) => (v - a) / (b - a);
+  const seen = new Set();
+  for (const p of points) {
+    const [x, y] = p;
+    if (seen.has(`${x},${y}`)) continue;
+    seen.add(`${x},${y}`);
+    const i = xs.findIndex((v) => near(v, x));
+    const j = ys.findIndex((v) => near(v, y));
+    if (i >= 0 && j >= 0) {
+      // On a grid point: a corner of the four squares around it.
+      add(i, j, 0, p);
+      add(i - 1, j, 1, p);
+      add(i - 1, j - 1, 2, p);
+      add(i, j - 1, 3, p);
+    } else if (i >= 0) {
+      const jj = ys.findIndex((v, k) => k < ys.length - 1 && y >= v && y <= ys[k + 1]);
+      add(i, jj, 3 + along(ys[jj + 1] - y + ys[jj], ys[jj], ys[jj + 1]), p);
+      add(i - 1, jj, 1 + along(y, ys[jj], ys[jj + 1]), p);
+    } else if (j >= 0) {
+      const ii = xs.findIndex((v, k) => k < xs.length - 1 && x >= v && x <= xs[k + 1]);
+      add(ii, j, along(x, xs[ii], xs[ii + 1]), p);
+      add(ii, j - 1, 2 + along(xs[ii + 1] - x + xs[ii], xs[ii], xs[ii + 1]), p);
+    }
+  }
+  const segments = [];
+  for (const list of squares.values()) {
+    list.sort((a, b) => a.t - b.t);
+    if (list.length === 3) segments.push([list[0].p, list[1].p], [list[1].p, list[2].p]);
+    else for (let k = 0; k + 1 < list.length; k += 2) segments.push([list[k].p, list[k + 1].p]);
+  }
+  return segments;
+}
+
 /** Ticks at every k-th grid value, k such that labels are at least `spacing` px apart. */
 function thinned(values, side, spacing) {
   return (u) => {

@@ -52,6 +52,19 @@ export function parameterAxis(p) {
   return p.unit && p.unit !== '1' ? `${p.pointer} (${p.unit})` : p.pointer;
 }
 
+/**
+ * A parameter's numbers (the grid's axes): {name, label}; for a ratio (relative_to) the
+ * numbers are the ratios: "/nominal/R ÷ /plant/R".
+ */
+export function numberAxis(p) {
+  if (!p.relative_to) return { name: p.pointer, label: parameterAxis(p) };
+  const name =
+    p.relative_to === p.pointer
+      ? `${p.pointer} ÷ its base value`
+      : `${p.pointer} ÷ ${p.relative_to}`;
+  return { name, label: name };
+}
+
 /** "0.31 [0.22, 0.41]": a value with its 95 % interval. */
 export function withInterval(value, lo, hi, format = num) {
   if (value == null) return '—';

@@ -8,7 +8,13 @@ import { h, replace } from '../dom.js';
 import { dateTime, duration, num, secondsBetween } from '../format.js';
 import { isActive, statusCell } from '../runs.js';
 import { studyApi, studyDownloads } from '../study-api.js';
-import { COLORMAP_CSS, EcdfChart, HeatMap, ScatterChart } from '../study-charts.js';
+import {
+  COLORMAP_CSS,
+  EcdfChart,
+  HeatMap,
+  ScatterChart,
+  boundarySegments,
+} from '../study-charts.js';
 import {
   TABLE1_METRICS,
   controllerColor,
@@ -17,6 +23,7 @@ import {
   metricAxis,
   metricInfo,
   metricSets,
+  numberAxis,
   parameterAxis,
 } from '../study-metrics.js';
 import { pairedTable, samplesTable, statisticsTable } from '../study-tables.js';
@@ -71,17 +78,11 @@ function controllerKey(controllers) {
   );
 }
 
-/** The fraction of all samples with J <= x: the server's ECDF (over succeeded runs) scaled. */
+/** Each controller's ECDF of `metric`: the fraction of its runs (that ran) with J <= x. */
 function ecdfSeries(statistics, metric) {
   return statistics.controllers.map((c) => {
     const e = c.metrics?.[metric]?.ecdf ?? { x: [], p: [] };
-    const share = c.n ? (c.n_succeeded ?? 0) / c.n : 0;
-    return {
-      label: controllerLabel(c),
-      color: controllerColor(c.index),
-      x: e.x,
-      p: e.p.map((p) => p * share),
-    };
+    return { label: controllerLabel(c), color: controllerColor(c.index), x: e.x, p: e.p };
   });
 }
 
@@ -89,12 +90,6 @@ function ecdfSeries(statistics, metric) {
 function gridAt(table, i, j, ny) {
   if (!table) return null;
   return Array.isArray(table[0]) ? table[i]?.[j] : table[i * ny + j];
-}
-
-/** The boundary as polylines [[[x, y]...]...] (a single polyline may come unwrapped). */
-function polylines(boundary) {
-  if (!boundary?.length) return [];
-  return Array.isArray(boundary[0]?.[0]) ? boundary : [boundary];
 }
 
 export async function studyPage(ctx) {
@@ -129,6 +124,9 @@ export async function studyPage(ctx) {
   const sets = () => metricSets(metricNames());
   const setMetrics = (key) => (sets().find((s) => s.key === key) ?? sets()[0])?.metrics ?? [];
   const parameters = () => study.parameters ?? [];
+  /** The metrics the grid table has cells for (the server may keep to a few). */
+  const heatOptions = () =>
+    metricOptions().filter(([m]) => statistics().grid?.cells?.[m] !== undefined);
   const metricOptions = () =>
     metricNames().map((m) => [m, `${metricInfo(m).label} — ${metricInfo(m).what}`]);
 
@@ -299,7 +297,7 @@ export async function studyPage(ctx) {
       h(
         'p',
         { class: 'figure-note' },
-        'Fraction of all samples with a norm at most x. Failed samples count as worse than any ' +
+        'Fraction of each controller’s runs with a norm at most x. Failed runs have no value, ' +
           'value, so a line ends at 1 − the failure rate. Further left and higher is better.',
       ),
       controllerKey(stats.controllers),
@@ -346,7 +344,7 @@ export async function studyPage(ctx) {
         'div',
         { class: 'figure-head' },
         h('h3', {}, 'Heat map over the grid'),
-        select('metric', metricOptions(), heatMetric, (v) => {
+        select('metric', heatOptions(), heatMetric, (v) => {
           heatMetric = v;
           drawHeat(true);
         }),
@@ -372,7 +370,8 @@ export async function studyPage(ctx) {
     if (!grid || !body) return;
     const [px, py] = grid.parameters;
     const [xs, ys] = grid.values;
-    const unit = (ptr) => parameters().find((p) => p.pointer === ptr)?.unit;
+    const axisOf = (ptr) =>
+      numberAxis(parameters().find((p) => p.pointer === ptr) ?? { pointer: ptr });
     const cells = grid.cells?.[heatMetric] ?? [];
     const values = cells
       .flatMap((m) => (Array.isArray(m) ? m.flat() : []))
@@ -383,7 +382,7 @@ export async function studyPage(ctx) {
     const hi = Math.max(...(log ? positive : values));
     const scale = { lo: Number.isFinite(lo) ? lo : 0, hi: Number.isFinite(hi) ? hi : 1, log };
     const pickable = study.document?.design?.type === 'grid';
-    const boundary = polylines(grid.tbar_boundary);
+    const boundary = boundarySegments(grid.tbar_boundary ?? [], xs, ys);
     if (rebuild || !charts.heat.length) {
       for (const c of charts.heat) c.chart.destroy();
       body.replaceChildren();
@@ -439,7 +438,7 @@ export async function studyPage(ctx) {
         const v = opts.value(cell.i, cell.j);
         const nf = opts.failed(cell.i, cell.j);
         entry.readout.textContent =
-          `${px} = ${num(xs[cell.i])}, ${py} = ${num(ys[cell.j])}: ` +
+          `${axisOf(px).name} = ${num(xs[cell.i])}, ${axisOf(py).name} = ${num(ys[cell.j])}: ` +
           `${metricInfo(heatMetric).label} ${v == null ? 'none (failed)' : num(v)}` +
           (nf ? ` · ${nf} failed` : '') +
           (pickable ? ` · sample #${cell.i * ys.length + cell.j}` : '');
@@ -453,8 +452,8 @@ export async function studyPage(ctx) {
         ...opts,
         width,
         height: Math.round(Math.min(0.8 * width, 420)),
-        x: { label: parameterAxis({ pointer: px, unit: unit(px) }), values: xs },
-        y: { label: parameterAxis({ pointer: py, unit: unit(py) }), values: ys },
+        x: { label: axisOf(px).label, values: xs },
+        y: { label: axisOf(py).label, values: ys },
         onHover: say,
         onPick: pickable ? (cell) => pick(cell.i * ys.length + cell.j) : null,
       });
