@@ -115,7 +115,9 @@ describe('study pages', () => {
         parameters: [{ pointer: '/plant/m', linspace: [2, 4, 3] }],
       }),
     );
-    await page.waitForSelector('[data-parameter="0"] option[value="/controllers/0/K/0"]');
+    await page.waitForSelector('[data-parameter="0"] option[value="/controllers/0/K/0"]', {
+      state: 'attached',
+    });
     // The fields of the base, with their units and offered ranges, are the parameter choices.
     const options = await page.$$eval(
       '[data-parameter="0"] select[aria-label$="field"] option',
@@ -441,17 +443,19 @@ describe('study pages', () => {
       page.on('response', onResponse);
       await page.goto(`${server.base}/studies/${id}${visit ? `?visit=${visit}` : ''}`);
       await page.waitForSelector('.study-view[data-ready="true"]');
-      await page.waitForFunction(() =>
-        [...document.querySelectorAll(`.chart.scatter[data-metric="e_q.table_norm"]`)].every(
-          (c) => c.dataset.loaded === 'true',
-        ),
+      const ready = await page.evaluate(
+        () => performance.getEntriesByName('nonholo:study-ready')[0].startTime,
       );
-      times.push(
-        await page.evaluate(() => ({
-          ready: performance.getEntriesByName('nonholo:study-ready')[0].startTime,
-          scatter: performance.now(),
-        })),
+      // The scatter plots follow, fetched one after another (or at once when scrolled to).
+      await page.waitForFunction(
+        () =>
+          [...document.querySelectorAll('.chart.scatter')].every(
+            (c) => c.dataset.loaded === 'true',
+          ),
+        null,
+        { timeout: 60000 },
       );
+      times.push({ ready, all: await page.evaluate(() => performance.now()) });
       await scrollThrough();
       await sleep(200);
       page.off('response', onResponse);
@@ -460,10 +464,10 @@ describe('study pages', () => {
     const median = (xs) => [...xs].sort((a, b) => a - b)[1];
     const largest = sizes.reduce((a, b) => (b.bytes > a.bytes ? b : a));
     console.log(
-      `study page, 10,000 samples x 2 controllers: statistics and ECDFs drawn after ` +
+      `study page, 10,000 samples x 2 controllers: statistics, ECDFs and worst samples shown ` +
         `${times.map((t) => t.ready.toFixed(0)).join(', ')} ms (median ${median(times.map((t) => t.ready)).toFixed(0)} ms), ` +
-        `the first scatter row after ${times.map((t) => t.scatter.toFixed(0)).join(', ')} ms ` +
-        `(median ${median(times.map((t) => t.scatter)).toFixed(0)} ms); ${sizes.length} responses, ` +
+        `every chart (9 scatter plots) after ${times.map((t) => t.all.toFixed(0)).join(', ')} ms ` +
+        `(median ${median(times.map((t) => t.all)).toFixed(0)} ms); ${sizes.length} responses, ` +
         `${sizes.reduce((n, s) => n + s.bytes, 0)} bytes in all, the largest ${largest.bytes} bytes (${largest.url})`,
     );
     for (const s of sizes) assert.ok(s.bytes <= MAX_RESPONSE, `${s.url}: ${s.bytes} bytes`);

@@ -326,10 +326,13 @@ export class ScatterChart extends StudyChart {
       );
     }
     const n = this.points.length;
+    // Few points are drawn larger and more opaque than many, which overlap.
+    const total = this.points.reduce((sum, p) => sum + p.ok.length, 0);
+    const few = total < 400;
     this.points.forEach(({ s, ok, failed }, c) => {
-      ctx.fillStyle = alpha(s.color, 0.55);
+      ctx.fillStyle = alpha(s.color, few ? 0.8 : 0.55);
       ctx.beginPath();
-      const r = 2.6 * px;
+      const r = (few ? 4 : 2.6) * px;
       for (const i of ok) {
         const x = u.valToPos(s.x[i], 'x', true);
         const y = u.valToPos(s.y[i], 'y', true);
@@ -431,7 +434,7 @@ const VIRIDIS = [
 ];
 
 /** The colour of t in [0, 1]. */
-export function colorAt(t) {
+function colorAt(t) {
   const x = Math.min(1, Math.max(0, t)) * (VIRIDIS.length - 1);
   const i = Math.min(VIRIDIS.length - 2, Math.floor(x));
   const f = x - i;

@@ -6,8 +6,9 @@
 // appear beside it.
 import { h } from './dom.js';
 import { num } from './format.js';
+import { prettyUnit } from './study-metrics.js';
 
-export const DESIGNS = [
+const DESIGNS = [
   ['grid', 'grid (every combination of the lists)'],
   ['monte_carlo', 'Monte Carlo (independent draws)'],
   ['latin_hypercube', 'Latin hypercube (one draw per stratum)'],
@@ -31,13 +32,13 @@ export const DEFAULT_SAMPLES = 100;
 const NUMBER = /^[+-]?(\d+\.?\d*|\.\d+)(e[+-]?\d+)?$/i;
 
 /** The number typed in `text`: undefined when empty, NaN when it is not a number. */
-export function parseNumber(text) {
+function parseNumber(text) {
   const t = text.trim();
   if (!t) return undefined;
   return NUMBER.test(t) ? Number(t) : NaN;
 }
 
-export function modeOf(p) {
+function modeOf(p) {
   if (p.values) return 'values';
   if (p.linspace) return 'linspace';
   if (p.logspace) return 'logspace';
@@ -99,7 +100,7 @@ function ratioSource(pointer, fields) {
 }
 
 /** Grid points times inner samples, or null when a part is unknown. */
-export function sampleCount(doc) {
+function sampleCount(doc) {
   let grid = 1;
   for (const p of doc.parameters ?? []) {
     const spacing = p.linspace ?? p.logspace;
@@ -472,7 +473,7 @@ export class StudyForm {
       p.relative_to = relative.value;
       this.changed();
     });
-    const unit = p.relative_to ? '×' : f?.unit && f.unit !== '1' ? f.unit : '';
+    const unit = p.relative_to ? '×' : f?.unit && f.unit !== '1' ? prettyUnit(f.unit) : '';
     const offered = this.offered(p);
     return h(
       'div',
@@ -657,4 +658,4 @@ export class StudyForm {
 }
 
 const countOf = (p) => Number((p.linspace ?? p.logspace)?.[2]) || DEFAULT_COUNT;
-const unitText = (unit) => (unit && unit !== '1' ? ` ${unit}` : '');
+const unitText = (unit) => (unit && unit !== '1' ? ` ${prettyUnit(unit)}` : '');

@@ -8,18 +8,18 @@ import { runColor } from './runs.js';
 export const controllerColor = (index) => runColor(index);
 
 const SIGNALS = {
-  e_q: { symbol: 'e_q', what: 'position error', unit: 'm, rad' },
-  e_u: { symbol: 'e_u', what: 'velocity error', unit: 'm/s, rad/s' },
-  tau: { symbol: 'τ', what: 'input', unit: 'N m' },
+  e_q: { symbol: 'e_q', what: 'position error', unit: 'm, rad', l2: 'm s^½, rad s^½' },
+  e_u: { symbol: 'e_u', what: 'velocity error', unit: 'm/s, rad/s', l2: 'm s^-½, rad s^-½' },
+  tau: { symbol: 'τ', what: 'input', unit: 'N m', l2: 'N m s^½' },
 };
 const KINDS = {
-  table_norm: { label: (s) => `‖${s}‖`, what: 'Table I norm', unit: (u) => u },
-  l2: { label: (s) => `‖${s}‖₂`, what: 'L2 norm', unit: (u) => `${u} · s^½` },
-  rms: { label: (s) => `rms ${s}`, what: 'RMS', unit: (u) => u },
-  max: { label: (s) => `max |${s}|`, what: 'max', unit: (u) => u },
-  final: { label: (s) => `|${s}(T)|`, what: 'final value', unit: (u) => u },
+  table_norm: { label: (s) => `‖${s}‖`, what: 'Table I norm', unit: (s) => s.unit },
+  l2: { label: (s) => `‖${s}‖₂`, what: 'L2 norm', unit: (s) => s.l2 },
+  rms: { label: (s) => `rms ${s}`, what: 'RMS', unit: (s) => s.unit },
+  max: { label: (s) => `max |${s}|`, what: 'max', unit: (s) => s.unit },
+  final: { label: (s) => `|${s}(T)|`, what: 'final value', unit: (s) => s.unit },
   settling_time: { label: (s) => `t_s(${s})`, what: 'settling time', unit: () => 's' },
-  ultimate_bound: { label: (s) => `ub(${s})`, what: 'ultimate bound', unit: (u) => u },
+  ultimate_bound: { label: (s) => `ub(${s})`, what: 'ultimate bound', unit: (s) => s.unit },
 };
 
 /** The Table I norms, the metrics every study view shows first. */
@@ -35,7 +35,7 @@ export function metricInfo(name) {
   const s = SIGNALS[signal];
   const k = KINDS[kind];
   if (!s || !k) return { label: name, what: name, unit: '' };
-  return { label: k.label(s.symbol), what: `${s.what}, ${k.what}`, unit: k.unit(s.unit) };
+  return { label: k.label(s.symbol), what: `${s.what}, ${k.what}`, unit: k.unit(s) };
 }
 
 /** "‖e_q‖ (m, rad)": an axis title. */
@@ -44,12 +44,13 @@ export function metricAxis(name) {
   return m.unit ? `${m.label} (${m.unit})` : m.label;
 }
 
-/** The metric's label with what it is: "‖e_q‖ — position error, Table I norm". */
-export const metricTitle = (name) => `${metricInfo(name).label} — ${metricInfo(name).what}`;
+/** A unit as the server writes it ("kg m^2", "m s^1/2") for reading: "kg m²", "m s^½". */
+export const prettyUnit = (unit) =>
+  (unit ?? '').replaceAll('^2', '²').replaceAll('^-1/2', '^-½').replaceAll('^1/2', '^½');
 
 /** A parameter's axis title from its pointer and unit: "/nominal/R (m)". */
 export function parameterAxis(p) {
-  return p.unit && p.unit !== '1' ? `${p.pointer} (${p.unit})` : p.pointer;
+  return p.unit && p.unit !== '1' ? `${p.pointer} (${prettyUnit(p.unit)})` : p.pointer;
 }
 
 /**

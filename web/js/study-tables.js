@@ -15,11 +15,11 @@ const swatch = (index) =>
   h('span', { class: 'swatch', style: `background:${controllerColor(index)}` });
 
 /** A controller's name with its colour, for table headers. */
-export const controllerHead = (c) =>
+const controllerHead = (c) =>
   h('th', { scope: 'col', 'data-controller': c.index }, swatch(c.index), controllerLabel(c));
 
 /** A button naming sample k that re-simulates it. */
-export function sampleButton(k, pick, text = `#${k}`) {
+function sampleButton(k, pick, text = `#${k}`) {
   if (k == null) return '—';
   return h(
     'button',

@@ -45,7 +45,7 @@ function counts(study) {
   return h(
     'span',
     {},
-    `${c.succeeded ?? 0} ok`,
+    `${c.succeeded ?? 0} runs succeeded`,
     c.failed ? h('span', { class: 'failure' }, ` · ${c.failed} failed`) : '',
   );
 }

@@ -64,7 +64,13 @@ export async function newStudyPage(ctx) {
   // A fresh study gets its first parameter once the base's fields are known.
   let addFirst = false;
 
-  const form = new StudyForm({ onChange: () => edited(true) });
+  // An edit makes the document the reader's own: no longer the study preset it started from.
+  const form = new StudyForm({
+    onChange: () => {
+      presetSelect.value = '';
+      edited(true);
+    },
+  });
 
   function updateBlocked() {
     const reasons = [];
@@ -157,6 +163,7 @@ export async function newStudyPage(ctx) {
       return;
     }
     setJsonError(null);
+    presetSelect.value = '';
     form.set(doc);
     edited(false);
   });

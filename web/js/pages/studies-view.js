@@ -110,13 +110,14 @@ export async function studyPage(ctx) {
   let logMetric = false;
   let scatterSet = 'table1';
   let heatMetric = 'e_q.table_norm';
+  let sharedScale = false;
   const worst = { metric: 'e_q.table_norm', controller: '', status: '' };
   const charts = { ecdf: [], heat: [], scatter: [] };
   let observer = null;
   let busy = false;
   ctx.onLeave(() => {
     observer?.disconnect();
-    for (const list of Object.values(charts)) for (const c of list) c.chart?.destroy?.();
+    for (const c of [...charts.ecdf, ...charts.heat, ...charts.scatter]) c.chart?.destroy();
   });
 
   const statistics = () => study.statistics ?? { metrics: [], controllers: [], paired: [] };
@@ -298,7 +299,7 @@ export async function studyPage(ctx) {
         'p',
         { class: 'figure-note' },
         'Fraction of each controller’s runs with a norm at most x. Failed runs have no value, ' +
-          'value, so a line ends at 1 − the failure rate. Further left and higher is better.',
+          'so a line ends at 1 − the failure rate. Further left and higher is better.',
       ),
       controllerKey(stats.controllers),
       grid,
@@ -337,6 +338,16 @@ export async function studyPage(ctx) {
       class: 'heat-maps',
       style: `--n:${Math.min(3, statistics().controllers.length)}`,
     });
+    const shared = h('input', {
+      type: 'checkbox',
+      name: 'shared-scale',
+      checked: sharedScale,
+      onchange: (e) => {
+        sharedScale = e.target.checked;
+        drawHeat();
+      },
+    });
+    charts.heatNote = h('p', { class: 'figure-note' });
     const section = h(
       'section',
       { class: 'figure card', 'data-figure': 'heatmap' },
@@ -344,24 +355,31 @@ export async function studyPage(ctx) {
         'div',
         { class: 'figure-head' },
         h('h3', {}, 'Heat map over the grid'),
-        select('metric', heatOptions(), heatMetric, (v) => {
-          heatMetric = v;
-          drawHeat(true);
-        }),
+        h(
+          'div',
+          { class: 'controls' },
+          h('label', { class: 'toggle' }, shared, ' one colour scale for all controllers'),
+          select('metric', heatOptions(), heatMetric, (v) => {
+            heatMetric = v;
+            drawHeat(true);
+          }),
+        ),
       ),
-      h(
-        'p',
-        { class: 'figure-note' },
-        `Median of the metric at each grid point (darker is lower). Grey crossed cells: every run there failed; a white dot: some did. ` +
-          (grid.tbar_boundary ? 'Dashed: the boundary |T| = T̄ of Assumption 2. ' : '') +
-          (study.document?.design?.type === 'grid'
-            ? 'Click a cell to re-simulate that sample.'
-            : ''),
-      ),
+      charts.heatNote,
       body,
     );
     charts.heatBody = body;
     return section;
+  }
+
+  /** The colour scale {lo, hi, log} of `values` (finite ones; positive ones on a log scale). */
+  function colorScale(values) {
+    const finite = values.filter((v) => v != null && Number.isFinite(v));
+    const positive = finite.filter((v) => v > 0);
+    const log = logMetric && positive.length > 0;
+    const used = log ? positive : finite;
+    if (!used.length) return { lo: 0, hi: 1, log };
+    return { lo: Math.min(...used), hi: Math.max(...used), log };
   }
 
   function drawHeat(rebuild = false) {
@@ -373,22 +391,31 @@ export async function studyPage(ctx) {
     const axisOf = (ptr) =>
       numberAxis(parameters().find((p) => p.pointer === ptr) ?? { pointer: ptr });
     const cells = grid.cells?.[heatMetric] ?? [];
-    const values = cells
-      .flatMap((m) => (Array.isArray(m) ? m.flat() : []))
-      .filter((v) => v != null && Number.isFinite(v));
-    const positive = values.filter((v) => v > 0);
-    const log = logMetric && positive.length > 0;
-    const lo = Math.min(...(log ? positive : values));
-    const hi = Math.max(...(log ? positive : values));
-    const scale = { lo: Number.isFinite(lo) ? lo : 0, hi: Number.isFinite(hi) ? hi : 1, log };
+    const flat = (m) => (Array.isArray(m) ? m.flat() : []);
+    const all = colorScale(cells.flatMap(flat));
     const pickable = study.document?.design?.type === 'grid';
     const boundary = boundarySegments(grid.tbar_boundary ?? [], xs, ys);
+    charts.heatNote.textContent =
+      'Median of the metric at each grid point (darker is lower). Grey crossed cells: every ' +
+      'run there failed; a white dot: some did. ' +
+      (boundary.length
+        ? 'Dashed: where |T| = T̄ (Assumption 2 holds on the side of the smaller |T|). '
+        : '') +
+      (pickable ? 'Click a cell to re-simulate that sample.' : '');
     if (rebuild || !charts.heat.length) {
       for (const c of charts.heat) c.chart.destroy();
       body.replaceChildren();
       charts.heat = statistics().controllers.map((c, ci) => {
         const holder = h('div', { class: 'chart heat', 'data-controller': c.index });
-        const readout = h('p', { class: 'readout muted' }, 'Hover a cell for its value.');
+        const readout = h('p', { class: 'readout muted' });
+        const bar = h(
+          'div',
+          { class: 'colorbar', 'data-colorbar': '' },
+          h('span', { class: 'end lo' }),
+          h('span', { class: 'ramp', style: `background:${COLORMAP_CSS}` }),
+          h('span', { class: 'end hi' }),
+          h('span', { class: 'what' }),
+        );
         body.append(
           h(
             'div',
@@ -400,30 +427,21 @@ export async function studyPage(ctx) {
               controllerLabel(c),
             ),
             holder,
+            bar,
             readout,
           ),
         );
-        return { holder, readout, ci, chart: null };
+        return { holder, readout, bar, ci, chart: null };
       });
-      const bar = h(
-        'div',
-        { class: 'colorbar', 'data-colorbar': '' },
-        h('span', { class: 'end lo' }),
-        h('span', { class: 'ramp', style: `background:${COLORMAP_CSS}` }),
-        h('span', { class: 'end hi' }),
-        h('span', { class: 'what' }),
-      );
-      body.append(bar);
-      charts.heatBar = bar;
     }
-    const bar = charts.heatBar;
-    bar.querySelector('.lo').textContent = num(scale.lo);
-    bar.querySelector('.hi').textContent = num(scale.hi);
-    bar.querySelector('.what').textContent =
-      `median ${metricAxis(heatMetric)}${log ? ', log scale' : ''}`;
     for (const entry of charts.heat) {
       const matrix = cells[entry.ci];
       const failed = grid.failed?.[entry.ci];
+      const scale = sharedScale ? all : colorScale(flat(matrix));
+      entry.bar.querySelector('.lo').textContent = num(scale.lo);
+      entry.bar.querySelector('.hi').textContent = num(scale.hi);
+      entry.bar.querySelector('.what').textContent =
+        `median ${metricAxis(heatMetric)}${scale.log ? ', log scale' : ''}`;
       const opts = {
         scale,
         boundary,
@@ -443,6 +461,7 @@ export async function studyPage(ctx) {
           (nf ? ` · ${nf} failed` : '') +
           (pickable ? ` · sample #${cell.i * ys.length + cell.j}` : '');
       };
+      say(null);
       if (entry.chart) {
         entry.chart.update(opts);
         continue;
@@ -520,23 +539,38 @@ export async function studyPage(ctx) {
           style: `min-height:${SCATTER_HEIGHT}px`,
         });
         grid.append(holder);
-        return { metric, parameter: p, holder, chart: null, seq: 0, visible: false };
+        return { metric, parameter: p, holder, chart: null, seq: 0, requested: false };
       });
     });
-    // Charts are fetched when they come near the window: the page's first requests are the ones
-    // a reader sees.
+    // A chart is fetched when it comes near the window, so that the first requests are for
+    // what the reader sees; the others follow one at a time once the page is ready.
     observer = new IntersectionObserver(
       (items) => {
         for (const item of items) {
           const entry = charts.scatter.find((c) => c.holder === item.target);
-          if (!entry || !item.isIntersecting || entry.visible) continue;
-          entry.visible = true;
-          loadScatter(entry).catch(ignoreAbort);
+          if (entry && item.isIntersecting && !entry.requested) requestScatter(entry);
         }
       },
       { rootMargin: '300px 0px' },
     );
     for (const c of charts.scatter) observer.observe(c.holder);
+    if (built) prefetchScatter();
+  }
+
+  function requestScatter(entry) {
+    entry.requested = true;
+    return loadScatter(entry).catch((err) => {
+      if (err.name !== 'AbortError') replace(entry.holder, errorBox(err));
+    });
+  }
+
+  /** Fetches the scatter plots not requested yet, one after another. */
+  async function prefetchScatter() {
+    const list = charts.scatter;
+    for (const entry of list) {
+      if (list !== charts.scatter || ctx.signal.aborted) return;
+      if (!entry.requested) await requestScatter(entry);
+    }
   }
 
   async function loadScatter(entry) {
@@ -578,7 +612,7 @@ export async function studyPage(ctx) {
   }
 
   function refreshScatter() {
-    return Promise.all(charts.scatter.filter((c) => c.visible).map((c) => loadScatter(c)));
+    return Promise.all(charts.scatter.filter((c) => c.requested).map((c) => loadScatter(c)));
   }
 
   // --- Worst samples -----------------------------------------------------------------------
@@ -667,7 +701,7 @@ export async function studyPage(ctx) {
         logMetric = e.target.checked;
         drawEcdf();
         drawHeat();
-        for (const c of charts.scatter) if (c.visible) loadScatter(c).catch(ignoreAbort);
+        for (const c of charts.scatter) if (c.requested) requestScatter(c);
       },
     });
     const heat = heatFigure();
@@ -741,6 +775,7 @@ export async function studyPage(ctx) {
         lastFetch = Date.now();
         root.dataset.ready = 'true';
         performance.mark('nonholo:study-ready');
+        prefetchScatter();
       } else if (changed) {
         renderSummary();
         renderTables();
@@ -760,8 +795,4 @@ export async function studyPage(ctx) {
     (err) => replace(notice, errorBox(err)),
   );
   await refresh();
-}
-
-function ignoreAbort(err) {
-  if (err.name !== 'AbortError') throw err;
 }
