@@ -42,6 +42,15 @@ function reasons(byReason) {
   return parts.length ? parts.join(', ') : null;
 }
 
+/** A table in its scrolling frame: the table's attributes, its header cells and its bodies. */
+function framed(attrs, header, ...bodies) {
+  return h(
+    'div',
+    { class: 'table-wrap' },
+    h('table', attrs, h('thead', {}, h('tr', {}, header)), ...bodies),
+  );
+}
+
 function sectionRow(text, columns, attrs = {}) {
   return h(
     'tr',
@@ -110,42 +119,37 @@ export function statisticsTable(statistics, metrics, parameters, pick) {
       ),
     ];
   };
-  return h(
-    'div',
-    { class: 'table-wrap' },
+  return framed(
+    { class: 'study-stats', 'data-table': 'statistics', style: `--n:${cs.length}` },
+    [h('th', { scope: 'col' }, 'statistic'), cs.map(controllerHead)],
     h(
-      'table',
-      { class: 'study-stats', 'data-table': 'statistics', style: `--n:${cs.length}` },
-      h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, 'statistic'), cs.map(controllerHead))),
-      h(
-        'tbody',
-        {},
-        sectionRow('Runs (failed runs are counted, never dropped)', cs.length),
-        row('samples run (n)', (c) => String(c.n ?? '—'), { 'data-stat': 'n' }),
-        row('succeeded', (c) => String(c.n_succeeded ?? '—'), { 'data-stat': 'succeeded' }),
-        row(
-          'failed [95 % Wilson interval]',
-          (c) =>
-            h(
-              'span',
-              { class: c.n_failed ? 'bad' : null },
-              `${c.n_failed ?? 0} · `,
-              withInterval(c.failure_rate?.p, c.failure_rate?.lo, c.failure_rate?.hi, percent),
-              reasons(c.failed_by_reason) &&
-                h('span', { class: 'muted' }, ` (${reasons(c.failed_by_reason)})`),
-            ),
-          { 'data-stat': 'failed' },
-        ),
-        row(
-          'Assumption 2 holds (|T| ≤ T̄)',
-          (c) =>
-            c.assumption2_fraction == null
-              ? h('span', { class: 'muted' }, 'not applicable')
-              : `${percent(c.assumption2_fraction)} of runs`,
-          { 'data-stat': 'assumption2' },
-        ),
-        metrics.flatMap(metricRows),
+      'tbody',
+      {},
+      sectionRow('Runs (failed runs are counted, never dropped)', cs.length),
+      row('samples run (n)', (c) => String(c.n ?? '—'), { 'data-stat': 'n' }),
+      row('succeeded', (c) => String(c.n_succeeded ?? '—'), { 'data-stat': 'succeeded' }),
+      row(
+        'failed [95 % Wilson interval]',
+        (c) =>
+          h(
+            'span',
+            { class: c.n_failed ? 'bad' : null },
+            `${c.n_failed ?? 0} · `,
+            withInterval(c.failure_rate?.p, c.failure_rate?.lo, c.failure_rate?.hi, percent),
+            reasons(c.failed_by_reason) &&
+              h('span', { class: 'muted' }, ` (${reasons(c.failed_by_reason)})`),
+          ),
+        { 'data-stat': 'failed' },
       ),
+      row(
+        'Assumption 2 holds (|T| ≤ T̄)',
+        (c) =>
+          c.assumption2_fraction == null
+            ? h('span', { class: 'muted' }, 'not applicable')
+            : `${percent(c.assumption2_fraction)} of runs`,
+        { 'data-stat': 'assumption2' },
+      ),
+      metrics.flatMap(metricRows),
     ),
   );
 }
@@ -173,67 +177,54 @@ export function pairedTable(statistics, metrics) {
   const pairs = statistics.paired ?? [];
   if (!pairs.length) return h('p', { class: 'muted' }, 'One controller: nothing to pair.');
   const named = (index) => [swatch(index), controllerLabel(byIndex.get(index) ?? { index })];
-  return h(
-    'div',
-    { class: 'table-wrap' },
-    h(
-      'table',
-      { class: 'paired', 'data-table': 'paired' },
+  return framed(
+    { class: 'paired', 'data-table': 'paired' },
+    [
+      'metric',
+      'P(J_a < J_b) [95 % Wilson]',
+      '0 – 50 % – 100 %',
+      'wins / n',
+      'median J_a / J_b',
+    ].map((t, i) => h('th', { scope: 'col', class: i === 0 ? null : 'num' }, t)),
+    pairs.map((pair) =>
       h(
-        'thead',
-        {},
-        h(
-          'tr',
-          {},
-          [
-            'metric',
-            'P(J_a < J_b) [95 % Wilson]',
-            '0 – 50 % – 100 %',
-            'wins / n',
-            'median J_a / J_b',
-          ].map((t, i) => h('th', { scope: 'col', class: i === 0 ? null : 'num' }, t)),
-        ),
-      ),
-      pairs.map((pair) =>
-        h(
-          'tbody',
-          { 'data-pair': `${pair.a}-${pair.b}` },
-          sectionRow(
-            h(
-              'span',
-              {},
-              'a = ',
-              named(pair.a),
-              h('span', { class: 'muted' }, ' against b = '),
-              named(pair.b),
-            ),
-            4,
+        'tbody',
+        { 'data-pair': `${pair.a}-${pair.b}` },
+        sectionRow(
+          h(
+            'span',
+            {},
+            'a = ',
+            named(pair.a),
+            h('span', { class: 'muted' }, ' against b = '),
+            named(pair.b),
           ),
-          metrics.map((name) => {
-            const m = pair.metrics?.[name] ?? {};
-            return h(
-              'tr',
-              { 'data-metric': name },
-              h('th', { scope: 'row' }, metricInfo(name).label),
-              h(
-                'td',
-                { class: 'num', 'data-stat': 'win_rate' },
-                withInterval(m.win_rate, m.lo, m.hi, percent),
-              ),
-              h('td', { class: 'bar' }, intervalBar(m.win_rate, m.lo, m.hi)),
-              h(
-                'td',
-                { class: 'num', 'data-stat': 'wins', 'data-label': 'wins / n' },
-                m.wins == null ? '—' : `${m.wins} / ${m.n}`,
-              ),
-              h(
-                'td',
-                { class: 'num', 'data-stat': 'median_ratio', 'data-label': 'median J_a / J_b' },
-                num(m.median_ratio, 3),
-              ),
-            );
-          }),
+          4,
         ),
+        metrics.map((name) => {
+          const m = pair.metrics?.[name] ?? {};
+          return h(
+            'tr',
+            { 'data-metric': name },
+            h('th', { scope: 'row' }, metricInfo(name).label),
+            h(
+              'td',
+              { class: 'num', 'data-stat': 'win_rate' },
+              withInterval(m.win_rate, m.lo, m.hi, percent),
+            ),
+            h('td', { class: 'bar' }, intervalBar(m.win_rate, m.lo, m.hi)),
+            h(
+              'td',
+              { class: 'num', 'data-stat': 'wins', 'data-label': 'wins / n' },
+              m.wins == null ? '—' : `${m.wins} / ${m.n}`,
+            ),
+            h(
+              'td',
+              { class: 'num', 'data-stat': 'median_ratio', 'data-label': 'median J_a / J_b' },
+              num(m.median_ratio, 3),
+            ),
+          );
+        }),
       ),
     ),
   );
@@ -246,66 +237,55 @@ export function pairedTable(statistics, metrics) {
 export function samplesTable(page, metrics, controllers, pick) {
   const byIndex = new Map(controllers.map((c) => [c.index, c]));
   const params = page.parameters ?? [];
-  return h(
-    'div',
-    { class: 'table-wrap' },
+  return framed(
+    { class: 'samples', 'data-table': 'samples' },
+    [
+      h('th', { scope: 'col' }, 'sample'),
+      h('th', { scope: 'col' }, 'controller'),
+      h('th', { scope: 'col' }, 'status'),
+      params.map((p) => h('th', { scope: 'col', class: 'num' }, h('code', {}, p))),
+      metrics.map((m) => h('th', { scope: 'col', class: 'num' }, metricInfo(m).label)),
+      h('th', { scope: 'col', class: 'num' }, '|T|'),
+    ],
     h(
-      'table',
-      { class: 'samples', 'data-table': 'samples' },
-      h(
-        'thead',
-        {},
-        h(
+      'tbody',
+      {},
+      page.samples.map((s) => {
+        const c = byIndex.get(s.controller) ?? { index: s.controller, label: s.label };
+        return h(
           'tr',
-          {},
-          h('th', { scope: 'col' }, 'sample'),
-          h('th', { scope: 'col' }, 'controller'),
-          h('th', { scope: 'col' }, 'status'),
-          params.map((p) => h('th', { scope: 'col', class: 'num' }, h('code', {}, p))),
-          metrics.map((m) => h('th', { scope: 'col', class: 'num' }, metricInfo(m).label)),
-          h('th', { scope: 'col', class: 'num' }, '|T|'),
-        ),
-      ),
-      h(
-        'tbody',
-        {},
-        page.samples.map((s) => {
-          const c = byIndex.get(s.controller) ?? { index: s.controller, label: s.label };
-          return h(
-            'tr',
-            {
-              class: 'pick',
-              'data-sample': s.sample,
-              'data-controller': s.controller,
-              'data-status': s.status,
-              title: `Re-simulate sample ${s.sample} and compare its runs`,
-              onclick: () => pick(s.sample),
-            },
-            h('td', { class: 'sample' }, sampleButton(s.sample, pick)),
-            h('td', { class: 'controller nowrap' }, swatch(c.index), controllerLabel(c)),
+          {
+            class: 'pick',
+            'data-sample': s.sample,
+            'data-controller': s.controller,
+            'data-status': s.status,
+            title: `Re-simulate sample ${s.sample} and compare its runs`,
+            onclick: () => pick(s.sample),
+          },
+          h('td', { class: 'sample' }, sampleButton(s.sample, pick)),
+          h('td', { class: 'controller nowrap' }, swatch(c.index), controllerLabel(c)),
+          h(
+            'td',
+            { class: 'status' },
+            h('span', { class: `badge status-${s.status}` }, s.status),
+            s.reason && h('span', { class: 'failure' }, ` ${s.reason}`),
+            s.status !== 'succeeded' &&
+              Number.isFinite(s.t_reached) &&
+              h('span', { class: 'muted' }, ` at ${num(s.t_reached, 3)} s`),
+          ),
+          (s.parameters ?? []).map((v, i) =>
+            h('td', { class: 'num', 'data-label': params[i] }, num(v)),
+          ),
+          metrics.map((m) =>
             h(
               'td',
-              { class: 'status' },
-              h('span', { class: `badge status-${s.status}` }, s.status),
-              s.reason && h('span', { class: 'failure' }, ` ${s.reason}`),
-              s.status !== 'succeeded' &&
-                Number.isFinite(s.t_reached) &&
-                h('span', { class: 'muted' }, ` at ${num(s.t_reached, 3)} s`),
+              { class: 'num', 'data-metric': m, 'data-label': metricInfo(m).label },
+              num(s.metrics?.[m]),
             ),
-            (s.parameters ?? []).map((v, i) =>
-              h('td', { class: 'num', 'data-label': params[i] }, num(v)),
-            ),
-            metrics.map((m) =>
-              h(
-                'td',
-                { class: 'num', 'data-metric': m, 'data-label': metricInfo(m).label },
-                num(s.metrics?.[m]),
-              ),
-            ),
-            h('td', { class: 'num', 'data-label': '|T|' }, num(s.t_norm, 3)),
-          );
-        }),
-      ),
+          ),
+          h('td', { class: 'num', 'data-label': '|T|' }, num(s.t_norm, 3)),
+        );
+      }),
     ),
   );
 }

@@ -50,8 +50,42 @@ function select(label, options, value, onchange) {
   );
 }
 
+/** A labelled checkbox; `onchange(checked)`. */
+function toggle(name, label, checked, onchange, cls = 'toggle') {
+  return h(
+    'label',
+    { class: cls },
+    h('input', {
+      type: 'checkbox',
+      name,
+      checked,
+      onchange: (e) => onchange(e.target.checked),
+    }),
+    ` ${label}`,
+  );
+}
+
 function card(title, ...children) {
   return h('section', { class: 'card' }, h('h2', {}, title), ...children);
+}
+
+/**
+ * A section of the study view: a title with `controls` (nodes, or null) at its right, a note
+ * under it (text or a node), then `body`.
+ */
+function panel(attrs, title, controls, note, ...body) {
+  return h(
+    'section',
+    { class: 'card', ...attrs },
+    h(
+      'div',
+      { class: 'figure-head' },
+      h('h2', {}, title),
+      h('div', { class: 'controls' }, controls),
+    ),
+    typeof note === 'string' ? h('p', { class: 'figure-note' }, note) : note,
+    ...body,
+  );
 }
 
 function facts(items) {
@@ -291,16 +325,12 @@ export async function studyPage(ctx) {
   function ecdfFigure() {
     const stats = statistics();
     const grid = h('div', { class: 'chart-grid cols-3' });
-    const section = h(
-      'section',
+    const section = panel(
       { class: 'figure card', 'data-figure': 'ecdf' },
-      h('h3', {}, 'Empirical CDF of each Table I norm'),
-      h(
-        'p',
-        { class: 'figure-note' },
-        'Fraction of each controller’s runs with a norm at most x. Failed runs have no value, ' +
-          'so a line ends at 1 − the failure rate. Further left and higher is better.',
-      ),
+      'Empirical CDF of each Table I norm',
+      null,
+      'Fraction of each controller’s runs with a norm at most x. Failed runs have no value, ' +
+        'so a line ends at 1 − the failure rate. Further left and higher is better.',
       controllerKey(stats.controllers),
       grid,
     );
@@ -338,33 +368,20 @@ export async function studyPage(ctx) {
       class: 'heat-maps',
       style: `--n:${Math.min(3, statistics().controllers.length)}`,
     });
-    const shared = h('input', {
-      type: 'checkbox',
-      name: 'shared-scale',
-      checked: sharedScale,
-      onchange: (e) => {
-        sharedScale = e.target.checked;
-        drawHeat();
-      },
-    });
     charts.heatNote = h('p', { class: 'figure-note' });
-    const section = h(
-      'section',
+    const section = panel(
       { class: 'figure card', 'data-figure': 'heatmap' },
-      h(
-        'div',
-        { class: 'figure-head' },
-        h('h3', {}, 'Heat map over the grid'),
-        h(
-          'div',
-          { class: 'controls' },
-          h('label', { class: 'toggle' }, shared, ' one colour scale for all controllers'),
-          select('metric', heatOptions(), heatMetric, (v) => {
-            heatMetric = v;
-            drawHeat(true);
-          }),
-        ),
-      ),
+      'Heat map over the grid',
+      [
+        toggle('shared-scale', 'one colour scale for all controllers', sharedScale, (on) => {
+          sharedScale = on;
+          drawHeat();
+        }),
+        select('metric', heatOptions(), heatMetric, (v) => {
+          heatMetric = v;
+          drawHeat(true);
+        }),
+      ],
       charts.heatNote,
       body,
     );
@@ -481,30 +498,21 @@ export async function studyPage(ctx) {
 
   function scatterFigure() {
     const body = h('div');
-    const section = h(
-      'section',
+    const section = panel(
       { class: 'figure card', 'data-figure': 'scatter' },
-      h(
-        'div',
-        { class: 'figure-head' },
-        h('h3', {}, 'Each metric against each varied parameter'),
-        select(
-          'metrics',
-          sets().map((s) => [s.key, s.label]),
-          scatterSet,
-          (v) => {
-            scatterSet = v;
-            buildScatter();
-          },
-        ),
+      'Each metric against each varied parameter',
+      select(
+        'metrics',
+        sets().map((x) => [x.key, x.label]),
+        scatterSet,
+        (v) => {
+          scatterSet = v;
+          buildScatter();
+        },
       ),
-      h(
-        'p',
-        { class: 'figure-note' },
-        'One point per sample and controller; failed samples are crosses in the band at the top. ' +
-          'Hover a point for its sample, click it to re-simulate that sample; drag to zoom, ' +
-          'double-click to reset.',
-      ),
+      'One point per sample and controller; failed samples are crosses in the band at the top. ' +
+        'Hover a point for its sample, click it to re-simulate that sample; drag to zoom, ' +
+        'double-click to reset.',
       controllerKey(statistics().controllers),
       body,
     );
@@ -641,49 +649,39 @@ export async function studyPage(ctx) {
     const controllers = statistics().controllers;
     const reload = () =>
       loadWorst().catch((err) => err.name !== 'AbortError' && replace(worstBody, errorBox(err)));
-    return h(
-      'section',
-      { class: 'card', 'data-section': 'worst' },
-      h(
-        'div',
-        { class: 'figure-head' },
-        h('h2', {}, 'Worst samples'),
-        h(
-          'div',
-          { class: 'controls' },
-          select('by', metricOptions(), worst.metric, (v) => {
-            worst.metric = v;
+    return panel(
+      { 'data-section': 'worst' },
+      'Worst samples',
+      [
+        select('by', metricOptions(), worst.metric, (v) => {
+          worst.metric = v;
+          reload();
+        }),
+        select(
+          'controller',
+          [['', 'all'], ...controllers.map((c) => [String(c.index), controllerLabel(c)])],
+          worst.controller,
+          (v) => {
+            worst.controller = v;
             reload();
-          }),
-          select(
-            'controller',
-            [['', 'all'], ...controllers.map((c) => [String(c.index), controllerLabel(c)])],
-            worst.controller,
-            (v) => {
-              worst.controller = v;
-              reload();
-            },
-          ),
-          select(
-            'status',
-            [
-              ['', 'any'],
-              ['succeeded', 'succeeded'],
-              ['failed', 'failed'],
-            ],
-            worst.status,
-            (v) => {
-              worst.status = v;
-              reload();
-            },
-          ),
+          },
         ),
-      ),
-      h(
-        'p',
-        { class: 'figure-note' },
-        'Sorted by the metric, largest first. Click a row to re-simulate its sample and compare the runs.',
-      ),
+        select(
+          'status',
+          [
+            ['', 'any'],
+            ['succeeded', 'succeeded'],
+            ['failed', 'failed'],
+          ],
+          worst.status,
+          (v) => {
+            worst.status = v;
+            reload();
+          },
+        ),
+      ],
+      'Sorted by the metric, largest first. Click a row to re-simulate its sample and compare ' +
+        'the runs.',
       worstBody,
     );
   }
@@ -693,56 +691,42 @@ export async function studyPage(ctx) {
   let built = false;
   function build() {
     built = true;
-    const logToggle = h('input', {
-      type: 'checkbox',
-      name: 'log-metric',
-      checked: logMetric,
-      onchange: (e) => {
-        logMetric = e.target.checked;
-        drawEcdf();
-        drawHeat();
-        for (const c of charts.scatter) if (c.requested) requestScatter(c);
-      },
-    });
     const heat = heatFigure();
     root.append(
-      card(
+      panel(
+        {},
         'Statistics per controller',
-        h(
-          'div',
-          { class: 'figure-head' },
-          h(
-            'p',
-            { class: 'figure-note' },
-            'Over the succeeded runs of each controller; click a sample number to re-simulate it.',
-          ),
-          select(
-            'metrics',
-            sets().map((s) => [s.key, s.label]),
-            metricSet,
-            (v) => {
-              metricSet = v;
-              renderTables();
-            },
-          ),
+        select(
+          'metrics',
+          sets().map((x) => [x.key, x.label]),
+          metricSet,
+          (v) => {
+            metricSet = v;
+            renderTables();
+          },
         ),
+        'Over the succeeded runs of each controller; click a sample number to re-simulate it.',
         statsBody,
       ),
-      card(
+      panel(
+        {},
         'Paired comparison',
-        h(
-          'p',
-          { class: 'figure-note' },
-          'On the same samples: how often controller a has the lower value (a failed run loses to ' +
-            'a succeeded one; both failed or equal values are ties and left out).',
-        ),
+        null,
+        'On the same samples: how often controller a has the lower value (a failed run loses to ' +
+          'a succeeded one; both failed or equal values are ties and left out).',
         pairedBody,
       ),
-      h(
-        'label',
-        { class: 'toggle log-toggle' },
-        logToggle,
-        ' log scale for the metrics (ECDF x, scatter y, heat map colours)',
+      toggle(
+        'log-metric',
+        'log scale for the metrics (ECDF x, scatter y, heat map colours)',
+        logMetric,
+        (on) => {
+          logMetric = on;
+          drawEcdf();
+          drawHeat();
+          for (const c of charts.scatter) if (c.requested) requestScatter(c);
+        },
+        'toggle log-toggle',
       ),
       figures,
       worstSection(),
