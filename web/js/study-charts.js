@@ -315,15 +315,6 @@ export class ScatterChart extends StudyChart {
       const yb = u.valToPos(this.band.from, 'y', true);
       ctx.fillStyle = '#fbeaea';
       ctx.fillRect(left, top, width, yb - top);
-      ctx.fillStyle = '#a52020';
-      ctx.font = `${11 * px}px system-ui, sans-serif`;
-      ctx.textBaseline = 'top';
-      ctx.textAlign = 'left';
-      ctx.fillText(
-        'failed (no value)',
-        left + 4 * px,
-        u.valToPos(this.band.top, 'y', true) + 3 * px,
-      );
     }
     const n = this.points.length;
     // Few points are drawn larger and more opaque than many, which overlap.
@@ -354,6 +345,17 @@ export class ScatterChart extends StudyChart {
       ctx.stroke();
     });
     ctx.restore();
+    // The band's name, where the y axis has no ticks.
+    const mid = this.band && u.valToPos(this.band.mid, 'y', true);
+    if (mid >= top && mid <= top + height) {
+      ctx.save();
+      ctx.fillStyle = '#a52020';
+      ctx.font = `600 ${11 * px}px system-ui, sans-serif`;
+      ctx.textBaseline = 'middle';
+      ctx.textAlign = 'right';
+      ctx.fillText('failed', left - 6 * px, mid);
+      ctx.restore();
+    }
   }
 
   /** The point nearest to the cursor, within 8 px. */

@@ -75,18 +75,22 @@ export function withInterval(value, lo, hi, format = num) {
 }
 
 /** A proportion as a percentage: "31.0 %". */
-export const percent = (p) => (p == null ? '—' : `${(100 * p).toFixed(1)} %`);
+export function percent(p) {
+  if (p == null) return '—';
+  const v = 100 * p;
+  // Small ones keep two significant digits (an interval [0 %, 0.038 %] is not [0 %, 0 %]).
+  return `${v > 0 && v < 1 ? v.toPrecision(2) : v.toFixed(1)} %`;
+}
 
 /** A controller's display label: its label, or its type. */
 export const controllerLabel = (c) => c.label || c.type || `controller ${c.index}`;
 
+/** A number of a document, without the zeros of num's exponent form: "1e+7", not "1.000e+7". */
+const short = (x) => num(x).replace(/\.?0+e/, 'e');
 const list = (xs) =>
   xs.length > 6
-    ? `${xs
-        .slice(0, 5)
-        .map((x) => num(x))
-        .join(', ')}, … (${xs.length})`
-    : xs.map((x) => num(x)).join(', ');
+    ? `${xs.slice(0, 5).map(short).join(', ')}, … (${xs.length})`
+    : xs.map(short).join(', ');
 
 /** How a parameter of a study document takes its values, in words. */
 export function describeParameter(p) {
@@ -94,14 +98,14 @@ export function describeParameter(p) {
   let text;
   if (p.values) text = `values ${list(p.values)}`;
   else if (p.linspace)
-    text = `linspace ${num(p.linspace[0])} → ${num(p.linspace[1])}, ${p.linspace[2]} points`;
+    text = `linspace ${short(p.linspace[0])} → ${short(p.linspace[1])}, ${p.linspace[2]} points`;
   else if (p.logspace)
-    text = `logspace ${num(p.logspace[0])} → ${num(p.logspace[1])}, ${p.logspace[2]} points`;
+    text = `logspace ${short(p.logspace[0])} → ${short(p.logspace[1])}, ${p.logspace[2]} points`;
   else if (d?.type === 'normal')
-    text = `normal(mean ${num(d.mean)}, sd ${num(d.sd)}) on [${num(d.min)}, ${num(d.max)}]`;
+    text = `normal(mean ${short(d.mean)}, sd ${short(d.sd)}) on [${short(d.min)}, ${short(d.max)}]`;
   else if (d?.type === 'lognormal')
-    text = `lognormal(μ ${num(d.mu)}, σ ${num(d.sigma)}) on [${num(d.min)}, ${num(d.max)}]`;
-  else if (d) text = `${d.type} on [${num(d.min)}, ${num(d.max)}]`;
+    text = `lognormal(μ ${short(d.mu)}, σ ${short(d.sigma)}) on [${short(d.min)}, ${short(d.max)}]`;
+  else if (d) text = `${d.type} on [${short(d.min)}, ${short(d.max)}]`;
   else text = '—';
   return p.relative_to ? `${text}, times ${p.relative_to}` : text;
 }

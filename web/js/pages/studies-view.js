@@ -25,6 +25,7 @@ import {
   metricSets,
   numberAxis,
   parameterAxis,
+  prettyUnit,
 } from '../study-metrics.js';
 import { pairedTable, samplesTable, statisticsTable } from '../study-tables.js';
 import { confirmDialog, errorBox, poll } from '../ui.js';
@@ -64,6 +65,9 @@ function toggle(name, label, checked, onchange, cls = 'toggle') {
     ` ${label}`,
   );
 }
+
+/** A parameter's unit for reading, or '' for none (dimensionless: "1"). */
+const unitOf = (p) => (p?.unit && p.unit !== '1' ? prettyUnit(p.unit) : '');
 
 function card(title, ...children) {
   return h('section', { class: 'card' }, h('h2', {}, title), ...children);
@@ -289,8 +293,8 @@ export async function studyPage(ctx) {
                 'li',
                 { 'data-pointer': p.pointer },
                 h('code', {}, p.pointer),
-                parameters()[i]?.unit &&
-                  h('span', { class: 'muted' }, ` (${parameters()[i].unit})`),
+                unitOf(parameters()[i]) &&
+                  h('span', { class: 'muted' }, ` (${unitOf(parameters()[i])})`),
                 p.values || p.linspace || p.logspace || p.distribution
                   ? `: ${describeParameter(p)}`
                   : '',
