@@ -357,9 +357,8 @@ describe('study pages', () => {
     const chart = page.locator(`.chart.scatter[data-metric="${TABLE1[0]}"]`).first();
     await chart.scrollIntoViewIfNeeded();
     await page.waitForSelector(`.chart.scatter[data-metric="${TABLE1[0]}"][data-loaded="true"]`);
-    const res = await server.get(
-      `/api/studies/${studies.grid}/scatter?x=${encodeURIComponent(await chart.getAttribute('data-parameter'))}&y=${TABLE1[0]}`,
-    );
+    const x = encodeURIComponent(await chart.getAttribute('data-parameter'));
+    const res = await server.get(`/api/studies/${studies.grid}/scatter?x=${x}&y=${TABLE1[0]}`);
     const c0 = res.controllers[0];
     const i = c0.failed.indexOf(false);
     const [x0, x1] = (await chart.getAttribute('data-x-range')).split(',').map(Number);
@@ -461,14 +460,18 @@ describe('study pages', () => {
       page.off('response', onResponse);
       if (visit === 0) sizes = seen;
     }
-    const median = (xs) => [...xs].sort((a, b) => a - b)[1];
+    const ms = (key) => {
+      const xs = times.map((t) => t[key]);
+      const median = [...xs].sort((a, b) => a - b)[1];
+      return `${xs.map((t) => t.toFixed(0)).join(', ')} ms (median ${median.toFixed(0)} ms)`;
+    };
     const largest = sizes.reduce((a, b) => (b.bytes > a.bytes ? b : a));
+    const total = sizes.reduce((n, s) => n + s.bytes, 0);
     console.log(
       `study page, 10,000 samples x 2 controllers: statistics, ECDFs and worst samples shown ` +
-        `${times.map((t) => t.ready.toFixed(0)).join(', ')} ms (median ${median(times.map((t) => t.ready)).toFixed(0)} ms), ` +
-        `every chart (9 scatter plots) after ${times.map((t) => t.all.toFixed(0)).join(', ')} ms ` +
-        `(median ${median(times.map((t) => t.all)).toFixed(0)} ms); ${sizes.length} responses, ` +
-        `${sizes.reduce((n, s) => n + s.bytes, 0)} bytes in all, the largest ${largest.bytes} bytes (${largest.url})`,
+        `${ms('ready')} after navigation, every chart (9 scatter plots) after ${ms('all')}; ` +
+        `${sizes.length} responses, ${total} bytes in all, the largest ${largest.bytes} bytes ` +
+        `(${largest.url})`,
     );
     for (const s of sizes) assert.ok(s.bytes <= MAX_RESPONSE, `${s.url}: ${s.bytes} bytes`);
     await assertFiguresDrawn(page, ['ecdf', 'scatter']);

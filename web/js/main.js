@@ -1,13 +1,16 @@
 // Entry point: routes of the dashboard (history API; the server answers index.html for each).
 import { h } from './dom.js';
 import { createRouter } from './router.js';
-import { studiesListPage } from './pages/studies-list.js';
-import { newStudyPage } from './pages/studies-new.js';
-import { studyPage } from './pages/studies-view.js';
 import { comparePage } from './pages/compare.js';
 import { newRunPage } from './pages/new-run.js';
 import { runPage } from './pages/run.js';
 import { runsListPage } from './pages/runs-list.js';
+
+/** A page whose modules load on its first visit: the run pages never wait for the study pages. */
+const onDemand = (load, name) => async (ctx) => (await load())[name](ctx);
+const studiesListPage = onDemand(() => import('./pages/studies-list.js'), 'studiesListPage');
+const newStudyPage = onDemand(() => import('./pages/studies-new.js'), 'newStudyPage');
+const studyPage = onDemand(() => import('./pages/studies-view.js'), 'studyPage');
 
 async function notFound(ctx) {
   ctx.outlet.append(

@@ -325,10 +325,9 @@ export class StudyForm {
     if (!el) return;
     const n = sampleCount(this.doc);
     const c = this.controllerCount();
-    el.textContent =
-      n == null
-        ? 'N: fill in every count.'
-        : `N = ${n.toLocaleString('en')} samples${c ? `, ${(n * c).toLocaleString('en')} runs (${c} controllers on each)` : ''}.`;
+    const count = (x) => x.toLocaleString('en');
+    const runs = c ? `, ${count(n * c)} runs (${c} controllers on each)` : '';
+    el.textContent = n == null ? 'N: fill in every count.' : `N = ${count(n)} samples${runs}.`;
   }
 
   setDesign(type) {
@@ -409,11 +408,7 @@ export class StudyForm {
           'optgroup',
           { label: g },
           list.map((x) =>
-            h(
-              'option',
-              { value: x.pointer, selected: x.pointer === p.pointer },
-              `${x.pointer}${x.description ? ` — ${x.description}` : ''} = ${num(x.value)}${unitText(x.unit)}`,
-            ),
+            h('option', { value: x.pointer, selected: x.pointer === p.pointer }, fieldText(x)),
           ),
         ),
       ),
@@ -509,7 +504,8 @@ export class StudyForm {
           'p',
           { class: 'offered muted' },
           p.relative_to
-            ? `Values are ratios: times ${p.relative_to} in each sample; offered ${num(offered[0])} – ${num(offered[1])}.`
+            ? `Values are ratios: times ${p.relative_to} in each sample; ` +
+                `offered ${num(offered[0])} – ${num(offered[1])}.`
             : `Offered range ${num(offered[0])} – ${num(offered[1])}${unit ? ` ${unit}` : ''}` +
                 (f ? ` (the base has ${num(f.value)}).` : '.'),
           ' ',
@@ -630,7 +626,10 @@ export class StudyForm {
     this.invalid.clear();
   }
 
-  /** Places each error beside the input of its pointer (or its nearest parent); returns the rest. */
+  /**
+   * Places each error beside the input of its pointer (or of its nearest parent); returns the
+   * others.
+   */
   showErrors(errors) {
     return errors.filter((e) => !this.place(e.pointer ?? '', e.message));
   }
@@ -659,3 +658,7 @@ export class StudyForm {
 
 const countOf = (p) => Number((p.linspace ?? p.logspace)?.[2]) || DEFAULT_COUNT;
 const unitText = (unit) => (unit && unit !== '1' ? ` ${prettyUnit(unit)}` : '');
+
+/** "/plant/m — true mass m = 3 kg": a field as the parameter choices name it. */
+const fieldText = (x) =>
+  `${x.pointer}${x.description ? ` — ${x.description}` : ''} = ${num(x.value)}${unitText(x.unit)}`;

@@ -163,8 +163,8 @@ export async function studiesListPage(ctx) {
               h(
                 'p',
                 {},
-                'A study runs every controller on many sampled scenarios (a grid, Monte Carlo, Latin ' +
-                  'hypercube or Sobol design) and compares them. Start one from ',
+                'A study runs every controller on many sampled scenarios (a grid, Monte ' +
+                  'Carlo, Latin hypercube or Sobol design) and compares them. Start one from ',
                 h('a', { href: '/studies/new' }, 'New study'),
                 '.',
               ),

@@ -113,7 +113,7 @@ export async function newStudyPage(ctx) {
       if (seq !== fieldsSeq) return;
       const fields = Array.isArray(res) ? res : (res.fields ?? []);
       form.setFields(fields);
-      fieldsNote.textContent = `${fields.length} numeric fields of the base scenario can be varied.`;
+      fieldsNote.textContent = `${fields.length} numeric fields of the base can be varied.`;
       if (addFirst && fields.length && !form.doc.parameters?.length) form.addParameter();
       addFirst = false;
     } catch (err) {

@@ -202,7 +202,8 @@ export async function studyPage(ctx) {
   async function remove() {
     const ok = await confirmDialog(
       `Delete study #${id} ${study.name}?`,
-      `Its ${study.samples_done ?? 0} stored samples and its document are removed from the database.`,
+      `Its ${study.samples_done ?? 0} stored samples and its document are removed from the ` +
+        'database.',
       'Delete',
     );
     if (!ok) return;
@@ -231,7 +232,8 @@ export async function studyPage(ctx) {
             h(
               'span',
               { class: 'muted' },
-              ` · ${study.counts.succeeded ?? 0} runs succeeded, ${study.counts.failed ?? 0} failed`,
+              ` · ${study.counts.succeeded ?? 0} runs succeeded, ` +
+                `${study.counts.failed ?? 0} failed`,
             ),
         ),
       ),
