@@ -481,6 +481,30 @@ describe('study pages', () => {
     await screenshot(page, 'study-10000-phone');
   });
 
+  test('a running study is cancelled and deleted from its page', async () => {
+    const id = await submitStudy({
+      name: 'ui-to-cancel',
+      base,
+      design: { type: 'monte_carlo', samples: 20000, seed: 5 },
+      parameters: [{ pointer: '/plant/m', distribution: { type: 'uniform', min: 2.1, max: 3.9 } }],
+    });
+    await openStudy(id);
+    await page.getByRole('button', { name: 'Cancel' }).click();
+    await page.waitForSelector('.study-view[data-status="cancelled"]', { timeout: 60000 });
+    assert.equal(await page.getByRole('button', { name: 'Cancel' }).count(), 0);
+    const study = await server.get(`/api/studies/${id}`);
+    assert.equal(study.status, 'cancelled');
+    assert.ok(study.samples_done < study.samples, `${study.samples_done} of ${study.samples}`);
+    assert.match(await page.locator('[data-progress]').innerText(), /of 20000 samples/);
+
+    await page.getByRole('button', { name: 'Delete' }).click();
+    await page.locator('dialog.confirm').getByRole('button', { name: 'Delete' }).click();
+    await page.waitForURL(/\/studies$/);
+    await page.locator('tr[data-study]').first().waitFor();
+    assert.equal(await page.locator(`tr[data-study="${id}"]`).count(), 0);
+    assert.equal((await server.api(`/api/studies/${id}`)).status, 404);
+  });
+
   test('every study page reads at phone width', async () => {
     await page.setViewportSize(PHONE);
     for (const [name, path] of [
