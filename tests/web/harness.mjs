@@ -36,6 +36,8 @@ export async function startServer({ token } = {}) {
       'serve',
       '--port',
       '0',
+      '--study-presets',
+      path.join(ROOT, 'data/studies'),
       '--db',
       path.join(dir, 'test.db'),
       '--web',

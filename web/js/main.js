@@ -9,6 +9,12 @@ import { runPage } from './pages/run.js';
 import { runsListPage } from './pages/runs-list.js';
 import { tokenDialog } from './ui.js';
 
+/** A page whose modules load on its first visit: the run pages never wait for the study pages. */
+const onDemand = (load, name) => async (ctx) => (await load())[name](ctx);
+const studiesListPage = onDemand(() => import('./pages/studies-list.js'), 'studiesListPage');
+const newStudyPage = onDemand(() => import('./pages/studies-new.js'), 'newStudyPage');
+const studyPage = onDemand(() => import('./pages/studies-view.js'), 'studyPage');
+
 async function notFound(ctx) {
   ctx.outlet.append(
     h('h1', {}, 'Page not found'),
@@ -21,6 +27,9 @@ const routes = [
   { pattern: /^\/new$/, page: newRunPage, nav: 'new', title: 'New run' },
   { pattern: /^\/runs\/(\d+)$/, page: runPage, nav: 'runs', title: 'Run' },
   { pattern: /^\/compare$/, page: comparePage, nav: 'runs', title: 'Compare' },
+  { pattern: /^\/studies$/, page: studiesListPage, nav: 'studies', title: 'Studies' },
+  { pattern: /^\/studies\/new$/, page: newStudyPage, nav: 'new-study', title: 'New study' },
+  { pattern: /^\/studies\/(\d+)$/, page: studyPage, nav: 'studies', title: 'Study' },
   { pattern: /^/, page: notFound, title: 'Not found' },
 ];
 

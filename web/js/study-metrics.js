@@ -1,0 +1,127 @@
+// What the study pages say about metrics, parameters and controllers: names with units, the
+// controller colours (the run views' palette, so controller i of a study has the colour of the
+// i-th run of its re-simulated compare view) and intervals.
+import { num } from './format.js';
+import { runColor } from './runs.js';
+
+/** Controller i's colour on every chart and table of a study. */
+export const controllerColor = (index) => runColor(index);
+
+const SIGNALS = {
+  e_q: { symbol: 'e_q', what: 'position error', unit: 'm, rad', l2: 'm s^½, rad s^½' },
+  e_u: { symbol: 'e_u', what: 'velocity error', unit: 'm/s, rad/s', l2: 'm s^-½, rad s^-½' },
+  tau: { symbol: 'τ', what: 'input', unit: 'N m', l2: 'N m s^½' },
+};
+const KINDS = {
+  table_norm: { label: (s) => `‖${s}‖`, what: 'Table I norm', unit: (s) => s.unit },
+  l2: { label: (s) => `‖${s}‖₂`, what: 'L2 norm', unit: (s) => s.l2 },
+  rms: { label: (s) => `rms ${s}`, what: 'RMS', unit: (s) => s.unit },
+  max: { label: (s) => `max |${s}|`, what: 'max', unit: (s) => s.unit },
+  final: { label: (s) => `|${s}(T)|`, what: 'final value', unit: (s) => s.unit },
+  settling_time: { label: (s) => `t_s(${s})`, what: 'settling time', unit: () => 's' },
+  ultimate_bound: { label: (s) => `ub(${s})`, what: 'ultimate bound', unit: (s) => s.unit },
+};
+
+/** The Table I norms, the metrics every study view shows first. */
+export const TABLE1_METRICS = ['e_q.table_norm', 'e_u.table_norm', 'tau.table_norm'];
+
+/**
+ * {label, what, unit} of a metric name of the engine's list ("e_q.table_norm", "effort"); an
+ * unknown name is shown as it is.
+ */
+export function metricInfo(name) {
+  if (name === 'effort') return { label: '∫|τ|² dt', what: 'control effort', unit: 'N² m² s' };
+  const [signal, kind] = name.split('.');
+  const s = SIGNALS[signal];
+  const k = KINDS[kind];
+  if (!s || !k) return { label: name, what: name, unit: '' };
+  return { label: k.label(s.symbol), what: `${s.what}, ${k.what}`, unit: k.unit(s) };
+}
+
+/** "‖e_q‖ (m, rad)": an axis title. */
+export function metricAxis(name) {
+  const m = metricInfo(name);
+  return m.unit ? `${m.label} (${m.unit})` : m.label;
+}
+
+/** A unit as the server writes it ("kg m^2", "m s^1/2") for reading: "kg m²", "m s^½". */
+export const prettyUnit = (unit) =>
+  (unit ?? '').replaceAll('^2', '²').replaceAll('^-1/2', '^-½').replaceAll('^1/2', '^½');
+
+/** A parameter's axis title from its pointer and unit: "/nominal/R (m)". */
+export function parameterAxis(p) {
+  return p.unit && p.unit !== '1' ? `${p.pointer} (${prettyUnit(p.unit)})` : p.pointer;
+}
+
+/**
+ * A parameter's numbers (the grid's axes): {name, label}; for a ratio (relative_to) the
+ * numbers are the ratios: "/nominal/R ÷ /plant/R".
+ */
+export function numberAxis(p) {
+  if (!p.relative_to) return { name: p.pointer, label: parameterAxis(p) };
+  const name =
+    p.relative_to === p.pointer
+      ? `${p.pointer} ÷ its base value`
+      : `${p.pointer} ÷ ${p.relative_to}`;
+  return { name, label: name };
+}
+
+/** "0.31 [0.22, 0.41]": a value with its 95 % interval. */
+export function withInterval(value, lo, hi, format = num) {
+  if (value == null) return '—';
+  return lo == null || hi == null
+    ? format(value)
+    : `${format(value)} [${format(lo)}, ${format(hi)}]`;
+}
+
+/** A proportion as a percentage: "31.0 %". */
+export function percent(p) {
+  if (p == null) return '—';
+  const v = 100 * p;
+  // Small ones keep two significant digits (an interval [0 %, 0.038 %] is not [0 %, 0 %]).
+  return `${v > 0 && v < 1 ? v.toPrecision(2) : v.toFixed(1)} %`;
+}
+
+/** A controller's display label: its label, or its type. */
+export const controllerLabel = (c) => c.label || c.type || `controller ${c.index}`;
+
+/** A number of a document, without the zeros of num's exponent form: "1e+7", not "1.000e+7". */
+const short = (x) => num(x).replace(/\.?0+e/, 'e');
+const list = (xs) =>
+  xs.length > 6
+    ? `${xs.slice(0, 5).map(short).join(', ')}, … (${xs.length})`
+    : xs.map(short).join(', ');
+
+/** How a parameter of a study document takes its values, in words. */
+export function describeParameter(p) {
+  const d = p.distribution;
+  let text;
+  if (p.values) text = `values ${list(p.values)}`;
+  else if (p.linspace)
+    text = `linspace ${short(p.linspace[0])} → ${short(p.linspace[1])}, ${p.linspace[2]} points`;
+  else if (p.logspace)
+    text = `logspace ${short(p.logspace[0])} → ${short(p.logspace[1])}, ${p.logspace[2]} points`;
+  else if (d?.type === 'normal')
+    text = `normal(mean ${short(d.mean)}, sd ${short(d.sd)}) on [${short(d.min)}, ${short(d.max)}]`;
+  else if (d?.type === 'lognormal')
+    text = `lognormal(μ ${short(d.mu)}, σ ${short(d.sigma)}) on [${short(d.min)}, ${short(d.max)}]`;
+  else if (d) text = `${d.type} on [${short(d.min)}, ${short(d.max)}]`;
+  else text = '—';
+  return p.relative_to ? `${text}, times ${p.relative_to}` : text;
+}
+
+/** The metric sets a reader can choose to show in tables and charts. */
+export function metricSets(names) {
+  const of = (signal) => names.filter((n) => n.startsWith(`${signal}.`));
+  return [
+    {
+      key: 'table1',
+      label: 'Table I norms',
+      metrics: TABLE1_METRICS.filter((n) => names.includes(n)),
+    },
+    { key: 'e_q', label: 'position error e_q: every metric', metrics: of('e_q') },
+    { key: 'e_u', label: 'velocity error e_u: every metric', metrics: of('e_u') },
+    { key: 'tau', label: 'input τ: every metric', metrics: of('tau') },
+    { key: 'effort', label: 'control effort', metrics: names.filter((n) => n === 'effort') },
+  ].filter((s) => s.metrics.length);
+}
