@@ -6,11 +6,11 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 top="$(cd "$here/.." && pwd)"
 
 # NLopt tunes gains; clang-14 with its runtime builds the fuzz targets; Slurm and MUNGE give the
-# tests a real single-node cluster.
+# tests a real single-node cluster; PyYAML checks the Kubernetes manifest.
 packages=(build-essential cmake pkg-config git curl ca-certificates jq sqlite3
   libeigen3-dev libboost-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libnlopt-cxx-dev nodejs chromium fonts-liberation wrk
-  clang-14 libclang-rt-14-dev slurmctld slurmd slurm-client munge)
+  clang-14 libclang-rt-14-dev slurmctld slurmd slurm-client munge python3 python3-yaml)
 command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 missing=()
