@@ -7,11 +7,11 @@ top="$(cd "$here/.." && pwd)"
 
 # NLopt tunes gains; clang-14 with its runtime (libFuzzer, ASan, UBSan) builds the fuzz targets
 # of tests/fuzz (without it the fuzz tests are skipped); Slurm and MUNGE give the tests a real
-# single-node cluster.
+# single-node cluster; PyYAML checks the Kubernetes manifest.
 packages=(build-essential cmake pkg-config git curl ca-certificates jq sqlite3
   libeigen3-dev libboost-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libnlopt-cxx-dev nodejs chromium fonts-liberation wrk
-  clang-14 libclang-rt-14-dev slurmctld slurmd slurm-client munge)
+  clang-14 libclang-rt-14-dev slurmctld slurmd slurm-client munge python3 python3-yaml)
 command -v npm >/dev/null 2>&1 || packages+=(npm)
 
 missing=()
