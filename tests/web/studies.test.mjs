@@ -346,8 +346,8 @@ describe('study pages', () => {
         1e-9 * run.metrics.table1.e_q,
     );
     // The same colour for a controller in the study and in its compare view.
-    const compareColors = await page.$$eval('.run-list li .swatch', (ss) =>
-      ss.map((s) => getComputedStyle(s).backgroundColor),
+    const compareColors = await page.$$eval('.run-list li .swatch line', (lines) =>
+      lines.map((l) => getComputedStyle(l).stroke),
     );
     assert.deepEqual(compareColors, colors);
     await screenshot(page, 'study-sample-compare');

@@ -2,10 +2,10 @@
 // controller colours (the run views' palette, so controller i of a study has the colour of the
 // i-th run of its re-simulated compare view) and intervals.
 import { num } from './format.js';
-import { runColor } from './runs.js';
+import { runStyle } from './colors.js';
 
 /** Controller i's colour on every chart and table of a study. */
-export const controllerColor = (index) => runColor(index);
+export const controllerColor = (index) => runStyle(index).color;
 
 const SIGNALS = {
   e_q: { symbol: 'e_q', what: 'position error', unit: 'm, rad', l2: 'm s^½, rad s^½' },
