@@ -13,6 +13,7 @@ get_filename_component(NONHOLO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSO
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # Every object is instrumented for coverage and sanitized; undefined behaviour stops the run
 # like a crash. Only the targets link libFuzzer's main().
@@ -38,6 +39,13 @@ endfunction()
 
 # One line per target (tests/CMakeLists.txt registers a test for every *_fuzz.cc).
 nonholo_fuzz(scenario server/json/scenario_json.cc server/json/json_reader.cc LIBS fuzz_engine)
+# The study bodies of study_json.cc name run and study states as the store does: it links store/.
+file(GLOB STORE_SOURCES RELATIVE ${NONHOLO_SOURCE_DIR} ${NONHOLO_SOURCE_DIR}/server/store/*.cc)
+nonholo_fuzz(study server/json/study_json.cc server/json/scenario_json.cc server/json/json_reader.cc
+             server/json/run_json.cc ${STORE_SOURCES} LIBS fuzz_engine SQLite::SQLite3)
+# run_json.cc (the study bodies share its number writers) names the version in the health body.
+target_compile_definitions(study_fuzz PRIVATE NONHOLO_SOURCE_DIR="${NONHOLO_SOURCE_DIR}"
+                                             NONHOLO_VERSION="fuzz")
 nonholo_fuzz(series_chunk server/store/series_codec.cc)
 nonholo_fuzz(cursor server/http/cursor.cc server/http/query.cc server/http/problem.cc)
 nonholo_fuzz(query server/http/query.cc server/http/text.cc server/http/problem.cc)
