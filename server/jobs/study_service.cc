@@ -473,7 +473,6 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
     auto it = active_.find(a->id);
     if (it == active_.end() || it->second != a) return;  // concluded already
     active_.erase(it);
-    pending_.erase(a->id);
     stopping = stopping_;
   }
   const std::int64_t now = NowMs();
@@ -501,6 +500,11 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
                    static_cast<unsigned long long>(a->samples_run),
                    static_cast<long long>(s->samples_done), static_cast<long long>(s->samples));
     }
+  }
+  {
+    // Only now: whoever waits for the study reads the state just stored.
+    std::lock_guard lock(mutex_);
+    pending_.erase(a->id);
   }
   done_cv_.notify_all();
 }
