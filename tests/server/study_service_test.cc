@@ -90,6 +90,19 @@ class StudyServiceTest : public ::testing::Test {
   TempDir dir_;
 };
 
+TEST_F(StudyServiceTest, AWaitThatEndsReadsTheFinalStateStored) {
+  // Polling waits, as nonholo study's progress bar does: once a wait says the study ended, the
+  // store says how (the service once let waiters go before it stored the final state).
+  Services s(dir_.path() / "w.db");
+  for (int i = 0; i < 10; ++i) {
+    const StudySubmitOutcome out = s.studies.Submit(MonteCarlo(2));
+    ASSERT_EQ(out.kind, StudySubmitOutcome::Kind::kAccepted);
+    while (s.studies.Wait(out.study_id, std::chrono::milliseconds(1)) == WaitOutcome::kTimedOut) {
+    }
+    EXPECT_EQ(s.store.GetStudy(out.study_id)->state, StudyState::kSucceeded) << "study " << i;
+  }
+}
+
 TEST_F(StudyServiceTest, RunsEverySampleOnEveryControllerAsTheEngineDoes) {
   Services s(dir_.path() / "a.db");
   const Study study = MonteCarlo(12);
