@@ -93,9 +93,11 @@ std::vector<SampleRow> RunSample(const StudyExpansion& expansion, std::uint64_t 
                                  const RunOptions& options) {
   const Sample sample = expansion.Expand(k);
   const Scenario scenario = expansion.Materialize(sample);
+  RunOptions metrics_only = options;
+  metrics_only.record_series = false;  // a row holds scalars only
   std::vector<SampleRow> rows;
   for (std::size_t c = 0; c < scenario.controllers.size(); ++c) {
-    rows.push_back(MakeSampleRow(sample, c, Simulate(scenario, c, options)));
+    rows.push_back(MakeSampleRow(sample, c, Simulate(scenario, c, metrics_only)));
   }
   return rows;
 }

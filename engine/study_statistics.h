@@ -66,8 +66,9 @@ struct SampleRow {
 SampleRow MakeSampleRow(const Sample& sample, std::size_t controller, const RunResult& result);
 
 /// Runs every controller of the base on sample k (Simulate on its materialized scenario, one
-/// controller after the other) and returns their rows in controller order. A cancelled run
-/// gives a row with status kCancelled (and the next controllers are cancelled at once).
+/// controller after the other, recording no series whatever `options` say) and returns their
+/// rows in controller order. A cancelled run gives a row with status kCancelled (and the next
+/// controllers are cancelled at once).
 std::vector<SampleRow> RunSample(const StudyExpansion& expansion, std::uint64_t k,
                                  const RunOptions& options = {});
 
