@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "server/http/cursor.h"
+#include "server/http/list_query.h"
 #include "server/http/etag.h"
 #include "server/http/query.h"
 #include "server/http/route_context.h"
@@ -19,12 +20,9 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::size_t kDefaultListLimit = 50;
-constexpr std::size_t kMaxListLimit = 200;
 constexpr std::size_t kDefaultMaxPoints = 2000;
 constexpr std::size_t kMaxPoints = 200000;
 constexpr std::size_t kMaxIdempotencyKey = 200;
-constexpr std::size_t kMaxNameFilter = 200;
 constexpr std::size_t kCsvRowsPerWrite = 256;
 
 std::vector<FieldError> IssueErrors(const std::vector<ScenarioIssue>& issues) {
@@ -134,25 +132,11 @@ void HttpServer::Impl::CreateRuns(Exchange& ex) {
 
 void HttpServer::Impl::ListRuns(Exchange& ex) {
   RunQuery query;
-  query.limit = ParseLimit("limit", ex.Param("limit"), kDefaultListLimit, kMaxListLimit);
-  if (const std::optional<std::string> v = ex.Param("cursor"); v && !v->empty()) {
-    query.before_id = DecodeCursor(*v);
-    if (!query.before_id) throw BadParameter("cursor", "is not a cursor this server issued");
-  }
-  if (const std::optional<std::string> v = ex.Param("status"); v && !v->empty()) {
-    for (std::string_view s : Split(*v, ',')) {
-      const std::optional<RunState> state = ParseRunState(std::string(Trim(s)));
-      if (!state) {
-        throw BadParameter("status", "unknown status '" + std::string(s) +
-                                         "'; use queued, running, succeeded, failed, "
-                                         "cancelled or interrupted");
-      }
-      // Once each: every distinct list would otherwise be its own cached SQL statement.
-      if (std::find(query.states.begin(), query.states.end(), *state) == query.states.end()) {
-        query.states.push_back(*state);
-      }
-    }
-  }
+  query.limit = ParseListLimit(ex.Param("limit"));
+  query.before_id = ParseListCursor(ex.Param("cursor"));
+  query.states = ParseStates<RunState>(ex.Param("status"), ParseRunState,
+                                       "queued, running, succeeded, failed, cancelled or "
+                                       "interrupted");
   if (const std::optional<std::string> v = ex.Param("controller"); v && !v->empty()) {
     const std::vector<std::string> types = ControllerTypes();
     if (std::find(types.begin(), types.end(), *v) == types.end()) {
@@ -162,12 +146,7 @@ void HttpServer::Impl::ListRuns(Exchange& ex) {
     }
     query.controller = *v;
   }
-  if (const std::optional<std::string> v = ex.Param("q")) {
-    if (v->size() > kMaxNameFilter) {
-      throw BadParameter("q", "is longer than " + std::to_string(kMaxNameFilter) + " characters");
-    }
-    query.name_contains = *v;
-  }
+  query.name_contains = ParseNameFilter(ex.Param("q"));
   const std::size_t limit = query.limit;
   query.limit = limit + 1;
   std::vector<RunRecord> runs = store.ListRuns(query);

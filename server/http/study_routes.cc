@@ -10,6 +10,7 @@
 
 #include "engine/scenario_fields.h"
 #include "server/http/cursor.h"
+#include "server/http/list_query.h"
 #include "server/http/query.h"
 #include "server/http/route_context.h"
 #include "server/http/text.h"
@@ -23,13 +24,10 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::size_t kDefaultListLimit = 50;
-constexpr std::size_t kMaxListLimit = 200;
 constexpr std::size_t kDefaultSampleLimit = 100;
 constexpr std::size_t kMaxSampleLimit = 500;
 constexpr std::size_t kDefaultScatterPoints = 2000;
 constexpr std::size_t kMaxScatterPoints = 20000;
-constexpr std::size_t kMaxNameFilter = 200;
 constexpr std::size_t kCsvPage = 1000;
 
 std::vector<FieldError> StudyErrors(const std::vector<StudyIssue>& issues) {
@@ -151,30 +149,12 @@ void HttpServer::Impl::CreateStudy(Exchange& ex) {
 
 void HttpServer::Impl::ListStudies(Exchange& ex) {
   StudyQuery query;
-  query.limit = ParseLimit("limit", ex.Param("limit"), kDefaultListLimit, kMaxListLimit);
-  if (const std::optional<std::string> v = ex.Param("cursor"); v && !v->empty()) {
-    query.before_id = DecodeCursor(*v);
-    if (!query.before_id) throw BadParameter("cursor", "is not a cursor this server issued");
-  }
-  if (const std::optional<std::string> v = ex.Param("status"); v && !v->empty()) {
-    for (std::string_view s : Split(*v, ',')) {
-      const std::optional<StudyState> state = ParseStudyState(std::string(Trim(s)));
-      if (!state) {
-        throw BadParameter("status", "unknown status '" + std::string(s) +
-                                         "'; use queued, running, succeeded, failed, "
-                                         "cancelled, interrupted or incomplete");
-      }
-      if (std::find(query.states.begin(), query.states.end(), *state) == query.states.end()) {
-        query.states.push_back(*state);
-      }
-    }
-  }
-  if (const std::optional<std::string> v = ex.Param("q")) {
-    if (v->size() > kMaxNameFilter) {
-      throw BadParameter("q", "is longer than " + std::to_string(kMaxNameFilter) + " characters");
-    }
-    query.name_contains = *v;
-  }
+  query.limit = ParseListLimit(ex.Param("limit"));
+  query.before_id = ParseListCursor(ex.Param("cursor"));
+  query.states = ParseStates<StudyState>(ex.Param("status"), ParseStudyState,
+                                         "queued, running, succeeded, failed, cancelled, "
+                                         "interrupted or incomplete");
+  query.name_contains = ParseNameFilter(ex.Param("q"));
   const std::size_t limit = query.limit;
   query.limit = limit + 1;
   std::vector<StudyRecord> records = store.ListStudies(query);

@@ -60,4 +60,19 @@ void FoldFunction(sqlite3_context* context, int, sqlite3_value** args) {
   }
 }
 
+std::string ContainsPattern(std::string_view text) {
+  std::string pattern = "%";
+  for (char ch : FoldCase(text)) {
+    if (ch == '%' || ch == '_' || ch == '\\') pattern += '\\';
+    pattern += ch;
+  }
+  return pattern + "%";
+}
+
+std::string Placeholders(std::size_t n) {
+  std::string out = "(?";
+  for (std::size_t i = 1; i < n; ++i) out += ", ?";
+  return out + ")";
+}
+
 }  // namespace nonholo

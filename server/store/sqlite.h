@@ -98,6 +98,13 @@ std::string FoldCase(std::string_view text);
 /// The SQL function nonholo_fold(text): FoldCase.
 void FoldFunction(sqlite3_context* context, int, sqlite3_value** args);
 
+/// The LIKE pattern (with ESCAPE '\\') of the names that contain `text`, ignoring case as
+/// nonholo_fold does: "%" + FoldCase(text) with %, _ and \\ escaped + "%".
+std::string ContainsPattern(std::string_view text);
+
+/// "(?, ?, ..., ?)" with `n` >= 1 placeholders, for `column IN (...)`.
+std::string Placeholders(std::size_t n);
+
 /// What a connection is for.
 enum class Role {
   kWriter,        ///< the one writer

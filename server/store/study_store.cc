@@ -235,22 +235,10 @@ std::optional<StudyRecord> Store::GetStudy(std::int64_t id) {
 std::vector<StudyRecord> Store::ListStudies(const StudyQuery& query) {
   std::string sql = std::string("SELECT ") + kStudyColumns + " FROM studies WHERE 1 = 1";
   if (query.before_id) sql += " AND id < ?";
-  if (!query.states.empty()) {
-    sql += " AND state IN (?";
-    for (std::size_t i = 1; i < query.states.size(); ++i) sql += ", ?";
-    sql += ")";
-  }
+  if (!query.states.empty()) sql += " AND state IN " + Placeholders(query.states.size());
   if (!query.name_contains.empty()) sql += " AND nonholo_fold(name) LIKE ? ESCAPE '\\'";
-  sql += " ORDER BY id DESC LIMIT ?";
-  std::string pattern;
-  if (!query.name_contains.empty()) {
-    pattern = "%";
-    for (char ch : FoldCase(query.name_contains)) {
-      if (ch == '%' || ch == '_' || ch == '\\') pattern += '\\';
-      pattern += ch;
-    }
-    pattern += "%";
-  }
+  sql += " ORDER BY id DESC LIMIT ?";  const std::string pattern =
+      query.name_contains.empty() ? std::string() : ContainsPattern(query.name_contains);
   Lease c = Reader();
   ReadTransaction tx(*c);
   std::vector<StudyRecord> studies;
