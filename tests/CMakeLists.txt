@@ -27,6 +27,16 @@ foreach(script IN LISTS API_TESTS)
   set_tests_properties(api.${name} PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 endforeach()
 
+# Slurm tests: a real single-node Slurm cluster brought up under a temporary directory
+# (tests/slurm/cluster.sh); skipped (exit 77) where Slurm is not installed.
+file(GLOB SLURM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slurm/*_test.sh)
+foreach(script IN LISTS SLURM_TESTS)
+  get_filename_component(name ${script} NAME_WE)
+  string(REGEX REPLACE "_test$" "" name ${name})
+  add_test(NAME slurm.${name} COMMAND bash ${script} $<TARGET_FILE:nonholo>)
+  set_tests_properties(slurm.${name} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+endforeach()
+
 # Browser tests: Debian's Chromium driven by playwright-core under node's test runner.
 file(GLOB WEB_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/*.test.mjs)
 foreach(script IN LISTS WEB_TESTS)

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "server/cli/commands.h"
+#include "server/cli/study_cluster.h"
 #include "server/cli/terminal.h"
 #include "server/jobs/run_service.h"
 #include "server/jobs/study_service.h"
@@ -26,6 +27,10 @@ namespace {
 constexpr const char* kUsage =
     "usage: nonholo study FILE [--shard K/N] [--out FILE.db] [--csv FILE] [--threads T]\n"
     "                          [--presets DIR] [--max-study-samples N]\n"
+    "       nonholo study FILE --slurm --shards N [--dir DIR] [--sbatch-arg ARG]... [--db DB]\n"
+    "                          [--threads T] [--binary PATH] [--print-sbatch] [--resume]\n"
+    "                          [--wait] [--status]\n"
+    "       nonholo study FILE --k8s-manifest --shards N --image IMAGE [--claim NAME] [--dir DIR]\n"
     "\n"
     "Runs the study document FILE (\"-\" reads standard input): every controller of its base on\n"
     "each of its samples, on T threads, storing one row per sample and controller in a SQLite\n"
@@ -46,6 +51,28 @@ constexpr const char* kUsage =
     "  --max-study-samples N  most samples of the study (default 100000)\n"
     "  -h, --help             show this help\n"
     "\n"
+    "on a cluster (every shard on T threads, default 1; DIR must be shared by the nodes):\n"
+    "  --slurm                submit a Slurm array job of N tasks, task K running\n"
+    "                         `nonholo study DIR/study.json --shard K/N --out DIR/shard-K.db`,\n"
+    "                         and a merge job (--dependency=afterok) importing the shards into\n"
+    "                         DB (default DIR/study.db); prints the job ids\n"
+    "  --shards N             the number of shards (array tasks, pods)\n"
+    "  --dir DIR              the shared directory (default ./nonholo-NAME)\n"
+    "  --sbatch-arg ARG       an sbatch option for both jobs, e.g. --sbatch-arg=--partition=long\n"
+    "  --db DB                where the merge job imports the shards (e.g. the server's)\n"
+    "  --binary PATH          nonholo as the nodes see it (default: this executable; with\n"
+    "                         --k8s-manifest: nonholo in the image's PATH)\n"
+    "  --print-sbatch         print the two job scripts and submit nothing\n"
+    "  --resume               resubmit only the shards whose samples are missing (after the\n"
+    "                         earlier jobs ended), then the merge\n"
+    "  --wait                 follow the jobs until they end (those just submitted; with\n"
+    "                         --status those submitted before), then report as --status does\n"
+    "  --status               each shard's state (pending, running, completed, failed), judged\n"
+    "                         by its database; exit status 0 once the merged study is complete\n"
+    "  --k8s-manifest         print a Kubernetes Indexed Job (and its merge Job) doing the same\n"
+    "                         with DIR on the PersistentVolumeClaim NAME (default\n"
+    "                         nonholo-studies) in container image IMAGE\n"
+    "\n"
     "Ctrl-C stops after the current samples, which are kept: the same command resumes. Exit\n"
     "status: 0 when the study ran (its runs may have failed: see the failure rates), 1 when it\n"
     "could not run or was stopped, 2 for invalid input or usage.\n";
@@ -62,6 +89,8 @@ struct Options {
   int threads = 0;
   std::string presets = "data/presets";
   std::uint64_t max_samples = 100000;
+  bool threads_given = false;
+  ClusterOptions cluster;
 };
 
 /// The whole number `text` in [min, max], or nothing.
@@ -90,9 +119,43 @@ std::optional<Options> ParseArguments(int argc, char** argv, bool* help) {
     }
     const bool takes_value = arg == "--shard" || arg == "--out" || arg == "--csv" ||
                              arg == "--threads" || arg == "--presets" ||
-                             arg == "--max-study-samples";
+                             arg == "--max-study-samples" || arg == "--shards" ||
+                             arg == "--sbatch-arg" || arg == "--dir" || arg == "--db" ||
+                             arg == "--binary" || arg == "--image" || arg == "--claim";
     if (takes_value && i + 1 >= argc) return fail(arg + " needs a value");
-    if (arg == "--shard") {
+    ClusterOptions& c = o.cluster;
+    if (arg == "--slurm" || arg == "--k8s-manifest") {
+      const auto mode =
+          arg == "--slurm" ? ClusterOptions::Mode::kSlurm : ClusterOptions::Mode::kKubernetes;
+      if (c.mode != ClusterOptions::Mode::kLocal && c.mode != mode) {
+        return fail("--slurm and --k8s-manifest exclude each other");
+      }
+      c.mode = mode;
+    } else if (arg == "--shards") {
+      const std::optional<long long> n = Whole(argv[++i], 1, 100000);
+      if (!n) return fail("--shards needs a whole number from 1 to 100000");
+      c.shards = static_cast<int>(*n);
+    } else if (arg == "--sbatch-arg") {
+      c.sbatch_args.push_back(argv[++i]);
+    } else if (arg == "--dir") {
+      c.dir = argv[++i];
+    } else if (arg == "--db") {
+      c.db = argv[++i];
+    } else if (arg == "--binary") {
+      c.binary = argv[++i];
+    } else if (arg == "--image") {
+      c.image = argv[++i];
+    } else if (arg == "--claim") {
+      c.claim = argv[++i];
+    } else if (arg == "--print-sbatch") {
+      c.print = true;
+    } else if (arg == "--resume") {
+      c.resume = true;
+    } else if (arg == "--wait") {
+      c.wait = true;
+    } else if (arg == "--status") {
+      c.status = true;
+    } else if (arg == "--shard") {
       const std::string v = argv[++i];
       const std::size_t slash = v.find('/');
       const std::optional<long long> n =
@@ -109,6 +172,7 @@ std::optional<Options> ParseArguments(int argc, char** argv, bool* help) {
       const std::optional<long long> t = Whole(argv[++i], 1, 256);
       if (!t) return fail("--threads needs a whole number from 1 to 256");
       o.threads = static_cast<int>(*t);
+      o.threads_given = true;
     } else if (arg == "--presets") {
       o.presets = argv[++i];
     } else if (arg == "--max-study-samples") {
@@ -125,6 +189,30 @@ std::optional<Options> ParseArguments(int argc, char** argv, bool* help) {
     }
   }
   if (!have_file) return fail("missing FILE");
+  const ClusterOptions& c = o.cluster;
+  if (c.mode == ClusterOptions::Mode::kLocal) {
+    if (c.shards > 0 || !c.sbatch_args.empty() || !c.dir.empty() || !c.db.empty() ||
+        !c.binary.empty() || !c.image.empty() || c.print || c.resume || c.wait || c.status) {
+      return fail(
+          "--shards, --dir, --db, --sbatch-arg, --binary, --image, --print-sbatch, "
+          "--resume, --wait and --status go with --slurm or --k8s-manifest");
+    }
+    return o;
+  }
+  if (c.shards == 0) return fail("--slurm and --k8s-manifest need --shards N");
+  if (o.shard.count > 1 || o.out || o.csv) {
+    return fail("--shard, --out and --csv are for one machine; the cluster shards by --shards");
+  }
+  if (c.mode == ClusterOptions::Mode::kKubernetes && c.image.empty()) {
+    return fail("--k8s-manifest needs --image IMAGE");
+  }
+  if (c.mode == ClusterOptions::Mode::kKubernetes &&
+      (c.print || c.resume || c.wait || c.status || !c.sbatch_args.empty() || !c.db.empty())) {
+    return fail(
+        "--k8s-manifest prints a manifest; --print-sbatch, --resume, --wait, --status, "
+        "--sbatch-arg and --db are Slurm's");
+  }
+  if (!o.threads_given) o.threads = 1;
   return o;
 }
 
@@ -287,6 +375,9 @@ int RunStudyCommand(int argc, char** argv) {
                  issue.message.c_str());
   }
   if (!decoded.issues.empty()) return kExitUsage;
+  if (options->cluster.mode != ClusterOptions::Mode::kLocal) {
+    return RunClusterStudy(options->cluster, decoded.study, options->threads);
+  }
   if (options->csv && !std::ofstream(*options->csv)) {
     std::fprintf(stderr, "nonholo study: cannot write '%s'\n", options->csv->c_str());
     return kExitUsage;
@@ -314,7 +405,8 @@ int RunStudyCommand(int argc, char** argv) {
     {
       InterruptScope interrupt;
       ProgressBar bar(record.name, true);
-      while (studies.Wait(*id, std::chrono::milliseconds(100)) == WaitOutcome::kTimedOut && !g_interrupted.load()) {
+      while (studies.Wait(*id, std::chrono::milliseconds(100)) == WaitOutcome::kTimedOut &&
+             !g_interrupted.load()) {
         record = *store.GetStudy(*id);
         bar.Update(n > 0 ? static_cast<double>(record.samples_done) / static_cast<double>(n) : 1,
                    std::to_string(record.samples_done) + "/" + std::to_string(n) + " samples");

@@ -1,7 +1,7 @@
 // The cluster scripts of a sharded study: shell quoting, the Slurm array and merge scripts (their
 // syntax checked by bash, the merge script run against a stand-in binary) and the Kubernetes
 // manifest (parsed as YAML, its shell commands checked by sh).
-#include "server/cli/cluster_scripts.h"
+#include "server/jobs/cluster_scripts.h"
 
 #include <gtest/gtest.h>
 

@@ -2,9 +2,10 @@
 /// @file cluster_scripts.h
 /// The scripts that run one study as N shards on a cluster: a Slurm job array whose task K runs
 /// `nonholo study FILE --shard K/N --out DIR/shard-K.db`, a merge job that imports the shard
-/// databases once every task has succeeded, and the same as a Kubernetes Indexed Job. Text only:
-/// submitting is the caller's business.
+/// databases once every task has succeeded, and the same as a Kubernetes Indexed Job; and what
+/// the shard databases say about the progress. Submitting is the caller's business (slurm.h).
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -19,7 +20,9 @@ struct ShardedStudy {
   std::string name;        ///< a short job name (the study's name)
   int shards = 1;          ///< N >= 1
   int threads = 1;         ///< simulation threads per shard task
-  std::string import_db;   ///< the database the merge job imports into (absolute path)
+  /// N of the study: passed as --max-study-samples when it exceeds the default bound (100000)
+  std::int64_t samples = 0;
+  std::string import_db;  ///< the database the merge job imports into (absolute path)
   std::vector<std::string> sbatch_args;  ///< extra `#SBATCH` options, e.g. "--partition=long"
 };
 
@@ -45,5 +48,30 @@ std::string SlurmMergeScript(const ShardedStudy& study);
 /// is a second Job (after this one completes) running `nonholo import`, printed after a `---`.
 std::string KubernetesManifest(const ShardedStudy& study, std::string_view image,
                                std::string_view claim);
+
+/// What the database of one shard holds.
+struct ShardProgress {
+  int index = 0;
+  std::int64_t samples = 0;       ///< samples of the shard: k < N with k mod shards = index
+  std::int64_t samples_done = 0;  ///< of those, stored in its database
+  bool complete = false;          ///< all stored, and the shard's run of them succeeded
+  std::string problem;            ///< the database holds something else ("" when it does not)
+};
+
+/// Reads the database of shard k (none yet: nothing done). `document` is the study's canonical
+/// resolved document, as the store keeps it; `study.samples` its N.
+ShardProgress ReadShard(const ShardedStudy& study, int k, const std::string& document);
+
+/// Where a shard is: its array task waits or runs, or it ended with every sample stored
+/// (completed) or not (failed: the task failed, was cancelled or was lost).
+enum class ShardState { kPending, kRunning, kCompleted, kFailed };
+
+/// "pending", "running", "completed", "failed".
+std::string ToString(ShardState state);
+
+/// The state of a shard from its task's Slurm state while Slurm lists the task (PENDING,
+/// RUNNING, ...; empty once it is no longer listed) and from its database, which alone decides
+/// whether an ended shard completed (a lost or half-killed task leaves samples missing).
+ShardState StateOfShard(const std::string& task_state, const ShardProgress& progress);
 
 }  // namespace nonholo

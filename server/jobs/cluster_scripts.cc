@@ -1,7 +1,10 @@
-#include "server/cli/cluster_scripts.h"
+#include "server/jobs/cluster_scripts.h"
 
 #include <cctype>
+#include <filesystem>
 #include <sstream>
+
+#include "server/store/store.h"
 
 namespace nonholo {
 namespace {
@@ -48,6 +51,7 @@ std::string ShardCommand(const ShardedStudy& s, const std::string& index) {
   cmd << ShellQuote(s.binary) << " study " << ShellQuote(s.study_file) << " --shard \"" << index
       << "/" << s.shards << "\" --out " << ShellQuote(s.dir) << "/shard-\"" << index
       << "\".db --threads " << s.threads;
+  if (s.samples > 100000) cmd << " --max-study-samples " << s.samples;
   return cmd.str();
 }
 
@@ -168,6 +172,57 @@ std::string KubernetesManifest(const ShardedStudy& s, std::string_view image,
       << "      restartPolicy: Never\n"
       << container(ImportCommands(s));
   return out.str();
+}
+
+ShardProgress ReadShard(const ShardedStudy& study, int k, const std::string& document) {
+  ShardProgress p;
+  p.index = k;
+  p.samples = study.samples > k ? (study.samples - k + study.shards - 1) / study.shards : 0;
+  const std::string path = ShardDatabase(study, k);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return p;
+  Store store(path);
+  StudyQuery query;
+  query.limit = 2;
+  const std::vector<StudyRecord> found = store.ListStudies(query);
+  if (found.empty()) return p;
+  const StudyRecord& r = found.front();
+  if (found.size() > 1 || r.document != document || r.shard_index != k ||
+      r.shard_count != study.shards) {
+    p.problem = path + " holds another study or shard";
+    return p;
+  }
+  p.samples_done = r.samples_done;
+  p.complete = r.state == StudyState::kSucceeded && r.samples_done == p.samples;
+  return p;
+}
+
+std::string ToString(ShardState state) {
+  switch (state) {
+    case ShardState::kPending:
+      return "pending";
+    case ShardState::kRunning:
+      return "running";
+    case ShardState::kCompleted:
+      return "completed";
+    case ShardState::kFailed:
+      return "failed";
+  }
+  return "failed";
+}
+
+ShardState StateOfShard(const std::string& task_state, const ShardProgress& progress) {
+  if (task_state == "RUNNING" || task_state == "COMPLETING" || task_state == "CONFIGURING" ||
+      task_state == "STAGE_OUT") {
+    return ShardState::kRunning;
+  }
+  if (task_state == "PENDING" || task_state == "REQUEUED" || task_state == "REQUEUE_HOLD" ||
+      task_state == "REQUEUE_FED" || task_state == "RESIZING" || task_state == "SUSPENDED" ||
+      task_state == "STOPPED" || task_state == "SIGNALING" || task_state == "RESV_DEL_HOLD") {
+    return ShardState::kPending;
+  }
+  // Ended (COMPLETED, FAILED, CANCELLED, TIMEOUT, ... or no longer listed): the database decides.
+  return progress.complete ? ShardState::kCompleted : ShardState::kFailed;
 }
 
 }  // namespace nonholo
