@@ -16,6 +16,7 @@
 #include "server/cli/commands.h"
 #include "server/http/http_server.h"
 #include "server/jobs/run_service.h"
+#include "server/jobs/slurm_executor.h"
 #include "server/jobs/study_service.h"
 #include "server/store/store.h"
 
@@ -49,13 +50,20 @@ constexpr const char* kServeUsage =
     "  --max-body BYTES      largest request body (default 1048576)\n"
     "  --max-attempts N      starts of a run before a restart marks it interrupted (default 2)\n"
     "  --http-threads N      HTTP threads, one per open connection (default 32)\n"
-    "  --wait-timeout S      longest POST /api/runs?wait=true (default 300 s)\n";
+    "  --wait-timeout S      longest POST /api/runs?wait=true (default 300 s)\n"
+    "  --executor E          where studies run: local (the workers, default) or slurm (an\n"
+    "                        array job per study; runs stay local)\n"
+    "  --slurm-dir DIR       with slurm: the directory shared with the nodes (required)\n"
+    "  --slurm-shards N      with slurm: array tasks per study (default 8)\n"
+    "  --sbatch-arg ARG      with slurm: an sbatch option for the array jobs (repeatable)\n";
 
 struct ServeConfig {
   std::string db = "data/nonholo.db";
   ServiceOptions service;
   StudyServiceOptions studies;
   HttpOptions http;
+  std::string executor = "local";
+  SlurmExecutorOptions slurm;
 };
 
 /// Parses a number flag value; throws std::invalid_argument naming the flag.
@@ -145,9 +153,23 @@ bool ParseFlags(int argc, char** argv, ServeConfig& config) {
     } else if (flag == "--wait-timeout") {
       config.http.wait_timeout = std::chrono::milliseconds(
           static_cast<long long>(Number(flag, value(), 0.001, 86400) * 1000));
+    } else if (flag == "--executor") {
+      config.executor = value();
+      if (config.executor != "local" && config.executor != "slurm") {
+        throw std::invalid_argument("--executor is local or slurm, not '" + config.executor + "'");
+      }
+    } else if (flag == "--slurm-dir") {
+      config.slurm.dir = value();
+    } else if (flag == "--slurm-shards") {
+      config.slurm.shards = Integer(flag, value(), 1, 100000);
+    } else if (flag == "--sbatch-arg") {
+      config.slurm.sbatch_args.push_back(value());
     } else {
       throw std::invalid_argument("unknown option '" + flag + "'");
     }
+  }
+  if (config.executor == "slurm" && config.slurm.dir.empty()) {
+    throw std::invalid_argument("--executor slurm needs --slurm-dir DIR (shared with the nodes)");
   }
   return true;
 }
@@ -181,6 +203,11 @@ int RunServeCommand(int argc, char** argv) {
     if (!parent.empty()) std::filesystem::create_directories(parent);
     Store store(config.db);
     RunService service(store, config.service);
+    std::optional<SlurmExecutor> slurm;
+    if (config.executor == "slurm") {
+      slurm.emplace(store, config.slurm);
+      config.studies.executor = &*slurm;
+    }
     StudyService studies(store, service, config.studies);
     HttpServer http(service, studies, store, config.http);
     const int port = http.Bind();
@@ -197,9 +224,9 @@ int RunServeCommand(int argc, char** argv) {
                    "interrupted\n",
                    resumed.requeued.size(), resumed.interrupted.size());
     }
-    std::printf("nonholo: serving %s (database %s, %d workers, %zu runs queued); Ctrl-C stops\n",
+    std::printf("nonholo: serving %s (database %s, %d workers, %zu runs queued%s); Ctrl-C stops\n",
                 Url(config.http.host, port).c_str(), config.db.c_str(), service.workers(),
-                start.queued);
+                start.queued, slurm ? (", studies on Slurm in " + config.slurm.dir).c_str() : "");
     std::fflush(stdout);
 
     std::atomic<bool> listen_returned{false};

@@ -26,46 +26,6 @@ constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitUsage = 2;
 
-/// One submission, as recorded in DIR/jobs (one line each: "ARRAY|SHARDS|MERGE", ARRAY empty
-/// when no shard was submitted): its array job ran `shards`.
-struct Submission {
-  std::string array;
-  std::vector<int> shards;
-  std::string merge;
-};
-
-std::string JoinIndices(const std::vector<int>& indices) {
-  std::string s;
-  for (int k : indices) {
-    if (!s.empty()) s += ',';
-    s += std::to_string(k);
-  }
-  return s;
-}
-
-std::vector<Submission> ReadSubmissions(const std::string& dir) {
-  std::vector<Submission> out;
-  std::ifstream in(dir + "/jobs");
-  std::string line;
-  while (std::getline(in, line)) {
-    const std::size_t a = line.find('|');
-    const std::size_t b = line.find('|', a == std::string::npos ? a : a + 1);
-    if (b == std::string::npos) continue;
-    out.push_back(
-        {line.substr(0, a), ParseArrayIndices(line.substr(a + 1, b - a - 1)), line.substr(b + 1)});
-  }
-  return out;
-}
-
-std::vector<std::string> JobIds(const std::vector<Submission>& submissions) {
-  std::vector<std::string> ids;
-  for (const Submission& s : submissions) {
-    if (!s.array.empty()) ids.push_back(s.array);
-    ids.push_back(s.merge);
-  }
-  return ids;
-}
-
 ShardedStudy Describe(const ClusterOptions& o, const Study& study, int threads) {
   ShardedStudy s;
   s.dir = fs::absolute(o.dir.empty() ? "nonholo-" + study.name : o.dir).lexically_normal();
@@ -135,16 +95,9 @@ Snapshot Look(const Slurm& slurm, const ShardedStudy& s, const std::string& docu
   Snapshot snap;
   snap.tasks = slurm.Tasks(JobIds(submissions));  // before the databases: see StateOfShard
   for (int k = 0; k < s.shards; ++k) {
-    std::string task_state;
-    for (const Submission& sub : submissions) {
-      if (std::find(sub.shards.begin(), sub.shards.end(), k) == sub.shards.end()) continue;
-      task_state.clear();  // the latest submission of shard k decides
-      for (const SlurmTask& t : snap.tasks) {
-        if (t.job_id == sub.array && t.index == k) task_state = t.state;
-      }
-    }
     snap.progress.push_back(ReadShard(s, k, document));
-    snap.states.push_back(StateOfShard(task_state, snap.progress.back()));
+    snap.states.push_back(
+        StateOfShard(TaskState(submissions, snap.tasks, k), snap.progress.back()));
     snap.samples_done += snap.progress.back().samples_done;
   }
   return snap;
@@ -272,8 +225,7 @@ int RunSlurm(const ClusterOptions& o, const ShardedStudy& s, const nlohmann::jso
     } else {
       sub.merge = slurm.Submit({}, merge_script);
     }
-    std::ofstream(s.dir + "/jobs", std::ios::app)
-        << sub.array << '|' << JoinIndices(sub.shards) << '|' << sub.merge << '\n';
+    RecordSubmission(s.dir, sub);
     submissions.push_back(sub);
     if (shards.empty()) {
       std::printf("every shard is complete; submitted the merge as job %s\n", sub.merge.c_str());

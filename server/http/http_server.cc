@@ -44,6 +44,7 @@ const std::vector<HttpServer::Impl::Route>& HttpServer::Impl::Table() {
       {"GET", "/api/studies/{id}/scatter", false, &Impl::GetStudyScatter},
       {"POST", "/api/studies/{id}/samples/{k}/runs", false, &Impl::RerunStudySample},
       {"POST", "/api/studies/{id}/cancel", false, &Impl::CancelStudy},
+      {"POST", "/api/studies/{id}/resume", false, &Impl::ResumeStudy},
       {"GET", "/api/study-presets", false, &Impl::ListStudyPresets},
       {"GET", "/api/study-presets/{name}", false, &Impl::GetStudyPreset},
       {"GET", "/api/scenario-fields", false, &Impl::GetScenarioFields},

@@ -10,7 +10,7 @@ struct Entry {
   ProblemInfo info;
 };
 
-constexpr std::array<Entry, 21> kProblems = {{
+constexpr std::array<Entry, 22> kProblems = {{
     {ProblemKind::kBadRequest, {400, "bad-request", "Bad request"}},
     {ProblemKind::kMalformedJson, {400, "malformed-json", "Malformed JSON body"}},
     {ProblemKind::kInvalidParameter, {400, "invalid-parameter", "Invalid query parameter"}},
@@ -20,6 +20,7 @@ constexpr std::array<Entry, 21> kProblems = {{
     {ProblemKind::kMethodNotAllowed, {405, "method-not-allowed", "Method not allowed"}},
     {ProblemKind::kConflict, {409, "run-finished", "Run already finished"}},
     {ProblemKind::kStudyFinished, {409, "study-finished", "Study already ended"}},
+    {ProblemKind::kStudyNotResumable, {409, "study-not-resumable", "Study has nothing to resume"}},
     {ProblemKind::kNotFinished, {409, "run-not-finished", "Run has not ended"}},
     {ProblemKind::kLengthRequired, {411, "length-required", "Content-Length required"}},
     {ProblemKind::kPayloadTooLarge, {413, "payload-too-large", "Request body too large"}},

@@ -24,6 +24,7 @@ enum class ProblemKind {
   kMethodNotAllowed,      ///< 405 the route exists, the method does not
   kConflict,              ///< 409 the run has already finished
   kStudyFinished,         ///< 409 the study has already ended
+  kStudyNotResumable,     ///< 409 the study is queued, running or succeeded: nothing to resume
   kNotFinished,           ///< 409 the run has not ended yet (its series is not stored)
   kLengthRequired,        ///< 411 a body without Content-Length
   kPayloadTooLarge,       ///< 413 body over the limit, or a chunked body

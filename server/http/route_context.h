@@ -145,6 +145,7 @@ struct HttpServer::Impl {
   void GetStudyScatter(Exchange& ex);     // study_routes.cc
   void RerunStudySample(Exchange& ex);    // study_routes.cc
   void CancelStudy(Exchange& ex);         // study_routes.cc
+  void ResumeStudy(Exchange& ex);         // study_routes.cc
   void ListStudyPresets(Exchange& ex);    // study_routes.cc
   void GetStudyPreset(Exchange& ex);      // study_routes.cc
   void GetScenarioFields(Exchange& ex);   // study_routes.cc

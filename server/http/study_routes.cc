@@ -1,6 +1,6 @@
 // POST /api/studies, GET /api/studies, GET and DELETE /api/studies/{id},
 // GET /api/studies/{id}/samples, GET /api/studies/{id}/scatter,
-// POST /api/studies/{id}/samples/{k}/runs, POST /api/studies/{id}/cancel,
+// POST /api/studies/{id}/samples/{k}/runs, POST /api/studies/{id}/cancel and /resume,
 // GET /api/study-presets[/{name}], GET and POST /api/scenario-fields.
 #include <algorithm>
 #include <bit>
@@ -189,6 +189,9 @@ void HttpServer::Impl::GetStudy(Exchange& ex) {
   json body = EncodeStudySummary(record, study);
   body["document"] = json::parse(record.document);
   body["statistics"] = EncodeStudyStatistics(*studies.Report(record), study, grid_metrics);
+  if (const std::vector<ShardStatus> shards = studies.Shards(record); !shards.empty()) {
+    body["shards"] = EncodeShards(shards);
+  }
   if (IsTerminal(record.state)) return WriteValidated(ex, Dump(body), kJson);
   WriteJson(ex, 200, body);
 }
@@ -392,6 +395,17 @@ void HttpServer::Impl::CancelStudy(Exchange& ex) {
   }
   WriteJson(ex, outcome == CancelOutcome::kCancelled ? 200 : 202,
             EncodeStudySummary(record, StudyService::StoredStudy(record)));
+}
+
+void HttpServer::Impl::ResumeStudy(Exchange& ex) {
+  const StudyRecord before = RequireStudy(ex.Id());
+  if (!studies.Resume(before.id)) {
+    throw Problem(ProblemKind::kStudyNotResumable,
+                  "study " + ex.captures[0] + " is " + ToString(RequireStudy(before.id).state) +
+                      "; only an incomplete, failed, cancelled or interrupted study resumes");
+  }
+  const StudyRecord record = RequireStudy(before.id);
+  WriteJson(ex, 202, EncodeStudySummary(record, StudyService::StoredStudy(record)));
 }
 
 void HttpServer::Impl::ListStudyPresets(Exchange& ex) {

@@ -193,6 +193,7 @@ ShardProgress ReadShard(const ShardedStudy& study, int k, const std::string& doc
     return p;
   }
   p.samples_done = r.samples_done;
+  p.study_id = r.id;
   p.complete = r.state == StudyState::kSucceeded && r.samples_done == p.samples;
   return p;
 }

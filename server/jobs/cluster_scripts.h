@@ -54,6 +54,7 @@ struct ShardProgress {
   int index = 0;
   std::int64_t samples = 0;       ///< samples of the shard: k < N with k mod shards = index
   std::int64_t samples_done = 0;  ///< of those, stored in its database
+  std::int64_t study_id = 0;      ///< the shard's study in its database (0: none yet)
   bool complete = false;          ///< all stored, and the shard's run of them succeeded
   std::string problem;            ///< the database holds something else ("" when it does not)
 };

@@ -11,6 +11,7 @@
 #include <array>
 #include <cerrno>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 
 extern char** environ;
@@ -150,6 +151,57 @@ void Slurm::Cancel(const std::vector<std::string>& ids) const {
   argv.insert(argv.end(), ids.begin(), ids.end());
   const CommandOutput out = RunCommand(argv);
   if (out.status != 0) throw SlurmError(Failure(argv, out));
+}
+
+std::vector<Submission> ReadSubmissions(const std::string& dir) {
+  std::vector<Submission> out;
+  std::ifstream in(dir + "/jobs");
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::size_t a = line.find('|');
+    const std::size_t b = line.find('|', a == std::string::npos ? a : a + 1);
+    if (b == std::string::npos) continue;
+    out.push_back(
+        {line.substr(0, a), ParseArrayIndices(line.substr(a + 1, b - a - 1)), line.substr(b + 1)});
+  }
+  return out;
+}
+
+void RecordSubmission(const std::string& dir, const Submission& s) {
+  std::ofstream out(dir + "/jobs", std::ios::app);
+  out << s.array << '|' << JoinIndices(s.shards) << '|' << s.merge << '\n';
+  if (!out) throw SlurmError("cannot write " + dir + "/jobs");
+}
+
+std::vector<std::string> JobIds(const std::vector<Submission>& submissions) {
+  std::vector<std::string> ids;
+  for (const Submission& s : submissions) {
+    if (!s.array.empty()) ids.push_back(s.array);
+    if (!s.merge.empty()) ids.push_back(s.merge);
+  }
+  return ids;
+}
+
+std::string JoinIndices(const std::vector<int>& indices) {
+  std::string s;
+  for (int k : indices) {
+    if (!s.empty()) s += ',';
+    s += std::to_string(k);
+  }
+  return s;
+}
+
+std::string TaskState(const std::vector<Submission>& submissions,
+                      const std::vector<SlurmTask>& tasks, int k) {
+  const Submission* latest = nullptr;
+  for (const Submission& sub : submissions) {
+    if (std::find(sub.shards.begin(), sub.shards.end(), k) != sub.shards.end()) latest = &sub;
+  }
+  if (latest == nullptr) return "";
+  for (const SlurmTask& t : tasks) {
+    if (t.job_id == latest->array && t.index == k) return t.state;
+  }
+  return "";
 }
 
 std::vector<int> ParseArrayIndices(const std::string& field) {

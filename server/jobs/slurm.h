@@ -47,6 +47,27 @@ class Slurm {
   void Cancel(const std::vector<std::string>& ids) const;
 };
 
+/// One submission of (some shards of) a sharded study: its array job ran the tasks `shards`;
+/// `merge` is the job that imports them afterwards (empty when the server imports them).
+struct Submission {
+  std::string array;  ///< empty when no shard was submitted
+  std::vector<int> shards;
+  std::string merge;
+};
+
+/// The submissions recorded in DIR/jobs (one line each, "ARRAY|SHARDS|MERGE"), oldest first.
+std::vector<Submission> ReadSubmissions(const std::string& dir);
+/// Appends `submission` to DIR/jobs.
+void RecordSubmission(const std::string& dir, const Submission& submission);
+/// The job ids of the submissions (arrays and merges).
+std::vector<std::string> JobIds(const std::vector<Submission>& submissions);
+/// "0,1,3".
+std::string JoinIndices(const std::vector<int>& indices);
+/// The Slurm state of array task k of the latest submission that ran shard k, as `tasks` (from
+/// Slurm::Tasks) list it; empty when it is not listed (ended, or never submitted).
+std::string TaskState(const std::vector<Submission>& submissions,
+                      const std::vector<SlurmTask>& tasks, int k);
+
 /// The array task indices of squeue's %K field: "3", "0-3", "[1,3-5%2]"; none for "N/A".
 std::vector<int> ParseArrayIndices(const std::string& field);
 

@@ -142,10 +142,12 @@ StudyService::~StudyService() {
 StudyRecoveryReport StudyService::Start() {
   StudyRecoveryReport report = store_.RecoverStudies(options_.max_attempts, NowMs());
   for (std::int64_t id : store_.QueuedStudyIds()) Post(id);
+  if (options_.executor) options_.executor->Start();
   return report;
 }
 
 void StudyService::Shutdown() {
+  if (options_.executor) options_.executor->Shutdown();
   std::vector<std::shared_ptr<Active>> idle;
   {
     std::lock_guard lock(mutex_);
@@ -215,9 +217,30 @@ StudySubmitOutcome StudyService::Submit(const Study& study, StudyShard shard) {
   row.controllers = static_cast<std::int64_t>(study.base.controllers.size());
   row.shard_index = shard.index;
   row.shard_count = shard.count;
+  if (options_.executor) row.executor = options_.executor->name();
   out.study_id = store_.CreateStudy(row, NowMs());
-  Post(out.study_id);
+  if (options_.executor) {
+    options_.executor->Submit(out.study_id);
+  } else {
+    Post(out.study_id);
+  }
   return out;
+}
+
+StudyExecutor* StudyService::ExecutorOf(std::int64_t id) {
+  if (!options_.executor) return nullptr;
+  const std::optional<StudyRecord> study = store_.GetStudy(id);
+  return study && study->executor == options_.executor->name() ? options_.executor : nullptr;
+}
+
+bool StudyService::Resume(std::int64_t id) {
+  if (StudyExecutor* executor = ExecutorOf(id)) return executor->Resume(id);
+  return store_.ReopenStudy(id) && Post(id);
+}
+
+std::vector<ShardStatus> StudyService::Shards(const StudyRecord& study) {
+  if (!options_.executor || study.executor != options_.executor->name()) return {};
+  return options_.executor->Shards(study);
 }
 
 bool StudyService::Queue(std::int64_t id) {
@@ -510,6 +533,9 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
 }
 
 CancelOutcome StudyService::Cancel(std::int64_t id, std::chrono::milliseconds wait) {
+  if (StudyExecutor* executor = ExecutorOf(id)) {
+    return executor->Cancel(id) ? CancelOutcome::kCancelled : CancelOutcome::kFinished;
+  }
   std::shared_ptr<Active> a;
   bool idle = false;
   {
@@ -544,6 +570,7 @@ CancelOutcome StudyService::Cancel(std::int64_t id, std::chrono::milliseconds wa
 }
 
 bool StudyService::Delete(std::int64_t id) {
+  if (StudyExecutor* executor = ExecutorOf(id)) executor->Cancel(id);  // if it still runs
   std::shared_ptr<Active> a;
   bool idle = false;
   {
@@ -572,6 +599,21 @@ bool StudyService::Delete(std::int64_t id) {
 }
 
 WaitOutcome StudyService::Wait(std::int64_t id, std::chrono::milliseconds timeout) {
+  if (ExecutorOf(id)) {
+    // Run elsewhere: the store says when it ended.
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    std::unique_lock lock(mutex_);
+    for (;;) {
+      lock.unlock();
+      const std::optional<StudyRecord> study = store_.GetStudy(id);
+      lock.lock();
+      if (!study || IsTerminal(study->state)) return WaitOutcome::kEnded;
+      if (stopping_) return WaitOutcome::kStopping;
+      if (std::chrono::steady_clock::now() >= deadline) return WaitOutcome::kTimedOut;
+      done_cv_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() +
+                                                       std::chrono::milliseconds(200)));
+    }
+  }
   std::unique_lock lock(mutex_);
   done_cv_.wait_for(lock, timeout, [&] { return stopping_ || !pending_.contains(id); });
   if (!pending_.contains(id)) return WaitOutcome::kEnded;

@@ -29,6 +29,7 @@
 #include "engine/study.h"
 #include "engine/study_statistics.h"
 #include "server/jobs/run_service.h"
+#include "server/jobs/study_executor.h"
 #include "server/jobs/study_report.h"
 #include "server/store/store.h"
 
@@ -47,6 +48,9 @@ struct StudyServiceOptions {
   /// One line on stderr when a study ends or stops here: how many samples this process ran
   /// and how many are stored.
   bool log = true;
+  /// Where new studies run: null for this service's workers, else this executor (which must
+  /// outlive the service); studies stored with another executor are followed by it.
+  StudyExecutor* executor = nullptr;
 };
 
 /// The samples one study runs: k with k mod count = index (a shard of a study split N ways).
@@ -91,7 +95,8 @@ class StudyService {
   /// varies a /simulation field, on every sample (pointers into the study document).
   std::vector<StudyIssue> CheckLimits(const Study& study) const;
 
-  /// Stores a valid study (see ValidateStudy) and queues it. `shard` selects its samples.
+  /// Stores a valid study (see ValidateStudy) and queues it here, or hands it to the executor
+  /// when there is one. `shard` selects its samples.
   StudySubmitOutcome Submit(const Study& study, StudyShard shard = {});
   /// Queues a stored queued study (one that Start() did not queue). False if it is not queued.
   bool Queue(std::int64_t id);
@@ -99,6 +104,12 @@ class StudyService {
   /// Cancels a queued study at once, or a running one, waiting up to `wait` for its batches to
   /// stop (their finished samples are kept).
   CancelOutcome Cancel(std::int64_t id, std::chrono::milliseconds wait);
+  /// Runs again what is missing of an incomplete, failed, cancelled or interrupted study (here,
+  /// or on its executor: only the shards whose samples are missing). False if it is in none of
+  /// those states (or does not exist).
+  bool Resume(std::int64_t id);
+  /// The shards of a study run by an executor (empty for a study run here).
+  std::vector<ShardStatus> Shards(const StudyRecord& study);
   /// Deletes a study and its rows, stopping it first. False if there is no such study.
   bool Delete(std::int64_t id);
   /// Waits until the study is neither queued nor running here, the timeout passes or the
@@ -129,6 +140,8 @@ class StudyService {
   /// failed, or queued again when the service stops.
   void Conclude(const std::shared_ptr<Active>& a);
   bool Post(std::int64_t id);
+  /// The executor of a stored study run elsewhere; null for one run here.
+  StudyExecutor* ExecutorOf(std::int64_t id);
 
   Store& store_;
   RunService& runs_;

@@ -355,6 +355,18 @@ void AppendCsvText(std::string& out, const std::string& text) {
 
 }  // namespace
 
+json EncodeShards(const std::vector<ShardStatus>& shards) {
+  json out = json::array();
+  for (const ShardStatus& s : shards) {
+    out.push_back({{"index", s.index},
+                   {"state", ToString(s.state)},
+                   {"samples", s.samples},
+                   {"samples_done", s.samples_done},
+                   {"job", s.job.empty() ? json(nullptr) : json(s.job)}});
+  }
+  return out;
+}
+
 json EncodeStudySummary(const StudyRecord& record, const Study& study) {
   json controllers = json::array();
   for (std::size_t c = 0; c < study.base.controllers.size(); ++c) {

@@ -24,6 +24,7 @@
 #include "engine/scenario_fields.h"
 #include "engine/study.h"
 #include "engine/study_statistics.h"
+#include "server/jobs/study_executor.h"
 #include "server/jobs/study_report.h"
 #include "server/store/store.h"
 
@@ -71,6 +72,10 @@ nlohmann::json EncodeStudy(const Study& study);
 /// "created_at", "started_at", "finished_at", "error" (null or {"reason", "message"}),
 /// "executor", "shard": {"index", "count"}}.
 nlohmann::json EncodeStudySummary(const StudyRecord& record, const Study& study);
+
+/// The shards of a study run on a cluster: [{"index", "state", "samples", "samples_done",
+/// "job"}].
+nlohmann::json EncodeShards(const std::vector<ShardStatus>& shards);
 
 /// The statistics object of GET /api/studies/{id} (README, "Studies"); `grid_metrics` (indices
 /// into SampleMetrics()) are the metrics whose grid cells are included.

@@ -335,7 +335,8 @@ class Store {
   /// Ids of the studies with exactly this document and shard, oldest first.
   std::vector<std::int64_t> FindStudies(const std::string& document, std::int64_t shard_index,
                                         std::int64_t shard_count);
-  /// Ids of the queued studies, oldest first.
+  /// Ids of the queued studies that run on this server's workers (executor "local"), oldest
+  /// first.
   std::vector<std::int64_t> QueuedStudyIds();
   /// queued -> running: started_ms (the first time), attempts (1 after progress since the last
   /// start, else + 1). False if the study is not queued.
@@ -353,10 +354,14 @@ class Store {
   /// running -> queued (the service stops; it resumes at the next start), attempts back to 0:
   /// an orderly stop is not a failed attempt. False if the study is not running.
   bool RequeueStudy(std::int64_t id);
+  /// incomplete, failed, cancelled or interrupted -> queued, its end and error cleared (a
+  /// resumed study; its stored rows stay). False if the study is in none of those states.
+  bool ReopenStudy(std::int64_t id);
   /// Deletes the study and its rows. False if there is no such study.
   bool DeleteStudy(std::int64_t id);
-  /// Start-up recovery: studies found `running` go back to queued, unless they were started
-  /// `max_attempts` times in a row without a stored sample: those are marked interrupted.
+  /// Start-up recovery: studies of the local executor found `running` go back to queued, unless
+  /// they were started `max_attempts` times in a row without a stored sample: those are marked
+  /// interrupted.
   StudyRecoveryReport RecoverStudies(int max_attempts, std::int64_t now_ms);
   /// Calls `fn(row)` for the rows of the query, in its order, until `fn` returns false. Rows
   /// come with their parameter values (SampleRow::values) but not their numbers.

@@ -269,7 +269,8 @@ std::vector<std::int64_t> Store::FindStudies(const std::string& document, std::i
 
 std::vector<std::int64_t> Store::QueuedStudyIds() {
   Lease c = Reader();
-  Statement s = c->Prepare("SELECT id FROM studies WHERE state = 'queued' ORDER BY id");
+  Statement s = c->Prepare(
+      "SELECT id FROM studies WHERE state = 'queued' AND executor = 'local' ORDER BY id");
   std::vector<std::int64_t> ids;
   while (s.Step()) ids.push_back(s.Int(0));
   return ids;
@@ -369,6 +370,21 @@ bool Store::FinishStudy(std::int64_t id, StudyState state, const std::string& er
   return updated;
 }
 
+bool Store::ReopenStudy(std::int64_t id) {
+  std::lock_guard lock(write_mutex_);
+  Connection& w = *writer_;
+  WriteTransaction tx(w);
+  Statement s = w.Prepare(
+      "UPDATE studies SET state = 'queued', attempts = 0, finished_ms = NULL, error_reason = "
+      "NULL, error_message = NULL WHERE id = ? AND state IN ('incomplete', 'failed', "
+      "'cancelled', 'interrupted') RETURNING id");
+  s.Bind(1, id);
+  const bool updated = s.Step();
+  s.Run();
+  tx.Commit();
+  return updated;
+}
+
 bool Store::RequeueStudy(std::int64_t id) {
   std::lock_guard lock(write_mutex_);
   Connection& w = *writer_;
@@ -403,7 +419,7 @@ StudyRecoveryReport Store::RecoverStudies(int max_attempts, std::int64_t now_ms)
   {
     Statement s = w.Prepare(
         "SELECT id, attempts >= ? AND samples_done = attempt_start FROM studies "
-        "WHERE state = 'running' ORDER BY id");
+        "WHERE state = 'running' AND executor = 'local' ORDER BY id");
     s.Bind(1, max_attempts);
     while (s.Step()) (s.Int(1) ? report.interrupted : report.requeued).push_back(s.Int(0));
   }

@@ -17,6 +17,8 @@ export const studyApi = {
   /** 202: the study's Summary (its id names /studies/{id}). */
   submit: (doc, opts) => request('POST', '/api/studies', { ...opts, body: doc }),
   cancel: (id, opts) => request('POST', `/api/studies/${id}/cancel`, opts),
+  /** Runs what is missing of an ended, incomplete study again (on Slurm: the missing shards). */
+  resume: (id, opts) => request('POST', `/api/studies/${id}/resume`, opts),
   remove: (id, opts) => request('DELETE', `/api/studies/${id}`, opts),
   /** {parameters, metrics, samples: [...], next_cursor}; query: controller, status, sort, limit. */
   samples: (id, query, opts) => request('GET', `/api/studies/${id}/samples${search(query)}`, opts),

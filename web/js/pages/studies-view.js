@@ -130,6 +130,9 @@ function gridAt(table, i, j, ny) {
   return Array.isArray(table[0]) ? table[i]?.[j] : table[i * ny + j];
 }
 
+/** Statuses from which POST /api/studies/{id}/resume runs the missing samples again. */
+const RESUMABLE = new Set(['incomplete', 'failed', 'cancelled', 'interrupted']);
+
 export async function studyPage(ctx) {
   const id = Number(ctx.params[0]);
   const root = h('div', { class: 'study-view', 'data-study': id });
@@ -199,6 +202,37 @@ export async function studyPage(ctx) {
     }
   }
 
+  async function resume() {
+    try {
+      await studyApi.resume(id, { signal: ctx.signal });
+      refresh();
+    } catch (err) {
+      if (err.name !== 'AbortError') replace(notice, errorBox(err));
+    }
+  }
+
+  /** A study on Slurm: one cell per shard (array task) with its state and samples. */
+  function shardsLine() {
+    if (!study.shards) return null;
+    return h(
+      'p',
+      { class: 'shards', 'data-shards': '' },
+      h('span', { class: 'muted' }, 'Slurm shards: '),
+      study.shards.map((s) =>
+        h(
+          'span',
+          {
+            class: `shard shard-${s.state}`,
+            'data-shard': s.index,
+            'data-state': s.state,
+            title: `task ${s.job ?? '-'}`,
+          },
+          `${s.index}: ${s.state} ${s.samples_done}/${s.samples} `,
+        ),
+      ),
+    );
+  }
+
   async function remove() {
     const ok = await confirmDialog(
       `Delete study #${id} ${study.name}?`,
@@ -236,11 +270,14 @@ export async function studyPage(ctx) {
                 `${study.counts.failed ?? 0} failed`,
             ),
         ),
+        shardsLine(),
       ),
       h(
         'div',
         { class: 'actions' },
         isActive(study) && h('button', { type: 'button', onclick: cancel }, 'Cancel'),
+        RESUMABLE.has(study.status) &&
+          h('button', { type: 'button', onclick: resume, 'data-resume': '' }, 'Resume'),
         h('a', { class: 'button', href: `/studies/new?from=${id}` }, 'New study from this one'),
         h(
           'a',

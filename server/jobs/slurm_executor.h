@@ -1,0 +1,70 @@
+#pragma once
+/// @file slurm_executor.h
+/// Studies as Slurm job arrays: a study becomes SLURM_DIR/study-ID/ (its document and array
+/// script) and an array job whose task K runs `nonholo study --shard K/N` into its own
+/// database there; a follower thread polls squeue and the shard databases, imports each shard
+/// into the server's store as soon as it completed (progress counts the samples of imported
+/// shards), and ends the study succeeded once every shard is imported, or incomplete naming the
+/// shards that failed (their task failed, was cancelled or was lost). Resume resubmits only
+/// those.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/jobs/slurm.h"
+#include "server/jobs/study_executor.h"
+
+namespace nonholo {
+
+/// Configuration of the Slurm executor (`nonholo serve --executor slurm`).
+struct SlurmExecutorOptions {
+  std::string dir;                       ///< --slurm-dir: shared by this machine and the nodes
+  int shards = 8;                        ///< --slurm-shards: array tasks of one study
+  std::vector<std::string> sbatch_args;  ///< --sbatch-arg, repeatable
+  std::string binary;                    ///< nonholo as the nodes see it (default: this one)
+  std::chrono::milliseconds poll{1000};  ///< how often squeue and the shards are looked at
+};
+
+class SlurmExecutor : public StudyExecutor {
+ public:
+  SlurmExecutor(Store& store, SlurmExecutorOptions options);
+  ~SlurmExecutor() override;
+  SlurmExecutor(const SlurmExecutor&) = delete;
+  SlurmExecutor& operator=(const SlurmExecutor&) = delete;
+
+  std::string name() const override { return "slurm"; }
+  void Start() override;
+  void Shutdown() override;
+  void Submit(std::int64_t id) override;
+  bool Cancel(std::int64_t id) override;
+  bool Resume(std::int64_t id) override;
+  std::vector<ShardStatus> Shards(const StudyRecord& study) override;
+
+ private:
+  ShardedStudy Describe(const StudyRecord& study) const;
+  /// Submits the array of `shards` of a queued study and starts it; fails it on error.
+  void SubmitShards(const StudyRecord& study, const std::vector<int>& shards);
+  /// Looks at one running study: imports completed shards, ends it when nothing runs.
+  void Follow(const StudyRecord& study);
+  void Loop();
+
+  Store& store_;
+  SlurmExecutorOptions options_;
+  Slurm slurm_;
+
+  std::mutex mutex_;  // guards the members below
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::map<std::int64_t, std::vector<ShardStatus>> shards_;  // the last look at each study
+  std::map<std::int64_t, std::set<int>> imported_;           // shards imported since start
+  std::thread follower_;
+};
+
+}  // namespace nonholo
