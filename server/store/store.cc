@@ -227,8 +227,11 @@ Store::Store(const std::string& path) : path_(path) {
     throw StoreError("database " + path_ + " has schema version " + std::to_string(version) +
                      ", newer than this nonholo (" + std::to_string(kMigrations.size()) + ")");
   }
+  // The version is read again inside each write transaction: another process opening the same
+  // new database at the same time (a shard's task and whoever follows it) may have migrated it.
   for (int v = version; v < static_cast<int>(kMigrations.size()); ++v) {
     WriteTransaction tx(w);
+    if (std::stoi(w.QueryText("PRAGMA user_version")) > v) continue;
     w.Exec(kMigrations[v]);
     w.Exec(("PRAGMA user_version = " + std::to_string(v + 1)).c_str());
     tx.Commit();

@@ -383,6 +383,9 @@ class Store {
   /// Runs `sql`, an UPDATE of a queued run with ?1 = now (ms) and ?2 = the run id that ends in
   /// RETURNING id, in its own write transaction. True if it changed the run.
   bool UpdateQueuedRun(const char* sql, std::int64_t run_id, std::int64_t now_ms);
+  /// Runs `sql`, an UPDATE of study ?1 that ends in RETURNING id, in its own write transaction.
+  /// True if it changed the study.
+  bool UpdateStudy(const char* sql, std::int64_t id);
 
   std::string path_;
   std::mutex write_mutex_;                            // one writer at a time

@@ -237,7 +237,8 @@ std::vector<StudyRecord> Store::ListStudies(const StudyQuery& query) {
   if (query.before_id) sql += " AND id < ?";
   if (!query.states.empty()) sql += " AND state IN " + Placeholders(query.states.size());
   if (!query.name_contains.empty()) sql += " AND nonholo_fold(name) LIKE ? ESCAPE '\\'";
-  sql += " ORDER BY id DESC LIMIT ?";  const std::string pattern =
+  sql += " ORDER BY id DESC LIMIT ?";
+  const std::string pattern =
       query.name_contains.empty() ? std::string() : ContainsPattern(query.name_contains);
   Lease c = Reader();
   ReadTransaction tx(*c);
@@ -370,14 +371,11 @@ bool Store::FinishStudy(std::int64_t id, StudyState state, const std::string& er
   return updated;
 }
 
-bool Store::ReopenStudy(std::int64_t id) {
+bool Store::UpdateStudy(const char* sql, std::int64_t id) {
   std::lock_guard lock(write_mutex_);
   Connection& w = *writer_;
   WriteTransaction tx(w);
-  Statement s = w.Prepare(
-      "UPDATE studies SET state = 'queued', attempts = 0, finished_ms = NULL, error_reason = "
-      "NULL, error_message = NULL WHERE id = ? AND state IN ('incomplete', 'failed', "
-      "'cancelled', 'interrupted') RETURNING id");
+  Statement s = w.Prepare(sql);
   s.Bind(1, id);
   const bool updated = s.Step();
   s.Run();
@@ -385,18 +383,19 @@ bool Store::ReopenStudy(std::int64_t id) {
   return updated;
 }
 
+bool Store::ReopenStudy(std::int64_t id) {
+  return UpdateStudy(
+      "UPDATE studies SET state = 'queued', attempts = 0, finished_ms = NULL, error_reason = "
+      "NULL, error_message = NULL WHERE id = ?1 AND state IN ('incomplete', 'failed', "
+      "'cancelled', 'interrupted') RETURNING id",
+      id);
+}
+
 bool Store::RequeueStudy(std::int64_t id) {
-  std::lock_guard lock(write_mutex_);
-  Connection& w = *writer_;
-  WriteTransaction tx(w);
-  Statement s = w.Prepare(
-      "UPDATE studies SET state = 'queued', attempts = 0 WHERE id = ? AND state = 'running' "
-      "RETURNING id");
-  s.Bind(1, id);
-  const bool updated = s.Step();
-  s.Run();
-  tx.Commit();
-  return updated;
+  return UpdateStudy(
+      "UPDATE studies SET state = 'queued', attempts = 0 WHERE id = ?1 AND state = 'running' "
+      "RETURNING id",
+      id);
 }
 
 bool Store::DeleteStudy(std::int64_t id) {

@@ -39,10 +39,12 @@ endfunction()
 
 # One line per target (tests/CMakeLists.txt registers a test for every *_fuzz.cc).
 nonholo_fuzz(scenario server/json/scenario_json.cc server/json/json_reader.cc LIBS fuzz_engine)
-# The study bodies of study_json.cc name run and study states as the store does: it links store/.
+# The study bodies of study_json.cc name run and study states as the store does: it links store/
+# (and the shard states of jobs/cluster_scripts.cc).
 file(GLOB STORE_SOURCES RELATIVE ${NONHOLO_SOURCE_DIR} ${NONHOLO_SOURCE_DIR}/server/store/*.cc)
 nonholo_fuzz(study server/json/study_json.cc server/json/scenario_json.cc server/json/json_reader.cc
-             server/json/run_json.cc ${STORE_SOURCES} LIBS fuzz_engine SQLite::SQLite3)
+             server/json/run_json.cc server/jobs/cluster_scripts.cc ${STORE_SOURCES}
+             LIBS fuzz_engine SQLite::SQLite3)
 # run_json.cc (the study bodies share its number writers) names the version in the health body.
 target_compile_definitions(study_fuzz PRIVATE NONHOLO_SOURCE_DIR="${NONHOLO_SOURCE_DIR}"
                                              NONHOLO_VERSION="fuzz")
