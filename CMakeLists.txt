@@ -22,12 +22,14 @@ find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 
-# engine/: plants, references, controllers, closed loop, integrators, metrics. Eigen and Boost only.
+# engine/: plants, references, controllers, closed loop, integrators, metrics, tuning. Eigen,
+# Boost and NLopt only.
 file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/*.cc)
 add_library(engine STATIC ${ENGINE_SOURCES})
 target_include_directories(engine PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(engine PUBLIC Eigen3::Eigen Boost::headers)
+target_link_libraries(engine PUBLIC Eigen3::Eigen Boost::headers PRIVATE PkgConfig::NLOPT)
 
 # server/: by concern, each folder one home: json/ (the codec: the only code that knows field
 # names), store/ (the only code that speaks SQL), jobs/ (the run service: no HTTP), http/ (the

@@ -11,6 +11,7 @@
 
 #include "engine/format.h"
 #include "engine/scenario_fields.h"
+#include "engine/study_statistics.h"
 
 namespace nonholo {
 
@@ -22,7 +23,15 @@ std::string Join(const std::vector<std::string>& names) {
   return out;
 }
 
-bool IsRandomDesign(const std::string& type) { return type != "grid"; }
+bool IsRandomDesign(const std::string& type) {
+  return type == "monte_carlo" || type == "latin_hypercube" || type == "sobol";
+}
+bool IsOptimize(const Study& study) { return study.design.type == "optimize"; }
+
+template <class T>
+bool Contains(const std::vector<T>& list, const T& x) {
+  return std::find(list.begin(), list.end(), x) != list.end();
+}
 
 /// "/parameters/3"
 std::string At(std::size_t i) { return "/parameters/" + std::to_string(i); }
@@ -257,6 +266,144 @@ void CheckPointers(const Study& study, Checker& c) {
   }
 }
 
+std::vector<StudyIssue> DefinitionIssues(const Study& study, const StudyLimits& limits);
+
+/// The inner study's issues pointed into the optimize study: /parameters/j of the inner study
+/// is /parameters/outer[j], its design fields the design's inner_* fields.
+void AddInnerIssues(std::vector<StudyIssue> inner, const Study& study, Checker& c,
+                    std::vector<StudyIssue>* out) {
+  std::vector<std::size_t> outer;
+  for (std::size_t i = 0; i < study.parameters.size(); ++i) {
+    if (!IsControllerPointer(study.parameters[i].pointer)) outer.push_back(i);
+  }
+  for (StudyIssue& issue : inner) {
+    std::string& p = issue.pointer;
+    if (p.starts_with("/parameters/")) {
+      const std::size_t end = p.find('/', 12);
+      const std::size_t j = std::stoul(p.substr(12, end - 12));
+      p = At(outer.at(j)) + (end == std::string::npos ? "" : p.substr(end));
+    } else if (p == "/design/samples") {
+      p = "/design/inner_samples";
+    } else if (p == "/design/type") {
+      p = "/design/inner";
+    }
+    if (out) {
+      out->push_back(std::move(issue));
+    } else {
+      c.Fail(std::move(issue.pointer), "inner plants: " + issue.message);
+    }
+  }
+}
+
+/// Stage 1 of ValidateStudy for design "optimize".
+void CheckOptimize(const Study& study, const StudyLimits& limits, Checker& c) {
+  const Optimization& o = study.design.optimize;
+  const std::vector<std::string> algorithms = TuningAlgorithms();
+  if (!Contains(algorithms, o.algorithm)) {
+    c.Fail("/design/algorithm",
+           "unknown algorithm '" + o.algorithm + "'; allowed: " + Join(algorithms));
+  }
+  if (o.evaluations < 1 || static_cast<std::uint64_t>(o.evaluations) > limits.max_samples) {
+    c.Fail("/design/evaluations", "the budget of evaluations per controller must be in [1, " +
+                                      std::to_string(limits.max_samples) + "] (got " +
+                                      std::to_string(o.evaluations) + ")");
+  }
+  if (o.objective.empty()) {
+    c.Fail("/design/objective",
+           "at least one term {\"metric\": NAME, \"weight\": w} is required, e.g. "
+           "e_q.table_norm");
+  }
+  for (std::size_t t = 0; t < o.objective.size(); ++t) {
+    const std::string at = "/design/objective/" + std::to_string(t);
+    if (!FindSampleMetric(o.objective[t].metric)) {
+      c.Fail(at + "/metric", "unknown metric '" + o.objective[t].metric +
+                                 "'; allowed: the scalar sample metrics, e.g. e_q.table_norm, "
+                                 "tau.table_norm, e_q.ultimate_bound, tau.max, effort");
+    }
+    c.Finite(at + "/weight", o.objective[t].weight);
+  }
+  const std::vector<std::string> aggregates = TuningAggregates();
+  if (!Contains(aggregates, o.aggregate)) {
+    c.Fail("/design/aggregate",
+           "unknown aggregate '" + o.aggregate + "'; allowed: " + Join(aggregates));
+  }
+  if (!IsRandomDesign(o.inner)) {
+    c.Fail("/design/inner",
+           "unknown inner design '" + o.inner + "'; allowed: monte_carlo, latin_hypercube, sobol");
+  }
+  if (o.validation_samples < 1 ||
+      static_cast<std::uint64_t>(o.validation_samples) > limits.max_samples) {
+    c.Fail("/design/validation_samples", "must be in [1, " + std::to_string(limits.max_samples) +
+                                             "] (got " + std::to_string(o.validation_samples) +
+                                             ")");
+  }
+  if (study.design.samples) {
+    c.Fail("/design/samples",
+           "design 'optimize' takes no samples: its budget is evaluations, its inner plants "
+           "inner_samples");
+  }
+  const auto& params = study.parameters;
+  std::vector<bool> tuned(study.base.controllers.size(), false);
+  bool any_distribution = false;
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    const Parameter& p = params[i];
+    const auto* range = std::get_if<SearchRange>(&p.values);
+    any_distribution = any_distribution || std::holds_alternative<Distribution>(p.values);
+    if (!IsControllerPointer(p.pointer)) {
+      if (range) {
+        c.Fail(At(i) + "/pointer",
+               "only controller fields (/controllers/...) are tuned; a field of the plant, "
+               "reference or simulation takes values, linspace, logspace or a distribution "
+               "(the inner plants the objective is evaluated on)");
+      }
+      continue;
+    }
+    if (!range) {
+      c.Fail(At(i),
+             "a controller field of design 'optimize' is tuned: give min and max (and "
+             "scale \"linear\" or \"log\") instead of values or a distribution");
+      continue;
+    }
+    if (!p.relative_to.empty()) {
+      c.Fail(At(i) + "/relative_to", "a tuned field takes no relative_to: min and max are gains");
+    }
+    const bool finite_min = c.Finite(At(i) + "/min", range->min);
+    const bool finite = c.Finite(At(i) + "/max", range->max) && finite_min;
+    if (finite && !(range->min < range->max)) {
+      c.Fail(At(i) + "/min",
+             "must be < max (" + FormatNumber(range->max) + "), got " + FormatNumber(range->min));
+    }
+    if (finite && range->log && !(range->min > 0)) {
+      c.Fail(At(i) + "/min", "must be > 0 on the log scale (got " + FormatNumber(range->min) +
+                                 "); use scale \"linear\" for a range that reaches 0");
+    }
+    const std::size_t controller = std::strtoul(p.pointer.c_str() + 13, nullptr, 10);
+    if (controller < tuned.size()) tuned[controller] = true;
+  }
+  for (std::size_t k = 0; k < tuned.size(); ++k) {
+    if (!tuned[k]) {
+      c.Fail("/parameters", "controller " + std::to_string(k) + " ('" +
+                                study.base.controllers[k].label +
+                                "') has no tuned field: every controller is tuned, give at least "
+                                "one /controllers/" +
+                                std::to_string(k) + "/... with min and max");
+    }
+  }
+  if (o.inner_samples && !any_distribution) {
+    c.Fail("/design/inner_samples",
+           "the inner plants are drawn only for a plant parameter with a distribution; without "
+           "one they are the grid of the lists (or the base alone)");
+  }
+  if (any_distribution && !o.inner_samples) {
+    c.Fail("/design/inner_samples",
+           "required with a distribution-valued plant parameter: the "
+           "number of inner plants drawn, >= 1");
+  }
+  if (c.count() > 0) return;  // the base, the pointers or the settings are wrong already
+  const Study inner = InnerStudy(study);
+  if (!inner.parameters.empty()) AddInnerIssues(DefinitionIssues(inner, limits), study, c, nullptr);
+}
+
 /// Stage 1 of ValidateStudy.
 void CheckDefinition(const Study& study, const StudyLimits& limits, Checker& c) {
   for (ScenarioIssue& issue : Validate(study.base)) {
@@ -269,7 +416,7 @@ void CheckDefinition(const Study& study, const StudyLimits& limits, Checker& c) 
     c.Fail("/design/type", "unknown design '" + design.type + "'; allowed: " + Join(designs));
   }
   const bool random = known && IsRandomDesign(design.type);
-  if (known && !random && design.samples) {
+  if (known && !random && design.samples && design.type != "optimize") {
     c.Fail("/design/samples",
            "design 'grid' takes no samples: its samples are the points of the parameters' lists");
   }
@@ -291,9 +438,15 @@ void CheckDefinition(const Study& study, const StudyLimits& limits, Checker& c) 
     return;
   }
   CheckPointers(study, c);
+  if (known && design.type == "optimize") return CheckOptimize(study, limits, c);
   bool any_distribution = false;
   for (std::size_t i = 0; i < params.size(); ++i) {
-    if (const auto* d = std::get_if<Distribution>(&params[i].values)) {
+    if (std::holds_alternative<SearchRange>(params[i].values)) {
+      c.Fail(At(i) + "/min",
+             "min, max and scale are the search range of a tuned field: only "
+             "design 'optimize' takes them; give values, linspace, logspace or "
+             "a distribution");
+    } else if (const auto* d = std::get_if<Distribution>(&params[i].values)) {
       any_distribution = true;
       if (known && !random) {
         c.Fail(At(i) + "/distribution",
@@ -315,6 +468,7 @@ void CheckDefinition(const Study& study, const StudyLimits& limits, Checker& c) 
 /// N = G S, saturated at max_samples + 1, for a study whose lists are valid.
 std::uint64_t SampleCount(const Study& study, const StudyLimits& limits) {
   const std::uint64_t cap = limits.max_samples;
+  if (IsOptimize(study)) return static_cast<std::uint64_t>(study.design.optimize.evaluations);
   std::uint64_t n = IsRandomDesign(study.design.type)
                         ? std::min<std::uint64_t>(study.design.samples.value_or(1), cap + 1)
                         : 1;
@@ -370,6 +524,8 @@ void CheckAlone(const Study& study, std::vector<StudyIssue>* issues) {
     std::vector<std::pair<std::string, double>> numbers;
     if (const auto* d = std::get_if<Distribution>(&p.values)) {
       numbers = {{At(i) + "/distribution/min", *d->min}, {At(i) + "/distribution/max", *d->max}};
+    } else if (const auto* range = std::get_if<SearchRange>(&p.values)) {
+      numbers = {{At(i) + "/min", range->min}, {At(i) + "/max", range->max}};
     } else if (const auto* values = std::get_if<std::vector<double>>(&p.values)) {
       for (std::size_t j = 0; j < values->size(); ++j) {
         numbers.emplace_back(At(i) + "/values/" + std::to_string(j), (*values)[j]);
@@ -435,11 +591,38 @@ void CheckSamples(const StudyExpansion& expansion, std::vector<StudyIssue>* issu
 }  // namespace
 
 std::vector<std::string> DesignTypes() {
-  return {"grid", "monte_carlo", "latin_hypercube", "sobol"};
+  return {"grid", "monte_carlo", "latin_hypercube", "sobol", "optimize"};
 }
 
 std::vector<std::string> DistributionTypes() {
   return {"uniform", "loguniform", "normal", "lognormal"};
+}
+
+std::vector<std::string> TuningAlgorithms() {
+  return {"bobyqa", "sbplx", "neldermead", "cobyla", "crs2", "isres", "direct_l"};
+}
+
+std::vector<std::string> TuningAggregates() { return {"mean", "p90", "max"}; }
+
+bool IsControllerPointer(std::string_view pointer) { return pointer.starts_with("/controllers/"); }
+
+Study InnerStudy(const Study& study, bool validation) {
+  const Optimization& o = study.design.optimize;
+  Study inner;
+  inner.name = study.name + (validation ? " (validation)" : " (inner plants)");
+  inner.base = study.base;
+  bool any_distribution = false;
+  for (const Parameter& p : study.parameters) {
+    if (IsControllerPointer(p.pointer)) continue;
+    inner.parameters.push_back(p);
+    any_distribution = any_distribution || std::holds_alternative<Distribution>(p.values);
+  }
+  if (any_distribution) {
+    inner.design.type = o.inner;
+    inner.design.samples = validation ? std::optional(o.validation_samples) : o.inner_samples;
+    inner.design.seed = validation ? o.validation_seed : o.inner_seed;
+  }
+  return inner;
 }
 
 std::vector<StudyIssue> ValidateStudy(const Study& study, const StudyLimits& limits) {
@@ -447,7 +630,16 @@ std::vector<StudyIssue> ValidateStudy(const Study& study, const StudyLimits& lim
   if (!issues.empty()) return issues;
   CheckAlone(study, &issues);
   if (!issues.empty()) return issues;
-  CheckSamples(StudyExpansion(study, limits), &issues);
+  if (!IsOptimize(study)) {
+    CheckSamples(StudyExpansion(study, limits), &issues);
+    return issues;
+  }
+  const Study inner = InnerStudy(study);
+  if (inner.parameters.empty()) return issues;
+  std::vector<StudyIssue> found;
+  CheckSamples(StudyExpansion(inner, limits), &found);
+  Checker c(&issues);
+  AddInnerIssues(std::move(found), study, c, &issues);
   return issues;
 }
 
@@ -461,6 +653,12 @@ StudyExpansion::StudyExpansion(Study study, const StudyLimits& limits) : study_(
   }
   const auto& params = study_.parameters;
   Scenario probe = study_.base;
+  if (IsOptimize(study_)) {
+    for (const Parameter& p : params) base_values_.push_back(GetNumericField(probe, p.pointer));
+    lists_.resize(params.size());
+    samples_ = static_cast<std::uint64_t>(study_.design.optimize.evaluations);
+    return;
+  }
   for (std::size_t i = 0; i < params.size(); ++i) {
     lists_.push_back(ListOf(params[i]));
     (lists_[i].empty() ? random_parameters_ : grid_parameters_).push_back(i);
@@ -517,6 +715,10 @@ Sample StudyExpansion::Expand(std::uint64_t k) const {
   s.index = k;
   s.grid_point = k / samples_;
   s.draw = k % samples_;
+  if (IsOptimize(study_)) {
+    s.numbers = s.values = base_values_;
+    return s;
+  }
   const std::size_t n = study_.parameters.size();
   s.numbers.resize(n);
   std::uint64_t g = s.grid_point;

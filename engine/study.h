@@ -31,6 +31,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -67,20 +68,58 @@ struct Spacing {
   bool geometric = false;  ///< logspace (0 < first, last)
 };
 
+/// The search interval of a tuned controller field (design "optimize"): the optimiser searches
+/// x in [min, max], on a linear scale or, when `log`, in ln x (0 < min).
+struct SearchRange {
+  double min = 0.0;
+  double max = 0.0;
+  bool log = false;  ///< scale "log" (else "linear")
+};
+
 /// One varied scenario field.
 struct Parameter {
   std::string pointer;  ///< numeric leaf of the base (see engine/scenario_fields.h)
-  /// Its numbers: a list (`values`), a spacing, or a distribution (random designs only).
-  std::variant<std::vector<double>, Spacing, Distribution> values;
+  /// Its numbers: a list (`values`), a spacing, a distribution (random designs and the inner
+  /// plants of "optimize") or a search range (the tuned controller fields of "optimize").
+  std::variant<std::vector<double>, Spacing, Distribution, SearchRange> values;
   std::string relative_to;  ///< a numeric leaf; empty: the numbers are the values themselves
+};
+
+/// One term of a tuning objective: weight w times the scalar sample metric `metric`.
+struct ObjectiveTerm {
+  std::string metric;  ///< a name of SampleMetrics(), e.g. "e_q.table_norm"
+  double weight = 1.0;
+};
+
+/// The settings of design "optimize" (engine/tuning.h): every controller is tuned over its own
+/// SearchRange parameters by the same algorithm, budget, seed and objective
+///   J(gains) = A_j( sum_t w_t m_t(gains, plant j) ),
+/// A the aggregate over the inner plants j (the non-controller parameters as a study of their
+/// own: a grid of their lists times `inner_samples` draws of their distributions), a failed run
+/// counting +infinity.
+struct Optimization {
+  std::string algorithm = "bobyqa";  ///< one of TuningAlgorithms()
+  std::int64_t evaluations = 0;      ///< the budget per controller (>= 1), used exactly
+  std::vector<ObjectiveTerm> objective;
+  std::string aggregate = "mean";     ///< "mean", "p90" or "max" over the inner plants
+  std::string inner = "monte_carlo";  ///< the inner design: monte_carlo, latin_hypercube, sobol
+  std::optional<std::int64_t> inner_samples;  ///< its draws; required iff a distribution
+  std::uint64_t inner_seed = 0;               ///< its seed
+  /// The validation study of the tuned controllers: this many draws of the same distributions
+  /// (seed validation_seed, which should differ from inner_seed: plants the tuning never saw).
+  std::int64_t validation_samples = 100;
+  std::uint64_t validation_seed = 1;
 };
 
 /// The design and its sample count and seed.
 struct Design {
-  std::string type = "grid";  ///< "grid", "monte_carlo", "latin_hypercube" or "sobol"
-  /// Inner samples S per grid point: required (>= 1) by the random designs, absent for "grid".
+  /// "grid", "monte_carlo", "latin_hypercube", "sobol" or "optimize"
+  std::string type = "grid";
+  /// Inner samples S per grid point: required (>= 1) by the random designs, absent for "grid"
+  /// and "optimize".
   std::optional<std::int64_t> samples;
-  std::uint64_t seed = 0;  ///< seed of the random designs
+  std::uint64_t seed = 0;  ///< seed of the random designs; of the optimiser for "optimize"
+  Optimization optimize;   ///< design "optimize" only
 };
 
 /// A study document as structs (the JSON codec maps the document onto these).
@@ -95,6 +134,19 @@ struct Study {
 /// Names accepted for /design/type and /parameters/i/distribution/type.
 std::vector<std::string> DesignTypes();        ///< {"grid", "monte_carlo", ...}
 std::vector<std::string> DistributionTypes();  ///< {"uniform", "loguniform", ...}
+/// Names accepted for /design/algorithm: "bobyqa", "sbplx", "neldermead", "cobyla", "crs2",
+/// "isres", "direct_l" (NLopt's LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, GN_CRS2_LM,
+/// GN_ISRES, GN_DIRECT_L).
+std::vector<std::string> TuningAlgorithms();
+/// Names accepted for /design/aggregate: "mean", "p90", "max".
+std::vector<std::string> TuningAggregates();
+
+/// Whether a pointer names a controller field ("/controllers/...").
+bool IsControllerPointer(std::string_view pointer);
+/// The study of the inner plants of an "optimize" study: its base, its non-controller
+/// parameters and the inner design (a grid without distributions), or, with `validation`, the
+/// validation draws (validation_samples, validation_seed). No parameters when it has none.
+Study InnerStudy(const Study& study, bool validation = false);
 
 /// Most parameters one study may vary.
 inline constexpr std::size_t kMaxStudyParameters = 32;
@@ -129,7 +181,9 @@ struct StudyIssue {
 ///    make a valid scenario (pointer at that number, e.g. "/parameters/0/values/2",
 ///    "/parameters/0/linspace/1", "/parameters/1/distribution/max"; the first bad number of
 ///    each parameter is reported);
-/// 3. every one of the N samples makes a valid scenario: the first invalid sample is reported
+///    a search range's ends likewise ("/parameters/0/min", "/parameters/0/max");
+/// 3. every one of the N samples (for "optimize": every inner plant) makes a valid scenario: the
+/// first invalid sample is reported
 ///    (pointer "/parameters/i" of the parameter that sets the invalid field, else
 ///    "/parameters"), with the number of invalid samples. Checking all N is cheap: about
 ///    5 microseconds a sample (expand, materialize, Validate), half a second of CPU for 100,000
@@ -157,9 +211,11 @@ class StudyExpansion {
   explicit StudyExpansion(Study study, const StudyLimits& limits = {});
 
   const Study& study() const { return study_; }
-  std::uint64_t size() const { return grid_points_ * samples_; }  ///< N = G S
-  std::uint64_t grid_points() const { return grid_points_; }      ///< G (1 without lists)
-  std::uint64_t samples_per_point() const { return samples_; }    ///< S (1 for a grid)
+  /// N = G S; for "optimize" the evaluations of each controller (sample k = evaluation k, every
+  /// sample the base: the gains of an evaluation are in its row, not in the sample).
+  std::uint64_t size() const { return grid_points_ * samples_; }
+  std::uint64_t grid_points() const { return grid_points_; }    ///< G (1 without lists)
+  std::uint64_t samples_per_point() const { return samples_; }  ///< S (1 for a grid)
   /// Indices of the list-valued parameters, the first varying slowest.
   const std::vector<std::size_t>& grid_parameters() const { return grid_parameters_; }
   /// The list of parameter i (empty for a distribution).
@@ -181,6 +237,7 @@ class StudyExpansion {
   std::vector<bool> integer_;                   ///< per parameter: an integer field
   std::vector<int> relative_source_;    ///< per parameter: earlier parameter of relative_to, or -1
   std::vector<double> base_reference_;  ///< per parameter: the base's value of relative_to
+  std::vector<double> base_values_;     ///< "optimize": per parameter, the base's value
   std::uint64_t grid_points_ = 1;
   std::uint64_t samples_ = 1;
   std::vector<std::vector<std::uint32_t>> strata_;  ///< Latin hypercube: pi_p per parameter

@@ -60,6 +60,8 @@ struct SampleRow {
   std::optional<bool> assumption2;
   long rhs_evals = 0;      ///< right-hand-side evaluations
   double wall_time = 0.0;  ///< wall-clock time of the run (s)
+  /// Design "optimize": J of this evaluation (HUGE_VAL when it failed); nullopt otherwise.
+  std::optional<double> objective;
 };
 
 /// The row of controller `controller`'s run `result` on `sample`.

@@ -6,6 +6,7 @@
 #include <map>
 #include <span>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <variant>
 
@@ -41,6 +42,70 @@ void WriteRandomDesign(const Design& d, json* out) {
   (*out)["seed"] = d.seed;
 }
 
+void ReadOptimizeDesign(ObjectReader& r, Design* d) {
+  Optimization& o = d->optimize;
+  const ValueReader& v = r.values();
+  std::int64_t n = 0;
+  r.Read("algorithm", &o.algorithm, true, "one of " + Join(TuningAlgorithms()));
+  if (const json* e = r.Get("evaluations", true, "the budget of evaluations per controller, >= 1");
+      e && v.ReadInteger(*e, r.Pointer("evaluations"), 0, kMaxStudySeed, &n)) {
+    o.evaluations = n;
+  }
+  if (const json* e = r.Get("seed");
+      e && v.ReadInteger(*e, r.Pointer("seed"), 0, kMaxStudySeed, &n)) {
+    d->seed = static_cast<std::uint64_t>(n);
+  }
+  if (const json* terms =
+          r.Get("objective", true, "[{\"metric\": \"e_q.table_norm\", \"weight\": 1}, ...]")) {
+    if (!terms->is_array()) {
+      v.Fail(r.Pointer("objective"),
+             std::string("must be an array of {metric, weight} terms (got ") + terms->type_name() +
+                 ")");
+    } else {
+      for (std::size_t t = 0; t < terms->size(); ++t) {
+        ObjectReader term((*terms)[t], r.Pointer("objective") + "/" + std::to_string(t),
+                          v.issues());
+        if (!term.valid()) continue;
+        ObjectiveTerm& out = o.objective.emplace_back();
+        term.Read("metric", &out.metric, true, "a scalar sample metric, e.g. e_q.table_norm");
+        term.Read("weight", &out.weight);
+        term.RejectUnknown();
+      }
+    }
+  }
+  r.Read("aggregate", &o.aggregate);
+  r.Read("inner", &o.inner);
+  const auto integer = [&](std::string_view key, auto* out) {
+    if (const json* e = r.Get(key); e && v.ReadInteger(*e, r.Pointer(key), 0, kMaxStudySeed, &n)) {
+      *out = static_cast<std::remove_reference_t<decltype(*out)>>(n);
+      return true;
+    }
+    return false;
+  };
+  std::int64_t inner_samples = 0;
+  if (integer("inner_samples", &inner_samples)) o.inner_samples = inner_samples;
+  integer("inner_seed", &o.inner_seed);
+  integer("validation_samples", &o.validation_samples);
+  integer("validation_seed", &o.validation_seed);
+}
+void WriteOptimizeDesign(const Design& d, json* out) {
+  const Optimization& o = d.optimize;
+  json terms = json::array();
+  for (const ObjectiveTerm& t : o.objective) {
+    terms.push_back({{"metric", t.metric}, {"weight", t.weight}});
+  }
+  (*out)["algorithm"] = o.algorithm;
+  (*out)["evaluations"] = o.evaluations;
+  (*out)["seed"] = d.seed;
+  (*out)["objective"] = std::move(terms);
+  (*out)["aggregate"] = o.aggregate;
+  (*out)["inner"] = o.inner;
+  if (o.inner_samples) (*out)["inner_samples"] = *o.inner_samples;
+  (*out)["inner_seed"] = o.inner_seed;
+  (*out)["validation_samples"] = o.validation_samples;
+  (*out)["validation_seed"] = o.validation_seed;
+}
+
 struct DesignShape {
   std::string_view type;
   void (*read)(ObjectReader&, Design*);
@@ -51,6 +116,7 @@ constexpr DesignShape kDesignShapes[] = {
     {"monte_carlo", ReadRandomDesign, WriteRandomDesign},
     {"latin_hypercube", ReadRandomDesign, WriteRandomDesign},
     {"sobol", ReadRandomDesign, WriteRandomDesign},
+    {"optimize", ReadOptimizeDesign, WriteOptimizeDesign},
 };
 
 const DesignShape* FindDesignShape(std::string_view type) {
@@ -145,10 +211,40 @@ void ReadParameter(ObjectReader& r, Parameter* p) {
       if (ReadSpacing(*v, at, r.values(), &s)) p->values = s;
     }
   }
+  const json* min = r.Get("min");
+  const json* max = r.Get("max");
+  const json* scale = r.Get("scale");
+  if (min || max || scale) {
+    if (!present.empty()) {
+      r.values().Fail(r.Pointer(min   ? "min"
+                                : max ? "max"
+                                      : "scale"),
+                      "min, max and scale are the search range of a tuned field; this parameter "
+                      "has '" +
+                          std::string(present[0]) + "' already");
+      return;
+    }
+    SearchRange range;
+    if (!min || !max) {
+      r.values().Fail(r.Pointer(min ? "max" : "min"),
+                      "a tuned field needs both min and max (its search range)");
+    }
+    const bool ok_min = min && r.values().Read(*min, r.Pointer("min"), &range.min);
+    const bool ok_max = max && r.values().Read(*max, r.Pointer("max"), &range.max);
+    std::string name = "linear";
+    if (scale && r.values().Read(*scale, r.Pointer("scale"), &name) && name != "linear" &&
+        name != "log") {
+      r.values().Fail(r.Pointer("scale"), "unknown scale '" + name + "'; allowed: linear, log");
+    }
+    range.log = name == "log";
+    if (ok_min && ok_max) p->values = range;
+    return;
+  }
   if (present.empty()) {
     r.values().Fail(r.Pointer("values"),
                     "a parameter needs its numbers: one of values [x, ...], linspace [first, "
-                    "last, count], logspace [first, last, count] or distribution {type, ...}");
+                    "last, count], logspace [first, last, count], distribution {type, ...} or, "
+                    "for a tuned field of design 'optimize', min and max");
   }
 }
 
@@ -181,6 +277,10 @@ json EncodeParameter(const Parameter& p) {
     out["values"] = *list;
   } else if (const auto* s = std::get_if<Spacing>(&p.values)) {
     out[s->geometric ? "logspace" : "linspace"] = {s->first, s->last, s->count};
+  } else if (const auto* range = std::get_if<SearchRange>(&p.values)) {
+    out["min"] = range->min;
+    out["max"] = range->max;
+    out["scale"] = range->log ? "log" : "linear";
   } else {
     const Distribution& d = std::get<Distribution>(p.values);
     json dist = {{"type", d.type}};

@@ -17,7 +17,7 @@ namespace nonholo {
 namespace {
 
 // The numbered migrations; migration i (1-based) brings the schema to user_version i.
-constexpr std::array<const char*, 2> kMigrations = {
+constexpr std::array<const char*, 3> kMigrations = {
     R"sql(
 CREATE TABLE jobs (
   id INTEGER PRIMARY KEY AUTOINCREMENT,
@@ -123,6 +123,12 @@ CREATE TABLE study_counts (
   n INTEGER NOT NULL,
   PRIMARY KEY (study_id, status, reason)
 ) WITHOUT ROWID;
+)sql",
+    // Design "optimize": the objective of each evaluation and the comparisons of a tuning.
+    R"sql(
+ALTER TABLE study_samples ADD COLUMN objective REAL;
+ALTER TABLE studies ADD COLUMN tuned_job_id INTEGER;
+ALTER TABLE studies ADD COLUMN validation_study_id INTEGER;
 )sql",
 };
 

@@ -188,6 +188,10 @@ struct StudyRecord {
   std::string error_message;
   std::string executor = "local";
   std::vector<StudyCount> counts;  ///< rows by status and reason
+  /// Design "optimize", once finished: the job of the tuned controllers on the base scenario
+  /// and the validation study of the tuned controllers on fresh plants.
+  std::optional<std::int64_t> tuned_job_id;
+  std::optional<std::int64_t> validation_study_id;
 };
 
 /// A study to create.
@@ -350,6 +354,9 @@ class Store {
   /// False if the study is neither.
   bool FinishStudy(std::int64_t id, StudyState state, const std::string& error_reason,
                    const std::string& error_message, std::int64_t now_ms);
+  /// Links a tuning's comparisons (tuned_job_id, validation_study_id). False if no such study.
+  bool LinkStudyComparisons(std::int64_t id, std::optional<std::int64_t> tuned_job_id,
+                            std::optional<std::int64_t> validation_study_id);
   /// running -> queued (the service stops; it resumes at the next start), attempts back to 0:
   /// an orderly stop is not a failed attempt. False if the study is not running.
   bool RequeueStudy(std::int64_t id);

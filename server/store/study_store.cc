@@ -26,7 +26,7 @@ constexpr std::array<std::pair<StudyState, const char*>, 7> kStudyStateNames = {
 constexpr const char* kStudyColumns =
     "id, name, description, document, design, state, samples, controllers, shard_index, "
     "shard_count, samples_done, created_ms, started_ms, finished_ms, attempts, error_reason, "
-    "error_message, executor";
+    "error_message, executor, tuned_job_id, validation_study_id";
 
 StudyRecord ReadStudyRow(const Statement& s) {
   StudyRecord r;
@@ -48,6 +48,8 @@ StudyRecord ReadStudyRow(const Statement& s) {
   r.error_reason = s.Text(15);
   r.error_message = s.Text(16);
   r.executor = s.Text(17);
+  r.tuned_job_id = s.OptInt(18);
+  r.validation_study_id = s.OptInt(19);
   return r;
 }
 
@@ -70,7 +72,7 @@ const std::string& RowColumns() {
   static const std::string columns = [] {
     std::string out = "status, reason, message, t_reached, parameters";
     for (std::size_t m = 0; m < kSampleMetricCount; ++m) out += ", " + MetricColumn(m);
-    return out + ", t_norm, assumption2, rhs_evals, wall_time";
+    return out + ", t_norm, assumption2, rhs_evals, wall_time, objective";
   }();
   return columns;
 }
@@ -120,14 +122,19 @@ void BindRow(Statement& s, const SampleRow& row, const std::string& blob) {
     s.BindNull(i++);
   }
   s.Bind(i++, static_cast<std::int64_t>(row.rhs_evals));
-  s.Bind(i, row.wall_time);
+  s.Bind(i++, row.wall_time);
+  if (row.objective) {
+    s.Bind(i, *row.objective);
+  } else {
+    s.BindNull(i);
+  }
 }
 
 /// "INSERT OR IGNORE INTO study_samples (...) VALUES (?, ...)" for every column.
 const std::string& InsertRowSql() {
   static const std::string sql = [] {
     std::string marks = "?, ?, ?, ?, ?, ?, ?, ?";  // keys, status, reason, message, t, values
-    for (std::size_t m = 0; m < kSampleMetricCount + 4; ++m) marks += ", ?";
+    for (std::size_t m = 0; m < kSampleMetricCount + 5; ++m) marks += ", ?";
     return "INSERT OR IGNORE INTO study_samples (study_id, sample, controller, " + RowColumns() +
            ") VALUES (" + marks + ")";
   }();
@@ -162,7 +169,8 @@ SampleRow ReadSampleRow(const Statement& s) {
   if (!s.IsNull(c)) row.assumption2 = s.Int(c) != 0;
   ++c;
   row.rhs_evals = static_cast<long>(s.Int(c++));
-  row.wall_time = s.Double(c);
+  row.wall_time = s.Double(c++);
+  if (!s.IsNull(c)) row.objective = s.Double(c);
   return row;
 }
 
@@ -363,6 +371,30 @@ bool Store::FinishStudy(std::int64_t id, StudyState state, const std::string& er
       "WHERE id = ? AND state IN ('queued', 'running') RETURNING id");
   s.Bind(1, ToString(state)).Bind(2, now_ms).BindTextOrNull(3, error_reason);
   s.BindTextOrNull(4, error_message).Bind(5, id);
+  const bool updated = s.Step();
+  s.Run();
+  tx.Commit();
+  return updated;
+}
+
+bool Store::LinkStudyComparisons(std::int64_t id, std::optional<std::int64_t> tuned_job_id,
+                                 std::optional<std::int64_t> validation_study_id) {
+  std::lock_guard lock(write_mutex_);
+  Connection& w = *writer_;
+  WriteTransaction tx(w);
+  Statement s = w.Prepare(
+      "UPDATE studies SET tuned_job_id = ?, validation_study_id = ? WHERE id = ? RETURNING id");
+  if (tuned_job_id) {
+    s.Bind(1, *tuned_job_id);
+  } else {
+    s.BindNull(1);
+  }
+  if (validation_study_id) {
+    s.Bind(2, *validation_study_id);
+  } else {
+    s.BindNull(2);
+  }
+  s.Bind(3, id);
   const bool updated = s.Step();
   s.Run();
   tx.Commit();

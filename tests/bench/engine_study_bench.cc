@@ -16,7 +16,7 @@ const char* const kDesigns[] = {"monte_carlo", "latin_hypercube", "sobol"};
 Study PlantStudy(const char* design, std::int64_t samples) {
   Study s;
   s.base = PaperScenario();
-  s.design = {design, samples, 1};
+  s.design = {design, samples, 1, {}};
   for (const char* p :
        {"/plant/m", "/plant/Ic", "/plant/friction/0", "/plant/friction/1", "/plant/friction/2"}) {
     s.parameters.push_back({p, Distribution{"uniform", 0.7, 1.3, {}, {}, {}, {}}, p});

@@ -130,7 +130,7 @@ Study TwoControllerStudy(std::string design, std::vector<Parameter> parameters,
                          std::optional<std::int64_t> samples) {
   Study s;
   s.base = PaperScenario();
-  s.design = {std::move(design), samples, 1};
+  s.design = {std::move(design), samples, 1, {}};
   s.parameters = std::move(parameters);
   return s;
 }

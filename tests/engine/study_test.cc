@@ -43,7 +43,7 @@ Study MakeStudy(std::string design, std::vector<Parameter> parameters,
                 std::optional<std::int64_t> samples = std::nullopt, std::uint64_t seed = 0) {
   Study s;
   s.base = PaperScenario();
-  s.design = {std::move(design), samples, seed};
+  s.design = {std::move(design), samples, seed, {}};
   s.parameters = std::move(parameters);
   return s;
 }

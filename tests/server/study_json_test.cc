@@ -97,7 +97,27 @@ TEST(StudyJson, EveryDesignOfTheEngineHasItsFields) {
   for (const std::string& type : DesignTypes()) {
     json doc = Doc([&](json& d) {
       d["design"] = {{"type", type}};
-      if (type != "grid") {
+      if (type == "optimize") {
+        d["design"] = {{"type", type},
+                       {"algorithm", "sbplx"},
+                       {"evaluations", 20},
+                       {"seed", 3},
+                       {"objective",
+                        {{{"metric", "e_q.table_norm"}, {"weight", 1.0}},
+                         {{"metric", "tau.table_norm"}, {"weight", 0.1}}}},
+                       {"aggregate", "p90"},
+                       {"inner", "latin_hypercube"},
+                       {"inner_samples", 4},
+                       {"inner_seed", 5},
+                       {"validation_samples", 50},
+                       {"validation_seed", 6}};
+        d["parameters"][0] = {
+            {"pointer", "/controllers/0/K/0"}, {"min", 1}, {"max", 100}, {"scale", "log"}};
+        d["parameters"][1] = {{"pointer", "/plant/m"},
+                              {"distribution", {{"type", "uniform"}, {"min", 2}, {"max", 4}}}};
+        d["parameters"][2] = {
+            {"pointer", "/controllers/1/k/0"}, {"min", 0.1}, {"max", 2}, {"scale", "linear"}};
+      } else if (type != "grid") {
         d["design"]["samples"] = 4;
         d["design"]["seed"] = 7;
         d["parameters"][1] = {{"pointer", "/plant/m"},
@@ -108,6 +128,42 @@ TEST(StudyJson, EveryDesignOfTheEngineHasItsFields) {
     ASSERT_TRUE(r.issues.empty()) << type << ": " << r.issues[0].message;
     EXPECT_EQ(EncodeStudy(r.study)["design"], doc["design"]);
   }
+}
+
+TEST(StudyJson, OptimizeDocumentsNameEachBadFieldByItsPointer) {
+  const auto tuning = [](const std::function<void(json&)>& edit) {
+    return Doc([&](json& d) {
+      d["design"] = {{"type", "optimize"},
+                     {"algorithm", "bobyqa"},
+                     {"evaluations", 10},
+                     {"objective", {{{"metric", "e_q.table_norm"}}}}};
+      d["parameters"] = {{{"pointer", "/controllers/0/K/0"}, {"min", 1}, {"max", 100}},
+                         {{"pointer", "/controllers/1/k/0"}, {"min", 0.1}, {"max", 2}}};
+      edit(d);
+    });
+  };
+  EXPECT_TRUE(Decode(tuning([](json&) {})).issues.empty());
+  OnlyIssue(tuning([](json& d) { d["design"]["algorithm"] = "simplex"; }), "/design/algorithm",
+            "unknown algorithm 'simplex'; allowed: bobyqa, sbplx");
+  OnlyIssue(tuning([](json& d) { d["parameters"][0]["min"] = 100; }), "/parameters/0/min",
+            "must be < max");
+  OnlyIssue(tuning([](json& d) {
+              d["parameters"][1]["scale"] = "log";
+              d["parameters"][1]["min"] = 0;
+            }),
+            "/parameters/1/min", "log scale");
+  OnlyIssue(tuning([](json& d) { d["parameters"][1]["scale"] = "cubic"; }), "/parameters/1/scale",
+            "allowed: linear, log");
+  OnlyIssue(tuning([](json& d) {
+              d["parameters"][2] = {{"pointer", "/plant/m"}, {"min", 1}, {"max", 5}};
+            }),
+            "/parameters/2/pointer", "only controller fields");
+  OnlyIssue(tuning([](json& d) { d["parameters"][0].erase("max"); }), "/parameters/0/max",
+            "both min and max");
+  OnlyIssue(tuning([](json& d) { d["design"]["objective"][0]["metric"] = "speed"; }),
+            "/design/objective/0/metric", "unknown metric 'speed'");
+  OnlyIssue(tuning([](json& d) { d["design"].erase("evaluations"); }), "/design/evaluations",
+            "required field is missing");
 }
 
 TEST(StudyJson, EachBadFieldIsNamedByItsPointer) {
