@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 
+#include "engine/format.h"
 #include "server/cli/commands.h"
 #include "server/cli/terminal.h"
 #include "server/jobs/run_service.h"
@@ -213,6 +214,31 @@ void PrintSummary(const StudyRecord& record, const Study& study, const StudyRepo
   }
 }
 
+/// A tuning's result: per controller its best gains beside the starting ones and its best J.
+void PrintTuning(const Study& study, const StudyReport& report) {
+  const Optimization& o = study.design.optimize;
+  std::printf("\ntuning: %s, %lld evaluations per controller, seed %llu, J = %s of",
+              o.algorithm.c_str(), static_cast<long long>(o.evaluations),
+              static_cast<unsigned long long>(study.design.seed), o.aggregate.c_str());
+  for (std::size_t t = 0; t < o.objective.size(); ++t) {
+    std::printf("%s %s %s", t ? " +" : "", Number(o.objective[t].weight).c_str(),
+                o.objective[t].metric.c_str());
+  }
+  std::printf("\n");
+  for (std::size_t c = 0; c < report.tuning.size(); ++c) {
+    const TuningSeries& t = report.tuning[c];
+    std::printf(
+        "%-28s best J %s (evaluation %s)\n", study.base.controllers[c].label.c_str(),
+        Number(std::isfinite(t.best_objective) ? std::optional(t.best_objective) : std::nullopt)
+            .c_str(),
+        t.best_evaluation ? std::to_string(*t.best_evaluation).c_str() : "-");
+    for (std::size_t i = 0; i < t.parameters.size() && i < t.best_gains.size(); ++i) {
+      std::printf("  %-24s %12s -> %s\n", study.parameters[t.parameters[i]].pointer.c_str(),
+                  FormatNumber(t.start_gains[i]).c_str(), FormatNumber(t.best_gains[i]).c_str());
+    }
+  }
+}
+
 bool WriteCsv(Store& store, std::int64_t id, const Study& study, const std::string& path) {
   std::ofstream out(path, std::ios::binary);
   out << StudyCsvHeader(study);
@@ -287,6 +313,13 @@ int RunStudyCommand(int argc, char** argv) {
                  issue.message.c_str());
   }
   if (!decoded.issues.empty()) return kExitUsage;
+  if (decoded.study.design.type == "optimize" && options->shard.count > 1) {
+    std::fputs(
+        "nonholo study: --shard: an 'optimize' study cannot be split into shards (each "
+        "evaluation of a tuning depends on the ones before); run it without --shard\n",
+        stderr);
+    return kExitUsage;
+  }
   if (options->csv && !std::ofstream(*options->csv)) {
     std::fprintf(stderr, "nonholo study: cannot write '%s'\n", options->csv->c_str());
     return kExitUsage;
@@ -314,7 +347,8 @@ int RunStudyCommand(int argc, char** argv) {
     {
       InterruptScope interrupt;
       ProgressBar bar(record.name, true);
-      while (studies.Wait(*id, std::chrono::milliseconds(100)) == WaitOutcome::kTimedOut && !g_interrupted.load()) {
+      while (studies.Wait(*id, std::chrono::milliseconds(100)) == WaitOutcome::kTimedOut &&
+             !g_interrupted.load()) {
         record = *store.GetStudy(*id);
         bar.Update(n > 0 ? static_cast<double>(record.samples_done) / static_cast<double>(n) : 1,
                    std::to_string(record.samples_done) + "/" + std::to_string(n) + " samples");
@@ -340,7 +374,23 @@ int RunStudyCommand(int argc, char** argv) {
     for (const char* name : {"e_q.table_norm", "e_u.table_norm", "tau.table_norm"}) {
       table1.push_back(*FindSampleMetric(name));
     }
-    PrintSummary(record, decoded.study, *StudyService::ComputeReport(store, record, table1));
+    const auto report = StudyService::ComputeReport(store, record, table1);
+    PrintSummary(record, decoded.study, *report);
+    if (!report->tuning.empty()) {
+      PrintTuning(decoded.study, *report);
+      if (record.validation_study_id) {
+        const std::int64_t v = *record.validation_study_id;
+        std::fprintf(stderr, "validation study %lld of the tuned controllers...\n",
+                     static_cast<long long>(v));
+        while (studies.Wait(v, std::chrono::milliseconds(200)) == WaitOutcome::kTimedOut) {
+        }
+        const StudyRecord held_out = *store.GetStudy(v);
+        std::printf("\nvalidation on fresh plants (seed %llu):\n",
+                    static_cast<unsigned long long>(decoded.study.design.optimize.validation_seed));
+        PrintSummary(held_out, StudyService::StoredStudy(held_out),
+                     *StudyService::ComputeReport(store, held_out, table1));
+      }
+    }
     if (options->csv) {
       if (!WriteCsv(store, *id, decoded.study, *options->csv)) {
         std::fprintf(stderr, "nonholo study: cannot write '%s'\n", options->csv->c_str());

@@ -4,8 +4,10 @@
 /// ECDFs and the |T| = Tbar boundary (computed by the study service, encoded by study_json).
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "engine/study_statistics.h"
@@ -22,6 +24,17 @@ struct Ecdf {
 /// Most points of a thinned ECDF.
 inline constexpr std::size_t kEcdfPoints = 200;
 
+/// The tuning of one controller (design "optimize") from its stored evaluations.
+struct TuningSeries {
+  std::vector<std::size_t> parameters;  ///< its tuned fields (indices into the parameters)
+  std::vector<double> start_gains;      ///< the base's gains of those fields
+  std::vector<double> objective;        ///< J of evaluation e (HUGE_VAL: failed)
+  std::vector<double> best_so_far;      ///< min of J over evaluations 0..e
+  std::vector<double> best_gains;       ///< the gains of the lowest J (empty: none stored)
+  double best_objective = HUGE_VAL;
+  std::optional<std::uint64_t> best_evaluation;
+};
+
 /// The statistics of a study's stored rows, with what the study page draws.
 struct StudyReport {
   std::int64_t samples_done = 0;  ///< the rows of this many samples went in
@@ -35,6 +48,8 @@ struct StudyReport {
   /// |T| = Tbar, interpolated linearly between neighbouring grid points along each axis, in
   /// the axes' numbers; empty otherwise.
   std::vector<std::array<double, 2>> tbar_boundary;
+  /// Design "optimize": per controller, its tuning so far.
+  std::vector<TuningSeries> tuning;
 };
 
 }  // namespace nonholo

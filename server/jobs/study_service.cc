@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "engine/scenario_fields.h"
 #include "server/json/scenario_json.h"
 #include "server/json/study_json.h"
 
@@ -15,6 +16,7 @@ namespace nonholo {
 struct StudyService::Active {
   std::int64_t id = 0;
   std::unique_ptr<const StudyExpansion> expansion;
+  std::unique_ptr<const TuningProblem> tuning;  ///< design "optimize" only
   StudyShard shard;
   std::vector<bool> stored;       ///< per sample: its rows are stored
   std::uint64_t next = 0;         ///< samples below `next` are stored, claimed or not in the shard
@@ -194,6 +196,15 @@ std::vector<StudyIssue> StudyService::CheckLimits(const Study& study) const {
 
 StudySubmitOutcome StudyService::Submit(const Study& study, StudyShard shard) {
   StudySubmitOutcome out;
+  if (study.design.type == "optimize" && shard.count > 1) {
+    out.kind = StudySubmitOutcome::Kind::kOverLimit;
+    out.issues.push_back({"/design/type",
+                          "an 'optimize' study is not split into shards: each evaluation of a "
+                          "tuning depends on the ones before; run it whole",
+                          {},
+                          {}});
+    return out;
+  }
   out.issues = CheckLimits(study);
   if (!out.issues.empty()) {
     out.kind = StudySubmitOutcome::Kind::kOverLimit;
@@ -268,11 +279,35 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
   std::vector<std::vector<double>> t_norms(tbar_controller ? e.grid_points() : 0);
 
   auto report = std::make_shared<StudyReport>();
+  const bool optimize = e.study().design.type == "optimize";
+  if (optimize) {
+    Scenario probe = e.study().base;
+    for (std::size_t c = 0; c < controllers; ++c) {
+      TuningSeries& t = report->tuning.emplace_back();
+      t.parameters = TunedParameters(e.study(), c);
+      for (std::size_t i : t.parameters) {
+        t.start_gains.push_back(GetNumericField(probe, e.study().parameters[i].pointer));
+      }
+    }
+  }
+  const auto add_evaluation = [&](const SampleRow& row) {
+    TuningSeries& t = report->tuning[row.controller];
+    const double j = row.objective.value_or(HUGE_VAL);
+    t.objective.push_back(j);
+    if (j < t.best_objective || t.best_gains.empty()) {
+      if (j < t.best_objective) t.best_objective = j;
+      t.best_evaluation = row.sample;
+      t.best_gains.clear();
+      for (std::size_t i : t.parameters) t.best_gains.push_back(row.values.at(i));
+    }
+    t.best_so_far.push_back(t.best_objective);
+  };
   std::vector<SampleRow> group;
   const auto flush = [&] {
     if (group.empty()) return;
     const Sample sample = e.Expand(group.front().sample);
     for (SampleRow& row : group) {
+      if (optimize) add_evaluation(row);
       row.numbers = sample.numbers;
       ++ran[row.controller];
       if (row.status == RunStatus::kSucceeded) {
@@ -333,6 +368,9 @@ std::shared_ptr<StudyService::Active> StudyService::Activate(std::int64_t id) {
   a->shard = {record->shard_index, std::max<std::int64_t>(1, record->shard_count)};
   try {
     a->expansion = std::make_unique<const StudyExpansion>(Expansion(*record));
+    if (record->design == "optimize") {
+      a->tuning = std::make_unique<const TuningProblem>(a->expansion->study());
+    }
   } catch (const std::exception& e) {
     store_.FinishStudy(id, StudyState::kFailed, "setup", e.what(), NowMs());
     drop();
@@ -386,6 +424,7 @@ void StudyService::RunBatch(std::int64_t id) {
     if (auto it = active_.find(id); it != active_.end()) a = it->second;
   }
   if (!a && !(a = Activate(id))) return;
+  if (a->tuning) return RunTuningBatch(a);
 
   std::uint64_t k = 0;
   {
@@ -490,8 +529,8 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
                        now);
   } else if (stopping) {
     store_.RequeueStudy(a->id);
-  } else {
-    store_.FinishStudy(a->id, StudyState::kSucceeded, "", "", now);
+  } else if (store_.FinishStudy(a->id, StudyState::kSucceeded, "", "", now) && a->tuning) {
+    StartComparisons(a->id);
   }
   if (options_.log) {
     if (const std::optional<StudyRecord> s = store_.GetStudy(a->id)) {
@@ -507,6 +546,137 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
     pending_.erase(a->id);
   }
   done_cv_.notify_all();
+}
+
+void StudyService::RunTuningBatch(const std::shared_ptr<Active>& a) {
+  const std::int64_t id = a->id;
+  std::uint64_t done = 0;  // the evaluations stored of each controller (whole samples)
+  {
+    std::unique_lock lock(mutex_);
+    if (a->in_flight > 0) return;  // the batch running queues the next one
+    const bool stop = stopping_ || a->cancel_requested || !a->error.empty();
+    while (done < a->stored.size() && a->stored[done]) ++done;
+    if (stop || done == a->stored.size()) {
+      lock.unlock();
+      Conclude(a);
+      return;
+    }
+    ++a->in_flight;
+  }
+  const Study& study = a->expansion->study();
+  const std::size_t controllers = study.base.controllers.size();
+  std::vector<std::vector<double>> known(controllers);
+  StudyRowQuery query;
+  query.study_id = id;
+  store_.ForEachStudyRow(query, [&](const SampleRow& row) {
+    if (row.sample < done && row.controller < controllers) {
+      known[row.controller].push_back(row.objective.value_or(HUGE_VAL));
+    }
+    return true;
+  });
+
+  RunOptions options;
+  options.cancel = &a->cancel;
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::vector<SampleRow>> fresh(controllers);
+  std::string failure;
+  std::uint64_t count = options_.batch_samples;  // new evaluations of every controller
+  try {
+    for (std::size_t c = 0; c < controllers; ++c) {
+      if (known[c].size() != done) {
+        throw std::runtime_error("controller " + std::to_string(c) + " has " +
+                                 std::to_string(known[c].size()) + " stored evaluations of " +
+                                 std::to_string(done));
+      }
+      Tune(study, c, known[c], count, [&](std::uint64_t e, std::span<const double> gains) {
+        if (c == 0 && !fresh[0].empty() &&
+            std::chrono::steady_clock::now() - start >= options_.batch_time) {
+          return std::optional<double>();
+        }
+        SampleRow row = a->tuning->Evaluate(c, e, gains, options);
+        if (row.status == RunStatus::kCancelled) return std::optional<double>();
+        fresh[c].push_back(std::move(row));
+        return fresh[c].back().objective;
+      });
+      if (c == 0) count = fresh[0].size();
+    }
+  } catch (const std::exception& e) {
+    failure = "the tuning could not run: " + std::string(e.what());
+  }
+  std::size_t whole = fresh[0].size();
+  for (const auto& f : fresh) whole = std::min(whole, f.size());
+  std::vector<SampleRow> rows;
+  for (std::size_t k = 0; k < whole; ++k) {
+    for (std::size_t c = 0; c < controllers; ++c) rows.push_back(std::move(fresh[c][k]));
+  }
+  bool found = true;
+  if (!rows.empty() && failure.empty()) {
+    try {
+      found = store_.AddStudyRows(id, rows).found;
+    } catch (const std::exception& e) {
+      failure = std::string("the study's rows could not be stored: ") + e.what();
+    }
+  }
+  bool conclude = false;
+  {
+    std::lock_guard lock(mutex_);
+    a->samples_run += whole;
+    if (failure.empty()) {
+      for (const SampleRow& row : rows) a->stored[row.sample] = true;
+    } else if (a->error.empty()) {
+      a->error = failure;
+    }
+    if (!found) a->deleting = true;
+    --a->in_flight;
+    conclude = stopping_ || a->cancel_requested || a->deleting || !a->error.empty() ||
+               done + whole >= a->stored.size();
+  }
+  if (conclude) {
+    Conclude(a);
+  } else {
+    Post(id);  // the next batch, behind what was queued meanwhile
+  }
+}
+
+Scenario StudyService::TunedScenario(const Study& study, const StudyReport& report) {
+  Scenario tuned = study.base;
+  tuned.name = study.name + " (tuned)";
+  for (const TuningSeries& t : report.tuning) {
+    for (std::size_t i = 0; i < t.best_gains.size(); ++i) {
+      SetNumericField(tuned, study.parameters[t.parameters[i]].pointer, t.best_gains[i]);
+    }
+  }
+  return tuned;
+}
+
+void StudyService::StartComparisons(std::int64_t id) {
+  const std::optional<StudyRecord> record = store_.GetStudy(id);
+  if (!record) return;
+  try {
+    const Study study = StoredStudy(*record);
+    const Scenario tuned = TunedScenario(study, *ComputeReport(store_, *record));
+    std::optional<std::int64_t> job;
+    const SubmitOutcome submitted = runs_.Submit(tuned, "tuning-" + std::to_string(id));
+    if (submitted.kind == SubmitOutcome::Kind::kAccepted ||
+        submitted.kind == SubmitOutcome::Kind::kReplayed) {
+      job = submitted.job_id;
+    }
+    std::optional<std::int64_t> validation;
+    Study held_out = InnerStudy(study, true);
+    if (!held_out.parameters.empty()) {
+      held_out.base = tuned;
+      held_out.description = "The tuned controllers of study " + std::to_string(id) +
+                             " on plants the tuning never saw.";
+      if (ValidateStudy(held_out, limits()).empty()) {
+        const StudySubmitOutcome out = Submit(held_out);
+        if (out.kind == StudySubmitOutcome::Kind::kAccepted) validation = out.study_id;
+      }
+    }
+    store_.LinkStudyComparisons(id, job, validation);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "nonholo: the comparisons of study %lld could not start: %s\n",
+                 static_cast<long long>(id), e.what());
+  }
 }
 
 CancelOutcome StudyService::Cancel(std::int64_t id, std::chrono::milliseconds wait) {

@@ -28,6 +28,7 @@
 
 #include "engine/study.h"
 #include "engine/study_statistics.h"
+#include "engine/tuning.h"
 #include "server/jobs/run_service.h"
 #include "server/jobs/study_report.h"
 #include "server/store/store.h"
@@ -91,8 +92,12 @@ class StudyService {
   /// varies a /simulation field, on every sample (pointers into the study document).
   std::vector<StudyIssue> CheckLimits(const Study& study) const;
 
-  /// Stores a valid study (see ValidateStudy) and queues it. `shard` selects its samples.
+  /// Stores a valid study (see ValidateStudy) and queues it. `shard` selects its samples; an
+  /// "optimize" study is not split (kOverLimit with an issue at /design/type).
   StudySubmitOutcome Submit(const Study& study, StudyShard shard = {});
+  /// The tuned scenario of a finished (or partial) "optimize" study: the base with each
+  /// controller's best gains so far.
+  static Scenario TunedScenario(const Study& study, const StudyReport& report);
   /// Queues a stored queued study (one that Start() did not queue). False if it is not queued.
   bool Queue(std::int64_t id);
 
@@ -122,6 +127,13 @@ class StudyService {
  private:
   struct Active;
   void RunBatch(std::int64_t id);
+  /// A batch of an "optimize" study: one at a time (its evaluations follow one another), the
+  /// tunings replayed from the stored objectives, then every controller batch_samples new
+  /// evaluations (fewer when batch_time runs out), stored as whole samples.
+  void RunTuningBatch(const std::shared_ptr<Active>& a);
+  /// A finished tuning's comparisons: a job of the tuned controllers on the base scenario and,
+  /// with inner plants, a validation study of them on fresh draws; linked in the study.
+  void StartComparisons(std::int64_t id);
   std::shared_ptr<Active> Activate(std::int64_t id);
   /// The next sample of `a` to run, claimed; empty when none is left. Requires mutex_.
   std::optional<std::uint64_t> Claim(Active& a);

@@ -500,7 +500,10 @@ json EncodeStudySummary(const StudyRecord& record, const Study& study) {
                                                 : json({{"reason", record.error_reason},
                                                         {"message", record.error_message}})},
           {"executor", record.executor},
-          {"shard", {{"index", record.shard_index}, {"count", record.shard_count}}}};
+          {"shard", {{"index", record.shard_index}, {"count", record.shard_count}}},
+          {"tuned_job_id", record.tuned_job_id ? json(*record.tuned_job_id) : json(nullptr)},
+          {"validation_study_id",
+           record.validation_study_id ? json(*record.validation_study_id) : json(nullptr)}};
 }
 
 json EncodeStudyStatistics(const StudyReport& report, const Study& study,
@@ -578,11 +581,37 @@ json EncodeStudyStatistics(const StudyReport& report, const Study& study,
             {"failed", std::move(failed)},
             {"tbar_boundary", std::move(boundary)}};
   }
+  json tuning = nullptr;
+  if (!report.tuning.empty()) {
+    const auto finite = [](const std::vector<double>& v) {
+      json out = json::array();
+      for (double x : v) out.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+      return out;
+    };
+    tuning = json::array();
+    for (std::size_t c = 0; c < report.tuning.size(); ++c) {
+      const TuningSeries& t = report.tuning[c];
+      json pointers = json::array();
+      for (std::size_t i : t.parameters) pointers.push_back(study.parameters.at(i).pointer);
+      tuning.push_back(
+          {{"index", c},
+           {"label", study.base.controllers.at(c).label},
+           {"parameters", std::move(pointers)},
+           {"start_gains", t.start_gains},
+           {"best_gains", t.best_gains.empty() ? json(nullptr) : json(t.best_gains)},
+           {"best_objective",
+            std::isfinite(t.best_objective) ? json(t.best_objective) : json(nullptr)},
+           {"best_evaluation", t.best_evaluation ? json(*t.best_evaluation) : json(nullptr)},
+           {"objective", finite(t.objective)},
+           {"best_so_far", finite(t.best_so_far)}});
+    }
+  }
   return {{"samples", report.samples_done},
           {"metrics", std::move(names)},
           {"controllers", std::move(controllers)},
           {"paired", std::move(paired)},
-          {"grid", std::move(grid)}};
+          {"grid", std::move(grid)},
+          {"tuning", std::move(tuning)}};
 }
 
 json EncodeSampleRow(const SampleRow& row, const Study& study) {
@@ -604,7 +633,9 @@ json EncodeSampleRow(const SampleRow& row, const Study& study) {
       {"t_norm", row.t_norm},
       {"assumption2_holds", row.assumption2 ? json(*row.assumption2) : json(nullptr)},
       {"rhs_evals", row.rhs_evals},
-      {"wall_time", row.wall_time}};
+      {"wall_time", row.wall_time},
+      {"objective",
+       row.objective && std::isfinite(*row.objective) ? json(*row.objective) : json(nullptr)}};
 }
 
 json EncodeSamplePage(const std::vector<SampleRow>& rows, const Study& study,
