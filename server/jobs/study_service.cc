@@ -529,8 +529,9 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
                        now);
   } else if (stopping) {
     store_.RequeueStudy(a->id);
-  } else if (store_.FinishStudy(a->id, StudyState::kSucceeded, "", "", now) && a->tuning) {
-    StartComparisons(a->id);
+  } else {
+    if (a->tuning) StartComparisons(a->id);  // linked before the study shows as succeeded
+    store_.FinishStudy(a->id, StudyState::kSucceeded, "", "", now);
   }
   if (options_.log) {
     if (const std::optional<StudyRecord> s = store_.GetStudy(a->id)) {

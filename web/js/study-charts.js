@@ -681,3 +681,50 @@ function thinned(values, side, spacing) {
 function valuesOf(u, splits) {
   return splits.map((v) => num(v, 3));
 }
+
+/**
+ * The convergence of a tuning (design "optimize"): per controller the objective J of every
+ * evaluation (points; a failed evaluation is left out) and the best J so far (a stepped line),
+ * against the evaluation number.
+ */
+export class ConvergenceChart extends StudyChart {
+  /** @param opts {width, height, logY, series: [{label, color, objective: [...], best: [...]}]} */
+  constructor(el, { width, height, logY, series }) {
+    super(el, width, height);
+    const n = Math.max(1, ...series.map((s) => s.objective.length));
+    const xs = Array.from({ length: n }, (_, i) => i);
+    const pad = (ys) => xs.map((i) => (usable(logY)(ys[i]) ? ys[i] : null));
+    const data = [xs];
+    const lines = [{}];
+    for (const s of series) {
+      data.push(pad(s.objective), pad(s.best));
+      lines.push(
+        { label: `${s.label}: J`, stroke: alpha(s.color, 0.55), width: 0, paths: () => null,
+          points: { show: true, size: 4, fill: alpha(s.color, 0.55) } },
+        { label: `${s.label}: best so far`, stroke: s.color, width: 2, spanGaps: true,
+          paths: uPlot.paths.stepped({ align: 1 }), points: { show: false } },
+      );
+    }
+    const finite = data.slice(1).flat().filter(usable(logY));
+    this.u = new uPlot(
+      {
+        width,
+        height,
+        scales: {
+          x: { time: false },
+          y: { auto: false, distr: logY ? 3 : 1, range: paddedRange(finite, logY) },
+        },
+        series: lines,
+        axes: [
+          { ...axis('evaluation', false), size: 34 },
+          { ...axis('objective J', logY), size: axisSize },
+        ],
+        legend: { show: false },
+        cursor: { drag: { x: true, y: false }, points: { show: false } },
+      },
+      data,
+      el,
+    );
+    el.dataset.points = String(finite.length);
+  }
+}

@@ -6,10 +6,12 @@
 // polls it and fills in; a click on any sample re-simulates it and opens the compare view.
 import { h, replace } from '../dom.js';
 import { dateTime, duration, num, secondsBetween } from '../format.js';
-import { isActive, statusCell } from '../runs.js';
+import { api } from '../api.js';
+import { editLink, isActive, statusCell } from '../runs.js';
 import { studyApi, studyDownloads } from '../study-api.js';
 import {
   COLORMAP_CSS,
+  ConvergenceChart,
   EcdfChart,
   HeatMap,
   ScatterChart,
@@ -156,6 +158,7 @@ export async function studyPage(ctx) {
   ctx.onLeave(() => {
     observer?.disconnect();
     for (const c of [...charts.ecdf, ...charts.heat, ...charts.scatter]) c.chart?.destroy();
+    charts.tuning?.destroy();
   });
 
   const statistics = () => study.statistics ?? { metrics: [], controllers: [], paired: [] };
@@ -692,12 +695,124 @@ export async function studyPage(ctx) {
     );
   }
 
+  // --- Tuning (design "optimize") ----------------------------------------------------------
+
+  const tuningChart = h('div', { class: 'chart', 'data-chart': 'convergence' });
+  const tuningGains = h('div');
+  const comparisons = h('div', { 'data-figure': 'comparisons' });
+  let logTuning = false;
+
+  function drawTuning() {
+    const tuning = statistics().tuning;
+    if (!tuning) return;
+    charts.tuning?.destroy();
+    tuningChart.replaceChildren();
+    charts.tuning = new ConvergenceChart(tuningChart, {
+      width: Math.floor(tuningChart.clientWidth) || 640,
+      height: ECDF_HEIGHT + 40,
+      logY: logTuning,
+      series: tuning.map((t) => ({
+        label: t.label,
+        color: controllerColor(t.index),
+        objective: t.objective,
+        best: t.best_so_far,
+      })),
+    });
+    const rows = tuning.flatMap((t) =>
+      t.parameters.map((pointer, i) =>
+        h(
+          'tr',
+          { 'data-controller': t.index },
+          i === 0
+            ? h(
+                'td',
+                { rowspan: t.parameters.length },
+                h('span', { class: 'swatch', style: `background:${controllerColor(t.index)}` }),
+                t.label,
+                h('br'),
+                h('span', { class: 'muted' }, `best J ${num(t.best_objective)} at evaluation `,
+                  t.best_evaluation ?? '–'),
+              )
+            : null,
+          h('td', {}, h('code', {}, pointer)),
+          h('td', { class: 'num' }, num(t.start_gains[i])),
+          h('td', { class: 'num', 'data-best': pointer }, t.best_gains ? num(t.best_gains[i]) : '–'),
+        ),
+      ),
+    );
+    replace(
+      tuningGains,
+      h(
+        'table',
+        { class: 'data', 'data-table': 'gains' },
+        h('thead', {}, h('tr', {}, ...['controller', 'tuned field', 'start', 'best'].map((t) => h('th', { scope: 'col' }, t)))),
+        h('tbody', {}, rows),
+      ),
+    );
+  }
+
+  /** The tuned job (compare view, Edit as new run) and the validation study's paired rates. */
+  async function loadComparisons() {
+    if (!statistics().tuning) return;
+    const parts = [];
+    if (study.tuned_job_id != null) {
+      const job = await api.job(study.tuned_job_id, { signal: ctx.signal });
+      const ids = job.run_ids ?? [];
+      parts.push(
+        h(
+          'p',
+          { class: 'actions' },
+          h('a', { class: 'button', href: `/compare?runs=${ids.join(',')}`, 'data-action': 'tuned-compare' },
+            'Compare the tuned controllers'),
+          ' ',
+          ids.length ? editLink({ id: ids[0] }, ids) : null,
+        ),
+      );
+    }
+    let pending = false;
+    if (study.validation_study_id != null) {
+      const v = await studyApi.get(study.validation_study_id, { signal: ctx.signal });
+      pending = isActive(v);
+      parts.push(
+        h('p', {}, h('a', { href: `/studies/${v.id}`, 'data-action': 'validation' },
+          `Validation study #${v.id}`), ` on ${v.samples} fresh plants: ${v.status} (${v.samples_done} of ${v.samples})`),
+        v.statistics?.paired?.length ? pairedTable(v.statistics, TABLE1_METRICS) : null,
+      );
+    }
+    if (!parts.length) {
+      parts.push(h('p', { class: 'muted' }, isActive(study)
+        ? 'When the tuning ends, the tuned controllers run on the base scenario and on fresh plants.'
+        : 'No comparisons.'));
+    }
+    replace(comparisons, h('div', {}, ...parts));
+    if (pending && !ctx.signal?.aborted) setTimeout(() => loadComparisons().catch(() => {}), POLL_MS);
+  }
+
+  function tuningSection() {
+    return panel(
+      { 'data-figure': 'tuning' },
+      'Tuning',
+      toggle('log-tuning', 'log scale', logTuning, (on) => {
+        logTuning = on;
+        drawTuning();
+      }),
+      'Every controller tuned by the same algorithm, budget, seed and objective: J of each ' +
+        'evaluation (points) and the best so far (line); the best gains beside the starting ones.',
+      controllerKey(study.controllers ?? []),
+      tuningChart,
+      tuningGains,
+      h('h3', {}, 'The tuned controllers'),
+      comparisons,
+    );
+  }
+
   // --- Layout and updates ------------------------------------------------------------------
 
   let built = false;
   function build() {
     built = true;
     const heat = heatFigure();
+    if (statistics().tuning) root.append(tuningSection());
     root.append(
       panel(
         {},
@@ -744,6 +859,7 @@ export async function studyPage(ctx) {
     drawEcdf();
     drawHeat(true);
     buildScatter();
+    drawTuning();
   }
 
   let lastDone = -1;
@@ -761,7 +877,7 @@ export async function studyPage(ctx) {
       if (!built) {
         renderSummary();
         build();
-        await loadWorst();
+        await Promise.all([loadWorst(), loadComparisons()]);
         lastFetch = Date.now();
         root.dataset.ready = 'true';
         performance.mark('nonholo:study-ready');
@@ -771,6 +887,8 @@ export async function studyPage(ctx) {
         renderTables();
         drawEcdf();
         drawHeat();
+        drawTuning();
+        if (study.status !== lastStatus) loadComparisons().catch(() => {});
         const finished = !isActive(study);
         if (finished || Date.now() - lastFetch > REFETCH_MS) {
           lastFetch = Date.now();
