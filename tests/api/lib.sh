@@ -154,3 +154,22 @@ study_rows() {
     FROM pragma_table_info('study_samples') WHERE name NOT IN ('study_id', 'wall_time')")"
   sqlite3 -batch -noheader "$db" "SELECT $columns FROM study_samples $where ORDER BY sample, controller"
 }
+
+# wait_done ID: polls until study ID has ended (at most 5 minutes); prints its status.
+wait_done() {
+  local status=""
+  for _ in $(seq 1 3000); do
+    status="$(curl -fsS "$BASE/api/studies/$1" | jq -r .status)"
+    case "$status" in queued | running) sleep 0.1 ;; *) break ;; esac
+  done
+  echo "$status"
+}
+
+# wait_rows DB ID N: polls until study ID of database DB has at least N samples stored.
+wait_rows() {
+  for _ in $(seq 1 3000); do
+    [ "$(sqlite3 -batch -noheader "$1" "SELECT samples_done FROM studies WHERE id = $2")" -ge "$3" ] && return 0
+    sleep 0.02
+  done
+  return 1
+}

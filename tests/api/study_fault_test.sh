@@ -16,25 +16,6 @@ jq -n --slurpfile base "$WORK/base.json" '{name: "fault-mc", base: $base[0],
     {pointer: "/plant/friction/1", relative_to: "/plant/friction/1", distribution: {type: "uniform", min: 0.7, max: 1.3}}]}' \
   >"$WORK/mc.json"
 
-# wait_done ID: polls until the study has ended (at most 5 minutes); prints its status.
-wait_done() {
-  local status=""
-  for _ in $(seq 1 3000); do
-    status="$(curl -fsS "$BASE/api/studies/$1" | jq -r .status)"
-    case "$status" in queued | running) sleep 0.1 ;; *) break ;; esac
-  done
-  echo "$status"
-}
-
-# wait_rows ID N: polls until the study has at least N samples stored.
-wait_rows() {
-  for _ in $(seq 1 3000); do
-    [ "$(sql "SELECT samples_done FROM studies WHERE id = $1")" -ge "$2" ] && return 0
-    sleep 0.02
-  done
-  return 1
-}
-
 # The uninterrupted rows of the same (resolved) document, from `nonholo study`.
 "$NONHOLO" study "$WORK/mc.json" --presets "$TOP/data/presets" --out "$WORK/reference.db" \
   --threads 2 >/dev/null 2>&1
@@ -45,7 +26,7 @@ check "the reference has 300 rows" test "$(wc -l <"$WORK/reference.rows")" = 300
 start_server "$db" --workers 2 --quiet
 id="$(post_json /api/studies "$WORK/mc.json" | jq .id)"
 check "POST answers 202" test "$(cat "$WORK/status")" = 202
-check "20 samples are stored before the kill" wait_rows "$id" 20
+check "20 samples are stored before the kill" wait_rows "$db" "$id" 20
 stop_server KILL
 done_at_kill="$(sql "SELECT samples_done FROM studies WHERE id = $id")"
 echo "killed with $done_at_kill of 150 samples stored"
@@ -71,7 +52,7 @@ check "the statistics cover every sample" jq -e '.statistics.samples == 150 and 
 # --- SIGTERM: the running study is queued again and the next start finishes it ---------------
 jq '.name = "fault-term"' "$WORK/mc.json" >"$WORK/term.json"
 term="$(post_json /api/studies "$WORK/term.json" | jq .id)"
-check "20 samples are stored before SIGTERM" wait_rows "$term" 20
+check "20 samples are stored before SIGTERM" wait_rows "$db" "$term" 20
 kill -TERM "$SERVER_PID"
 code=0
 wait "$SERVER_PID" || code=$?

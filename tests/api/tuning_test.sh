@@ -22,22 +22,6 @@ jq -n --slurpfile base "$WORK/base.json" '{name: "tune-small", base: $base[0],
     {pointer: "/plant/m", relative_to: "/plant/m", distribution: {type: "uniform", min: 0.8, max: 1.2}}]}' \
   >"$WORK/tune.json"
 
-wait_done() {
-  local status=""
-  for _ in $(seq 1 3000); do
-    status="$(curl -fsS "$BASE/api/studies/$1" | jq -r .status)"
-    case "$status" in queued | running) sleep 0.1 ;; *) break ;; esac
-  done
-  echo "$status"
-}
-wait_rows() {
-  for _ in $(seq 1 3000); do
-    [ "$(sql "SELECT samples_done FROM studies WHERE id = $1")" -ge "$2" ] && return 0
-    sleep 0.02
-  done
-  return 1
-}
-
 # The uninterrupted tuning, from `nonholo study` (study 1 of its database; 2 is the validation).
 "$NONHOLO" study "$WORK/tune.json" --presets "$TOP/data/presets" --out "$WORK/reference.db" \
   --threads 2 >"$WORK/reference.out" 2>&1
@@ -69,7 +53,7 @@ check "nothing was stored" test "$(sql 'SELECT COUNT(*) FROM studies')" = 0
 # --- kill -9 in the middle, then the restart resumes --------------------------------------------
 id="$(post_json /api/studies "$WORK/tune.json" | jq .id)"
 check "POST answers 202" test "$(cat "$WORK/status")" = 202
-check "evaluations are stored before the kill" wait_rows "$id" 1
+check "evaluations are stored before the kill" wait_rows "$db" "$id" 1
 stop_server KILL
 done_at_kill="$(sql "SELECT samples_done FROM studies WHERE id = $id")"
 echo "killed with $done_at_kill of 200 evaluations stored"

@@ -17,10 +17,21 @@ const CHROMIUM = process.env.CHROMIUM_PATH || '/usr/bin/chromium';
 const DESKTOP = { width: 1280, height: 800 };
 export const PHONE = { width: 390, height: 844 };
 
-const sleep = (ms) =>
+export const sleep = (ms) =>
   new Promise((resolve) => {
     setTimeout(resolve, ms);
   });
+
+/** Polls study `id` of `server` until it has ended; returns it (fails after `timeoutMs`). */
+export async function waitForStudy(server, id, timeoutMs = 240000) {
+  const end = Date.now() + timeoutMs;
+  for (;;) {
+    const study = await server.get(`/api/studies/${id}`);
+    if (!['queued', 'running'].includes(study.status)) return study;
+    assert.ok(Date.now() < end, `study ${id} still ${study.status}`);
+    await sleep(250);
+  }
+}
 
 /**
  * Starts `nonholo serve` ($NONHOLO_BIN) with the dashboard of web/ ($NONHOLO_WEB instead when

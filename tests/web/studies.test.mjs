@@ -11,6 +11,8 @@ import {
   assertNoHorizontalOverflow,
   launchBrowser,
   screenshot,
+  sleep,
+  waitForStudy as waitForStudyOf,
   startServer,
   watchedPagePerTest,
 } from './harness.mjs';
@@ -18,11 +20,6 @@ import {
 const DESKTOP = { width: 1400, height: 900 };
 const MAX_RESPONSE = 1000 * 1000;
 const TABLE1 = ['e_q.table_norm', 'e_u.table_norm', 'tau.table_norm'];
-
-const sleep = (ms) =>
-  new Promise((resolve) => {
-    setTimeout(resolve, ms);
-  });
 
 describe('study pages', () => {
   let server;
@@ -33,15 +30,7 @@ describe('study pages', () => {
   let base;
   const studies = {};
 
-  async function waitForStudy(id, timeoutMs = 240000) {
-    const end = Date.now() + timeoutMs;
-    for (;;) {
-      const study = await server.get(`/api/studies/${id}`);
-      if (!['queued', 'running'].includes(study.status)) return study;
-      assert.ok(Date.now() < end, `study ${id} still ${study.status}`);
-      await sleep(250);
-    }
-  }
+  const waitForStudy = (id, timeoutMs) => waitForStudyOf(server, id, timeoutMs);
 
   async function submitStudy(doc) {
     const res = await server.api('/api/studies', { method: 'POST', body: doc });

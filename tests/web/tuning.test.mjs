@@ -7,29 +7,17 @@ import {
   assertFiguresDrawn,
   launchBrowser,
   screenshot,
+  waitForStudy as waitForStudyOf,
   startServer,
   watchedPagePerTest,
 } from './harness.mjs';
-
-const sleep = (ms) =>
-  new Promise((resolve) => {
-    setTimeout(resolve, ms);
-  });
 
 describe('tuning view', () => {
   let server;
   let browser;
   let page;
 
-  async function waitForStudy(id, timeoutMs = 240000) {
-    const end = Date.now() + timeoutMs;
-    for (;;) {
-      const study = await server.get(`/api/studies/${id}`);
-      if (!['queued', 'running'].includes(study.status)) return study;
-      assert.ok(Date.now() < end, `study ${id} still ${study.status}`);
-      await sleep(250);
-    }
-  }
+  const waitForStudy = (id, timeoutMs) => waitForStudyOf(server, id, timeoutMs);
 
   before(async () => {
     server = await startServer();
