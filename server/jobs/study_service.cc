@@ -507,17 +507,12 @@ void StudyService::RunBatch(std::int64_t id) {
 
 void StudyService::Conclude(const std::shared_ptr<Active>& a) {
   bool stopping = false;
-  bool tuned = false;
   {
     std::lock_guard lock(mutex_);
     auto it = active_.find(a->id);
     if (it == active_.end() || it->second != a) return;  // concluded already
     active_.erase(it);
     stopping = stopping_;
-    // A finished tuning stays pending (Wait waits) until its comparisons are linked and it is
-    // stored as succeeded.
-    tuned = a->tuning && !a->deleting && a->error.empty() && !a->cancel_requested && !stopping;
-    if (!tuned) pending_.erase(a->id);
   }
   const std::int64_t now = NowMs();
   if (a->deleting) {
@@ -535,10 +530,8 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
   } else if (stopping) {
     store_.RequeueStudy(a->id);
   } else {
-    if (tuned) StartComparisons(a->id);  // linked before the study shows as succeeded
+    if (a->tuning) StartComparisons(a->id);  // linked before the study shows as succeeded
     store_.FinishStudy(a->id, StudyState::kSucceeded, "", "", now);
-    std::lock_guard lock(mutex_);
-    pending_.erase(a->id);
   }
   if (options_.log) {
     if (const std::optional<StudyRecord> s = store_.GetStudy(a->id)) {
