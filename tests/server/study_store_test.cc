@@ -101,8 +101,9 @@ TEST_F(StudyStoreTest, TheSampleTableHasAColumnPerMetric) {
     std::replace(column.begin(), column.end(), '.', '_');
     EXPECT_TRUE(columns.contains(column)) << column;
   }
-  EXPECT_EQ(columns.size(), kSampleMetricCount + 12);
-  EXPECT_EQ(store_.SchemaVersion(), 2);
+  EXPECT_TRUE(columns.contains("objective"));  // design optimize (migration 3)
+  EXPECT_EQ(columns.size(), kSampleMetricCount + 13);
+  EXPECT_EQ(store_.SchemaVersion(), 3);
 }
 
 TEST(StudyStore, AVersionOneDatabaseGainsTheStudyTables) {
@@ -118,8 +119,27 @@ TEST(StudyStore, AVersionOneDatabaseGainsTheStudyTables) {
             SQLITE_OK);
   sqlite3_close(db);
   Store store(path);
-  EXPECT_EQ(store.SchemaVersion(), 2);
+  EXPECT_EQ(store.SchemaVersion(), 3);
   EXPECT_EQ(store.CreateStudy(MakeNewStudy(), 0), 1);
+}
+
+TEST_F(StudyStoreTest, AnEvaluationsObjectiveRoundTripsInfinityAndAbsence) {
+  const std::int64_t id = store_.CreateStudy(MakeNewStudy(), 0);
+  std::vector<SampleRow> rows(2);
+  rows[0].sample = rows[1].sample = 0;
+  rows[1].controller = 1;
+  rows[0].objective = HUGE_VAL;  // a failed evaluation
+  rows[0].status = rows[1].status = RunStatus::kSucceeded;
+  store_.AddStudyRows(id, rows);
+  StudyRowQuery query;
+  query.study_id = id;
+  const std::vector<SampleRow> read = store_.ReadStudyRows(query);
+  ASSERT_EQ(read.size(), 2u);
+  EXPECT_EQ(read[0].objective, HUGE_VAL);
+  EXPECT_FALSE(read[1].objective.has_value());
+  EXPECT_TRUE(store_.LinkStudyComparisons(id, 7, std::nullopt));
+  EXPECT_EQ(store_.GetStudy(id)->tuned_job_id, 7);
+  EXPECT_FALSE(store_.GetStudy(id)->validation_study_id.has_value());
 }
 
 TEST_F(StudyStoreTest, CreateGetListAndFind) {
