@@ -91,12 +91,12 @@ TEST(Store, CreatesTheSchemaInWalModeAndReopens) {
   const std::string db = (dir.path() / "a.db").string();
   {
     Store store(db);
-    EXPECT_EQ(store.SchemaVersion(), 2);
+    EXPECT_EQ(store.SchemaVersion(), 3);
     EXPECT_EQ(store.IntegrityCheck(), "ok");
   }
   EXPECT_EQ(Pragma(db, "PRAGMA journal_mode"), "wal");
   Store again(db);
-  EXPECT_EQ(again.SchemaVersion(), 2);
+  EXPECT_EQ(again.SchemaVersion(), 3);
 }
 
 TEST(Store, RefusesAFileThatIsNotADatabase) {

@@ -260,7 +260,7 @@ TEST_F(StudyApiTest, PresetsAreValidStudiesAndScenarioFieldsAreListed) {
   std::set<std::string> names;
   for (const json& p : list["presets"]) names.insert(p["name"]);
   EXPECT_EQ(names, (std::set<std::string>{"disturbance-sweep", "gain-k-sweep", "mismatch-grid",
-                                          "plant-monte-carlo"}));
+                                          "plant-monte-carlo", "tune-paper"}));
   for (const std::string& name : names) {
     const json doc = Get("/api/study-presets/" + name);
     EXPECT_EQ(doc, *kStudyPresets.Find(name));
