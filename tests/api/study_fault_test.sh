@@ -7,8 +7,10 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 db="$WORK/fault.db"
 sql() { sqlite3 -batch -noheader "$db" "$1"; }
 
-# A Monte Carlo of 150 plants on a 1 s paper scenario.
-jq '.simulation.duration = 1' "$TOP/data/presets/paper-cdc2022.json" >"$WORK/base.json"
+# A Monte Carlo of 150 plants on a 1 s paper scenario, by fixed RK4 steps of 2e-5 s (about 25 ms
+# a run) so that the study is still running when the faults come.
+jq '.simulation.duration = 1 | .simulation.integrator = "rk4" | .simulation.dt = 2e-5' \
+  "$TOP/data/presets/paper-cdc2022.json" >"$WORK/base.json"
 jq -n --slurpfile base "$WORK/base.json" '{name: "fault-mc", base: $base[0],
   design: {type: "monte_carlo", samples: 150, seed: 5},
   parameters: [
