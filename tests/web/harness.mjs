@@ -297,8 +297,14 @@ export async function assertFiguresDrawn(page, figures) {
   }
 }
 
-/** Checks that nothing sticks out sideways: the page is no wider than the viewport. */
+/**
+ * Checks that nothing sticks out sideways: the page is no wider than the viewport, once the
+ * charts have followed a change of the window's size (they resize on the next frames; up to 5 s
+ * on a loaded machine).
+ */
 export async function assertNoHorizontalOverflow(page) {
+  const fits = () => document.documentElement.scrollWidth <= window.innerWidth;
+  await page.waitForFunction(fits, null, { timeout: 5000 }).catch(() => {});
   const { scroll, width } = await page.evaluate(() => ({
     scroll: document.documentElement.scrollWidth,
     width: window.innerWidth,
