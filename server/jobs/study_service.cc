@@ -703,25 +703,29 @@ void StudyService::StartComparisons(std::int64_t id) {
   }
 }
 
-CancelOutcome StudyService::Cancel(std::int64_t id, std::chrono::milliseconds wait) {
-  if (StudyExecutor* executor = ExecutorOf(id)) {
-    return executor->Cancel(id) ? CancelOutcome::kCancelled : CancelOutcome::kFinished;
-  }
+std::shared_ptr<StudyService::Active> StudyService::Stop(std::int64_t id, bool Active::*why) {
   std::shared_ptr<Active> a;
   bool idle = false;
   {
     std::lock_guard lock(mutex_);
     if (auto it = active_.find(id); it != active_.end()) {
       a = it->second;
-      a->cancel_requested = true;
+      (*a).*why = true;
       a->cancel = true;
       idle = a->in_flight == 0;
     } else if (pending_.erase(id) > 0) {
       cancelled_.insert(id);
     }
   }
-  if (a) {
-    if (idle) Conclude(a);
+  if (a && idle) Conclude(a);  // no batch in flight would conclude it
+  return a;
+}
+
+CancelOutcome StudyService::Cancel(std::int64_t id, std::chrono::milliseconds wait) {
+  if (StudyExecutor* executor = ExecutorOf(id)) {
+    return executor->Cancel(id) ? CancelOutcome::kCancelled : CancelOutcome::kFinished;
+  }
+  if (const std::shared_ptr<Active> a = Stop(id, &Active::cancel_requested)) {
     std::unique_lock lock(mutex_);
     if (!done_cv_.wait_for(lock, wait, [&] { return !active_.contains(id); })) {
       return CancelOutcome::kPending;
@@ -742,21 +746,7 @@ CancelOutcome StudyService::Cancel(std::int64_t id, std::chrono::milliseconds wa
 
 bool StudyService::Delete(std::int64_t id) {
   if (StudyExecutor* executor = ExecutorOf(id)) executor->Cancel(id);  // if it still runs
-  std::shared_ptr<Active> a;
-  bool idle = false;
-  {
-    std::lock_guard lock(mutex_);
-    if (auto it = active_.find(id); it != active_.end()) {
-      a = it->second;
-      a->deleting = true;
-      a->cancel = true;
-      idle = a->in_flight == 0;
-    } else if (pending_.erase(id) > 0) {
-      cancelled_.insert(id);
-    }
-  }
-  if (a && idle) Conclude(a);
-  if (a) {
+  if (Stop(id, &Active::deleting)) {
     std::unique_lock lock(mutex_);
     done_cv_.wait_for(lock, std::chrono::seconds(5), [&] { return !active_.contains(id); });
   }

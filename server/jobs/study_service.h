@@ -151,6 +151,10 @@ class StudyService {
   /// Ends an active study whose batches have all stopped: stored as succeeded, cancelled,
   /// failed, or queued again when the service stops.
   void Conclude(const std::shared_ptr<Active>& a);
+  /// Stops study `id` here for a cancel or a delete (`why`: &Active::cancel_requested or
+  /// &Active::deleting): an active study is flagged and concluded at once when no batch is in
+  /// flight, a queued one leaves the queue. Returns the active study, or null if it was not.
+  std::shared_ptr<Active> Stop(std::int64_t id, bool Active::*why);
   bool Post(std::int64_t id);
   /// The executor of a stored study run elsewhere; null for one run here.
   StudyExecutor* ExecutorOf(std::int64_t id);
