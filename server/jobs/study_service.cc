@@ -25,7 +25,8 @@ struct StudyService::Active {
   std::atomic<bool> cancel{false};  ///< stops the simulations of its batches
   bool cancel_requested = false;
   bool deleting = false;
-  std::string error;  ///< why it failed; empty unless it did
+  bool concluding = false;  ///< Conclude() has begun; it stays in active_ until stored
+  std::string error;        ///< why it failed; empty unless it did
 };
 
 struct StudyService::Link {
@@ -379,6 +380,9 @@ std::shared_ptr<StudyService::Active> StudyService::Activate(std::int64_t id) {
   const std::optional<StudyRecord> record = store_.GetStudy(id);
   const auto drop = [&] {
     std::lock_guard lock(mutex_);
+    // Not if another worker activated it meanwhile (a study can be queued twice): its
+    // Conclude() ends the wait once the final state is stored.
+    if (active_.contains(id)) return;
     pending_.erase(id);
     done_cv_.notify_all();
   };
@@ -530,21 +534,27 @@ void StudyService::RunBatch(std::int64_t id) {
 
 void StudyService::Conclude(const std::shared_ptr<Active>& a) {
   bool stopping = false;
+  bool deleting = false;
+  bool cancelled = false;
+  std::string error;
   {
     std::lock_guard lock(mutex_);
     auto it = active_.find(a->id);
-    if (it == active_.end() || it->second != a) return;  // concluded already
-    active_.erase(it);
+    if (it == active_.end() || it->second != a || a->concluding) return;  // concluded already
+    a->concluding = true;
     stopping = stopping_;
+    deleting = a->deleting;
+    cancelled = a->cancel_requested;
+    error = a->error;
   }
   const std::int64_t now = NowMs();
-  if (a->deleting) {
+  if (deleting) {
     // Delete() removes the study.
-  } else if (!a->error.empty()) {
+  } else if (!error.empty()) {
     std::fprintf(stderr, "nonholo: study %lld failed: %s\n", static_cast<long long>(a->id),
-                 a->error.c_str());
-    store_.FinishStudy(a->id, StudyState::kFailed, "internal", a->error, now);
-  } else if (a->cancel_requested) {
+                 error.c_str());
+    store_.FinishStudy(a->id, StudyState::kFailed, "internal", error, now);
+  } else if (cancelled) {
     const std::optional<StudyRecord> s = store_.GetStudy(a->id);
     store_.FinishStudy(a->id, StudyState::kCancelled, "cancelled",
                        "cancelled after " + std::to_string(s ? s->samples_done : 0) + " of " +
@@ -565,8 +575,10 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
     }
   }
   {
-    // Only now: whoever waits for the study reads the state just stored.
+    // Only now: whoever waits for the study, or finds it no longer active, reads the state
+    // just stored.
     std::lock_guard lock(mutex_);
+    active_.erase(a->id);
     pending_.erase(a->id);
   }
   done_cv_.notify_all();

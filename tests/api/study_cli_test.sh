@@ -37,7 +37,7 @@ check "and its rows are unchanged" cmp -s whole.rows <(study_rows whole.db)
 
 # Three shards hold exactly the rows of the whole study.
 for k in 0 1 2; do
-  "$NONHOLO" study mc.json --shard "$k/3" --out "shard$k.db" --threads 1 >/dev/null 2>&1
+  "$NONHOLO" study mc.json --shard "$k/3" --out "shard$k.db" --threads 1 >/dev/null
   check "shard $k/3 holds its samples" \
     test "$(sqlite3 "shard$k.db" "SELECT COUNT(*) FROM study_samples WHERE sample % 3 != $k")" = 0
 done
@@ -66,7 +66,7 @@ check "whole samples only" test "$(sqlite3 long.db 'SELECT COUNT(*) FROM study_s
 check "the stopped study is queued" test "$(sqlite3 long.db 'SELECT state FROM studies')" = queued
 "$NONHOLO" study long.json --out long.db --threads 2 >/dev/null 2>long2.err
 check "the resume runs only the missing samples" grep -q "^$((400 - stopped)) samples run" long2.err
-"$NONHOLO" study long.json --out long-whole.db --threads 2 >/dev/null 2>&1
+"$NONHOLO" study long.json --out long-whole.db --threads 2 >/dev/null
 check "resumed rows equal the uninterrupted run's" cmp -s <(study_rows long.db) <(study_rows long-whole.db)
 
 # Refused: another study into a study's database, and bad shards.

@@ -20,7 +20,7 @@ jq -n --slurpfile base "$WORK/base.json" '{name: "fault-mc", base: $base[0],
 
 # The uninterrupted rows of the same (resolved) document, from `nonholo study`.
 "$NONHOLO" study "$WORK/mc.json" --presets "$TOP/data/presets" --out "$WORK/reference.db" \
-  --threads 2 >/dev/null 2>&1
+  --threads 2 >/dev/null
 study_rows "$WORK/reference.db" >"$WORK/reference.rows"
 check "the reference has 300 rows" test "$(wc -l <"$WORK/reference.rows")" = 300
 

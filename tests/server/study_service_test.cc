@@ -103,6 +103,23 @@ TEST_F(StudyServiceTest, AWaitThatEndsReadsTheFinalStateStored) {
   }
 }
 
+TEST_F(StudyServiceTest, AStudyQueuedTwiceEndsItsWaitOnlyWhenItHasEnded) {
+  // As nonholo study does: submitted before Start(), which queues every queued study again. The
+  // second batch then finds the study running; it once took the study for ended, so a wait
+  // returned while the study ran.
+  for (int i = 0; i < 20; ++i) {
+    Store store((dir_.path() / ("q" + std::to_string(i) + ".db")).string());
+    RunService runs(store, ServiceOptions{2, {}});
+    StudyService studies(store, runs, {});
+    const StudySubmitOutcome out = studies.Submit(MonteCarlo(8));
+    ASSERT_EQ(out.kind, StudySubmitOutcome::Kind::kAccepted);
+    runs.Start();
+    studies.Start();
+    ASSERT_EQ(studies.Wait(out.study_id, std::chrono::minutes(1)), WaitOutcome::kEnded);
+    EXPECT_EQ(store.GetStudy(out.study_id)->state, StudyState::kSucceeded) << "study " << i;
+  }
+}
+
 TEST_F(StudyServiceTest, RunsEverySampleOnEveryControllerAsTheEngineDoes) {
   Services s(dir_.path() / "a.db");
   const Study study = MonteCarlo(12);

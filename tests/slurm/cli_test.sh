@@ -27,7 +27,7 @@ echo "ok: the Kubernetes manifest is an Indexed Job of 4 completions and a merge
 start_test_cluster
 
 # 1. Four shards against the local unsharded study.
-"$NONHOLO" study small.json --presets "$TOP/data/presets" --out local-small.db --threads 2 >/dev/null 2>&1
+"$NONHOLO" study small.json --presets "$TOP/data/presets" --out local-small.db --threads 2 >/dev/null
 "$NONHOLO" study small.json --presets "$TOP/data/presets" --slurm --shards 4 --dir "$WORK/small" --print-sbatch >print.out
 grep -q -- '--array=0-3' print.out || fail "--print-sbatch shows no --array=0-3"
 grep -q -- 'afterok' print.out || fail "--print-sbatch shows no afterok dependency"
@@ -69,7 +69,7 @@ echo "ok: the cancelled shard leaves the study incomplete, naming shard 1"
 "$NONHOLO" study big.json --presets "$TOP/data/presets" --slurm --shards 4 --dir "$WORK/big" --resume --wait >resume.out 2>&1 ||
   { cat resume.out >&2; fail "--resume did not complete the study"; }
 grep -q 'submitted shards 1 of 4 as array job' resume.out || fail "resume resubmitted: $(cat resume.out)"
-"$NONHOLO" study big.json --presets "$TOP/data/presets" --out local-big.db --threads 2 >/dev/null 2>&1
+"$NONHOLO" study big.json --presets "$TOP/data/presets" --out local-big.db --threads 2 >/dev/null
 same_rows local-big.db big/study.db "resumed study = the unsharded study"
 [ "$(sqlite3 big/study.db "SELECT state, samples_done FROM studies")" = "succeeded|800" ] ||
   fail "the resumed study is not succeeded with 800 samples"

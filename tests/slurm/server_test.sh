@@ -42,7 +42,7 @@ check_shards() {
 
 # 1. A posted study on Slurm = the same study run locally.
 study_document 40 >small.json
-"$NONHOLO" study small.json --presets "$TOP/data/presets" --out local-small.db --threads 2 >/dev/null 2>&1
+"$NONHOLO" study small.json --presets "$TOP/data/presets" --out local-small.db --threads 2 >/dev/null
 curl -fsS -X POST -H 'Content-Type: application/json' --data @small.json "$BASE/api/studies" >post.json
 id=$(python3 -c 'import json,sys; print(json.load(open("post.json"))["id"])')
 [ "$(python3 -c 'import json; print(json.load(open("post.json"))["executor"])')" = slurm ] ||
@@ -57,7 +57,7 @@ same_rows local-small.db server-copy.db "a study posted to the Slurm executor = 
 
 # 2. Cancel one array task mid-way: incomplete naming shard 1; resume completes it.
 study_document 800 >big.json
-"$NONHOLO" study big.json --presets "$TOP/data/presets" --out local-big.db --threads 2 >/dev/null 2>&1 &
+"$NONHOLO" study big.json --presets "$TOP/data/presets" --out local-big.db --threads 2 >/dev/null &
 LOCAL_PID=$!
 curl -fsS -X POST -H 'Content-Type: application/json' --data @big.json "$BASE/api/studies" >post2.json
 id2=$(python3 -c 'import json; print(json.load(open("post2.json"))["id"])')
