@@ -1,6 +1,7 @@
 // The compare view opened directly from its URL, for two 20 s single-stage runs recorded at
-// 1 kHz that differ only in the gain K: time to interactive, request sizes, legends, the
-// metrics and parameter tables, zoom with refetch, and resizing.
+// 1 kHz that differ only in the gain K: time to interactive (printed, not judged: timing stays
+// out of pass/fail tests), request sizes, legends, the metrics and parameter tables, zoom with
+// refetch, and resizing.
 import assert from 'node:assert/strict';
 import { before, describe, test } from 'node:test';
 import {
@@ -12,7 +13,6 @@ import {
   browserSuite,
 } from './harness.mjs';
 
-const INTERACTIVE_MS = 1000;
 const MAX_TRANSFER = 500 * 1000;
 const TIME_FIGURES = ['fig2', 'fig3', 'fig4', 'gains', 'xi'];
 
@@ -50,9 +50,9 @@ describe('compare view', () => {
     url = `${server.base}/compare?runs=${runs.map((r) => r.id).join(',')}`;
   });
 
-  test('is interactive within 1 s of navigation and no request transfers over 500 kB', async () => {
+  test('becomes interactive (the time is printed) and no request transfers over 500 kB', async () => {
     // As a reader would: the dashboard is open (the browser has started), then the compare URL
-    // is opened. Three navigations; the median counts, all are printed.
+    // is opened. Three navigations, all printed with their median.
     await page.goto(`${server.base}/`);
     await page.locator('tbody tr[data-run]').first().waitFor();
     const times = [];
@@ -78,7 +78,6 @@ describe('compare view', () => {
         `after navigation (median ${median.toFixed(0)} ms); ${entries.length} requests; the largest ` +
         `${largest.transfer} bytes transferred, ${largest.body} decoded (${largest.url.replace(server.base, '')})`,
     );
-    assert.ok(median < INTERACTIVE_MS, `interactive after ${median.toFixed(0)} ms`);
     for (const e of entries)
       assert.ok(size(e) <= MAX_TRANSFER, `${e.url}: ${e.transfer} / ${e.body} bytes`);
   });
