@@ -33,10 +33,20 @@ target_link_libraries(engine PUBLIC Eigen3::Eigen Boost::headers PRIVATE PkgConf
 
 # server/: by concern, each folder one home: json/ (the codec: the only code that knows field
 # names), store/ (the only code that speaks SQL), jobs/ (the run service: no HTTP), http/ (the
-# only code that knows HTTP), cli/ (the subcommands; cli/main.cc is the executable's).
+# only code that knows HTTP), cli/ (the subcommands). nonholo_server is all of it but HTTP;
+# nonholo_http adds http/ and `serve`, the only code that links cpp-httplib (and through it
+# OpenSSL, zlib and Brotli).
 file(GLOB_RECURSE SERVER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/server/*.cc)
-list(REMOVE_ITEM SERVER_SOURCES ${PROJECT_SOURCE_DIR}/server/cli/main.cc)
+file(GLOB HTTP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/server/http/*.cc)
+list(APPEND HTTP_SOURCES ${PROJECT_SOURCE_DIR}/server/cli/serve.cc)
+list(REMOVE_ITEM SERVER_SOURCES ${HTTP_SOURCES} ${PROJECT_SOURCE_DIR}/server/cli/main.cc
+     ${PROJECT_SOURCE_DIR}/server/cli/serve_main.cc)
 add_library(nonholo_server STATIC ${SERVER_SOURCES})
+target_compile_definitions(nonholo_server PUBLIC NONHOLO_VERSION="${PROJECT_VERSION}")
+target_link_libraries(nonholo_server PUBLIC engine nlohmann_json::nlohmann_json SQLite::SQLite3
+                                            Threads::Threads)
+add_library(nonholo_http STATIC ${HTTP_SOURCES})
+target_link_libraries(nonholo_http PUBLIC nonholo_server PkgConfig::HTTPLIB)
 
 # Embeds a file of the tree into `target` as `const std::string_view symbol` (namespace nonholo),
 # its @VAR@ references (e.g. @PROJECT_VERSION@) replaced. The file is read when CMake configures;
@@ -65,13 +75,17 @@ const std::string_view @symbol@(kBytes, sizeof kBytes);
 ]])
   target_sources(${target} PRIVATE ${configured}.cc)
 endfunction()
-nonholo_embed(nonholo_server ${PROJECT_SOURCE_DIR}/server/http/openapi.json kOpenApiJson)
-target_compile_definitions(nonholo_server PUBLIC NONHOLO_VERSION="${PROJECT_VERSION}")
-target_link_libraries(nonholo_server PUBLIC engine nlohmann_json::nlohmann_json SQLite::SQLite3
-                                            PkgConfig::HTTPLIB Threads::Threads)
+nonholo_embed(nonholo_http ${PROJECT_SOURCE_DIR}/server/http/openapi.json kOpenApiJson)
 
+# Two executables side by side: `nonholo` (every command) runs `nonholo serve` as
+# `nonholo-serve`, so that the headless commands (simulate, study, import: a process per run or
+# shard) never load the HTTP stack, whose shared libraries take longer to load than a short
+# simulation takes to run.
+add_executable(nonholo-serve server/cli/serve_main.cc)
+target_link_libraries(nonholo-serve PRIVATE nonholo_http)
 add_executable(nonholo server/cli/main.cc)
 target_link_libraries(nonholo PRIVATE nonholo_server)
+add_dependencies(nonholo nonholo-serve)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One GoogleTest binary per module: tests/engine/<module>_test.cc (linking only the engine) and
-# tests/server/<module>_test.cc (linking the server library).
+# tests/server/<module>_test.cc (linking the server library, HTTP included).
 function(nonholo_gtest src library)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -16,7 +16,7 @@ foreach(src IN LISTS ENGINE_TESTS)
   nonholo_gtest(${src} engine)
 endforeach()
 foreach(src IN LISTS SERVER_TESTS)
-  nonholo_gtest(${src} nonholo_server)
+  nonholo_gtest(${src} nonholo_http)
 endforeach()
 
 # API tests: curl against a real `nonholo serve` process.

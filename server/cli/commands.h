@@ -1,6 +1,7 @@
 #pragma once
 /// @file commands.h
-/// The subcommands of the `nonholo` executable. Each returns the process exit status.
+/// The subcommands of the `nonholo` executable (`serve` is that of `nonholo-serve`). Each returns
+/// the process exit status.
 
 namespace nonholo {
 

@@ -1,8 +1,14 @@
-// nonholo: one executable with subcommands, in the habit of git.
+// nonholo: one executable with subcommands, in the habit of git. `serve` is the executable
+// nonholo-serve beside it, so that the other commands never load the HTTP stack.
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 #include "server/cli/commands.h"
+#include "server/jobs/executable.h"
 
 namespace {
 
@@ -28,7 +34,15 @@ int main(int argc, char** argv) {
     std::printf("nonholo %s\n", NONHOLO_VERSION);
     return 0;
   }
-  if (std::strcmp(argv[1], "serve") == 0) return nonholo::RunServeCommand(argc - 1, argv + 1);
+  if (std::strcmp(argv[1], "serve") == 0) {
+    // The same process (pid, signals, standard streams) goes on as nonholo-serve, its argv
+    // that of the command: ["nonholo-serve", options...].
+    std::string serve = nonholo::SiblingExecutable("nonholo-serve");
+    argv[1] = serve.data();
+    execv(serve.c_str(), argv + 1);
+    std::fprintf(stderr, "nonholo: cannot run %s: %s\n", serve.c_str(), std::strerror(errno));
+    return 1;
+  }
   if (std::strcmp(argv[1], "simulate") == 0) return nonholo::RunSimulateCommand(argc - 1, argv + 1);
   if (std::strcmp(argv[1], "study") == 0) return nonholo::RunStudyCommand(argc - 1, argv + 1);
   if (std::strcmp(argv[1], "import") == 0) return nonholo::RunImportCommand(argc - 1, argv + 1);

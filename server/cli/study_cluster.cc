@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "server/jobs/cluster_scripts.h"
+#include "server/jobs/executable.h"
 #include "server/jobs/slurm.h"
 #include "server/json/study_json.h"
 #include "server/store/store.h"
@@ -30,11 +31,9 @@ ShardedStudy Describe(const ClusterOptions& o, const Study& study, int threads) 
   ShardedStudy s;
   s.dir = fs::absolute(o.dir.empty() ? "nonholo-" + study.name : o.dir).lexically_normal();
   if (s.dir.size() > 1 && s.dir.back() == '/') s.dir.pop_back();
-  std::error_code ec;
-  s.binary = !o.binary.empty() ? o.binary
-             : o.mode == ClusterOptions::Mode::kSlurm
-                 ? fs::read_symlink("/proc/self/exe", ec).string()
-                 : "nonholo";
+  s.binary = !o.binary.empty()                        ? o.binary
+             : o.mode == ClusterOptions::Mode::kSlurm ? SiblingExecutable("nonholo")
+                                                      : "nonholo";
   s.study_file = s.dir + "/study.json";
   s.name = study.name;
   s.shards = o.shards;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "server/jobs/executable.h"
 #include "server/jobs/run_service.h"
 
 namespace nonholo {
@@ -20,10 +21,7 @@ bool Resumable(StudyState s) {
 
 SlurmExecutor::SlurmExecutor(Store& store, SlurmExecutorOptions options)
     : store_(store), options_(std::move(options)) {
-  if (options_.binary.empty()) {
-    std::error_code ec;
-    options_.binary = fs::read_symlink("/proc/self/exe", ec).string();
-  }
+  if (options_.binary.empty()) options_.binary = SiblingExecutable("nonholo");
   options_.dir = fs::absolute(options_.dir).lexically_normal().string();
   if (options_.dir.size() > 1 && options_.dir.back() == '/') options_.dir.pop_back();
 }

@@ -28,7 +28,7 @@ struct SlurmExecutorOptions {
   std::string dir;                       ///< --slurm-dir: shared by this machine and the nodes
   int shards = 8;                        ///< --slurm-shards: array tasks of one study
   std::vector<std::string> sbatch_args;  ///< --sbatch-arg, repeatable
-  std::string binary;                    ///< nonholo as the nodes see it (default: this one)
+  std::string binary;  ///< nonholo as the nodes see it (default: the one beside this executable)
   std::chrono::milliseconds poll{1000};  ///< how often squeue and the shards are looked at
 };
 

@@ -108,7 +108,7 @@ TEST_F(StudyServiceTest, AStudyQueuedTwiceEndsItsWaitOnlyWhenItHasEnded) {
   // second batch then finds the study running; it once took the study for ended, so a wait
   // returned while the study ran.
   for (int i = 0; i < 20; ++i) {
-    Store store((dir_.path() / ("q" + std::to_string(i) + ".db")).string());
+    Store store((dir_.path() / std::to_string(i)).string());  // a database per study
     RunService runs(store, ServiceOptions{2, {}});
     StudyService studies(store, runs, {});
     const StudySubmitOutcome out = studies.Submit(MonteCarlo(8));
