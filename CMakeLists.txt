@@ -30,6 +30,9 @@ file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/*.cc)
 add_library(engine STATIC ${ENGINE_SOURCES})
 target_include_directories(engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(engine PUBLIC Eigen3::Eigen Boost::headers PRIVATE PkgConfig::NLOPT)
+# Nothing reads errno after sin or cos: with them pure, the compiled closed loop computes the sin
+# and cos of the heading once for the plant and the controller (the numbers are the same).
+target_compile_options(engine PUBLIC -fno-math-errno)
 
 # server/: by concern, each folder one home: json/ (the codec: the only code that knows field
 # names), store/ (the only code that speaks SQL), jobs/ (the run service: no HTTP), http/ (the

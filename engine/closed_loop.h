@@ -115,11 +115,14 @@ class ClosedLoopT {
   template <bool All>
   [[gnu::flatten]] void Observe(double t, const double* x, Sample* s) const {
     s->t = t;
+    // The reference first: after this call nothing opaque stands between the plant's S(q) and
+    // the controller's, so that (sin and cos being pure, -fno-math-errno) they share one sin and
+    // one cos of the heading.
+    s->ref = reference_.Evaluate(t);
     s->q = Part<kN>(x, n_);
     s->u = Part<kR>(x + n_, r_);
     s->z = Part<kZ>(x + n_ + r_, nz_);
     s->qdot = plant_.S(s->q) * s->u;
-    s->ref = reference_.Evaluate(t);
     s->e_q = s->q - s->ref.q;
     s->e_u = s->u - s->ref.u;
     controller_.Evaluate(t, MeasurementT<kN>{s->q, s->qdot}, s->ref, s->z, &s->control);
