@@ -24,13 +24,22 @@ struct Ecdf {
 /// Most points of a thinned ECDF.
 inline constexpr std::size_t kEcdfPoints = 200;
 
+/// Most evaluations of a tuning's convergence series that the study page gets.
+inline constexpr std::size_t kConvergencePoints = 2000;
+
 /// The tuning of one controller (design "optimize") from its stored evaluations.
 struct TuningSeries {
   std::vector<std::size_t> parameters;  ///< its tuned fields (indices into the parameters)
   std::vector<double> start_gains;      ///< the base's gains of those fields
-  std::vector<double> objective;        ///< J of evaluation e (HUGE_VAL: failed)
-  std::vector<double> best_so_far;      ///< min of J over evaluations 0..e
-  std::vector<double> best_gains;       ///< the gains of the lowest J (empty: none stored)
+  /// The convergence, at most kConvergencePoints evaluations of it: evaluation[i] an evaluation
+  /// number, objective[i] its J (HUGE_VAL: failed), best_so_far[i] the min of J over the
+  /// evaluations 0..evaluation[i]. Every evaluation while there are at most that many; beyond,
+  /// of each run of consecutive evaluations those of the lowest and of the highest J.
+  std::vector<std::uint64_t> evaluation;
+  std::vector<double> objective;
+  std::vector<double> best_so_far;
+  std::uint64_t evaluations = 0;   ///< the evaluations stored, all of them
+  std::vector<double> best_gains;  ///< the gains of the lowest J (empty: none stored)
   double best_objective = HUGE_VAL;
   std::optional<std::uint64_t> best_evaluation;
 };

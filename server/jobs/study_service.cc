@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "engine/scenario_fields.h"
@@ -125,6 +126,34 @@ bool Overlaps(std::string_view a, std::string_view b) {
 }
 
 constexpr std::size_t kReportCache = 16;
+
+/// Thins the convergence series of `t` to at most kConvergencePoints evaluations: of each run
+/// of consecutive evaluations, those of the lowest and of the highest J (each in its order).
+void ThinConvergence(TuningSeries& t) {
+  const std::size_t n = t.objective.size();
+  t.evaluations = n;
+  if (n <= kConvergencePoints) return;
+  const std::size_t runs = kConvergencePoints / 2;
+  const std::size_t run = (n + runs - 1) / runs;
+  std::vector<std::size_t> keep;
+  for (std::size_t start = 0; start < n; start += run) {
+    std::size_t lo = start, hi = start;
+    for (std::size_t i = start; i < std::min(n, start + run); ++i) {
+      if (t.objective[i] < t.objective[lo]) lo = i;
+      if (t.objective[i] > t.objective[hi]) hi = i;
+    }
+    keep.push_back(std::min(lo, hi));
+    if (hi != lo) keep.push_back(std::max(lo, hi));
+  }
+  const auto select = [&keep](auto& v) {
+    std::remove_reference_t<decltype(v)> kept;
+    for (std::size_t i : keep) kept.push_back(v[i]);
+    v = std::move(kept);
+  };
+  select(t.evaluation);
+  select(t.objective);
+  select(t.best_so_far);
+}
 
 }  // namespace
 
@@ -317,6 +346,7 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
   const auto add_evaluation = [&](const SampleRow& row) {
     TuningSeries& t = report->tuning[row.controller];
     const double j = row.objective.value_or(HUGE_VAL);
+    t.evaluation.push_back(row.sample);
     t.objective.push_back(j);
     if (j < t.best_objective || t.best_gains.empty()) {
       if (j < t.best_objective) t.best_objective = j;
@@ -357,6 +387,7 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
     return true;
   });
   flush();
+  for (TuningSeries& t : report->tuning) ThinConvergence(t);
   report->statistics = builder.Finish();
   report->ecdf.resize(controllers);
   for (std::size_t c = 0; c < controllers; ++c) {

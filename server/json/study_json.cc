@@ -614,6 +614,8 @@ json EncodeStudyStatistics(const StudyReport& report, const Study& study,
            {"best_objective",
             std::isfinite(t.best_objective) ? json(t.best_objective) : json(nullptr)},
            {"best_evaluation", t.best_evaluation ? json(*t.best_evaluation) : json(nullptr)},
+           {"evaluations", t.evaluations},
+           {"evaluation", t.evaluation},
            {"objective", finite(t.objective)},
            {"best_so_far", finite(t.best_so_far)}});
     }

@@ -23,6 +23,7 @@ using std::chrono::milliseconds;
 using testing::TempDir;
 
 const PresetFiles kPresets(std::string(NONHOLO_SOURCE_DIR) + "/data/presets");
+const PresetFiles kStudyPresets(std::string(NONHOLO_SOURCE_DIR) + "/data/studies");
 
 /// The paper preset over `duration` s as a study base.
 json Base(double duration) {
@@ -118,6 +119,72 @@ TEST_F(StudyServiceTest, AStudyQueuedTwiceEndsItsWaitOnlyWhenItHasEnded) {
     ASSERT_EQ(studies.Wait(out.study_id, std::chrono::minutes(1)), WaitOutcome::kEnded);
     EXPECT_EQ(store.GetStudy(out.study_id)->state, StudyState::kSucceeded) << "study " << i;
   }
+}
+
+TEST_F(StudyServiceTest, ATuningsConvergenceIsThinnedToTheExtremesOfEachRun) {
+  // 5,000 evaluations of each controller, stored as a tuning stores them: the report keeps at
+  // most kConvergencePoints of them (the lowest and highest J of each run of 5), the best so far
+  // exact at each, and the page's statistics stay far below 1 MB.
+  json doc = *kStudyPresets.Find("tune-paper");
+  doc["design"]["evaluations"] = 5000;
+  const Study study = Decode(doc);
+  Store store((dir_.path() / "t.db").string());
+  NewStudy record;
+  record.name = study.name;
+  record.document = EncodeStudy(study).dump();
+  record.design = "optimize";
+  record.samples = 5000;
+  record.controllers = 2;
+  const std::int64_t id = store.CreateStudy(record, 0);
+  const auto j = [](std::uint64_t e, std::size_t c) {  // a noisy descent, a failure in 97
+    if (e % 97 == 3) return HUGE_VAL;
+    return 300.0 - 0.01 * static_cast<double>(e) + static_cast<double>((e * 7919 + c) % 101);
+  };
+  std::vector<SampleRow> rows;
+  for (std::uint64_t e = 0; e < 5000; ++e) {
+    for (std::size_t c = 0; c < 2; ++c) {
+      SampleRow& r = rows.emplace_back();
+      r.sample = e;
+      r.controller = c;
+      r.values.assign(study.parameters.size(), 1.0 + static_cast<double>(e));
+      r.objective = j(e, c);
+      r.metrics.fill(1.0);
+    }
+  }
+  store.AddStudyRows(id, rows);
+  const auto report = StudyService::ComputeReport(store, *store.GetStudy(id));
+  ASSERT_EQ(report->tuning.size(), 2u);
+  for (std::size_t c = 0; c < 2; ++c) {
+    const TuningSeries& t = report->tuning[c];
+    EXPECT_EQ(t.evaluations, 5000u);
+    ASSERT_LE(t.evaluation.size(), kConvergencePoints);
+    ASSERT_EQ(t.objective.size(), t.evaluation.size());
+    ASSERT_EQ(t.best_so_far.size(), t.evaluation.size());
+    double best = HUGE_VAL;
+    std::size_t i = 0;
+    for (std::uint64_t run = 0; run < 5000; run += 5) {
+      std::uint64_t lo = run, hi = run;
+      for (std::uint64_t e = run; e < run + 5; ++e) {
+        if (j(e, c) < j(lo, c)) lo = e;
+        if (j(e, c) > j(hi, c)) hi = e;
+      }
+      for (std::uint64_t e = run; e < run + 5; ++e) {
+        best = std::min(best, j(e, c));
+        if (e != lo && e != hi) continue;
+        ASSERT_LT(i, t.evaluation.size());
+        EXPECT_EQ(t.evaluation[i], e);
+        EXPECT_EQ(t.objective[i], j(e, c));
+        EXPECT_EQ(t.best_so_far[i], best) << "evaluation " << e;
+        ++i;
+      }
+    }
+    EXPECT_EQ(i, t.evaluation.size());
+    EXPECT_EQ(t.best_objective, best);
+    EXPECT_EQ(t.best_evaluation,
+              t.evaluation[std::min_element(t.objective.begin(), t.objective.end()) -
+                           t.objective.begin()]);
+  }
+  EXPECT_LT(EncodeStudyStatistics(*report, study, {}).dump().size(), 300'000u);
 }
 
 TEST_F(StudyServiceTest, RunsEverySampleOnEveryControllerAsTheEngineDoes) {

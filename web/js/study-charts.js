@@ -683,21 +683,28 @@ function valuesOf(u, splits) {
 }
 
 /**
- * The convergence of a tuning (design "optimize"): per controller the objective J of every
- * evaluation (points; a failed evaluation is left out) and the best J so far (a stepped line),
+ * The convergence of a tuning (design "optimize"): per controller the objective J of the
+ * evaluations the server sent (points; a failed evaluation is left out; beyond 2,000 of them the
+ * lowest and highest J of each run of evaluations) and the best J so far (a stepped line),
  * against the evaluation number.
  */
 export class ConvergenceChart extends StudyChart {
-  /** @param opts {width, height, logY, series: [{label, color, objective: [...], best: [...]}]} */
+  /**
+   * @param opts {width, height, logY, series: [{label, color, evaluation: [...],
+   *   objective: [...], best: [...]}]}, objective[i] and best[i] those of evaluation[i]
+   */
   constructor(el, { width, height, logY, series }) {
     super(el, width, height);
-    const n = Math.max(1, ...series.map((s) => s.objective.length));
-    const xs = Array.from({ length: n }, (_, i) => i);
-    const pad = (ys) => xs.map((i) => (usable(logY)(ys[i]) ? ys[i] : null));
+    const xs = [...new Set(series.flatMap((s) => s.evaluation))].sort((a, b) => a - b);
+    if (!xs.length) xs.push(0);
+    const pad = (s, ys) => {
+      const at = new Map(s.evaluation.map((e, i) => [e, ys[i]]));
+      return xs.map((e) => (usable(logY)(at.get(e)) ? at.get(e) : null));
+    };
     const data = [xs];
     const lines = [{}];
     for (const s of series) {
-      data.push(pad(s.objective), pad(s.best));
+      data.push(pad(s, s.objective), pad(s, s.best));
       lines.push(
         { label: `${s.label}: J`, stroke: alpha(s.color, 0.55), width: 0, paths: () => null,
           points: { show: true, size: 4, fill: alpha(s.color, 0.55) } },

@@ -751,6 +751,7 @@ export async function studyPage(ctx) {
       series: tuning.map((t) => ({
         label: t.label,
         color: controllerColor(t.index),
+        evaluation: t.evaluation,
         objective: t.objective,
         best: t.best_so_far,
       })),
