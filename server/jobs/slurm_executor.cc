@@ -43,10 +43,14 @@ void SlurmExecutor::Shutdown() {
   if (follower_.joinable()) follower_.join();
 }
 
+std::string SlurmExecutor::StudyDir(std::int64_t id) const {
+  return options_.dir + "/study-" + std::to_string(id);
+}
+
 ShardedStudy SlurmExecutor::Describe(const StudyRecord& study) const {
   ShardedStudy s;
   s.binary = options_.binary;
-  s.dir = options_.dir + "/study-" + std::to_string(study.id);
+  s.dir = StudyDir(study.id);
   s.study_file = s.dir + "/study.json";
   s.name = study.name;
   s.shards = static_cast<int>(
@@ -99,6 +103,16 @@ bool SlurmExecutor::Cancel(std::int64_t id) {
   for (const std::string& a : arrays) jobs += " " + a;
   return store_.FinishStudy(id, StudyState::kCancelled, "cancelled",
                             "cancelled (scancel" + jobs + "); its stored rows stay", NowMs());
+}
+
+void SlurmExecutor::Forget(std::int64_t id) {
+  std::lock_guard lock(mutex_);  // not while the study is followed
+  std::error_code ec;
+  const std::string dir = StudyDir(id);
+  fs::remove_all(dir, ec);
+  if (ec)
+    std::fprintf(stderr, "slurm executor: cannot remove %s: %s\n", dir.c_str(),
+                 ec.message().c_str());
 }
 
 bool SlurmExecutor::Resume(std::int64_t id) {

@@ -46,8 +46,12 @@ class SlurmExecutor : public StudyExecutor {
   bool Cancel(std::int64_t id) override;
   bool Resume(std::int64_t id) override;
   std::vector<ShardStatus> Shards(const StudyRecord& study) override;
+  /// Removes the study's directory under `dir`: its scripts, logs and shard databases.
+  void Forget(std::int64_t id) override;
 
  private:
+  /// The directory of study `id`'s scripts, logs and shard databases: DIR/study-ID.
+  std::string StudyDir(std::int64_t id) const;
   ShardedStudy Describe(const StudyRecord& study) const;
   /// Submits the array of `shards` of a queued study and starts it; fails it on error.
   void SubmitShards(const StudyRecord& study, const std::vector<int>& shards);

@@ -42,6 +42,8 @@ class StudyExecutor {
   virtual bool Resume(std::int64_t id) = 0;
   /// The shards of a study this executor ran.
   virtual std::vector<ShardStatus> Shards(const StudyRecord& study) = 0;
+  /// Removes what it keeps elsewhere of study `id`, deleted from the store (stopped first).
+  virtual void Forget(std::int64_t id) = 0;
 };
 
 }  // namespace nonholo

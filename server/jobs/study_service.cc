@@ -788,12 +788,14 @@ CancelOutcome StudyService::Cancel(std::int64_t id, std::chrono::milliseconds wa
 }
 
 bool StudyService::Delete(std::int64_t id) {
-  if (StudyExecutor* executor = ExecutorOf(id)) executor->Cancel(id);  // if it still runs
+  StudyExecutor* executor = ExecutorOf(id);
+  if (executor) executor->Cancel(id);  // if it still runs
   if (Stop(id, &Active::deleting)) {
     std::unique_lock lock(mutex_);
     done_cv_.wait_for(lock, std::chrono::seconds(5), [&] { return !active_.contains(id); });
   }
   const bool deleted = store_.DeleteStudy(id);
+  if (deleted && executor) executor->Forget(id);
   {
     std::lock_guard lock(report_mutex_);
     cache_.erase(id);

@@ -3,7 +3,7 @@
 # study runs as an array job and completes with exactly the rows of the same study run locally,
 # each shard shown completed; a shard whose task is cancelled mid-way leaves the study
 # incomplete naming that shard, and POST /resume resubmits only it and completes the study with
-# exactly the local rows.
+# exactly the local rows; deleting the study removes its directory of scripts and shard databases.
 source "$(dirname "$0")/lib.sh"
 start_test_cluster
 cd "$WORK"
@@ -89,4 +89,9 @@ wait "$LOCAL_PID"
 sqlite3 server.db ".backup server-copy2.db"
 sqlite3 server-copy2.db "DELETE FROM study_samples WHERE study_id <> $id2"
 same_rows local-big.db server-copy2.db "the resumed Slurm study = the local study"
+code=$(curl -sS -o deleted.json -w '%{http_code}' -X DELETE "$BASE/api/studies/$id2")
+[ "$code" = 204 ] || fail "deleting the study answered $code: $(cat deleted.json)"
+[ ! -e "slurm/study-$id2" ] || fail "the deleted study's shard databases stay: $(ls "slurm/study-$id2")"
+[ -d "slurm/study-$id" ] || fail "deleting study $id2 removed study $id's directory"
+echo "ok: a deleted study's directory of scripts and shard databases is removed, and only it"
 echo "PASSED"
