@@ -235,7 +235,10 @@ describe('study pages', () => {
         .innerText();
       assert.equal(n, String(c.n));
     }
-    assert.equal(await page.locator('table.paired tbody tr[data-metric]').count(), 3);
+    assert.equal(
+      await page.locator('[data-figure="paired"] table.paired tbody tr[data-metric]').count(),
+      3,
+    );
 
     // Every chart has data: 3 ECDFs, a heat map per controller, each Table I norm against
     // each of the 2 parameters.

@@ -89,6 +89,8 @@ describe('tuning view', () => {
     await validation.waitFor();
     assert.equal(await validation.getAttribute('href'), `/studies/${study.validation_study_id}`);
     await page.locator('[data-figure="comparisons"] [data-table="paired"]').waitFor();
+    // No paired comparison of the evaluations themselves: sample k is other gains for each.
+    assert.equal(await page.locator('[data-figure="paired"]').count(), 0);
     await screenshot(page, 'tuning-view');
     // Edit as new run: New run with the tuned scenario.
     await page.locator('[data-figure="comparisons"] [data-action="edit"]').click();

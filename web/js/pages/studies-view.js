@@ -850,7 +850,10 @@ export async function studyPage(ctx) {
   function build() {
     built = true;
     const heat = heatFigure();
-    if (statistics().tuning) root.append(tuningSection());
+    // A tuning's samples are its evaluations: sample k of two controllers are unrelated gains,
+    // so no paired comparison of them (the tuned controllers' comes from the validation study).
+    const tuned = Boolean(statistics().tuning);
+    if (tuned) root.append(tuningSection());
     root.append(
       panel(
         {},
@@ -864,17 +867,24 @@ export async function studyPage(ctx) {
             renderTables();
           },
         ),
-        'Over the succeeded runs of each controller; click a sample number to re-simulate it.',
+        tuned
+          ? 'Over the succeeded evaluations of each controller (sample k: its evaluation k, ' +
+              'each with other gains); click a sample number to re-simulate it.'
+          : 'Over the succeeded runs of each controller; click a sample number to re-simulate it.',
         statsBody,
       ),
-      panel(
-        {},
-        'Paired comparison',
-        null,
-        'On the same samples: how often controller a has the lower value (a failed run loses to ' +
-          'a succeeded one; both failed or equal values are ties and left out).',
-        pairedBody,
-      ),
+      ...(tuned
+        ? []
+        : [
+            panel(
+              { 'data-figure': 'paired' },
+              'Paired comparison',
+              null,
+              'On the same samples: how often controller a has the lower value (a failed run ' +
+                'loses to a succeeded one; both failed or equal values are ties and left out).',
+              pairedBody,
+            ),
+          ]),
       toggle(
         'log-metric',
         'log scale for the metrics (ECDF x, scatter y, heat map colours)',
