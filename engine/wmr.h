@@ -107,8 +107,9 @@ class WmrModel {
     red.Mbar << p_.m, 0.0, 0.0, p_.Ic;
     red.Cbar << 0.0, mdw, -mdw, 0.0;
     red.Gbar.setZero();
-    red.Fbar << p_.friction[0] * (qdot(0) + std::sin(q(0))) * c + p_.friction[1] * qdot(1) * s,
-        p_.friction[2] * (qdot(2) - s);
+    // cx (x' + sin x), without the sin for a model with cx = 0 (a controller's frictionless one).
+    const double fx = p_.friction[0] == 0.0 ? 0.0 : p_.friction[0] * (qdot(0) + std::sin(q(0)));
+    red.Fbar << fx * c + p_.friction[1] * qdot(1) * s, p_.friction[2] * (qdot(2) - s);
     red.Bbar = ReducedInputMatrix(q);
     return red;
   }
