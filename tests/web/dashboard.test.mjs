@@ -177,8 +177,8 @@ describe('dashboard', () => {
   });
 
   test('the runs list: metrics, filters, live progress, compare selection and delete', async () => {
-    // A run submitted now is shown while it runs and updates in place: RK4 at a small step
-    // keeps it running for a few seconds.
+    // A run submitted now is shown while it runs and updates in place: RK4 at h = 5 us (4
+    // million steps) keeps it running for a few seconds.
     const preset = await server.get('/api/presets/long-20s');
     const job = await server.api('/api/runs', {
       method: 'POST',
@@ -186,7 +186,7 @@ describe('dashboard', () => {
         ...preset,
         name: 'live-progress',
         controllers: [preset.controllers[0]],
-        simulation: { ...preset.simulation, integrator: 'rk4', dt: 2.5e-5 },
+        simulation: { ...preset.simulation, integrator: 'rk4', dt: 5e-6 },
       },
     });
     assert.equal(job.status, 202);

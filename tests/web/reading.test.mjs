@@ -382,7 +382,9 @@ describe('reading figures and tables', () => {
         ...preset,
         name: 'deleted-while-open',
         controllers: [preset.controllers[0]],
-        simulation: { ...preset.simulation, duration: 20, integrator: 'rk4', dt: 2.5e-5 },
+        // RK4 at h = 2 us: 10 million steps, several seconds of running however fast the
+        // engine, so that the page opens while the run runs (it is deleted before it ends).
+        simulation: { ...preset.simulation, duration: 20, integrator: 'rk4', dt: 2e-6 },
       },
     });
     const [id] = job.body.run_ids;
