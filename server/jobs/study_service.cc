@@ -27,6 +27,7 @@ struct StudyService::Active {
   bool cancel_requested = false;
   bool deleting = false;
   bool concluding = false;  ///< Conclude() has begun; it stays in active_ until stored
+  bool reposted = false;    ///< posted again (resumed) while concluding: Conclude posts it
   std::string error;        ///< why it failed; empty unless it did
 };
 
@@ -294,6 +295,10 @@ bool StudyService::Post(std::int64_t id) {
     std::lock_guard lock(mutex_);
     if (stopping_) return false;
     pending_.insert(id);
+    // A batch of the concluding study would take this post for its own: Conclude posts again.
+    if (auto it = active_.find(id); it != active_.end() && it->second->concluding) {
+      it->second->reposted = true;
+    }
   }
   return runs_.Post([link = link_, id] { link->With([id](StudyService& s) { s.RunBatch(id); }); });
 }
@@ -567,11 +572,12 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
   bool stopping = false;
   bool deleting = false;
   bool cancelled = false;
+  bool again = false;
   std::string error;
   {
     std::lock_guard lock(mutex_);
     auto it = active_.find(a->id);
-    if (it == active_.end() || it->second != a || a->concluding) return;  // concluded already
+    if (it == active_.end() || it->second != a || a->concluding) return;  // concluding already
     a->concluding = true;
     stopping = stopping_;
     deleting = a->deleting;
@@ -607,12 +613,14 @@ void StudyService::Conclude(const std::shared_ptr<Active>& a) {
   }
   {
     // Only now: whoever waits for the study, or finds it no longer active, reads the state
-    // just stored.
+    // just stored. A study resumed meanwhile stays pending and runs again.
     std::lock_guard lock(mutex_);
     active_.erase(a->id);
-    pending_.erase(a->id);
+    again = a->reposted && !stopping_;
+    if (!again) pending_.erase(a->id);
   }
   done_cv_.notify_all();
+  if (again) Post(a->id);
 }
 
 void StudyService::RunTuningBatch(const std::shared_ptr<Active>& a) {
