@@ -534,14 +534,7 @@ void StudyService::RunBatch(std::int64_t id) {
     k = *next;
   }
 
-  bool found = true;
-  if (!rows.empty()) {
-    try {
-      found = store_.AddStudyRows(id, rows).found;
-    } catch (const std::exception& e) {
-      failure = std::string("the study's rows could not be stored: ") + e.what();
-    }
-  }
+  const bool found = StoreRows(id, rows, &failure);
   bool conclude = false;
   {
     std::lock_guard lock(mutex_);
@@ -566,6 +559,17 @@ void StudyService::RunBatch(std::int64_t id) {
     }
   }
   if (conclude) Conclude(a);
+}
+
+bool StudyService::StoreRows(std::int64_t id, const std::vector<SampleRow>& rows,
+                             std::string* failure) {
+  if (rows.empty()) return true;
+  try {
+    return store_.AddStudyRows(id, rows).found;
+  } catch (const std::exception& e) {
+    *failure = std::string("the study's rows could not be stored: ") + e.what();
+    return true;
+  }
 }
 
 void StudyService::Conclude(const std::shared_ptr<Active>& a) {
@@ -684,14 +688,7 @@ void StudyService::RunTuningBatch(const std::shared_ptr<Active>& a) {
   for (std::size_t k = 0; k < whole; ++k) {
     for (std::size_t c = 0; c < controllers; ++c) rows.push_back(std::move(fresh[c][k]));
   }
-  bool found = true;
-  if (!rows.empty() && failure.empty()) {
-    try {
-      found = store_.AddStudyRows(id, rows).found;
-    } catch (const std::exception& e) {
-      failure = std::string("the study's rows could not be stored: ") + e.what();
-    }
-  }
+  const bool found = failure.empty() ? StoreRows(id, rows, &failure) : true;
   bool conclude = false;
   {
     std::lock_guard lock(mutex_);

@@ -148,6 +148,9 @@ class StudyService {
   std::shared_ptr<Active> Activate(std::int64_t id);
   /// The next sample of `a` to run, claimed; empty when none is left. Requires mutex_.
   std::optional<std::uint64_t> Claim(Active& a);
+  /// Stores the rows of a batch of study `id`; false if the study is gone (deleted). A store
+  /// that fails sets `failure` to the reason.
+  bool StoreRows(std::int64_t id, const std::vector<SampleRow>& rows, std::string* failure);
   /// Ends an active study whose batches have all stopped: stored as succeeded, cancelled,
   /// failed, or queued again when the service stops.
   void Conclude(const std::shared_ptr<Active>& a);
