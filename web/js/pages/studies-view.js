@@ -196,18 +196,10 @@ export async function studyPage(ctx) {
     }
   }
 
-  async function cancel() {
+  /** POSTs a study action (studyApi.cancel or studyApi.resume), then refreshes the page. */
+  async function act(action) {
     try {
-      await studyApi.cancel(id, { signal: ctx.signal });
-      refresh();
-    } catch (err) {
-      if (err.name !== 'AbortError') replace(notice, errorBox(err));
-    }
-  }
-
-  async function resume() {
-    try {
-      await studyApi.resume(id, { signal: ctx.signal });
+      await action(id, { signal: ctx.signal });
       refresh();
     } catch (err) {
       if (err.name !== 'AbortError') replace(notice, errorBox(err));
@@ -278,9 +270,14 @@ export async function studyPage(ctx) {
       h(
         'div',
         { class: 'actions' },
-        isActive(study) && h('button', { type: 'button', onclick: cancel }, 'Cancel'),
+        isActive(study) &&
+          h('button', { type: 'button', onclick: () => act(studyApi.cancel) }, 'Cancel'),
         RESUMABLE.has(study.status) &&
-          h('button', { type: 'button', onclick: resume, 'data-resume': '' }, 'Resume'),
+          h(
+            'button',
+            { type: 'button', onclick: () => act(studyApi.resume), 'data-resume': '' },
+            'Resume',
+          ),
         h('a', { class: 'button', href: `/studies/new?from=${id}` }, 'New study from this one'),
         h(
           'a',
