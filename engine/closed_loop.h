@@ -109,16 +109,15 @@ class ClosedLoopT {
     StateMap(dxdt) << qdot, SolveSmall(red.Mbar, force), control.zdot;
   }
 
-  /// Evaluates the observable quantities at (t, x): with `All` false only what the metrics need
-  /// (q, q', u, z, the reference, e_q, e_u and the control output), with `All` true also e_q',
-  /// |xi|, tau_d and the constraint residual. No heap allocation.
+  /// Evaluates the observable quantities at (t, x), given the reference sample `ref` at t: with
+  /// `All` false only what the metrics need (q, q', u, z, the reference, e_q, e_u and the control
+  /// output), with `All` true also e_q', |xi|, tau_d and the constraint residual. No heap
+  /// allocation.
   template <bool All>
-  [[gnu::flatten]] void Observe(double t, const double* x, Sample* s) const {
+  [[gnu::flatten]] void Observe(double t, const double* x, const UnicycleSample& ref,
+                                Sample* s) const {
     s->t = t;
-    // The reference first: after this call nothing opaque stands between the plant's S(q) and
-    // the controller's, so that (sin and cos being pure, -fno-math-errno) they share one sin and
-    // one cos of the heading.
-    s->ref = reference_.Evaluate(t);
+    s->ref = ref;
     s->q = Part<kN>(x, n_);
     s->u = Part<kR>(x + n_, r_);
     s->z = Part<kZ>(x + n_ + r_, nz_);
@@ -135,6 +134,7 @@ class ClosedLoopT {
   }
 
   const PlantT& plant() const { return plant_; }
+  const Reference& reference() const { return reference_; }
   const ControllerT& controller() const { return controller_; }
 
  private:

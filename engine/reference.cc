@@ -5,11 +5,17 @@
 
 namespace nonholo {
 
+GridReference::GridReference(const Reference& reference, double dt)
+    : reference_(reference),
+      dt_(dt),
+      w_(reference.angular_rate()),
+      step_{std::sin(w_ * dt), std::cos(w_ * dt)} {}
+
 CircleReference::CircleReference(double cx, double cy, double radius, double rate)
     : cx_(cx), cy_(cy), radius_(radius), rate_(rate) {}
 
-UnicycleSample CircleReference::Evaluate(double t) const {
-  const double a = rate_ * t, s = std::sin(a), c = std::cos(a);
+UnicycleSample CircleReference::Evaluate(double t, Phase phase) const {
+  const double a = rate_ * t, s = phase.sin, c = phase.cos;
   UnicycleSample r;
   r.q << cx_ + radius_ * s, cy_ - radius_ * c, a;
   r.qdot << radius_ * rate_ * c, radius_ * rate_ * s, rate_;
@@ -18,8 +24,8 @@ UnicycleSample CircleReference::Evaluate(double t) const {
   return r;
 }
 
-UnicycleSample FlatReference::Evaluate(double t) const {
-  const PathDerivatives p = Path(t);
+UnicycleSample FlatReference::Evaluate(double t, Phase phase) const {
+  const PathDerivatives p = Path(t, phase);
   const double xd = p.x[1], yd = p.y[1], xdd = p.x[2], ydd = p.y[2];
   const double v2 = xd * xd + yd * yd, v = std::sqrt(v2);
   const double cross = xd * ydd - yd * xdd;            // x' y'' - y' x''
@@ -41,7 +47,7 @@ UnicycleSample FlatReference::Evaluate(double t) const {
 LineReference::LineReference(double x0, double y0, double heading, double speed)
     : x0_(x0), y0_(y0), heading_(heading), speed_(speed) {}
 
-FlatReference::PathDerivatives LineReference::Path(double t) const {
+FlatReference::PathDerivatives LineReference::Path(double t, Phase /*phase*/) const {
   const double c = std::cos(heading_), s = std::sin(heading_);
   return {{x0_ + speed_ * t * c, speed_ * c, 0.0, 0.0},
           {y0_ + speed_ * t * s, speed_ * s, 0.0, 0.0}};
@@ -50,9 +56,10 @@ FlatReference::PathDerivatives LineReference::Path(double t) const {
 FigureEightReference::FigureEightReference(double cx, double cy, double size, double period)
     : cx_(cx), cy_(cy), size_(size), w_(2.0 * std::numbers::pi / period) {}
 
-FlatReference::PathDerivatives FigureEightReference::Path(double t) const {
-  const double a = size_, w = w_, s1 = std::sin(w * t), c1 = std::cos(w * t);
-  const double s2 = std::sin(2.0 * w * t), c2 = std::cos(2.0 * w * t);
+FlatReference::PathDerivatives FigureEightReference::Path(double /*t*/, Phase phase) const {
+  const double a = size_, w = w_, s1 = phase.sin, c1 = phase.cos;
+  // sin(2 w t) = 2 sin(w t) cos(w t), cos(2 w t) = (cos(w t) - sin(w t)) (cos(w t) + sin(w t)).
+  const double s2 = 2.0 * s1 * c1, c2 = (c1 - s1) * (c1 + s1);
   const double h = 0.5 * a;  // y = (a/2) sin(2 w t)
   return {{cx_ + a * s1, a * w * c1, -a * w * w * s1, -a * w * w * w * c1},
           {cy_ + h * s2, 2.0 * h * w * c2, -4.0 * h * w * w * s2, -8.0 * h * w * w * w * c2}};
@@ -63,11 +70,10 @@ FlatReference::PathDerivatives FigureEightReference::Path(double t) const {
 double FigureEightReference::HeadingCentre() const { return -0.5 * std::numbers::pi; }
 
 SinusoidReference::SinusoidReference(double amplitude, double wavelength, double speed)
-    : amplitude_(amplitude), wavelength_(wavelength), speed_(speed) {}
+    : amplitude_(amplitude), speed_(speed), k_(2.0 * std::numbers::pi * speed / wavelength) {}
 
-FlatReference::PathDerivatives SinusoidReference::Path(double t) const {
-  const double k = 2.0 * std::numbers::pi * speed_ / wavelength_;  // rad/s
-  const double s = std::sin(k * t), c = std::cos(k * t), a = amplitude_;
+FlatReference::PathDerivatives SinusoidReference::Path(double t, Phase phase) const {
+  const double k = k_, s = phase.sin, c = phase.cos, a = amplitude_;
   return {{speed_ * t, speed_, 0.0, 0.0}, {a * s, a * k * c, -a * k * k * s, -a * k * k * k * c}};
 }
 

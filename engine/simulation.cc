@@ -168,6 +168,7 @@ class Run {
         e_q_(loop.plant().n(), grid_dt_, sim.settling_tol, TailFrom()),
         e_u_(loop.plant().r(), grid_dt_, sim.settling_tol, TailFrom()),
         tau_(loop.plant().r(), grid_dt_, sim.settling_tol, TailFrom()),
+        reference_(loop.reference(), grid_dt_),
         x0_(loop.InitialState(initial)) {
     if (options_.record_series) {
       names_ = MakeChannelNames(loop_.plant(), loop_.controller());
@@ -303,10 +304,11 @@ class Run {
     CheckCancel(t);
     const bool record = until_record_ == 0;
     until_record_ = record ? stride_ - 1 : until_record_ - 1;
+    const UnicycleSample ref = reference_.At(k);
     if (record) {
-      loop_.template Observe<true>(t, x.data(), &sample_);
+      loop_.template Observe<true>(t, x.data(), ref, &sample_);
     } else {
-      loop_.template Observe<false>(t, x.data(), &sample_);
+      loop_.template Observe<false>(t, x.data(), ref, &sample_);
     }
     e_q_.Add(sample_.e_q);
     e_u_.Add(sample_.e_u);
@@ -413,6 +415,7 @@ class Run {
   std::size_t assumption_stride_;  ///< record samples between assumption checks
   long max_rhs_evals_;
   SignalRecorder e_q_, e_u_, tau_;
+  GridReference reference_;  ///< the reference on the metric grid
   State x0_;
   ChannelNames names_;
   typename Loop::Sample sample_;

@@ -78,19 +78,22 @@ void BM_MetricSample(benchmark::State& state) {
     State x = loop.InitialState(s.initial);
     stepper.initialize(x, 0.0, 1e-4);
     stepper.do_step(sys);
-    const double t0 = stepper.previous_time(), t1 = stepper.current_time();
-    const double dt = 1e-4;
+    // Grid points t_k = k dt inside the step, from the first one on again once past its end.
+    const double dt = 1e-7;
+    const auto k0 = static_cast<std::size_t>(std::ceil(stepper.previous_time() / dt));
+    const double t1 = stepper.current_time();
     typename Loop::Sample sample;
+    GridReference grid(loop.reference(), dt);
     SignalRecorder e_q(3, dt, 0.05, 0), e_u(2, dt, 0.05, 0), tau(2, dt, 0.05, 0);
-    double t = t0;
+    std::size_t k = k0;
     for (auto _ : state) {
+      const double t = static_cast<double>(k) * dt;
       stepper.calc_state(t, x);
-      loop.template Observe<false>(t, x.data(), &sample);
+      loop.template Observe<false>(t, x.data(), grid.At(k), &sample);
       e_q.Add(sample.e_q);
       e_u.Add(sample.e_u);
       tau.Add(sample.control.tau);
-      t += 1e-7;
-      if (t > t1) t = t0;
+      k = static_cast<double>(k + 1) * dt > t1 ? k0 : k + 1;
     }
     benchmark::DoNotOptimize(tau.Compute());
   });

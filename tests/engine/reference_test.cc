@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -57,6 +58,30 @@ TEST_P(EveryReference, HeadingIsContinuous) {
     const double phi = ref->Evaluate(t).q(2);
     EXPECT_LT(std::abs(phi - last), 0.05) << "t = " << t;
     last = phi;
+  }
+}
+
+/// The largest entry of |a - b| over q, q', u and u', relative to 1 + that entry of |b|.
+double RelativeGap(const UnicycleSample& a, const UnicycleSample& b) {
+  const auto gap = [](const auto& x, const auto& y) {
+    return ((x - y).array().abs() / (1.0 + y.array().abs())).maxCoeff();
+  };
+  return std::max({gap(a.q, b.q), gap(a.qdot, b.qdot), gap(a.u, b.u), gap(a.udot, b.udot)});
+}
+
+TEST_P(EveryReference, OnTheGridEqualsItsValueAtTheGridTimesToRounding) {
+  const auto ref = MakeReference(ConfigOf(GetParam()));
+  const double dt = 1e-4;
+  GridReference grid(*ref, dt);
+  double worst = 0.0;
+  for (std::size_t k = 0; k <= 200000; ++k) {  // 20 s at 10 kHz
+    worst = std::max(worst, RelativeGap(grid.At(k), ref->Evaluate(static_cast<double>(k) * dt)));
+  }
+  // The phase is off by a few 1e-15 at most; the flat references' derivatives amplify that.
+  EXPECT_LT(worst, 1e-13);
+  // The points of a phase computed afresh, and any point out of order, are the same numbers.
+  for (std::size_t k : {std::size_t{64}, std::size_t{7}, std::size_t{100001}}) {
+    EXPECT_EQ(RelativeGap(grid.At(k), ref->Evaluate(static_cast<double>(k) * dt)), 0.0) << k;
   }
 }
 
