@@ -2,6 +2,7 @@
 /// @file single_stage.h
 /// The paper's single-stage adaptive controller, (10)-(15).
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -15,7 +16,8 @@ namespace nonholo {
 /// With e_q = q - q_d, e_q' = q' - q_d', u = (S^T S)^-1 S^T q' (8), e_u = u - u_d and
 /// xi = [e_u; e_q; e_q']:
 ///   delta = K e_u + S^T P e_q                                             (10)
-///   tau   = Bhat^-1 (-delta - rho sat(e_u, eps))                          (11)
+///   tau   = Bhat^-1 (-delta - rho sat(e_u, eps)),                         (11)
+///   sat(e_u, eps) = e_u / max(|e_u|, eps)
 ///   rho   = (th0 + th1 |xi| + gamma) / (1 - Tbar)                         (14)
 ///   th_l' = -alpha_l th_l + |e_u| |xi|^l,  l = 0, 1                        (15a)
 ///   gamma' = -(eps0 + eps1 |xi|^3) gamma + eps0 |e_u|                      (15b)
@@ -42,6 +44,7 @@ class SingleStageLaw {
         eps1_(config.eps1),
         eps_(config.eps),
         tbar_(config.Tbar),
+        rho_gain_(1.0 / (1.0 - config.Tbar)),
         z0_{config.theta0[0], config.theta0[1], config.gamma0} {}
 
   std::string type() const { return "single_stage"; }
@@ -69,9 +72,10 @@ class SingleStageLaw {
 
     const VecT<kR> delta = k_diag_.cwiseProduct(e_u) + S.transpose() * p_diag_.cwiseProduct(e_q);
     const double th0 = z(0), th1 = z(1), gamma = z(2);
-    const double rho = (th0 + th1 * xi + gamma) / (1.0 - tbar_);
-    const VecT<kR> sat = eu_norm >= eps_ ? VecT<kR>(e_u / eu_norm) : VecT<kR>(e_u / eps_);
-    out->tau = SolveSmall(model_.ReducedInputMatrix(y.q), VecT<kR>(-delta - rho * sat));
+    const double rho = rho_gain_ * (th0 + th1 * xi + gamma);
+    // rho sat(e_u, eps) = (rho / max(|e_u|, eps)) e_u
+    const VecT<kR> rho_sat = (rho / std::max(eu_norm, eps_)) * e_u;
+    out->tau = SolveSmall(model_.ReducedInputMatrix(y.q), VecT<kR>(-delta - rho_sat));
 
     out->zdot.resize(3);
     out->zdot << -alpha0_ * th0 + eu_norm, -alpha1_ * th1 + eu_norm * xi,
@@ -85,7 +89,8 @@ class SingleStageLaw {
   VecT<kR> k_diag_;  ///< diagonal of K
   VecT<kN> p_diag_;  ///< diagonal of P
   double alpha0_, alpha1_, eps0_, eps1_, eps_, tbar_;
-  VecT<3> z0_;  ///< [th0(0), th1(0), gamma(0)]
+  double rho_gain_;  ///< 1 / (1 - Tbar)
+  VecT<3> z0_;       ///< [th0(0), th1(0), gamma(0)]
 };
 
 /// The single-stage law behind the general Controller interface.

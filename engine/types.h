@@ -44,7 +44,8 @@ inline Vec ToVec(const std::vector<double>& v) {
 }
 
 /// Solves A x = b for a small square, invertible A: Cramer's rule for 1 x 1 and 2 x 2 (the
-/// robot's r = 2, on the hot path), LU with partial pivoting otherwise.
+/// robot's r = 2, on the hot path), x = adj(A) b / det(A) with 1 / det(A) taken first (it does not
+/// wait for b); LU with partial pivoting otherwise.
 template <class MatA, class VecB>
 VecT<MatA::RowsAtCompileTime> SolveSmall(const Eigen::MatrixBase<MatA>& A_in,
                                          const Eigen::MatrixBase<VecB>& b_in) {
@@ -54,9 +55,9 @@ VecT<MatA::RowsAtCompileTime> SolveSmall(const Eigen::MatrixBase<MatA>& A_in,
   if (A.rows() == 1) {
     x(0) = b(0) / A(0, 0);
   } else if (A.rows() == 2) {
-    const double det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
-    x(0) = (A(1, 1) * b(0) - A(0, 1) * b(1)) / det;
-    x(1) = (A(0, 0) * b(1) - A(1, 0) * b(0)) / det;
+    const double inv_det = 1.0 / (A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0));
+    x(0) = (A(1, 1) * b(0) - A(0, 1) * b(1)) * inv_det;
+    x(1) = (A(0, 0) * b(1) - A(1, 0) * b(0)) * inv_det;
   } else {
     x = A.partialPivLu().solve(b);
   }
