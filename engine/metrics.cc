@@ -5,22 +5,31 @@
 namespace nonholo {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// trapz f dt = dt (sum_k f_k - (f_0 + f_N) / 2) over `count` samples of f >= 0 with that sum,
+/// first and last; one sample spans no interval: 0, or NaN when that sample is not finite.
+double Trapezoid(std::size_t count, double dt, double sum, double first, double last) {
+  if (count < 2) return count == 1 && !std::isfinite(last) ? kNaN : 0.0;
+  return dt * (sum - 0.5 * (first + last));
+}
 }  // namespace
 
 SignalRecorder::SignalRecorder(int dims, double dt, double tol, std::size_t tail_from)
-    : dims_(dims), dt_(dt), half_dt_(0.5 * dt), tol2_(tol * tol), tail_from_(tail_from) {}
+    : dims_(dims), dt_(dt), tol2_(tol * tol), tail_from_(tail_from) {}
 
 double SignalRecorder::IntegralOfSquare() const {
-  // One sample spans no interval: 0, or NaN when that sample is not finite.
-  if (count_ < 2) return count_ == 1 && !std::isfinite(last_) ? kNaN : 0.0;
-  return dt_ * (sum_ - 0.5 * (first_ + last_));
+  return Trapezoid(count_, dt_, sum_, first_, last_);
+}
+
+double SignalRecorder::IntegralOfAbs(int i) const {
+  const auto c = static_cast<std::size_t>(i);
+  return Trapezoid(count_, dt_, sum_abs_[c], first_abs_[c], last_abs_[c]);
 }
 
 SignalMetrics SignalRecorder::Compute() const {
   SignalMetrics m;
-  const auto dims = static_cast<std::size_t>(dims_);
-  m.iae.assign(iae_.begin(), iae_.begin() + dims);
-  m.max_abs.assign(max_abs_.begin(), max_abs_.begin() + dims);
+  for (int i = 0; i < dims_; ++i) m.iae.push_back(IntegralOfAbs(i));
+  m.max_abs.assign(max_abs_.begin(), max_abs_.begin() + dims_);
   if (count_ == 0) return m;
   m.table_norm = std::sqrt(sum_);
   m.l2 = std::sqrt(IntegralOfSquare());

@@ -64,8 +64,8 @@ inline double NanMax(double a, double b) { return a > b || std::isnan(a) ? a : b
 /// Accumulates the metrics of one vector signal e on the uniform grid t_k = k dt, k = 0, 1, ...,
 /// in constant memory, sample by sample:
 ///   table_norm = sqrt(sum_k |e_k|^2),  l2 = sqrt(trapz |e|^2 dt),  rms = sqrt(mean_k |e_k|^2),
-///   iae_i = trapz |e_i| dt,  settling_time = first t_k after which |e| <= tol for good,
-///   ultimate_bound = max |e_k| over k >= tail_from.
+///   iae_i = trapz |e_i| dt,  where trapz f dt = dt (sum_k f_k - (f_0 + f_N) / 2),  settling_time =
+///   first t_k after which |e| <= tol for good, ultimate_bound = max |e_k| over k >= tail_from.
 class SignalRecorder {
  public:
   /// A signal of `dims` components (at most kMaxDof) sampled every `dt` seconds, with settling
@@ -76,16 +76,16 @@ class SignalRecorder {
   template <class Derived>
   void Add(const Eigen::MatrixBase<Derived>& e) {
     const double norm2 = e.squaredNorm();
-    // Trapezoidal weight dt / 2 of the interval that ends here; 0 at the first sample, which
-    // ends none (and leaves a non-finite first sample's integral NaN).
-    const double weight = count_ > 0 ? half_dt_ : 0.0;
     for (Eigen::Index i = 0; i < e.size(); ++i) {
       const double a = std::abs(e(i));
-      iae_[i] += weight * (a + last_abs_[i]);
+      sum_abs_[i] += a;
       last_abs_[i] = a;
       max_abs_[i] = NanMax(max_abs_[i], a);
     }
-    if (count_ == 0) first_ = norm2;
+    if (count_ == 0) {
+      first_ = norm2;
+      first_abs_ = last_abs_;
+    }
     last_ = norm2;
     sum_ += norm2;
     peak_ = NanMax(peak_, norm2);
@@ -98,25 +98,27 @@ class SignalRecorder {
   std::size_t size() const { return count_; }
   /// trapz |e|^2 dt over the samples so far.
   double IntegralOfSquare() const;
+  /// trapz |e_i| dt over the samples so far, for component i.
+  double IntegralOfAbs(int i) const;
   /// The metrics of the samples so far.
   SignalMetrics Compute() const;
 
  private:
   int dims_;
   double dt_;
-  double half_dt_;                          ///< 0.5 dt
-  double tol2_;                             ///< tol^2
-  std::size_t tail_from_;                   ///< first sample of the ultimate-bound window
-  std::size_t count_ = 0;                   ///< samples so far
-  double first_ = 0.0;                      ///< |e_0|^2
-  double last_ = 0.0;                       ///< |e_k|^2 of the last sample
-  double sum_ = 0.0;                        ///< sum_k |e_k|^2
-  double peak_ = 0.0;                       ///< max_k |e_k|^2
-  double tail_ = 0.0;                       ///< max |e_k|^2 over k >= tail_from
-  std::size_t after_last_outside_ = 0;      ///< 1 + index of the last sample outside the tube
-  std::array<double, kMaxDof> iae_{};       ///< running trapz |e_i| dt
-  std::array<double, kMaxDof> max_abs_{};   ///< running max |e_i|
-  std::array<double, kMaxDof> last_abs_{};  ///< |e_i| at the previous sample
+  double tol2_;                              ///< tol^2
+  std::size_t tail_from_;                    ///< first sample of the ultimate-bound window
+  std::size_t count_ = 0;                    ///< samples so far
+  double first_ = 0.0;                       ///< |e_0|^2
+  double last_ = 0.0;                        ///< |e_k|^2 of the last sample
+  double sum_ = 0.0;                         ///< sum_k |e_k|^2
+  double peak_ = 0.0;                        ///< max_k |e_k|^2
+  double tail_ = 0.0;                        ///< max |e_k|^2 over k >= tail_from
+  std::size_t after_last_outside_ = 0;       ///< 1 + index of the last sample outside the tube
+  std::array<double, kMaxDof> sum_abs_{};    ///< sum_k |e_i(t_k)|
+  std::array<double, kMaxDof> max_abs_{};    ///< max_k |e_i(t_k)|
+  std::array<double, kMaxDof> first_abs_{};  ///< |e_i(t_0)|
+  std::array<double, kMaxDof> last_abs_{};   ///< |e_i| at the last sample
 };
 
 }  // namespace nonholo
