@@ -88,6 +88,9 @@ add_executable(nonholo-serve server/cli/serve_main.cc)
 target_link_libraries(nonholo-serve PRIVATE nonholo_http)
 add_executable(nonholo server/cli/main.cc)
 target_link_libraries(nonholo PRIVATE nonholo_server)
+# The C++ runtime linked in: a process then starts without resolving the symbols of
+# libstdc++.so (about 1 ms of each run's or shard's start; its other libraries are C).
+target_link_options(nonholo PRIVATE -static-libstdc++ -static-libgcc)
 add_dependencies(nonholo nonholo-serve)
 
 include(CTest)
