@@ -11,15 +11,16 @@ top="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-# median_ms CMD...: runs CMD REPEATS times (output discarded), prints "median min max" in ms.
+# median_ms CMD...: runs CMD REPEATS times (output discarded), prints "median min max" in ms. The
+# clock is bash's own $EPOCHREALTIME, so that no timing process is forked around the command.
 median_ms() {
   local times=()
   for _ in $(seq 1 "$repeats"); do
     local start end
-    start=$(date +%s%N)
+    start=${EPOCHREALTIME/[.,]/}
     "$@" >/dev/null
-    end=$(date +%s%N)
-    times+=($(((end - start) / 1000)))
+    end=${EPOCHREALTIME/[.,]/}
+    times+=($((end - start)))
   done
   printf '%s\n' "${times[@]}" | sort -n |
     awk '{t[NR] = $1} END {printf "%.1f %.1f %.1f\n", t[int((NR + 1) / 2)] / 1000, t[1] / 1000, t[NR] / 1000}'
