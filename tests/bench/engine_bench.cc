@@ -65,7 +65,8 @@ BENCHMARK(BM_Rk4Step)->ArgsProduct({{0, 1}, {1, 0}});
 
 /// What a run does at each metric grid point between two recorded ones: the dopri5 dense output
 /// at t_k, the observation (reference, q', errors, controller) and the three norm accumulators.
-/// The grid points are those of the first accepted steps of the paper run.
+/// The grid points (1e-4 s apart) are those of the dopri5 step of the paper run that ends past
+/// t = 10 s, where sin and cos take glibc's path for large angles as most of a run does.
 void BM_MetricSample(benchmark::State& state) {
   WithPaperLoop(state, [&state](const auto& loop, const Scenario& s) {
     using Loop = std::decay_t<decltype(loop)>;
@@ -77,9 +78,9 @@ void BM_MetricSample(benchmark::State& state) {
     };
     State x = loop.InitialState(s.initial);
     stepper.initialize(x, 0.0, 1e-4);
-    stepper.do_step(sys);
+    while (stepper.current_time() < 10.0) stepper.do_step(sys);
     // Grid points t_k = k dt inside the step, from the first one on again once past its end.
-    const double dt = 1e-7;
+    const double dt = 1e-4;
     const auto k0 = static_cast<std::size_t>(std::ceil(stepper.previous_time() / dt));
     const double t1 = stepper.current_time();
     typename Loop::Sample sample;
