@@ -110,9 +110,9 @@ class ClosedLoopT {
   }
 
   /// Evaluates the observable quantities at (t, x), given the reference sample `ref` at t: with
-  /// `All` false only what the metrics need (q, q', u, z, the reference, e_q, e_u and the control
-  /// output), with `All` true also e_q', |xi|, tau_d and the constraint residual. No heap
-  /// allocation.
+  /// `All` false only what the metrics need (q, q', u, z, the reference, e_q, e_u and tau), with
+  /// `All` true also the controller's z' and diagnostics, e_q', |xi|, tau_d and the constraint
+  /// residual. No heap allocation.
   template <bool All>
   [[gnu::flatten]] void Observe(double t, const double* x, const UnicycleSample& ref,
                                 Sample* s) const {
@@ -124,7 +124,15 @@ class ClosedLoopT {
     s->qdot = plant_.S(s->q) * s->u;
     s->e_q = s->q - s->ref.q;
     s->e_u = s->u - s->ref.u;
-    controller_.Evaluate(t, MeasurementT<kN>{s->q, s->qdot}, s->ref, s->z, &s->control);
+    if constexpr (All) {
+      controller_.Evaluate(t, MeasurementT<kN>{s->q, s->qdot}, s->ref, s->z, &s->control);
+    } else {
+      // Only tau is kept: the compiled controller's z' and diagnostics, which the metrics do not
+      // read, are then never computed.
+      ControlOutputT<kR, kZ, kD> control;
+      controller_.Evaluate(t, MeasurementT<kN>{s->q, s->qdot}, s->ref, s->z, &control);
+      s->control.tau = control.tau;
+    }
     if constexpr (All) {
       s->e_qdot = s->qdot - s->ref.qdot;
       s->xi_norm = std::sqrt(s->e_u.squaredNorm() + s->e_q.squaredNorm() + s->e_qdot.squaredNorm());
