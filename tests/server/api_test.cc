@@ -332,7 +332,9 @@ TEST_F(ApiTest, PostAnswers202AtOnceAndSeriesWaitForTheEnd) {
   ASSERT_EQ(r->status, 202) << r->body;
   const json job = Body(r);
   const int id = job["run_ids"][0];
-  EXPECT_EQ(job["runs"][0]["status"], "queued");
+  // The answer does not wait for a worker, which may have taken the run by the time it is written.
+  const std::string status = job["runs"][0]["status"];
+  EXPECT_TRUE(status == "queued" || status == "running") << status;
   WaitUntilRunning(id);
   const json running = Body(client_.Get(("/api/runs/" + std::to_string(id)).c_str()));
   EXPECT_EQ(running["status"], "running");
