@@ -29,12 +29,14 @@ double SignalRecorder::IntegralOfAbs(int i) const {
 SignalMetrics SignalRecorder::Compute() const {
   SignalMetrics m;
   for (int i = 0; i < dims_; ++i) m.iae.push_back(IntegralOfAbs(i));
-  m.max_abs.assign(max_abs_.begin(), max_abs_.begin() + dims_);
+  for (std::size_t i = 0; i < static_cast<std::size_t>(dims_); ++i) {
+    m.max_abs.push_back(std::isnan(sum_abs_[i]) ? kNaN : max_abs_[i]);
+  }
   if (count_ == 0) return m;
   m.table_norm = std::sqrt(sum_);
   m.l2 = std::sqrt(IntegralOfSquare());
   m.rms = std::sqrt(sum_ / static_cast<double>(count_));
-  m.max = std::sqrt(peak_);
+  m.max = std::isnan(sum_) ? kNaN : std::sqrt(peak_);
   m.final = std::sqrt(last_);
   // Settling: the sample after the last one outside the tube (none if the last is outside).
   if (std::isnan(sum_)) {  // a NaN sample (|e_k|^2 >= 0, so the sum is NaN only then)

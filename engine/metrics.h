@@ -3,6 +3,7 @@
 /// Metrics of a run (SPEC section 5), accumulated on the uniform metric grid t_k = k / f_s.
 /// A metric over a sample that is not finite is NaN or infinite (null in JSON), never a number.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -76,11 +77,14 @@ class SignalRecorder {
   template <class Derived>
   void Add(const Eigen::MatrixBase<Derived>& e) {
     const double norm2 = e.squaredNorm();
+    // The maxima are over the samples that are not NaN (std::max drops a NaN in its second
+    // argument); Compute() makes them NaN where a sum says a NaN came (a sum of values >= 0 is
+    // NaN exactly then).
     for (Eigen::Index i = 0; i < e.size(); ++i) {
       const double a = std::abs(e(i));
       sum_abs_[i] += a;
       last_abs_[i] = a;
-      max_abs_[i] = NanMax(max_abs_[i], a);
+      max_abs_[i] = std::max(max_abs_[i], a);
     }
     if (count_ == 0) {
       first_ = norm2;
@@ -88,7 +92,7 @@ class SignalRecorder {
     }
     last_ = norm2;
     sum_ += norm2;
-    peak_ = NanMax(peak_, norm2);
+    peak_ = std::max(peak_, norm2);
     if (!(norm2 <= tol2_)) after_last_outside_ = count_ + 1;  // NaN is outside the tube
     if (count_ >= tail_from_) tail_ = NanMax(tail_, norm2);
     ++count_;
@@ -116,7 +120,7 @@ class SignalRecorder {
   double tail_ = 0.0;                        ///< max |e_k|^2 over k >= tail_from
   std::size_t after_last_outside_ = 0;       ///< 1 + index of the last sample outside the tube
   std::array<double, kMaxDof> sum_abs_{};    ///< sum_k |e_i(t_k)|
-  std::array<double, kMaxDof> max_abs_{};    ///< max_k |e_i(t_k)|
+  std::array<double, kMaxDof> max_abs_{};    ///< max_k |e_i(t_k)| over those not NaN
   std::array<double, kMaxDof> first_abs_{};  ///< |e_i(t_0)|
   std::array<double, kMaxDof> last_abs_{};   ///< |e_i| at the last sample
 };
