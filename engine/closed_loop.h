@@ -126,18 +126,16 @@ class ClosedLoopT {
     s->e_u = s->u - s->ref.u;
     if constexpr (All) {
       controller_.Evaluate(t, MeasurementT<kN>{s->q, s->qdot}, s->ref, s->z, &s->control);
+      s->e_qdot = s->qdot - s->ref.qdot;
+      s->xi_norm = std::sqrt(s->e_u.squaredNorm() + s->e_q.squaredNorm() + s->e_qdot.squaredNorm());
+      s->tau_d = Disturbance(t);
+      s->constraint = (plant_.A(s->q) * s->qdot).norm();
     } else {
       // Only tau is kept: the compiled controller's z' and diagnostics, which the metrics do not
       // read, are then never computed.
       ControlOutputT<kR, kZ, kD> control;
       controller_.Evaluate(t, MeasurementT<kN>{s->q, s->qdot}, s->ref, s->z, &control);
       s->control.tau = control.tau;
-    }
-    if constexpr (All) {
-      s->e_qdot = s->qdot - s->ref.qdot;
-      s->xi_norm = std::sqrt(s->e_u.squaredNorm() + s->e_q.squaredNorm() + s->e_qdot.squaredNorm());
-      s->tau_d = Disturbance(t);
-      s->constraint = (plant_.A(s->q) * s->qdot).norm();
     }
   }
 

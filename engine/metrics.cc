@@ -21,15 +21,14 @@ double SignalRecorder::IntegralOfSquare() const {
   return Trapezoid(count_, dt_, sum_, first_, last_);
 }
 
-double SignalRecorder::IntegralOfAbs(int i) const {
-  const auto c = static_cast<std::size_t>(i);
-  return Trapezoid(count_, dt_, sum_abs_[c], first_abs_[c], last_abs_[c]);
+double SignalRecorder::IntegralOfAbs(std::size_t i) const {
+  return Trapezoid(count_, dt_, sum_abs_[i], first_abs_[i], last_abs_[i]);
 }
 
 SignalMetrics SignalRecorder::Compute() const {
   SignalMetrics m;
-  for (int i = 0; i < dims_; ++i) m.iae.push_back(IntegralOfAbs(i));
   for (std::size_t i = 0; i < static_cast<std::size_t>(dims_); ++i) {
+    m.iae.push_back(IntegralOfAbs(i));
     m.max_abs.push_back(std::isnan(sum_abs_[i]) ? kNaN : max_abs_[i]);
   }
   if (count_ == 0) return m;

@@ -103,7 +103,7 @@ class SignalRecorder {
   /// trapz |e|^2 dt over the samples so far.
   double IntegralOfSquare() const;
   /// trapz |e_i| dt over the samples so far, for component i.
-  double IntegralOfAbs(int i) const;
+  double IntegralOfAbs(std::size_t i) const;
   /// The metrics of the samples so far.
   SignalMetrics Compute() const;
 

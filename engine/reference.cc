@@ -5,12 +5,6 @@
 
 namespace nonholo {
 
-GridReference::GridReference(const Reference& reference, double dt)
-    : reference_(reference),
-      dt_(dt),
-      w_(reference.angular_rate()),
-      step_{std::sin(w_ * dt), std::cos(w_ * dt)} {}
-
 CircleReference::CircleReference(double cx, double cy, double radius, double rate)
     : cx_(cx), cy_(cy), radius_(radius), rate_(rate) {}
 

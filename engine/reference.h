@@ -35,6 +35,14 @@ using ReferenceSample = ReferenceSampleT<kDynamic, kDynamic>;
 struct Phase {
   double sin = 0.0;
   double cos = 1.0;
+
+  /// The phase of the angle a = w t (rad): [sin a, cos a].
+  static Phase Of(double a) { return {std::sin(a), std::cos(a)}; }
+  /// The phase of a + b, given this one of a and `step` of b:
+  ///   sin(a + b) = sin a cos b + cos a sin b,  cos(a + b) = cos a cos b - sin a sin b.
+  Phase Rotated(Phase step) const {
+    return {sin * step.cos + cos * step.sin, cos * step.cos - sin * step.sin};
+  }
 };
 
 /// A reference is a const, analytic function of time t and of its phase: it depends on t through
@@ -49,36 +57,27 @@ class Reference {
   /// Evaluates q_d(t), q_d'(t), u_d(t), u_d'(t) at time t (s), given phase = [sin(w t), cos(w t)].
   virtual UnicycleSample Evaluate(double t, Phase phase) const = 0;
   /// Evaluates q_d(t), q_d'(t), u_d(t), u_d'(t) at time t (s).
-  UnicycleSample Evaluate(double t) const {
-    const double a = angular_rate() * t;
-    return Evaluate(t, {std::sin(a), std::cos(a)});
-  }
+  UnicycleSample Evaluate(double t) const { return Evaluate(t, Phase::Of(angular_rate() * t)); }
 };
 
 /// A reference on the uniform grid t_k = k dt, for k = 0, 1, 2, ... in order. The phase at t_k
-/// follows from the one at t_(k-1) by the rotation through w dt,
-///   sin(w t_k) = sin(w t_(k-1)) cos(w dt) + cos(w t_(k-1)) sin(w dt),
-///   cos(w t_k) = cos(w t_(k-1)) cos(w dt) - sin(w t_(k-1)) sin(w dt),
-/// and is computed afresh every kExactEvery points (and at a k that is not the next one). The
-/// phase then differs from sin and cos of w t_k computed directly by about the rounding of w t_k
-/// itself (4e-15 for w t_k up to 20 rad); the samples of the flat references, whose derivatives
-/// amplify it, agree to 1e-13 relative. It holds the phase: one per run.
+/// follows from the one at t_(k-1) by the rotation through w dt (Phase::Rotated), and is computed
+/// afresh every kExactEvery points (and at a k that is not the next one). The phase then differs
+/// from sin and cos of w t_k computed directly by about the rounding of w t_k itself (4e-15 for w
+/// t_k up to 20 rad); the samples of the flat references, whose derivatives amplify it, agree to
+/// 1e-13 relative. It holds the phase: one per run.
 class GridReference {
  public:
   /// Points from one phase computed afresh to the next.
   static constexpr std::size_t kExactEvery = 32;
 
   /// `reference` must outlive this; dt (s) is the grid step.
-  GridReference(const Reference& reference, double dt);
+  GridReference(const Reference& reference, double dt)
+      : reference_(reference), dt_(dt), w_(reference.angular_rate()), step_(Phase::Of(w_ * dt)) {}
   /// The reference at t_k = k dt.
   UnicycleSample At(std::size_t k) {
     const double t = static_cast<double>(k) * dt_;
-    if (k != next_ || k % kExactEvery == 0) {
-      phase_ = {std::sin(w_ * t), std::cos(w_ * t)};
-    } else {
-      phase_ = {phase_.sin * step_.cos + phase_.cos * step_.sin,
-                phase_.cos * step_.cos - phase_.sin * step_.sin};
-    }
+    phase_ = k != next_ || k % kExactEvery == 0 ? Phase::Of(w_ * t) : phase_.Rotated(step_);
     next_ = k + 1;
     return reference_.Evaluate(t, phase_);
   }
