@@ -6,6 +6,7 @@
 
 #include <boost/numeric/odeint.hpp>
 
+#include "engine/integrator.h"
 #include "engine/metrics.h"
 #include "engine/registry.h"
 #include "engine/simulation.h"
@@ -64,9 +65,10 @@ void BM_Rk4Step(benchmark::State& state) {
 BENCHMARK(BM_Rk4Step)->ArgsProduct({{0, 1}, {1, 0}});
 
 /// What a run does at each metric grid point between two recorded ones: the dopri5 dense output
-/// at t_k, the observation (reference, q', errors, controller) and the three norm accumulators.
-/// The grid points (1e-4 s apart) are those of the dopri5 step of the paper run that ends past
-/// t = 10 s, where sin and cos take glibc's path for large angles as most of a run does.
+/// at t_k (the step's interpolant, fitted once per step), the observation (reference, q', errors,
+/// controller) and the three norm accumulators. The grid points (1e-4 s apart) are those of the
+/// dopri5 step of the paper run that ends past t = 10 s, where sin and cos take glibc's path for
+/// large angles as most of a run does.
 void BM_MetricSample(benchmark::State& state) {
   WithPaperLoop(state, [&state](const auto& loop, const Scenario& s) {
     using Loop = std::decay_t<decltype(loop)>;
@@ -83,13 +85,18 @@ void BM_MetricSample(benchmark::State& state) {
     const double dt = 1e-4;
     const auto k0 = static_cast<std::size_t>(std::ceil(stepper.previous_time() / dt));
     const double t1 = stepper.current_time();
+    Dopri5Interpolant<State> interpolant;
+    if (!interpolant.Fit(stepper)) {
+      state.SkipWithError("the step is too short to fit");
+      return;
+    }
     typename Loop::Sample sample;
     GridReference grid(loop.reference(), dt);
     SignalRecorder e_q(3, dt, 0.05, 0), e_u(2, dt, 0.05, 0), tau(2, dt, 0.05, 0);
     std::size_t k = k0;
     for (auto _ : state) {
       const double t = static_cast<double>(k) * dt;
-      stepper.calc_state(t, x);
+      interpolant.Evaluate(t, x);
       loop.template Observe<false>(t, x.data(), grid.At(k), &sample);
       e_q.Add(sample.e_q);
       e_u.Add(sample.e_u);

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -111,6 +113,72 @@ TEST(Dopri5, RespectsTheLargestStep) {
   long steps = 0;
   MaxGridError(s, 10.0, 0.1, &steps);
   EXPECT_GE(steps, 1000);
+}
+
+TEST(Dopri5Interpolant, EqualsOdeintsDenseOutputToRounding) {
+  // A nonlinear, fixed-size system (Lorenz, with the oscillator beside it): on every step the
+  // fitted polynomial and Odeint's calc_state agree at many points to a few units of rounding.
+  using Fixed = std::array<double, 5>;
+  const auto f = [](const Fixed& x, Fixed& dxdt, double) {
+    dxdt = {10.0 * (x[1] - x[0]), x[0] * (28.0 - x[2]) - x[1], x[0] * x[1] - 8.0 / 3.0 * x[2], x[4],
+            -x[3]};
+  };
+  namespace odeint = boost::numeric::odeint;
+  auto stepper = odeint::make_dense_output(1e-10, 1e-8, odeint::runge_kutta_dopri5<Fixed>());
+  stepper.initialize(Fixed{1.0, 1.0, 1.0, 1.0, 0.0}, 0.0, 1e-3);
+  Dopri5Interpolant<Fixed> interpolant;
+  double worst = 0.0;
+  int steps = 0;
+  for (; stepper.current_time() < 2.0; ++steps) {
+    stepper.do_step(f);
+    ASSERT_TRUE(interpolant.Fit(stepper));
+    const double t0 = stepper.previous_time(), h = stepper.current_time() - t0;
+    for (int j = 0; j <= 40; ++j) {
+      const double t = t0 + h * j / 40.0;
+      Fixed expected{}, actual{};
+      stepper.calc_state(t, expected);
+      interpolant.Evaluate(t, actual);
+      for (std::size_t i = 0; i < expected.size(); ++i) {
+        const double scale = std::max(
+            {std::abs(stepper.previous_state()[i]), std::abs(stepper.current_state()[i]), 1.0});
+        worst = std::max(worst, std::abs(actual[i] - expected[i]) / scale);
+      }
+    }
+  }
+  EXPECT_GT(steps, 100);
+  // calc_state rounds each value at about 8 eps times the size of its terms (eight of them); the
+  // fit from four such values and its evaluation can grow that by a few times.
+  EXPECT_LT(worst, 32 * std::numeric_limits<double>::epsilon());
+}
+
+TEST(Dopri5Interpolant, WorksOnAVectorState) {
+  auto stepper = boost::numeric::odeint::make_dense_output(
+      1e-10, 1e-8, boost::numeric::odeint::runge_kutta_dopri5<State>());
+  stepper.initialize(State{1.0, 0.0}, 0.0, 0.1);
+  stepper.do_step(kOscillator);
+  Dopri5Interpolant<State> interpolant;
+  ASSERT_TRUE(interpolant.Fit(stepper));
+  const double t = 0.3 * stepper.current_time();
+  State expected(2), actual(2);
+  stepper.calc_state(t, expected);
+  interpolant.Evaluate(t, actual);
+  EXPECT_NEAR(actual[0], expected[0], 1e-15);
+  EXPECT_NEAR(actual[1], expected[1], 1e-15);
+}
+
+/// A stand-in for Odeint's dense-output stepper with a step of 2 units of rounding at t0 = 1e6.
+struct ShortStep {
+  double previous_time() const { return 1e6; }
+  double current_time() const { return std::nextafter(std::nextafter(1e6, 2e6), 2e6); }
+  const State& previous_state() const { return y; }
+  const State& current_state() const { return y; }
+  void calc_state(double, State& x) const { x = y; }
+  State y{1.0, 2.0};
+};
+
+TEST(Dopri5Interpolant, DeclinesAStepTooShortForDistinctNodes) {
+  Dopri5Interpolant<State> interpolant;
+  EXPECT_FALSE(interpolant.Fit(ShortStep{}));
 }
 
 }  // namespace
