@@ -76,16 +76,16 @@ class SignalRecorder {
   /// Adds the sample at the next grid point. No heap allocation.
   template <class Derived>
   void Add(const Eigen::MatrixBase<Derived>& e) {
+    constexpr int kSize = Derived::SizeAtCompileTime;
+    using Components = Eigen::Map<Eigen::Array<double, kSize, 1>>;
     const double norm2 = e.squaredNorm();
-    // The maxima are over the samples that are not NaN (std::max drops a NaN in its second
-    // argument); Compute() makes them NaN where a sum says a NaN came (a sum of values >= 0 is
-    // NaN exactly then).
-    for (Eigen::Index i = 0; i < e.size(); ++i) {
-      const double a = std::abs(e(i));
-      sum_abs_[i] += a;
-      last_abs_[i] = a;
-      max_abs_[i] = std::max(max_abs_[i], a);
-    }
+    const Eigen::Array<double, kSize, 1, Eigen::ColMajor, MaxSize(kSize), 1> a = e.array().abs();
+    Components(sum_abs_.data(), e.size()) += a;
+    Components(last_abs_.data(), e.size()) = a;
+    // A maximum is a number or NaN after a NaN sample; Compute() makes it NaN where a sum says a
+    // NaN came (a sum of values >= 0 is NaN exactly then).
+    Components max_abs(max_abs_.data(), e.size());
+    max_abs = max_abs.max(a);
     if (count_ == 0) {
       first_ = norm2;
       first_abs_ = last_abs_;
@@ -120,7 +120,7 @@ class SignalRecorder {
   double tail_ = 0.0;                        ///< max |e_k|^2 over k >= tail_from
   std::size_t after_last_outside_ = 0;       ///< 1 + index of the last sample outside the tube
   std::array<double, kMaxDof> sum_abs_{};    ///< sum_k |e_i(t_k)|
-  std::array<double, kMaxDof> max_abs_{};    ///< max_k |e_i(t_k)| over those not NaN
+  std::array<double, kMaxDof> max_abs_{};    ///< max_k |e_i(t_k)| (used when no NaN came)
   std::array<double, kMaxDof> first_abs_{};  ///< |e_i(t_0)|
   std::array<double, kMaxDof> last_abs_{};   ///< |e_i| at the last sample
 };
