@@ -1,6 +1,7 @@
 #include "server/store/series_codec.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <stdexcept>
@@ -33,13 +34,9 @@ std::uint64_t ZigZag(std::uint64_t r) {
 
 std::uint64_t UnZigZag(std::uint64_t z) { return (z >> 1) ^ (~(z & 1) + 1); }
 
+/// Bytes of v as a varint, 7 bits a byte: ceil(bit_width(v) / 7), at least 1.
 std::size_t VarintSize(std::uint64_t v) {
-  std::size_t n = 1;
-  while (v >= 0x80) {
-    v >>= 7;
-    ++n;
-  }
-  return n;
+  return static_cast<std::size_t>(std::bit_width(v | 1) + 6) / 7;
 }
 
 /// Calls f(zigzag residual) for every value under predictor `order`.
@@ -56,28 +53,39 @@ void ForEachResidual(std::span<const double> values, int order, F&& f) {
   }
 }
 
+/// Bytes of the residuals of `values` under each predictor order 0..kMaxOrder, in one pass.
+std::array<std::size_t, kMaxOrder + 1> ResidualSizes(std::span<const double> values) {
+  std::array<std::size_t, kMaxOrder + 1> size{};
+  std::uint64_t prev[kMaxOrder] = {0, 0, 0};
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const std::uint64_t x = Bits(values[i]);
+    const int known = std::min<int>(kMaxOrder, static_cast<int>(i));
+    for (int order = 0; order <= kMaxOrder; ++order) {
+      size[order] += VarintSize(ZigZag(x - Predict(prev, std::min(order, known))));
+    }
+    prev[2] = prev[1];
+    prev[1] = prev[0];
+    prev[0] = x;
+  }
+  return size;
+}
+
 }  // namespace
 
 std::string EncodeChunk(std::span<const double> values) {
-  int best_order = 0;
-  std::size_t best_size = SIZE_MAX;
-  for (int order = 0; order <= kMaxOrder; ++order) {
-    std::size_t size = 0;
-    ForEachResidual(values, order, [&](std::uint64_t z) { size += VarintSize(z); });
-    if (size < best_size) {
-      best_size = size;
-      best_order = order;
-    }
-  }
-  std::string out;
-  out.reserve(best_size + 1);
-  out.push_back(static_cast<char>(best_order));
-  ForEachResidual(values, best_order, [&](std::uint64_t z) {
+  const std::array<std::size_t, kMaxOrder + 1> size = ResidualSizes(values);
+  const auto best = std::min_element(size.begin(), size.end());  // the lowest order of a tie
+  const int best_order = static_cast<int>(best - size.begin());
+  const std::size_t best_size = *best;
+  std::string out(best_size + 1, '\0');
+  char* p = out.data();
+  *p++ = static_cast<char>(best_order);
+  ForEachResidual(values, best_order, [&p](std::uint64_t z) {
     while (z >= 0x80) {
-      out.push_back(static_cast<char>((z & 0x7f) | 0x80));
+      *p++ = static_cast<char>((z & 0x7f) | 0x80);
       z >>= 7;
     }
-    out.push_back(static_cast<char>(z));
+    *p++ = static_cast<char>(z);
   });
   return out;
 }
