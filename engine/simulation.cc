@@ -341,6 +341,10 @@ class Run {
                       columns[c++].push_back(values(i));
                     }
                   });
+    if (options_.on_series_block && options_.series_block_rows > 0 &&
+        result_.series.rows() % options_.series_block_rows == 0) {
+      options_.on_series_block(result_.series);
+    }
   }
 
   void CheckAssumptions() {

@@ -69,6 +69,11 @@ struct RunOptions {
   /// Whether to keep the series (RunResult::series). Without it the run computes the same
   /// metrics and assumption report and leaves the series empty (no rate, names or units).
   bool record_series = true;
+  /// With record_series, called on the simulating thread with the series each time its row
+  /// count reaches a multiple of series_block_rows (> 0), so that a caller can process the rows
+  /// so far while the run goes on.
+  std::size_t series_block_rows = 0;
+  std::function<void(const Series&)> on_series_block;
   /// Whether to integrate the closed loop compiled for the scenario's plant and controller types
   /// (see VisitClosedLoop); false runs the same equations through the general Plant and
   /// Controller interfaces, slower, with the same numbers up to round-off.

@@ -9,6 +9,7 @@
 #include "engine/format.h"
 #include "engine/simulation.h"
 #include "server/json/scenario_json.h"
+#include "server/store/series_codec.h"
 
 namespace nonholo {
 
@@ -318,6 +319,7 @@ void RunService::Execute(std::int64_t run_id, Active& active) {
 
   FinishedRun end;
   RunResult result;
+  ChunkEncoder encoder;
   try {
     const ParseResult parsed = ParseJsonLimited(job->scenario_json);
     if (!parsed.value) throw std::runtime_error("stored scenario unreadable: " + parsed.error);
@@ -328,6 +330,10 @@ void RunService::Execute(std::int64_t run_id, Active& active) {
     }
     RunOptions options;
     options.cancel = &active.cancel;
+    // Full chunks of the series are encoded while the run goes, so that storing it at the end
+    // (a cancel waits for that) has only the last chunks left to encode.
+    options.series_block_rows = kChunkRows;
+    options.on_series_block = [&encoder](const Series& s) { encoder.EncodeFull(s.columns); };
     options.progress = [&active](double f) { active.progress.store(f, std::memory_order_relaxed); };
     result = Simulate(decoded.scenario, static_cast<std::size_t>(run->controller_index), options);
     end.metrics_json = EncodeMetrics(result.metrics).dump();
@@ -335,6 +341,7 @@ void RunService::Execute(std::int64_t run_id, Active& active) {
     end.t_reached = result.t_reached;
     end.stats = result.stats;
     end.series = &result.series;
+    end.encoded_chunks = &encoder.chunks();
     switch (result.status) {
       case RunStatus::kSucceeded:
         end.state = RunState::kSucceeded;

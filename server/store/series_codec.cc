@@ -90,6 +90,17 @@ std::string EncodeChunk(std::span<const double> values) {
   return out;
 }
 
+void ChunkEncoder::EncodeFull(const std::vector<std::vector<double>>& columns) {
+  chunks_.resize(columns.size());
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::vector<double>& data = columns[c];
+    for (std::size_t j = chunks_[c].size(); (j + 1) * kChunkRows <= data.size(); ++j) {
+      chunks_[c].push_back(
+          EncodeChunk(std::span<const double>(data.data() + j * kChunkRows, kChunkRows)));
+    }
+  }
+}
+
 void DecodeChunk(int format, std::string_view blob, std::vector<double>& out) {
   if (format != kChunkFormat) {
     throw std::runtime_error("unknown series chunk format " + std::to_string(format));

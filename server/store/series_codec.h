@@ -24,6 +24,19 @@ inline constexpr int kChunkFormat = 1;
 /// Encodes a chunk in format kChunkFormat with the predictor order that gives the fewest bytes.
 std::string EncodeChunk(std::span<const double> values);
 
+/// The chunks of a set of growing columns (all of one length), encoded as they fill, so that
+/// storing a long series at its end only has its last, partial chunks left to encode.
+class ChunkEncoder {
+ public:
+  /// Encodes every chunk of kChunkRows rows of `columns` that is full and not encoded yet.
+  void EncodeFull(const std::vector<std::vector<double>>& columns);
+  /// chunks()[c][j] = EncodeChunk of rows [j kChunkRows, (j + 1) kChunkRows) of column c.
+  const std::vector<std::vector<std::string>>& chunks() const { return chunks_; }
+
+ private:
+  std::vector<std::vector<std::string>> chunks_;
+};
+
 /// Decodes a chunk of format `format` and appends its values to `out`. Throws
 /// std::runtime_error for an unknown format or corrupt data.
 void DecodeChunk(int format, std::string_view blob, std::vector<double>& out);

@@ -434,7 +434,11 @@ bool Store::FinishRun(std::int64_t run_id, const FinishedRun& end) {
       for (std::size_t chunk = 0; chunk * kChunkRows < rows; ++chunk) {
         const std::size_t begin = chunk * kChunkRows;
         const std::size_t count = std::min(kChunkRows, rows - begin);
-        const std::string blob = EncodeChunk(std::span<const double>(data.data() + begin, count));
+        const bool encoded = end.encoded_chunks != nullptr && col < end.encoded_chunks->size() &&
+                             chunk < (*end.encoded_chunks)[col].size();
+        const std::string blob =
+            encoded ? (*end.encoded_chunks)[col][chunk]
+                    : EncodeChunk(std::span<const double>(data.data() + begin, count));
         Statement c = w.Prepare(
             "INSERT INTO series_chunks (run_id, col, chunk, format, data) VALUES (?, ?, ?, ?, ?)");
         c.Bind(1, run_id).Bind(2, static_cast<std::int64_t>(col));

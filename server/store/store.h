@@ -116,6 +116,9 @@ struct FinishedRun {
   double t_reached = 0.0;
   RunStats stats;
   const Series* series = nullptr;  ///< may be null or empty
+  /// The series' first chunks already encoded (ChunkEncoder::chunks() of its columns), or null:
+  /// the others are encoded here.
+  const std::vector<std::vector<std::string>>* encoded_chunks = nullptr;
 };
 
 /// Filter and page of a run listing (newest first).

@@ -24,6 +24,16 @@ TEST(TableOne, SingleStageReproducesThePaper) {
   EXPECT_LT(RelDiff(r.metrics.tau.table_norm, 63.50), 0.10) << r.metrics.tau.table_norm;
 }
 
+TEST(Series, BlocksAreHandedOverAsTheyFill) {
+  RunOptions options;
+  std::vector<std::size_t> seen;
+  options.series_block_rows = 1000;
+  options.on_series_block = [&seen](const Series& s) { seen.push_back(s.rows()); };
+  const RunResult r = Simulate(PaperScenario(), 0, options);  // 4 s at 1 kHz: 4,001 rows
+  EXPECT_EQ(r.series.rows(), 4001u);
+  EXPECT_EQ(seen, (std::vector<std::size_t>{1000, 2000, 3000, 4000}));
+}
+
 TEST(TableOne, DoubleStageReproducesThePaper) {
   const RunResult r = Simulate(PaperScenario(), 1);
   ASSERT_EQ(r.status, RunStatus::kSucceeded) << r.message;

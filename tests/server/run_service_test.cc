@@ -73,12 +73,7 @@ TEST_F(RunServiceTest, CancelStopsARunningSimulationWithin100Ms) {
   Store store(db_);
   RunService service(store, {});
   service.Start();
-  // The answer comes once the partial results are stored, in the run's one transaction; that
-  // takes about 1 us per stored row here. The series is recorded at 100 Hz so that the time
-  // measured is the stop (at the next metric grid point), not the storing of 1 kHz rows.
-  Scenario scenario = Paper(600, {0});
-  scenario.simulation.record_rate = 100.0;
-  const SubmitOutcome out = service.Submit(scenario, "");
+  const SubmitOutcome out = service.Submit(Paper(600, {0}), "");
   ASSERT_EQ(out.kind, SubmitOutcome::Kind::kAccepted);
   const std::int64_t id = out.run_ids[0];
   WaitUntilRunning(service, id);

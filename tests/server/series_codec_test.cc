@@ -63,6 +63,25 @@ TEST(SeriesCodec, SmoothSignalsTakeFarFewerBytesThanRawDoubles) {
   ExpectBitIdentical(RoundTrip(t), t);
 }
 
+TEST(ChunkEncoder, EncodesEachFullChunkOnceAsTheColumnsGrow) {
+  std::vector<std::vector<double>> columns(2);
+  ChunkEncoder encoder;
+  for (std::size_t k = 0; k < 2 * kChunkRows + 5; ++k) {
+    columns[0].push_back(static_cast<double>(k));
+    columns[1].push_back(std::sin(0.001 * static_cast<double>(k)));
+    if (k % 1000 == 0) encoder.EncodeFull(columns);
+  }
+  encoder.EncodeFull(columns);
+  ASSERT_EQ(encoder.chunks().size(), 2u);
+  for (std::size_t c = 0; c < 2; ++c) {
+    ASSERT_EQ(encoder.chunks()[c].size(), 2u);  // the partial third chunk is left
+    for (std::size_t j = 0; j < 2; ++j) {
+      EXPECT_EQ(encoder.chunks()[c][j], EncodeChunk(std::span<const double>(
+                                            columns[c].data() + j * kChunkRows, kChunkRows)));
+    }
+  }
+}
+
 TEST(SeriesCodec, RejectsUnknownFormatsAndCorruptData) {
   std::vector<double> out;
   EXPECT_THROW(DecodeChunk(kChunkFormat + 1, EncodeChunk(std::vector<double>{1.0}), out),

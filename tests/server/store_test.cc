@@ -193,6 +193,27 @@ TEST(Store, FinishWritesSeriesMetricsAndStatusTogether) {
   EXPECT_THROW(store.ReadChunks(id, {1}, 1), StoreError);
 }
 
+TEST(Store, ChunksEncodedDuringTheRunAreStoredAsTheyAre) {
+  // A run's encoder has the first two full chunks (of the first 2.5 chunks' rows); the store
+  // takes those and encodes the rest: the series reads back whole.
+  TempDir dir;
+  Store store((dir.path() / "a.db").string());
+  const std::int64_t id = store.CreateJob(TwoRunJob(), 0).run_ids[0];
+  const Series series = MakeSeries(3 * kChunkRows + 17);
+  Series first = series;
+  for (auto& column : first.columns) column.resize(5 * kChunkRows / 2);
+  ChunkEncoder encoder;
+  encoder.EncodeFull(first.columns);
+  ASSERT_EQ(encoder.chunks().size(), 2u);
+  EXPECT_EQ(encoder.chunks()[1].size(), 2u);
+  ASSERT_TRUE(store.MarkRunning(id, 1));
+  FinishedRun end;
+  end.series = &series;
+  end.encoded_chunks = &encoder.chunks();
+  ASSERT_TRUE(store.FinishRun(id, end));
+  EXPECT_EQ(ReadWindow(store, id, {0, 1}, 0, series.rows()), series.columns);
+}
+
 TEST(Store, ConcurrentReadersDecodeEachChunkOnceWithinTheDecodingBudget) {
   TempDir dir;
   Store store((dir.path() / "a.db").string());
