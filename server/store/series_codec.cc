@@ -39,14 +39,15 @@ std::size_t VarintSize(std::uint64_t v) {
   return static_cast<std::size_t>(std::bit_width(v | 1) + 6) / 7;
 }
 
-/// Calls f(zigzag residual) for every value under predictor `order`.
+/// Calls f(residual) for every value in turn, where residual(o) is its zigzag residual under
+/// predictor order o (a lower order for the first values, which have fewer before them).
 template <typename F>
-void ForEachResidual(std::span<const double> values, int order, F&& f) {
+void ForEachValue(std::span<const double> values, F&& f) {
   std::uint64_t prev[kMaxOrder] = {0, 0, 0};
   for (std::size_t i = 0; i < values.size(); ++i) {
     const std::uint64_t x = Bits(values[i]);
-    const int o = std::min<int>(order, static_cast<int>(i));
-    f(ZigZag(x - Predict(prev, o)));
+    const int known = std::min<int>(kMaxOrder, static_cast<int>(i));
+    f([&](int order) { return ZigZag(x - Predict(prev, std::min(order, known))); });
     prev[2] = prev[1];
     prev[1] = prev[0];
     prev[0] = x;
@@ -56,17 +57,9 @@ void ForEachResidual(std::span<const double> values, int order, F&& f) {
 /// Bytes of the residuals of `values` under each predictor order 0..kMaxOrder, in one pass.
 std::array<std::size_t, kMaxOrder + 1> ResidualSizes(std::span<const double> values) {
   std::array<std::size_t, kMaxOrder + 1> size{};
-  std::uint64_t prev[kMaxOrder] = {0, 0, 0};
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    const std::uint64_t x = Bits(values[i]);
-    const int known = std::min<int>(kMaxOrder, static_cast<int>(i));
-    for (int order = 0; order <= kMaxOrder; ++order) {
-      size[order] += VarintSize(ZigZag(x - Predict(prev, std::min(order, known))));
-    }
-    prev[2] = prev[1];
-    prev[1] = prev[0];
-    prev[0] = x;
-  }
+  ForEachValue(values, [&size](const auto& residual) {
+    for (int order = 0; order <= kMaxOrder; ++order) size[order] += VarintSize(residual(order));
+  });
   return size;
 }
 
@@ -80,7 +73,8 @@ std::string EncodeChunk(std::span<const double> values) {
   std::string out(best_size + 1, '\0');
   char* p = out.data();
   *p++ = static_cast<char>(best_order);
-  ForEachResidual(values, best_order, [&p](std::uint64_t z) {
+  ForEachValue(values, [&p, best_order](const auto& residual) {
+    std::uint64_t z = residual(best_order);
     while (z >= 0x80) {
       *p++ = static_cast<char>((z & 0x7f) | 0x80);
       z >>= 7;
