@@ -110,31 +110,34 @@ class ClosedLoopT {
   }
 
   /// Evaluates the observable quantities at (t, x), given the reference sample `ref` at t: with
-  /// `All` false only what the metrics need (q, q', u, z, the reference, e_q, e_u and tau), with
-  /// `All` true also the controller's z' and diagnostics, e_q', |xi|, tau_d and the constraint
-  /// residual. No heap allocation.
+  /// `All` false only what the metrics read (e_q, e_u and tau; the rest of *s is left as it was),
+  /// with `All` true every field. No heap allocation.
   template <bool All>
   [[gnu::flatten]] void Observe(double t, const double* x, const UnicycleSample& ref,
                                 Sample* s) const {
-    s->t = t;
-    s->ref = ref;
-    s->q = Part<kN>(x, n_);
-    s->u = Part<kR>(x + n_, r_);
-    s->z = Part<kZ>(x + n_ + r_, nz_);
-    s->qdot = plant_.S(s->q) * s->u;
-    s->e_q = s->q - s->ref.q;
-    s->e_u = s->u - s->ref.u;
+    const VecT<kN> q = Part<kN>(x, n_);
+    const VecT<kR> u = Part<kR>(x + n_, r_);
+    const VecT<kZ> z = Part<kZ>(x + n_ + r_, nz_);
+    const VecT<kN> qdot = plant_.S(q) * u;
+    s->e_q = q - ref.q;
+    s->e_u = u - ref.u;
     if constexpr (All) {
-      controller_.Evaluate(t, MeasurementT<kN>{s->q, s->qdot}, s->ref, s->z, &s->control);
-      s->e_qdot = s->qdot - s->ref.qdot;
+      s->t = t;
+      s->ref = ref;
+      s->q = q;
+      s->u = u;
+      s->z = z;
+      s->qdot = qdot;
+      controller_.Evaluate(t, MeasurementT<kN>{q, qdot}, ref, z, &s->control);
+      s->e_qdot = qdot - ref.qdot;
       s->xi_norm = std::sqrt(s->e_u.squaredNorm() + s->e_q.squaredNorm() + s->e_qdot.squaredNorm());
       s->tau_d = Disturbance(t);
-      s->constraint = (plant_.A(s->q) * s->qdot).norm();
+      s->constraint = (plant_.A(q) * qdot).norm();
     } else {
       // Only tau is kept: the compiled controller's z' and diagnostics, which the metrics do not
       // read, are then never computed.
       ControlOutputT<kR, kZ, kD> control;
-      controller_.Evaluate(t, MeasurementT<kN>{s->q, s->qdot}, s->ref, s->z, &control);
+      controller_.Evaluate(t, MeasurementT<kN>{q, qdot}, ref, z, &control);
       s->control.tau = control.tau;
     }
   }

@@ -131,7 +131,7 @@ void Dopri5(const IntegratorSettings& s, System& f, const State& x0, double grid
       odeint::make_dense_output(s.atol, s.rtol, s.max_step, odeint::runge_kutta_dopri5<State>());
   State x = x0;
   stepper.initialize(x, 0.0, std::min(grid_dt, 1e-4));
-  on_grid(std::size_t{0}, x);
+  on_grid(std::size_t{0}, 0.0, x);
   Dopri5Interpolant<State> interpolant;
   std::optional<bool> fitted;  // whether `interpolant` holds the last step; empty until asked
   for (std::size_t k = 1; k <= grid_last; ++k) {
@@ -152,7 +152,7 @@ void Dopri5(const IntegratorSettings& s, System& f, const State& x0, double grid
     } else {
       stepper.calc_state(t, x);
     }
-    on_grid(k, x);
+    on_grid(k, t, x);
   }
 }
 
@@ -162,7 +162,7 @@ void Rk4(const IntegratorSettings& s, System& f, const State& x0, double t_end, 
   boost::numeric::odeint::runge_kutta4<State> stepper;
   const double h = s.dt;
   State x = x0, x_old = x0, f_old = x0, f_new = x0, x_grid = x0;
-  on_grid(std::size_t{0}, x);
+  on_grid(std::size_t{0}, 0.0, x);
   std::size_t k = 1;
   // Steps j = 0, 1, ... from t0 = j h to t1 = min((j + 1) h, t_end) until every grid point is
   // out: the loop cannot end early, and a step that does not advance the time is an error.
@@ -183,7 +183,7 @@ void Rk4(const IntegratorSettings& s, System& f, const State& x0, double t_end, 
       const double t = static_cast<double>(k) * grid_dt;
       if (t > t1 + 1e-9 * h) break;
       if (std::abs(t - t1) <= 1e-9 * h) {
-        on_grid(k, x);
+        on_grid(k, t, x);
         continue;
       }
       if (!have_slopes) {
@@ -197,7 +197,7 @@ void Rk4(const IntegratorSettings& s, System& f, const State& x0, double t_end, 
       for (std::size_t i = 0; i < x.size(); ++i) {
         x_grid[i] = h00 * x_old[i] + h10 * dt * f_old[i] + h01 * x[i] + h11 * dt * f_new[i];
       }
-      on_grid(k, x_grid);
+      on_grid(k, t, x_grid);
     }
   }
 }
@@ -205,10 +205,10 @@ void Rk4(const IntegratorSettings& s, System& f, const State& x0, double t_end, 
 }  // namespace integrator_detail
 
 /// Integrates from x(0) = x0 over [0, t_end], calling f(x, dxdt, t) for dxdt = f(t, x),
-/// on_step(t, x) after every accepted step and on_grid(k, x) at each grid point t_k = k grid_dt,
-/// k = 0..grid_last (in order, all of them, or an exception). rk4 grid points that fall inside a
-/// step are interpolated by the cubic Hermite polynomial through x and f at both ends of the step
-/// (two extra evaluations of f per such step); dopri5 uses its own dense output, through
+/// on_step(t, x) after every accepted step and on_grid(k, t_k, x) at each grid point t_k = k
+/// grid_dt, k = 0..grid_last (in order, all of them, or an exception). rk4 grid points that fall
+/// inside a step are interpolated by the cubic Hermite polynomial through x and f at both ends of
+/// the step (two extra evaluations of f per such step); dopri5 uses its own dense output, through
 /// Dopri5Interpolant. Either callback may throw to stop the integration; a failed dopri5 step-size
 /// search throws boost::numeric::odeint::odeint_error, a step that cannot advance the time
 /// IntegrationError.

@@ -206,7 +206,7 @@ class Run {
           settings, [this](const State& x, State& dxdt, double t) { Rhs(x, dxdt, t); }, x0_,
           sim_.duration, grid_dt_, grid_last_,
           [this](double t, const State& x) { CheckState(t, x); },
-          [this](std::size_t k, const State& x) { ObserveGrid(k, x); });
+          [this](std::size_t k, double t, const State& x) { ObserveGrid(k, t, x); });
       result_.t_reached = last_observed_;
       if (e_q_.size() != grid_last_ + 1) {
         Fail(FailureReason::kStepSize,
@@ -297,10 +297,9 @@ class Run {
     }
   }
 
-  /// Grid point k (t = k / f_s): metrics at every point, the series and the assumption checks
-  /// at every stride-th point.
-  void ObserveGrid(std::size_t k, const State& x) {
-    const double t = static_cast<double>(k) * grid_dt_;
+  /// Grid point k at t = k / f_s (s): metrics at every point, the series and the assumption
+  /// checks at every stride-th point.
+  void ObserveGrid(std::size_t k, double t, const State& x) {
     CheckCancel(t);
     const bool record = until_record_ == 0;
     until_record_ = record ? stride_ - 1 : until_record_ - 1;

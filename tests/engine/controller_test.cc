@@ -3,6 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <type_traits>
+
+#include "engine/closed_loop.h"
+#include "engine/reference.h"
 #include "engine/registry.h"
 #include "tests/engine/paper_scenario.h"
 
@@ -89,6 +94,30 @@ TEST_P(EveryController, SizesFinitenessAndNoHiddenState) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Registry, EveryController, ::testing::Values(0u, 1u));
+
+// The metrics-only observation fills what the metrics read exactly as the full one does, for the
+// compiled loop and the general one, at states away from the initial one.
+TEST_P(EveryController, MetricObservationIsTheFullOnesErrorsAndTorque) {
+  const Scenario s = PaperScenario();
+  for (bool compiled : {true, false}) {
+    VisitClosedLoop(s, GetParam(), compiled, [&](const auto& loop) {
+      auto x = loop.InitialState(s.initial);
+      typename std::decay_t<decltype(loop)>::Sample full, metrics_only;
+      GridReference grid(loop.reference(), 1e-3);
+      for (std::size_t k = 0; k < 50; ++k) {
+        const double t = 1e-3 * static_cast<double>(k);
+        for (std::size_t i = 0; i < x.size(); ++i) x[i] += 1e-3 * std::sin(t + i);
+        const UnicycleSample ref = grid.At(k);
+        loop.template Observe<true>(t, x.data(), ref, &full);
+        loop.template Observe<false>(t, x.data(), ref, &metrics_only);
+        EXPECT_EQ(metrics_only.e_q, full.e_q) << "k = " << k;
+        EXPECT_EQ(metrics_only.e_u, full.e_u) << "k = " << k;
+        EXPECT_EQ(metrics_only.control.tau, full.control.tau) << "k = " << k;
+      }
+      return 0;
+    });
+  }
+}
 
 TEST(Registry, PairingsOfControllersAndPlants) {
   for (const std::string& controller : ControllerTypes()) {

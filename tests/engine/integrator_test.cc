@@ -30,9 +30,9 @@ double MaxGridError(const IntegratorSettings& settings, double t_end, double gri
   IntegrateOnGrid(
       settings, kOscillator, State{1.0, 0.0}, t_end, grid_dt, last,
       [&count](double, const State&) { ++count; },
-      [&](std::size_t k, const State& x) {
+      [&](std::size_t k, double t, const State& x) {
         EXPECT_EQ(k, expected++);
-        const double t = static_cast<double>(k) * grid_dt;
+        EXPECT_EQ(t, static_cast<double>(k) * grid_dt);
         worst = std::max(worst, std::hypot(x[0] - std::cos(t), x[1] + std::sin(t)));
       });
   EXPECT_EQ(expected, last + 1);
@@ -81,7 +81,7 @@ TEST(Rk4, NeverEndsWithGridPointsLeft) {
   std::size_t seen = 0;
   EXPECT_THROW(IntegrateOnGrid(
                    s, kOscillator, State{1.0, 0.0}, 1.0, 0.1, 15, [](double, const State&) {},
-                   [&seen](std::size_t, const State&) { ++seen; }),
+                   [&seen](std::size_t, double, const State&) { ++seen; }),
                IntegrationError);
   EXPECT_EQ(seen, 11u);  // t = 0, 0.1, ..., 1
 }
