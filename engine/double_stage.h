@@ -74,7 +74,7 @@ class DoubleStageLaw {
 
     const VecT<kR> rhs =
         red.Mbar * (v_c_dot + k4_.cwiseProduct(v_c - u)) + red.Cbar * u + red.Gbar + red.Fbar;
-    out->tau = SolveSmall(red.Bbar, rhs);
+    out->tau = model_.ReducedInputSolver(y.q).Solve(rhs);
     out->zdot.resize(0);
     out->diag = v_c;
   }

@@ -84,6 +84,10 @@ class Plant {
 
   /// The reduced input matrix Bbar(q) = S^T B alone (the default computes it generically).
   virtual Mat ReducedInputMatrix(const Vec& q) const;
+  /// Bbar(q) prepared for solving Bbar x = b (the default from ReducedInputMatrix).
+  virtual SmallSolver<kDynamic> ReducedInputSolver(const Vec& q) const {
+    return SmallSolver<kDynamic>(ReducedInputMatrix(q));
+  }
 
   /// Internal velocities from measured velocities (8), u = (S^T S)^-1 S^T q', given S = S(q)
   /// (the default computes it generically; a plant may give the closed form).

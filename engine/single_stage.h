@@ -75,7 +75,7 @@ class SingleStageLaw {
     const double rho = rho_gain_ * (th0 + th1 * xi + gamma);
     // rho sat(e_u, eps) = (rho / max(|e_u|, eps)) e_u
     const VecT<kR> rho_sat = (rho / std::max(eu_norm, eps_)) * e_u;
-    out->tau = SolveSmall(model_.ReducedInputMatrix(y.q), VecT<kR>(-delta - rho_sat));
+    out->tau = model_.ReducedInputSolver(y.q).Solve(-delta - rho_sat);
 
     out->zdot.resize(3);
     out->zdot << -alpha0_ * th0 + eu_norm, -alpha1_ * th1 + eu_norm * xi,

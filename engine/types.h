@@ -43,25 +43,43 @@ inline Vec ToVec(const std::vector<double>& v) {
   return out;
 }
 
-/// Solves A x = b for a small square, invertible A: Cramer's rule for 1 x 1 and 2 x 2 (the
-/// robot's r = 2, on the hot path), x = adj(A) b / det(A) with 1 / det(A) taken first (it does not
-/// wait for b); LU with partial pivoting otherwise.
-template <class MatA, class VecB>
-VecT<MatA::RowsAtCompileTime> SolveSmall(const Eigen::MatrixBase<MatA>& A_in,
-                                         const Eigen::MatrixBase<VecB>& b_in) {
-  const typename MatA::PlainObject& A = A_in.derived();  // evaluates an expression, once
-  const typename VecB::PlainObject& b = b_in.derived();
-  VecT<MatA::RowsAtCompileTime> x = b;
-  if (A.rows() == 1) {
-    x(0) = b(0) / A(0, 0);
-  } else if (A.rows() == 2) {
-    const double inv_det = 1.0 / (A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0));
-    x(0) = (A(1, 1) * b(0) - A(0, 1) * b(1)) * inv_det;
-    x(1) = (A(0, 0) * b(1) - A(1, 0) * b(0)) * inv_det;
-  } else {
-    x = A.partialPivLu().solve(b);
+/// A small square, invertible A prepared for solving A x = b, for an A that is solved against
+/// many times (a plant's constant Bbar): Cramer's rule for 1 x 1 and 2 x 2 (the robot's r = 2, on
+/// the hot path), x = adj(A) b / det(A) with 1 / det(A) taken once, here; LU with partial
+/// pivoting otherwise.
+template <int R>
+class SmallSolver {
+ public:
+  SmallSolver() = default;
+  explicit SmallSolver(const MatT<R, R>& A)
+      : A_(A), inv_det_(A.rows() == 2 ? 1.0 / (A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0)) : 0.0) {}
+
+  /// x = A^-1 b.
+  template <class VecB>
+  VecT<R> Solve(const Eigen::MatrixBase<VecB>& b_in) const {
+    const typename VecB::PlainObject& b = b_in.derived();  // evaluates an expression, once
+    VecT<R> x = b;
+    if (A_.rows() == 1) {
+      x(0) = b(0) / A_(0, 0);
+    } else if (A_.rows() == 2) {
+      x(0) = (A_(1, 1) * b(0) - A_(0, 1) * b(1)) * inv_det_;
+      x(1) = (A_(0, 0) * b(1) - A_(1, 0) * b(0)) * inv_det_;
+    } else {
+      x = A_.partialPivLu().solve(b);
+    }
+    return x;
   }
-  return x;
+
+ private:
+  MatT<R, R> A_;
+  double inv_det_ = 0.0;  ///< 1 / det(A) for 2 x 2
+};
+
+/// Solves A x = b for a small square, invertible A once, as SmallSolver does.
+template <class MatA, class VecB>
+VecT<MatA::RowsAtCompileTime> SolveSmall(const Eigen::MatrixBase<MatA>& A,
+                                         const Eigen::MatrixBase<VecB>& b) {
+  return SmallSolver<MatA::RowsAtCompileTime>(A).Solve(b);
 }
 
 }  // namespace nonholo

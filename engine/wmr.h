@@ -44,6 +44,7 @@ class WmrModel {
   explicit WmrModel(const WmrParameters& p) : p_(p) {
     bbar_ << 1.0, 1.0, p_.L, -p_.L;
     bbar_ /= p_.R;
+    bbar_solver_ = SmallSolver<2>(bbar_);
   }
 
   int n() const { return kN; }
@@ -115,6 +116,8 @@ class WmrModel {
   }
   /// Bbar = (1/R) [[1, 1], [L, -L]], independent of q.
   const MatT<2, 2>& ReducedInputMatrix(const Q& /*q*/) const { return bbar_; }
+  /// Bbar, constant, with its 1 / det taken once.
+  const SmallSolver<2>& ReducedInputSolver(const Q& /*q*/) const { return bbar_solver_; }
   /// u = [x' cos phi + y' sin phi, phi'] (S^T S = I).
   U InternalVelocity(const SMat& S, const Q& qdot) const {
     return {qdot(0) * S(0, 0) + qdot(1) * S(1, 0), qdot(2)};
@@ -124,7 +127,8 @@ class WmrModel {
 
  private:
   WmrParameters p_;
-  MatT<2, 2> bbar_;  ///< Bbar, computed once
+  MatT<2, 2> bbar_;             ///< Bbar, computed once
+  SmallSolver<2> bbar_solver_;  ///< Bbar prepared for solving
 };
 
 /// The robot behind the general Plant interface.

@@ -64,6 +64,35 @@ TEST_F(RandomStates, GenericReductionEqualsWmrClosedForms) {
   }
 }
 
+TEST_F(RandomStates, ReducedInputSolverSolvesWithBbar) {
+  for (int trial = 0; trial < 200; ++trial) {
+    const WheeledMobileRobot robot(RandomParameters());
+    const Vec q = RandomVec(3, 10.0), b = RandomVec(2, 5.0);
+    const Mat bbar = robot.ReducedInputMatrix(q);
+    // The compiled model's constant solver, and the general interface's default from Bbar(q).
+    const Vec x = robot.model().ReducedInputSolver(q).Solve(VecT<2>(b));
+    const Vec x_general = robot.Plant::ReducedInputSolver(q).Solve(b);
+    const Vec bbar_x = bbar * x;
+    EXPECT_LT((bbar_x - b).norm(), kRoundOff * (1 + b.norm()));
+    EXPECT_EQ(x, x_general);  // the same arithmetic: 1 / det(Bbar) first
+    EXPECT_EQ(x, SolveSmall(bbar, b));
+  }
+}
+
+TEST_F(RandomStates, SmallSolverSolvesEverySize) {
+  for (int n : {1, 2, 3, 6}) {
+    for (int trial = 0; trial < 50; ++trial) {
+      Mat a = 3.0 * Mat::Identity(n, n);
+      for (int j = 0; j < n; ++j) a.col(j) += RandomVec(n, 1.0);
+      const Vec b = RandomVec(n, 1.0);
+      const Vec x = SmallSolver<kDynamic>(a).Solve(b);
+      const Vec ax = a * x;
+      EXPECT_LT((ax - b).norm(), kRoundOff) << "n = " << n;
+      EXPECT_EQ(x, SolveSmall(a, b)) << "n = " << n;
+    }
+  }
+}
+
 TEST_F(RandomStates, WmrClosedFormsAreThePapers) {
   const WmrParameters p = RandomParameters();
   const WheeledMobileRobot robot(p);
