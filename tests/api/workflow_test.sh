@@ -34,8 +34,11 @@ check "stored Table I norms equal simulate --json" test "$stored" = "$printed"
 check "Table I position norm near the paper's 209.17" \
   jq -e '.e_q > 200 and .e_q < 220' <<<"$stored" >/dev/null
 
-# Poll a running job until it ends: progress only grows.
-jq '.name = "long-poll" | .simulation.duration = 100' "$preset" >"$WORK/long.json"
+# Poll a running job until it ends: progress only grows. 100 s with metrics at 100 kHz, so that
+# the job runs for a good part of a second whatever the engine's speed, and the poll sees it
+# running.
+jq '.name = "long-poll" | .simulation.duration = 100 | .simulation.metrics_rate = 100000' \
+  "$preset" >"$WORK/long.json"
 accepted="$(post_json '/api/runs' "$WORK/long.json")"
 check "POST answers 202" test "$(cat "$WORK/status")" = 202
 job_id="$(jq .id <<<"$accepted")"
