@@ -26,7 +26,7 @@ pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 
 # engine/: plants, references, controllers, closed loop, integrators, metrics, tuning. Eigen,
 # Boost and NLopt only.
-file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/*.cc)
+file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/*.cc)
 add_library(engine STATIC ${ENGINE_SOURCES})
 target_include_directories(engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(engine PUBLIC Eigen3::Eigen Boost::headers PRIVATE PkgConfig::NLOPT)

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/simulation.h"
+#include "engine/simulation/simulation.h"
 #include "server/cli/commands.h"
 #include "server/cli/terminal.h"
 #include "server/json/scenario_json.h"

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/study.h"
+#include "engine/studies/study.h"
 
 namespace nonholo {
 

@@ -7,7 +7,7 @@
 // clang-format off
 // Eigen (through the engine's headers) must come before httplib.h: httplib.h pulls in
 // <resolv.h>, whose _res macro breaks Eigen's headers.
-#include "engine/registry.h"
+#include "engine/simulation/registry.h"
 #include "server/jobs/run_service.h"
 #include "server/jobs/study_service.h"
 #include "server/store/store.h"

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <memory>
 
-#include "engine/scenario_fields.h"
+#include "engine/scenario/scenario_fields.h"
 #include "server/http/cursor.h"
 #include "server/http/list_query.h"
 #include "server/http/query.h"

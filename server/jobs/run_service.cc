@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "engine/format.h"
-#include "engine/simulation.h"
+#include "engine/simulation/simulation.h"
 #include "server/json/scenario_json.h"
 #include "server/store/series_codec.h"
 

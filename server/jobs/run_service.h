@@ -23,7 +23,7 @@
 #include <variant>
 #include <vector>
 
-#include "engine/scenario.h"
+#include "engine/scenario/scenario.h"
 #include "server/store/store.h"
 
 namespace nonholo {

@@ -10,7 +10,7 @@
 #include <optional>
 #include <vector>
 
-#include "engine/study_statistics.h"
+#include "engine/studies/study_statistics.h"
 
 namespace nonholo {
 

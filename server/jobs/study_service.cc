@@ -7,7 +7,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "engine/scenario_fields.h"
+#include "engine/scenario/scenario_fields.h"
 #include "server/json/scenario_json.h"
 #include "server/json/study_json.h"
 

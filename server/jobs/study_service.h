@@ -26,9 +26,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/study.h"
-#include "engine/study_statistics.h"
-#include "engine/tuning.h"
+#include "engine/studies/study.h"
+#include "engine/studies/study_statistics.h"
+#include "engine/studies/tuning.h"
 #include "server/jobs/run_service.h"
 #include "server/jobs/study_executor.h"
 #include "server/jobs/study_report.h"

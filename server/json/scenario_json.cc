@@ -8,7 +8,7 @@
 #include <utility>
 #include <variant>
 
-#include "engine/registry.h"
+#include "engine/simulation/registry.h"
 #include "server/json/json_reader.h"
 
 namespace nonholo {

@@ -11,9 +11,9 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/metrics.h"
-#include "engine/scenario.h"
-#include "engine/simulation.h"
+#include "engine/simulation/metrics.h"
+#include "engine/scenario/scenario.h"
+#include "engine/simulation/simulation.h"
 
 namespace nonholo {
 

@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/scenario_fields.h"
-#include "engine/study.h"
-#include "engine/study_statistics.h"
+#include "engine/scenario/scenario_fields.h"
+#include "engine/studies/study.h"
+#include "engine/studies/study_statistics.h"
 #include "server/jobs/study_executor.h"
 #include "server/jobs/study_report.h"
 #include "server/store/store.h"

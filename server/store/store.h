@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/simulation.h"
-#include "engine/study_statistics.h"
+#include "engine/simulation/simulation.h"
+#include "engine/studies/study_statistics.h"
 #include "server/store/chunk_cache.h"
 #include "server/store/series_codec.h"
 

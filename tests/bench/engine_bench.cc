@@ -6,10 +6,10 @@
 
 #include <boost/numeric/odeint.hpp>
 
-#include "engine/integrator.h"
-#include "engine/metrics.h"
-#include "engine/registry.h"
-#include "engine/simulation.h"
+#include "engine/simulation/integrator.h"
+#include "engine/simulation/metrics.h"
+#include "engine/simulation/registry.h"
+#include "engine/simulation/simulation.h"
 #include "tests/bench/paper_kernel.h"
 #include "tests/engine/paper_scenario.h"
 

@@ -3,8 +3,8 @@
 //   build/tests/bench/engine_study_bench
 #include <benchmark/benchmark.h>
 
-#include "engine/study.h"
-#include "engine/study_statistics.h"
+#include "engine/studies/study.h"
+#include "engine/studies/study_statistics.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace nonholo {

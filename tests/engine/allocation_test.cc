@@ -7,9 +7,9 @@
 #include <cstdlib>
 #include <new>
 
-#include "engine/closed_loop.h"
-#include "engine/metrics.h"
-#include "engine/registry.h"
+#include "engine/simulation/closed_loop.h"
+#include "engine/simulation/metrics.h"
+#include "engine/simulation/registry.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace {

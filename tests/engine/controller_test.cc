@@ -1,14 +1,14 @@
 // Controllers: the paper's hand check, and the same contract for every registered controller.
-#include "engine/controller.h"
+#include "engine/control/controller.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <type_traits>
 
-#include "engine/closed_loop.h"
-#include "engine/reference.h"
-#include "engine/registry.h"
+#include "engine/simulation/closed_loop.h"
+#include "engine/simulation/reference.h"
+#include "engine/simulation/registry.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace nonholo {

@@ -1,6 +1,6 @@
 // Integrators on a problem with a known solution: the harmonic oscillator x'' = -x,
 // x(t) = [cos t, -sin t].
-#include "engine/integrator.h"
+#include "engine/simulation/integrator.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The metric accumulator on hand-made signals: every definition, and NaN that never turns into a
 // number.
-#include "engine/metrics.h"
+#include "engine/simulation/metrics.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 #pragma once
 // The paper's Section V scenario as structs: the defaults of engine/scenario.h are the paper's
 // values, so the scenario is the defaults with both controllers.
-#include "engine/scenario.h"
+#include "engine/scenario/scenario.h"
 
 namespace nonholo {
 

@@ -1,12 +1,12 @@
 // Plants: the generic reduction (5) equals the closed forms, Properties 3 and 3', kinematics.
-#include "engine/plant.h"
+#include "engine/plants/plant.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "engine/registry.h"
-#include "engine/wmr.h"
+#include "engine/simulation/registry.h"
+#include "engine/plants/wmr.h"
 
 namespace nonholo {
 namespace {

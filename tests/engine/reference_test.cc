@@ -1,5 +1,5 @@
 // References: analytic derivatives agree with finite differences, and A(q_d) q_d' = 0 (9).
-#include "engine/reference.h"
+#include "engine/simulation/reference.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/registry.h"
-#include "engine/wmr.h"
+#include "engine/simulation/registry.h"
+#include "engine/plants/wmr.h"
 
 namespace nonholo {
 namespace {

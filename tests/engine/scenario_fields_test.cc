@@ -1,5 +1,5 @@
 // Scenario fields by JSON pointer and the list of numeric fields with their offered ranges.
-#include "engine/scenario_fields.h"
+#include "engine/scenario/scenario_fields.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Validate() on scenario structs built in code (the JSON codec has its own tests).
-#include "engine/scenario.h"
+#include "engine/scenario/scenario.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Whole runs of the paper scenario: Table I, failure as a result, cancellation, progress.
-#include "engine/simulation.h"
+#include "engine/simulation/simulation.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Sample rows and study statistics, against values worked out by hand.
-#include "engine/study_statistics.h"
+#include "engine/studies/study_statistics.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Studies: expansion of grids and random designs, reproducibility, relative_to and validation.
-#include "engine/study.h"
+#include "engine/studies/study.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,8 +11,8 @@
 #include <set>
 #include <thread>
 
-#include "engine/random.h"
-#include "engine/scenario_fields.h"
+#include "engine/studies/random.h"
+#include "engine/scenario/scenario_fields.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace nonholo {

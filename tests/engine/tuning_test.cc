@@ -1,7 +1,7 @@
 // Design "optimize": NLopt through Tune finds known minima, uses its budget exactly, survives
 // failed evaluations and replays stored evaluations into the same trajectory; the objective of
 // real runs; validation of optimize documents.
-#include "engine/tuning.h"
+#include "engine/studies/tuning.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/scenario_fields.h"
+#include "engine/scenario/scenario_fields.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace nonholo {

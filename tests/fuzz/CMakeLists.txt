@@ -23,7 +23,7 @@ add_compile_options(-g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link ${S
 add_link_options(${SANITIZERS})
 include_directories(${NONHOLO_SOURCE_DIR})
 
-file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS ${NONHOLO_SOURCE_DIR}/engine/*.cc)
+file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS ${NONHOLO_SOURCE_DIR}/engine/*.cc)
 add_library(fuzz_engine STATIC ${ENGINE_SOURCES})
 target_link_libraries(fuzz_engine PUBLIC Eigen3::Eigen Boost::headers)
 

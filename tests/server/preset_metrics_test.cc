@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "engine/simulation.h"
+#include "engine/simulation/simulation.h"
 #include "server/json/scenario_json.h"
 
 namespace nonholo {

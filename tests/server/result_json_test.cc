@@ -2,7 +2,7 @@
 // null, Assumption 2 is null where it does not apply, limits print their numbers exactly.
 #include <gtest/gtest.h>
 
-#include "engine/simulation.h"
+#include "engine/simulation/simulation.h"
 #include "server/jobs/run_service.h"
 #include "server/json/scenario_json.h"
 #include "test_server.h"

@@ -5,8 +5,8 @@
 
 #include <map>
 
-#include "engine/registry.h"
-#include "engine/scenario_fields.h"
+#include "engine/simulation/registry.h"
+#include "engine/scenario/scenario_fields.h"
 #include "server/json/scenario_json.h"
 
 namespace nonholo {

@@ -13,7 +13,7 @@
 #include <set>
 #include <sstream>
 
-#include "engine/registry.h"
+#include "engine/simulation/registry.h"
 
 namespace nonholo {
 namespace {

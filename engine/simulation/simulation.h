@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/metrics.h"
-#include "engine/scenario.h"
+#include "engine/simulation/metrics.h"
+#include "engine/scenario/scenario.h"
 
 namespace nonholo {
 

@@ -1,4 +1,4 @@
-#include "engine/registry.h"
+#include "engine/simulation/registry.h"
 
 #include <algorithm>
 #include <stdexcept>

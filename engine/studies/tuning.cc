@@ -1,5 +1,5 @@
 // Design "optimize": NLopt over the tuned fields of each controller, replayable from stored J.
-#include "engine/tuning.h"
+#include "engine/studies/tuning.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/scenario_fields.h"
+#include "engine/scenario/scenario_fields.h"
 
 namespace nonholo {
 

@@ -1,4 +1,4 @@
-#include "engine/metrics.h"
+#include "engine/simulation/metrics.h"
 
 #include <limits>
 

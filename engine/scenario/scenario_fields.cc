@@ -1,5 +1,5 @@
 // Numeric leaves of a scenario by JSON pointer, and the list of them, from the field table.
-#include "engine/scenario_fields.h"
+#include "engine/scenario/scenario_fields.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // Expansion of a study into samples (SPEC section 8): grids, random designs, inverse CDFs.
-#include "engine/study.h"
+#include "engine/studies/study.h"
 
 #include <algorithm>
 #include <boost/math/distributions/complement.hpp>
@@ -10,8 +10,8 @@
 #include <stdexcept>
 
 #include "engine/format.h"
-#include "engine/scenario_fields.h"
-#include "engine/study_statistics.h"
+#include "engine/scenario/scenario_fields.h"
+#include "engine/studies/study_statistics.h"
 
 namespace nonholo {
 

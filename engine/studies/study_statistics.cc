@@ -1,5 +1,5 @@
 // Sample rows of a study and their statistics (SPEC section 8.1).
-#include "engine/study_statistics.h"
+#include "engine/studies/study_statistics.h"
 
 #include <algorithm>
 #include <boost/math/distributions/complement.hpp>

@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "engine/plant.h"
-#include "engine/reference.h"
+#include "engine/plants/plant.h"
+#include "engine/simulation/reference.h"
 #include "engine/types.h"
 
 namespace nonholo {

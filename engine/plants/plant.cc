@@ -1,4 +1,4 @@
-#include "engine/plant.h"
+#include "engine/plants/plant.h"
 
 namespace nonholo {
 

@@ -7,14 +7,14 @@
 #include <variant>
 #include <vector>
 
-#include "engine/closed_loop.h"
-#include "engine/controller.h"
-#include "engine/double_stage.h"
-#include "engine/plant.h"
-#include "engine/reference.h"
-#include "engine/scenario.h"
-#include "engine/single_stage.h"
-#include "engine/wmr.h"
+#include "engine/simulation/closed_loop.h"
+#include "engine/control/controller.h"
+#include "engine/control/double_stage.h"
+#include "engine/plants/plant.h"
+#include "engine/simulation/reference.h"
+#include "engine/scenario/scenario.h"
+#include "engine/control/single_stage.h"
+#include "engine/plants/wmr.h"
 
 namespace nonholo {
 

@@ -1,5 +1,5 @@
 // Random permutations and scrambled Sobol points for the study designs.
-#include "engine/random.h"
+#include "engine/studies/random.h"
 
 #include <algorithm>
 #include <bit>

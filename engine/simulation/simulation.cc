@@ -1,4 +1,4 @@
-#include "engine/simulation.h"
+#include "engine/simulation/simulation.h"
 
 #include <algorithm>
 #include <boost/numeric/odeint/util/odeint_error.hpp>
@@ -9,10 +9,10 @@
 #include <string_view>
 #include <type_traits>
 
-#include "engine/closed_loop.h"
+#include "engine/simulation/closed_loop.h"
 #include "engine/format.h"
-#include "engine/integrator.h"
-#include "engine/registry.h"
+#include "engine/simulation/integrator.h"
+#include "engine/simulation/registry.h"
 
 namespace nonholo {
 

@@ -26,9 +26,9 @@
 #include <span>
 #include <vector>
 
-#include "engine/simulation.h"
-#include "engine/study.h"
-#include "engine/study_statistics.h"
+#include "engine/simulation/simulation.h"
+#include "engine/studies/study.h"
+#include "engine/studies/study_statistics.h"
 
 namespace nonholo {
 

@@ -35,8 +35,8 @@
 #include <variant>
 #include <vector>
 
-#include "engine/random.h"
-#include "engine/scenario.h"
+#include "engine/studies/random.h"
+#include "engine/scenario/scenario.h"
 
 namespace nonholo {
 

@@ -1,13 +1,13 @@
 // Validation of a scenario (SPEC section 7): ranges, sizes, type names and pairings.
-#include "engine/scenario.h"
+#include "engine/scenario/scenario.h"
 
 #include <cmath>
 #include <limits>
 #include <string_view>
 
 #include "engine/format.h"
-#include "engine/integrator.h"
-#include "engine/registry.h"
+#include "engine/simulation/integrator.h"
+#include "engine/simulation/registry.h"
 
 namespace nonholo {
 

@@ -15,8 +15,8 @@
 #include <utility>
 #include <vector>
 
-#include "engine/simulation.h"
-#include "engine/study.h"
+#include "engine/simulation/simulation.h"
+#include "engine/studies/study.h"
 
 namespace nonholo {
 

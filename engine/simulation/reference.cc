@@ -1,4 +1,4 @@
-#include "engine/reference.h"
+#include "engine/simulation/reference.h"
 
 #include <cmath>
 #include <numbers>

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/controller.h"
-#include "engine/plant.h"
-#include "engine/scenario.h"
+#include "engine/control/controller.h"
+#include "engine/plants/plant.h"
+#include "engine/scenario/scenario.h"
 
 namespace nonholo {
 

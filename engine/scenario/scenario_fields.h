@@ -19,7 +19,7 @@
 #include <variant>
 #include <vector>
 
-#include "engine/scenario.h"
+#include "engine/scenario/scenario.h"
 
 namespace nonholo {
 

@@ -7,10 +7,10 @@
 #include <type_traits>
 #include <vector>
 
-#include "engine/controller.h"
-#include "engine/plant.h"
-#include "engine/reference.h"
-#include "engine/scenario.h"
+#include "engine/control/controller.h"
+#include "engine/plants/plant.h"
+#include "engine/simulation/reference.h"
+#include "engine/scenario/scenario.h"
 
 namespace nonholo {
 

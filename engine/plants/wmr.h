@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/plant.h"
+#include "engine/plants/plant.h"
 
 namespace nonholo {
 
