@@ -1,15 +1,17 @@
 #pragma once
 /// @file expression_math.h
-/// The arithmetic of each expression operation on a scalar T: double, or a forward-mode
-/// Eigen::AutoDiffScalar<Eigen::Matrix<double, K, 1>> with a fixed K (value and K partial
-/// derivatives, nothing allocated). The one place where an Op's value is defined: the graph folds
-/// constants with ApplyOp<double> and the tape evaluates with ApplyOp<T>, so both agree.
+/// The tape's instruction set and the arithmetic of each instruction on a scalar T: double, or a
+/// forward-mode Eigen::AutoDiffScalar<Eigen::Matrix<double, K, 1>> with a fixed K (value and K
+/// partial derivatives, nothing allocated). Execute() is the one place where an operation's value
+/// is defined: the tape runs it, and the graph folds constants with it (ApplyOp<double>), so
+/// both agree to the bit.
 /// For AutoDiff, atan, atan2 and pow with a varying exponent are written here (Eigen's atan2
 /// returns a dynamic-size derivative that allocates, and it has no atan and no pow(x, y) for a
 /// varying y); min, max and select choose by value and carry the chosen operand's derivatives.
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "engine/plants/expression.h"
@@ -77,64 +79,156 @@ void SinCos(const Eigen::AutoDiffScalar<Der>& x, Eigen::AutoDiffScalar<Der>* s,
   c->derivatives() = x.derivatives() * -sv;
 }
 
-/// The value of `op` on its operands (unused operands are ignored). kConstant and kVariable
-/// have no operation: they give `a`.
+}  // namespace nonholo::expression_math
+
+namespace nonholo {
+
+/// The tape's instruction set: the operations of Op (same codes; Op::kConstant loads the
+/// constant k), then the forms with an inline constant and the fused sin/cos.
+enum class TapeCode : std::uint8_t {
+  kAddK = static_cast<std::uint8_t>(Op::kSelect) + 1,  ///< a + k
+  kSubK,                                               ///< k - a
+  kMulK,                                               ///< k * a
+  kDivK,                                               ///< a / k
+  kKDiv,                                               ///< k / a
+  kPowK,                                               ///< a ^ k
+  kSquare,                                             ///< a * a
+  kSinCos,                                             ///< slot dst = sin a, slot c = cos a
+};
+
+/// One instruction: slot dst = code(slot a, slot b, slot c, constant k); unused operands are 0.
+struct TapeInstruction {
+  std::uint8_t code;
+  std::int32_t dst;
+  std::int32_t a;
+  std::int32_t b;
+  std::int32_t c;
+  double k;
+};
+
+namespace expression_math {
+
+constexpr std::uint8_t Code(Op op) { return static_cast<std::uint8_t>(op); }
+constexpr std::uint8_t Code(TapeCode code) { return static_cast<std::uint8_t>(code); }
+
+/// Executes one instruction on the slots `w`: the one definition of every operation's value.
 template <class T>
-T ApplyOp(Op op, const T& a, const T& b, const T& c) {
+inline void Execute(const TapeInstruction& in, T* w) {
   using std::abs, std::acos, std::asin, std::cos, std::cosh, std::exp, std::log, std::sin,
       std::sinh, std::sqrt, std::tan, std::tanh;
-  switch (op) {
-    case Op::kConstant:
-    case Op::kVariable:
-      return a;
-    case Op::kNeg:
-      return T(-a);
-    case Op::kAdd:
-      return T(a + b);
-    case Op::kSub:
-      return T(a - b);
-    case Op::kMul:
-      return T(a * b);
-    case Op::kDiv:
-      return T(a / b);
-    case Op::kPow:
-      return Pow(a, b);
-    case Op::kSin:
-      return T(sin(a));
-    case Op::kCos:
-      return T(cos(a));
-    case Op::kTan:
-      return T(tan(a));
-    case Op::kAsin:
-      return T(asin(a));
-    case Op::kAcos:
-      return T(acos(a));
-    case Op::kAtan:
-      return Atan(a);
-    case Op::kAtan2:
-      return Atan2(a, b);
-    case Op::kSinh:
-      return T(sinh(a));
-    case Op::kCosh:
-      return T(cosh(a));
-    case Op::kTanh:
-      return T(tanh(a));
-    case Op::kExp:
-      return T(exp(a));
-    case Op::kLog:
-      return T(log(a));
-    case Op::kSqrt:
-      return T(sqrt(a));
-    case Op::kAbs:
-      return T(abs(a));
-    case Op::kMin:
-      return Value(a) <= Value(b) ? a : b;
-    case Op::kMax:
-      return Value(a) >= Value(b) ? a : b;
-    case Op::kSelect:
-      return Value(a) >= 0.0 ? b : c;
+  const T& a = w[in.a];
+  const T& b = w[in.b];
+  T& out = w[in.dst];
+  switch (in.code) {
+    case Code(Op::kConstant):
+      out = T(in.k);
+      return;
+    case Code(Op::kVariable):
+      out = a;
+      return;
+    case Code(Op::kNeg):
+      out = -a;
+      return;
+    case Code(Op::kAdd):
+      out = a + b;
+      return;
+    case Code(Op::kSub):
+      out = a - b;
+      return;
+    case Code(Op::kMul):
+      out = a * b;
+      return;
+    case Code(Op::kDiv):
+      out = a / b;
+      return;
+    case Code(Op::kPow):
+      out = Pow(a, b);
+      return;
+    case Code(Op::kSin):
+      out = sin(a);
+      return;
+    case Code(Op::kCos):
+      out = cos(a);
+      return;
+    case Code(Op::kTan):
+      out = tan(a);
+      return;
+    case Code(Op::kAsin):
+      out = asin(a);
+      return;
+    case Code(Op::kAcos):
+      out = acos(a);
+      return;
+    case Code(Op::kAtan):
+      out = Atan(a);
+      return;
+    case Code(Op::kAtan2):
+      out = Atan2(a, b);
+      return;
+    case Code(Op::kSinh):
+      out = sinh(a);
+      return;
+    case Code(Op::kCosh):
+      out = cosh(a);
+      return;
+    case Code(Op::kTanh):
+      out = tanh(a);
+      return;
+    case Code(Op::kExp):
+      out = exp(a);
+      return;
+    case Code(Op::kLog):
+      out = log(a);
+      return;
+    case Code(Op::kSqrt):
+      out = sqrt(a);
+      return;
+    case Code(Op::kAbs):
+      out = abs(a);
+      return;
+    case Code(Op::kMin):
+      out = Value(a) <= Value(b) ? a : b;
+      return;
+    case Code(Op::kMax):
+      out = Value(a) >= Value(b) ? a : b;
+      return;
+    case Code(Op::kSelect):
+      out = Value(a) >= 0.0 ? b : w[in.c];
+      return;
+    case Code(TapeCode::kAddK):
+      out = a + in.k;
+      return;
+    case Code(TapeCode::kSubK):
+      out = in.k - a;
+      return;
+    case Code(TapeCode::kMulK):
+      out = a * in.k;
+      return;
+    case Code(TapeCode::kDivK):
+      out = a / in.k;
+      return;
+    case Code(TapeCode::kKDiv):
+      out = in.k / a;
+      return;
+    case Code(TapeCode::kPowK):
+      out = PowConstant(a, in.k);
+      return;
+    case Code(TapeCode::kSquare):
+      out = a * a;
+      return;
+    case Code(TapeCode::kSinCos):
+      SinCos(a, &out, &w[in.c]);
+      return;
   }
-  return a;
 }
 
-}  // namespace nonholo::expression_math
+/// The value of the operation `op` (not kConstant) on its operands, the unused ones ignored.
+template <class T>
+T ApplyOp(Op op, const T& a, const T& b, const T& c) {
+  T w[4] = {a, b, c, a};
+  Execute<T>({Code(op), 3, 0, 1, 2, 0.0}, w);
+  return w[3];
+}
+
+}  // namespace expression_math
+}  // namespace nonholo

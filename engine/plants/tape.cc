@@ -6,8 +6,7 @@
 namespace nonholo {
 namespace {
 
-constexpr std::uint8_t Code(Op op) { return static_cast<std::uint8_t>(op); }
-constexpr std::uint8_t Code(TapeCode code) { return static_cast<std::uint8_t>(code); }
+using expression_math::Code;
 
 bool IsTranscendental(std::uint8_t code) {
   switch (code) {

@@ -32,29 +32,6 @@
 
 namespace nonholo {
 
-/// The instruction set: the operations of Op (same codes; Op::kConstant loads the constant k),
-/// then the forms with an inline constant and the fused sin/cos.
-enum class TapeCode : std::uint8_t {
-  kAddK = static_cast<std::uint8_t>(Op::kSelect) + 1,  ///< a + k
-  kSubK,                                               ///< k - a
-  kMulK,                                               ///< k * a
-  kDivK,                                               ///< a / k
-  kKDiv,                                               ///< k / a
-  kPowK,                                               ///< a ^ k
-  kSquare,                                             ///< a * a
-  kSinCos,                                             ///< slot dst = sin a, slot c = cos a
-};
-
-/// One instruction: slot dst = code(slot a, slot b, slot c, constant k); unused operands are 0.
-struct TapeInstruction {
-  std::uint8_t code;
-  std::int32_t dst;
-  std::int32_t a;
-  std::int32_t b;
-  std::int32_t c;
-  double k;
-};
-
 /// What evaluating a group costs, by kind of instruction: libm calls (sin, cos, sincos, tan, the
 /// inverse and hyperbolic functions, exp, log, pow, atan2) and the rest (arithmetic, sqrt, abs,
 /// min, max, select, constant loads). Cost per evaluation is about arithmetic + 10..20 x
@@ -135,54 +112,11 @@ class Tape {
   std::vector<GroupCode> groups_;               ///< [kAll] holds every instruction
 };
 
-namespace tape_detail {
-
-/// Executes one instruction on workspace `w`.
-template <class T>
-inline void Execute(const TapeInstruction& in, T* w) {
-  const T& a = w[in.a];
-  T& out = w[in.dst];
-  switch (static_cast<TapeCode>(in.code)) {
-    case TapeCode::kAddK:
-      out = a + in.k;
-      return;
-    case TapeCode::kSubK:
-      out = in.k - a;
-      return;
-    case TapeCode::kMulK:
-      out = a * in.k;
-      return;
-    case TapeCode::kDivK:
-      out = a / in.k;
-      return;
-    case TapeCode::kKDiv:
-      out = in.k / a;
-      return;
-    case TapeCode::kPowK:
-      out = expression_math::PowConstant(a, in.k);
-      return;
-    case TapeCode::kSquare:
-      out = a * a;
-      return;
-    case TapeCode::kSinCos:
-      expression_math::SinCos(a, &out, &w[in.c]);
-      return;
-  }
-  const auto op = static_cast<Op>(in.code);
-  if (op == Op::kConstant) {
-    out = T(in.k);
-  } else {
-    out = expression_math::ApplyOp<T>(op, a, w[in.b], w[in.c]);
-  }
-}
-
-}  // namespace tape_detail
-
 template <class T>
 void Tape::Evaluate(int group, std::span<T> workspace) const {
   CheckWorkspace(workspace.size());
   T* w = workspace.data();
-  for (const TapeInstruction& in : Group(group).code) tape_detail::Execute(in, w);
+  for (const TapeInstruction& in : Group(group).code) expression_math::Execute(in, w);
 }
 
 template <class T>
