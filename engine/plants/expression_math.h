@@ -5,9 +5,11 @@
 /// partial derivatives, nothing allocated). Execute() is the one place where an operation's value
 /// is defined: the tape runs it, and the graph folds constants with it (ApplyOp<double>), so
 /// both agree to the bit.
-/// For AutoDiff, atan, atan2 and pow with a varying exponent are written here (Eigen's atan2
-/// returns a dynamic-size derivative that allocates, and it has no atan and no pow(x, y) for a
-/// varying y); min, max and select choose by value and carry the chosen operand's derivatives.
+/// For AutoDiff, atan, atan2, pow, sqrt, asin and acos are written here: Eigen's atan2 returns a
+/// dynamic-size derivative that allocates, it has no atan and no pow(x, y) for a varying y, and
+/// where a function's slope is infinite (sqrt at 0) an operand that does not vary must keep a
+/// zero derivative (Scaled), not 0 * inf = NaN. min, max and select choose by value and carry the
+/// chosen operand's derivatives.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -25,6 +27,14 @@ double Value(const Eigen::AutoDiffScalar<Der>& x) {
   return x.value();
 }
 
+/// factor * d, and 0 where d is 0 whatever the factor: the derivative of a function of an operand
+/// that does not vary is 0 even where the function's slope is infinite (sqrt at 0, asin at 1,
+/// x^0.5 at 0), as in the graph's symbolic derivative, where 0 * f' folds to 0.
+template <class Der>
+Der Scaled(const Der& d, double factor) {
+  return d.isZero(0.0) ? Der(Der::Zero(d.size())) : Der(d * factor);
+}
+
 /// atan(x); for AutoDiff d atan(x) = dx / (1 + x^2).
 inline double Atan(double x) { return std::atan(x); }
 template <class Der>
@@ -33,24 +43,49 @@ Eigen::AutoDiffScalar<Der> Atan(const Eigen::AutoDiffScalar<Der>& x) {
   return {std::atan(v), x.derivatives() * (1.0 / (1.0 + v * v))};
 }
 
+/// sqrt(x); for AutoDiff d sqrt(x) = dx / (2 sqrt(x)).
+inline double Sqrt(double x) { return std::sqrt(x); }
+template <class Der>
+Eigen::AutoDiffScalar<Der> Sqrt(const Eigen::AutoDiffScalar<Der>& x) {
+  const double r = std::sqrt(x.value());
+  return {r, Scaled(x.derivatives(), 0.5 / r)};
+}
+
+/// asin(x); for AutoDiff d asin(x) = dx / sqrt(1 - x^2).
+inline double Asin(double x) { return std::asin(x); }
+template <class Der>
+Eigen::AutoDiffScalar<Der> Asin(const Eigen::AutoDiffScalar<Der>& x) {
+  const double v = x.value();
+  return {std::asin(v), Scaled(x.derivatives(), 1.0 / std::sqrt(1.0 - v * v))};
+}
+
+/// acos(x); for AutoDiff d acos(x) = -dx / sqrt(1 - x^2).
+inline double Acos(double x) { return std::acos(x); }
+template <class Der>
+Eigen::AutoDiffScalar<Der> Acos(const Eigen::AutoDiffScalar<Der>& x) {
+  const double v = x.value();
+  return {std::acos(v), Scaled(x.derivatives(), -1.0 / std::sqrt(1.0 - v * v))};
+}
+
 /// atan2(y, x); for AutoDiff d atan2(y, x) = (x dy - y dx) / (x^2 + y^2).
 inline double Atan2(double y, double x) { return std::atan2(y, x); }
 template <class Der>
 Eigen::AutoDiffScalar<Der> Atan2(const Eigen::AutoDiffScalar<Der>& y,
                                  const Eigen::AutoDiffScalar<Der>& x) {
   const double yv = y.value(), xv = x.value(), inv = 1.0 / (xv * xv + yv * yv);
-  return {std::atan2(yv, xv), (y.derivatives() * (xv * inv) - x.derivatives() * (yv * inv)).eval()};
+  return {std::atan2(yv, xv),
+          Der(Scaled(y.derivatives(), xv * inv) - Scaled(x.derivatives(), yv * inv))};
 }
 
-/// x^y with a varying exponent; for AutoDiff d(x^y) = y x^(y-1) dx + x^y log(x) dy, the second
-/// term only where dy is not zero (so that a negative x keeps a defined derivative when the
-/// exponent does not vary), as the graph's symbolic derivative drops it.
+/// x^y with a varying exponent; for AutoDiff d(x^y) = y x^(y-1) dx + x^y log(x) dy, each term
+/// only where dx, dy are not zero (so that a negative x keeps a defined derivative when the
+/// exponent does not vary), as the graph's symbolic derivative drops them.
 inline double Pow(double x, double y) { return std::pow(x, y); }
 template <class Der>
 Eigen::AutoDiffScalar<Der> Pow(const Eigen::AutoDiffScalar<Der>& x,
                                const Eigen::AutoDiffScalar<Der>& y) {
   const double xv = x.value(), yv = y.value(), p = std::pow(xv, yv);
-  Eigen::AutoDiffScalar<Der> r(p, x.derivatives() * (yv * std::pow(xv, yv - 1.0)));
+  Eigen::AutoDiffScalar<Der> r(p, Scaled(x.derivatives(), yv * std::pow(xv, yv - 1.0)));
   if (!y.derivatives().isZero(0.0)) r.derivatives() += y.derivatives() * (p * std::log(xv));
   return r;
 }
@@ -60,7 +95,7 @@ inline double PowConstant(double x, double k) { return std::pow(x, k); }
 template <class Der>
 Eigen::AutoDiffScalar<Der> PowConstant(const Eigen::AutoDiffScalar<Der>& x, double k) {
   const double v = x.value();
-  return {std::pow(v, k), x.derivatives() * (k * std::pow(v, k - 1.0))};
+  return {std::pow(v, k), Scaled(x.derivatives(), k * std::pow(v, k - 1.0))};
 }
 
 /// s = sin x and c = cos x together (one libm sincos for double; for AutoDiff ds = cos x dx,
@@ -114,8 +149,7 @@ constexpr std::uint8_t Code(TapeCode code) { return static_cast<std::uint8_t>(co
 /// Executes one instruction on the slots `w`: the one definition of every operation's value.
 template <class T>
 inline void Execute(const TapeInstruction& in, T* w) {
-  using std::abs, std::acos, std::asin, std::cos, std::cosh, std::exp, std::log, std::sin,
-      std::sinh, std::sqrt, std::tan, std::tanh;
+  using std::abs, std::cos, std::cosh, std::exp, std::log, std::sin, std::sinh, std::tan, std::tanh;
   const T& a = w[in.a];
   const T& b = w[in.b];
   T& out = w[in.dst];
@@ -154,10 +188,10 @@ inline void Execute(const TapeInstruction& in, T* w) {
       out = tan(a);
       return;
     case Code(Op::kAsin):
-      out = asin(a);
+      out = Asin(a);
       return;
     case Code(Op::kAcos):
-      out = acos(a);
+      out = Acos(a);
       return;
     case Code(Op::kAtan):
       out = Atan(a);
@@ -181,7 +215,7 @@ inline void Execute(const TapeInstruction& in, T* w) {
       out = log(a);
       return;
     case Code(Op::kSqrt):
-      out = sqrt(a);
+      out = Sqrt(a);
       return;
     case Code(Op::kAbs):
       out = abs(a);

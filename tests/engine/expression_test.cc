@@ -434,6 +434,27 @@ TEST_F(Derivatives, KinksTakeTheOneSidedDerivativeOfAutoDiff) {
   EXPECT_EQ(ws[static_cast<std::size_t>(tape.output_slot(2))], 0.0 + 1.0);
 }
 
+TEST_F(Derivatives, AnOperandThatDoesNotVaryKeepsZeroDerivativesWhereTheSlopeIsInfinite) {
+  // y is not seeded: at y = 0 (sqrt, ^0.5, atan2) and y = 1 (asin, acos) the slope is infinite,
+  // yet d/dx of these terms is 0, as the symbolic derivative says (not 0 * inf = NaN).
+  const NodeId f = g_.Parse("sqrt(y)*x + (y^0.5)*x + atan2(y, y)*x + x^y");
+  const NodeId h = g_.Parse("asin(y) + acos(y) + x");
+  const Tape tape(g_, {f, h, g_.Derivative(f, 0), g_.Derivative(h, 0)});
+  std::vector<double> ws(static_cast<std::size_t>(tape.workspace_size()));
+  using Ad1 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 1, 1>>;
+  std::vector<Ad1> ad_ws(ws.size());
+  for (const double y : {0.0, 1.0}) {
+    tape.Evaluate<double>(Tape::kAll, std::vector<double>{0.5, y}, ws);
+    tape.Evaluate<Ad1>(Tape::kAll, std::vector<Ad1>{Ad1(0.5, 1, 0), Ad1(y)}, ad_ws);
+    for (int i = 0; i < 2; ++i) {
+      const double symbolic = ws[static_cast<std::size_t>(tape.output_slot(2 + i))];
+      EXPECT_TRUE(std::isfinite(symbolic)) << y;
+      EXPECT_EQ(ad_ws[static_cast<std::size_t>(tape.output_slot(i))].derivatives()(0), symbolic)
+          << i << " at y = " << y;
+    }
+  }
+}
+
 TEST_F(Derivatives, DerivativeGrowsLinearlyWithSharing) {
   // d/dx of a chain of 200 nested sines: each level adds a bounded number of nodes.
   std::string text = "x";

@@ -51,3 +51,4 @@ target_compile_definitions(study_fuzz PRIVATE NONHOLO_SOURCE_DIR="${NONHOLO_SOUR
 nonholo_fuzz(series_chunk server/store/series_codec.cc)
 nonholo_fuzz(cursor server/http/cursor.cc server/http/query.cc server/http/problem.cc)
 nonholo_fuzz(query server/http/query.cc server/http/text.cc server/http/problem.cc)
+nonholo_fuzz(expression LIBS fuzz_engine)
