@@ -89,26 +89,22 @@ class Parser {
     }
   }
 
+  /// sum := product (('+' | '-') product)*, product := unary (('*' | '/') unary)*: left
+  /// associative, iterative.
   NodeId ParseSum() {
-    NodeId left = ParseProduct();
-    for (;;) {
-      if (Accept('+')) {
-        left = g_.Apply(Op::kAdd, left, ParseProduct());
-      } else if (Accept('-')) {
-        left = g_.Apply(Op::kSub, left, ParseProduct());
-      } else {
-        return left;
-      }
-    }
+    return ParseLeftAssociative<&Parser::ParseProduct>('+', Op::kAdd, '-', Op::kSub);
   }
-
   NodeId ParseProduct() {
-    NodeId left = ParseUnary();
+    return ParseLeftAssociative<&Parser::ParseUnary>('*', Op::kMul, '/', Op::kDiv);
+  }
+  template <NodeId (Parser::*kOperand)()>
+  NodeId ParseLeftAssociative(char first, Op first_op, char second, Op second_op) {
+    NodeId left = (this->*kOperand)();
     for (;;) {
-      if (Accept('*')) {
-        left = g_.Apply(Op::kMul, left, ParseUnary());
-      } else if (Accept('/')) {
-        left = g_.Apply(Op::kDiv, left, ParseUnary());
+      if (Accept(first)) {
+        left = g_.Apply(first_op, left, (this->*kOperand)());
+      } else if (Accept(second)) {
+        left = g_.Apply(second_op, left, (this->*kOperand)());
       } else {
         return left;
       }

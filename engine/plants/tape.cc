@@ -1,6 +1,7 @@
 #include "engine/plants/tape.h"
 
 #include <algorithm>
+#include <optional>
 #include <string>
 
 namespace nonholo {
@@ -28,6 +29,42 @@ bool IsTranscendental(std::uint8_t code) {
       return true;
     default:
       return false;
+  }
+}
+
+/// An instruction with its constant operand inline: code(operand, k).
+struct InlineConstant {
+  std::uint8_t code;
+  NodeId operand;
+  double k;
+};
+
+/// The form of node `n` with an inline constant, when it has one: one operand of + - * / is a
+/// constant (x - k is x + (-k), exactly), or the exponent of ^ is (x^2 is x * x).
+std::optional<InlineConstant> WithInlineConstant(const ExpressionGraph& graph,
+                                                 const ExpressionNode& n) {
+  if (Arity(n.op) != 2) return std::nullopt;
+  const NodeId a = n.args[0], b = n.args[1];
+  const std::optional<double> ka = graph.ConstantValue(a), kb = graph.ConstantValue(b);
+  if (!ka && !kb) return std::nullopt;
+  switch (n.op) {
+    case Op::kAdd:
+      return ka ? InlineConstant{Code(TapeCode::kAddK), b, *ka}
+                : InlineConstant{Code(TapeCode::kAddK), a, *kb};
+    case Op::kSub:
+      return ka ? InlineConstant{Code(TapeCode::kSubK), b, *ka}
+                : InlineConstant{Code(TapeCode::kAddK), a, -*kb};
+    case Op::kMul:
+      return ka ? InlineConstant{Code(TapeCode::kMulK), b, *ka}
+                : InlineConstant{Code(TapeCode::kMulK), a, *kb};
+    case Op::kDiv:
+      return kb ? InlineConstant{Code(TapeCode::kDivK), a, *kb}
+                : InlineConstant{Code(TapeCode::kKDiv), b, *ka};
+    case Op::kPow:
+      if (!kb) return std::nullopt;
+      return InlineConstant{Code(*kb == 2.0 ? TapeCode::kSquare : TapeCode::kPowK), a, *kb};
+    default:
+      return std::nullopt;
   }
 }
 
@@ -83,12 +120,12 @@ Tape::Tape(const ExpressionGraph& graph, std::span<const NodeId> outputs)
   for (NodeId id = 0; id <= last; ++id) {
     if (!at(reached, id) || at(slot, id) >= 0) continue;
     const ExpressionNode& n = graph.node(id);
-    const NodeId a = n.args[0], b = n.args[1];
-    // Whether an operand is a constant, and its value (0 when not).
-    const bool ca = a != kNoNode && graph.node(a).op == Op::kConstant;
-    const bool cb = b != kNoNode && graph.node(b).op == Op::kConstant;
-    const double ka = ca ? graph.node(a).value : 0.0, kb = cb ? graph.node(b).value : 0.0;
+    const NodeId a = n.args[0];
     int& s = at(slot, id);
+    if (const std::optional<InlineConstant> form = WithInlineConstant(graph, n)) {
+      s = emit(form->code, {slot_of(form->operand), -1, -1}, form->k);
+      continue;
+    }
     switch (n.op) {
       case Op::kConstant:
         continue;  // loaded where used as an operand or output
@@ -107,45 +144,6 @@ Tape::Tape(const ExpressionGraph& graph, std::span<const NodeId> outputs)
         }
         break;
       }
-      case Op::kAdd:
-        if (ca || cb) {
-          s = emit(Code(TapeCode::kAddK), {slot_of(ca ? b : a), -1, -1}, ca ? ka : kb);
-          continue;
-        }
-        break;
-      case Op::kSub:
-        if (ca) {
-          s = emit(Code(TapeCode::kSubK), {slot_of(b), -1, -1}, ka);
-          continue;
-        }
-        if (cb) {
-          s = emit(Code(TapeCode::kAddK), {slot_of(a), -1, -1}, -kb);
-          continue;
-        }
-        break;
-      case Op::kMul:
-        if (ca || cb) {
-          s = emit(Code(TapeCode::kMulK), {slot_of(ca ? b : a), -1, -1}, ca ? ka : kb);
-          continue;
-        }
-        break;
-      case Op::kDiv:
-        if (cb) {
-          s = emit(Code(TapeCode::kDivK), {slot_of(a), -1, -1}, kb);
-          continue;
-        }
-        if (ca) {
-          s = emit(Code(TapeCode::kKDiv), {slot_of(b), -1, -1}, ka);
-          continue;
-        }
-        break;
-      case Op::kPow:
-        if (cb) {
-          s = kb == 2.0 ? emit(Code(TapeCode::kSquare), {slot_of(a), -1, -1}, 0.0)
-                        : emit(Code(TapeCode::kPowK), {slot_of(a), -1, -1}, kb);
-          continue;
-        }
-        break;
       default:
         break;
     }

@@ -1,30 +1,14 @@
 // The closed-loop right-hand side and the per-sample observer (observation and metric
 // accumulators) allocate nothing on the heap, for the compiled loops and for the general one.
-// This binary replaces the global operator new with a counting one, so it is its own test module.
+// This binary replaces the global operator new with a counting one (allocation_counter.h), so it
+// is its own test module.
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "engine/simulation/closed_loop.h"
 #include "engine/simulation/metrics.h"
 #include "engine/simulation/registry.h"
+#include "tests/engine/allocation_counter.h"
 #include "tests/engine/paper_scenario.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// The replacements are not inlined, so that the compiler does not pair malloc or free with the
-// operator new or delete it sees at a call site.
-[[gnu::noinline]] void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace nonholo {
 namespace {

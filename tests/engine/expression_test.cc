@@ -2,34 +2,20 @@
 // its column, the bounds), the graph (hash-consing, folding, symbolic derivatives against
 // analytic ones) and the tape (double and AutoDiff passes, groups, dependencies, the operation
 // bound, no allocation per evaluation). This binary replaces the global operator new with a
-// counting one (as allocation_test.cc does), so it is its own test module.
+// counting one (allocation_counter.h), so it is its own test module.
 #include "engine/plants/expression.h"
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <functional>
-#include <new>
 #include <numbers>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "engine/plants/tape.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-[[gnu::noinline]] void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/engine/allocation_counter.h"
 
 namespace nonholo {
 namespace {
