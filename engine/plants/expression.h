@@ -48,7 +48,7 @@ inline constexpr int kMaxExpressionLength = 2000;
 /// Deepest accepted nesting of parentheses, function calls and unary signs.
 inline constexpr int kMaxExpressionDepth = 64;
 /// Most nodes a graph may hold (parsed expressions and their derivatives together).
-inline constexpr int kMaxGraphNodes = 1'000'000;
+inline constexpr int kMaxGraphNodes = 250'000;
 /// Most instructions of a compiled tape (engine/plants/tape.h).
 inline constexpr int kMaxTapeOperations = 50'000;
 

@@ -552,6 +552,21 @@ TEST(TapeBound, ExpressionThatGrowsWhenCompiledIsRefused) {
   EXPECT_LE(largest, kMaxTapeOperations);
 }
 
+TEST(GraphBound, RepeatedDerivativesStopAtTheNodeBound) {
+  ExpressionGraph g;
+  g.DeclareVariable("x");
+  NodeId f = g.Parse("exp(sin(x)*x)/(1 + x^2)");
+  for (;;) {
+    try {
+      f = g.Derivative(f, 0);
+    } catch (const ExpressionError& e) {
+      EXPECT_STREQ(e.what(), "expressions larger than 250000 nodes");
+      break;
+    }
+  }
+  EXPECT_EQ(g.size(), kMaxGraphNodes);
+}
+
 TEST(TapeEvaluation, AllocatesNothing) {
   ExpressionGraph g;
   for (const char* n : {"x", "y", "th0", "th1"}) g.DeclareVariable(n);
