@@ -81,6 +81,9 @@ TEST_F(Graph, PrecedenceAndAssociativity) {
       {"2E+2", 200.0},
       {".5", 0.5},
       {"3.", 3.0},
+      {"1.e1", 10.0},
+      {"007", 7.0},
+      {"4.9e-324", 4.9e-324},  // the smallest subnormal is a double
       {"pi", std::numbers::pi},
       {"min(a, b) * max(a, b)", 21.0},
       {"atan2(1, -1)", 0.75 * std::numbers::pi},
@@ -156,6 +159,8 @@ TEST_F(Graph, EveryErrorNamesItsColumn) {
        "number '1e999' is out of the range of a double (overflow or underflow) at "
        "column 1",
        1},
+      {"x + 1e-400",
+       "number '1e-400' is out of the range of a double (overflow or underflow) at column 5", 5},
       {"x = 1", "unexpected '=' after a complete operand at column 3", 3},
       {"x + \xC3\xA9", "unexpected byte 0xC3, expected a number, a name or '(' at column 5", 5},
       {"max(x; y)", "expected ',' or ')' in the arguments of 'max', found ';' at column 6", 6},
