@@ -253,6 +253,8 @@ inline void Execute(const TapeInstruction& in, T* w) {
     case Code(TapeCode::kSinCos):
       SinCos(a, &out, &w[in.c]);
       return;
+    default:  // no other code exists (the tape and ApplyOp emit only these): no range check
+      __builtin_unreachable();
   }
 }
 

@@ -234,12 +234,9 @@ std::vector<int> Tape::Dependencies(int output) const {
   return dependencies_.at(static_cast<std::size_t>(output));
 }
 
-void Tape::CheckWorkspace(std::size_t size) const {
-  if (size < static_cast<std::size_t>(slot_count_)) {
-    throw std::invalid_argument(
-        "Tape::Evaluate: the workspace holds fewer than workspace_size() "
-        "scalars");
-  }
+void Tape::ThrowWorkspaceTooSmall() {
+  throw std::invalid_argument(
+      "Tape::Evaluate: the workspace holds fewer than workspace_size() scalars");
 }
 
 }  // namespace nonholo

@@ -100,7 +100,10 @@ class Tape {
     TapeCost cost;
   };
   const GroupCode& Group(int group) const { return groups_.at(static_cast<std::size_t>(group)); }
-  void CheckWorkspace(std::size_t size) const;
+  void CheckWorkspace(std::size_t size) const {
+    if (size < static_cast<std::size_t>(slot_count_)) ThrowWorkspaceTooSmall();
+  }
+  [[noreturn]] static void ThrowWorkspaceTooSmall();
   static void Count(const TapeInstruction& in, TapeCost* cost);
 
   int input_count_ = 0;
