@@ -42,7 +42,8 @@ struct TapeCost {
   int total() const { return arithmetic + transcendental; }
 };
 
-/// A compiled set of outputs (see the file comment). Immutable after the groups are added.
+/// A compiled set of outputs (see the file comment). It keeps no reference to the graph. Groups
+/// are added before the tape is shared; then it is immutable and Evaluate is thread-safe.
 class Tape {
  public:
   /// The group of every output (always present).
@@ -78,7 +79,8 @@ class Tape {
   int workspace_size() const { return slot_count_; }
   /// Slot of output `output` in the workspace after evaluation.
   int output_slot(int output) const { return output_slots_.at(static_cast<std::size_t>(output)); }
-  /// Whether output `output` depends on input `input` (structurally: the input is reached).
+  /// Whether output `output` depends on input `input`, structurally: the input is reached (no
+  /// identity such as sin^2 + cos^2 = 1 is applied, so a reached input may not change the value).
   bool DependsOn(int output, int input) const;
   /// The inputs output `output` depends on, ascending.
   std::vector<int> Dependencies(int output) const;

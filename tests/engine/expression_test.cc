@@ -501,6 +501,57 @@ TEST(SecondDerivative, OfAQuadraticFormInVelocitiesIsItsMatrix) {
   EXPECT_EQ(M[2], M[6]);  // symmetric by construction
 }
 
+TEST(SecondDerivative, OfTheTractorTrailersEnergyMeetsThePolarizationIdentities) {
+  // T of SPEC 9.6 with the hitch offset a: M_ii = 2 T(e_i), M_ij = T(e_i + e_j) - T(e_i) -
+  // T(e_j), T evaluated with the velocities set to unit vectors.
+  ExpressionGraph g;
+  for (const char* n : {"x", "y", "th0", "th1", "x_dot", "y_dot", "th0_dot", "th1_dot", "m", "d",
+                        "Ic", "m1", "I1", "a", "c1"}) {
+    g.DeclareVariable(n);
+  }
+  const NodeId T = g.Parse(
+      "m/2*(x_dot^2 + y_dot^2) + m*d*th0_dot*(x_dot*sin(th0) - y_dot*cos(th0)) + Ic/2*th0_dot^2 "
+      "+ m1/2*((x_dot + a*sin(th0)*th0_dot + c1*sin(th1)*th1_dot)^2 "
+      "+ (y_dot - a*cos(th0)*th0_dot - c1*cos(th1)*th1_dot)^2) + I1/2*th1_dot^2");
+  std::vector<NodeId> outputs = {T};
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) outputs.push_back(g.Derivative(g.Derivative(T, 4 + i), 4 + j));
+  }
+  const Tape tape(g, outputs);
+  std::vector<double> ws(static_cast<std::size_t>(tape.workspace_size()));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int k = 0; k < 10; ++k) {
+    std::vector<double> p(15);
+    for (double& v : p) v = u(rng);
+    const auto energy = [&](int i, int j) {  // T with q' = e_i + e_j (e_j = 0 for j < 0)
+      std::vector<double> at = p;
+      for (int v = 4; v < 8; ++v) at[static_cast<std::size_t>(v)] = 0.0;
+      at[static_cast<std::size_t>(4 + i)] += 1.0;
+      if (j >= 0) at[static_cast<std::size_t>(4 + j)] += 1.0;
+      tape.Evaluate<double>(Tape::kAll, at, ws);
+      return ws[static_cast<std::size_t>(tape.output_slot(0))];
+    };
+    tape.Evaluate<double>(Tape::kAll, p, ws);
+    const std::vector<double> M(ws.begin(), ws.end());
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        const double expected =
+            i == j ? 2.0 * energy(i, -1) : energy(i, j) - energy(i, -1) - energy(j, -1);
+        EXPECT_TRUE(
+            Close(M[static_cast<std::size_t>(tape.output_slot(1 + 4 * i + j))], expected, 1e-12))
+            << i << j;
+      }
+    }
+  }
+  // M depends on the velocities nowhere. Dependencies are structural: M_33 = m1 c1^2 (sin^2 th1 +
+  // cos^2 th1) + I1 reaches th1, since no trigonometric identity is applied.
+  for (int o = 1; o <= 16; ++o) {
+    for (int v = 4; v < 8; ++v) EXPECT_FALSE(tape.DependsOn(o, v)) << o << " " << v;
+  }
+  EXPECT_EQ(tape.Dependencies(16), (std::vector<int>{3, 11, 12, 14}));
+}
+
 TEST(TapeGroups, EvaluateOnlyWhatTheirOutputsNeed) {
   ExpressionGraph g;
   for (const char* n : {"q", "v", "p"}) g.DeclareVariable(n);
