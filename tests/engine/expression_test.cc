@@ -12,6 +12,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/plants/tape.h"
@@ -583,6 +584,30 @@ TEST(TapeGroups, EvaluateOnlyWhatTheirOutputsNeed) {
                std::invalid_argument);
   std::vector<double> small(1);
   EXPECT_THROW(tape.Evaluate<double>(Tape::kAll, small), std::invalid_argument);
+}
+
+TEST(TapeEvaluation, ThreadsWithTheirOwnWorkspacesShareOneTape) {
+  ExpressionGraph g;
+  g.DeclareVariable("t");
+  const NodeId f = g.Parse("0.3*cos(t) + exp(-t)*sin(2*t)");
+  const Tape tape(g, {f, g.Derivative(f, 0)});
+  const auto run = [&tape](double offset, std::vector<double>* out) {
+    std::vector<double> ws(static_cast<std::size_t>(tape.workspace_size()));
+    for (int k = 0; k < 2000; ++k) {
+      tape.Evaluate<double>(Tape::kAll, std::vector<double>{offset + 1e-3 * k}, ws);
+      out->push_back(ws[static_cast<std::size_t>(tape.output_slot(1))]);
+    }
+  };
+  std::vector<double> a, b, a_alone;
+  std::thread first(run, 0.0, &a), second(run, 5.0, &b);
+  first.join();
+  second.join();
+  run(0.0, &a_alone);
+  EXPECT_EQ(a, a_alone);
+  EXPECT_EQ(b.size(), 2000u);
+  const double t = 5.0 + 1e-3 * 1999;
+  EXPECT_TRUE(
+      Close(b.back(), -0.3 * std::sin(t) + std::exp(-t) * (2 * std::cos(2 * t) - std::sin(2 * t))));
 }
 
 TEST(TapeBound, ExpressionThatGrowsWhenCompiledIsRefused) {
