@@ -4,6 +4,8 @@
 ///   M(q) q'' + C(q,q') q' + G(q) + F(q,q') = B(q) tau + A(q)^T lambda + tau_d(t)   (1)
 ///   A(q) q' = 0,  q' = S(q) u,  S^T A^T = 0                                        (2)-(4)
 
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,32 @@ struct ReducedDynamicsT {
   MatT<N, R> S;     ///< S(q) (n x r), kept because the caller needs it to map tau_d and u
 };
 using ReducedDynamics = ReducedDynamicsT<kDynamic, kDynamic>;
+
+/// The planar unicycle part of a plant (SPEC 9.1 `pose`): indices into q of the coordinates x, y
+/// (m) and heading (rad), and into u of the velocities speed (m/s) and turn_rate (rad/s), with
+/// x' = speed cos(heading), y' = speed sin(heading), heading' = turn_rate in q' = S(q) u.
+struct PoseIndices {
+  int x = 0;          ///< index of x in q
+  int y = 1;          ///< index of y in q
+  int heading = 2;    ///< index of the heading in q
+  int speed = 0;      ///< index of the speed in u
+  int turn_rate = 1;  ///< index of the turn rate in u
+};
+
+/// A joint (SPEC 9.1 `joints`): the internal velocity u_velocity drives the coordinate
+/// q_coordinate, so that the double-stage law can feed q_coordinate back through u_velocity.
+struct Joint {
+  int velocity = 0;    ///< index into u
+  int coordinate = 0;  ///< index into q
+};
+
+/// A declared domain of validity (SPEC 9.1 `domain`): a scalar function of (q, q') that must stay
+/// within [min, max] during a run; either bound may be absent. Its unit is that of the expression.
+struct PlantDomain {
+  std::string name;           ///< e.g. "jack-knife"
+  std::optional<double> min;  ///< lower bound, if any
+  std::optional<double> max;  ///< upper bound, if any
+};
 
 /// A plant is a const description: it answers the terms of (1)-(4) for a given q, q'.
 /// It holds no mutable state. Units are SI: q in m and rad, q' in m/s and rad/s, tau in N m.
@@ -92,6 +120,27 @@ class Plant {
   /// Internal velocities from measured velocities (8), u = (S^T S)^-1 S^T q', given S = S(q)
   /// (the default computes it generically; a plant may give the closed form).
   virtual Vec InternalVelocity(const Mat& S, const Vec& qdot) const;
+
+  /// The planar unicycle part, if the plant has one (default: none). It enables the planar
+  /// reference shapes and the double-stage baseline.
+  virtual std::optional<PoseIndices> pose() const { return std::nullopt; }
+  /// The joints: internal velocities that drive one other coordinate each (default: none).
+  virtual std::vector<Joint> joints() const { return {}; }
+
+  /// Names of the declared planar points (default: none), e.g. "trailer axle".
+  virtual std::vector<std::string> point_names() const { return {}; }
+  /// Planar positions of the declared points at q, in m: xy[2 i] = x_i(q), xy[2 i + 1] = y_i(q),
+  /// with xy of size 2 point_names().size(). Allocation-free; the default (no points) writes
+  /// nothing.
+  virtual void PointPositions(const Vec& /*q*/, std::span<double> /*xy*/) const {}
+
+  /// The declared domains of validity (default: none).
+  virtual std::vector<PlantDomain> domains() const { return {}; }
+  /// The value of each declared domain's expression at (q, q'): values[i] for domains()[i], with
+  /// values of size domains().size(). Allocation-free (it runs after every accepted step); the
+  /// default (no domains) writes nothing.
+  virtual void DomainValues(const Vec& /*q*/, const Vec& /*qdot*/,
+                            std::span<double> /*values*/) const {}
 };
 
 /// The generic form of (8): u = (S^T S)^-1 S^T q', given S = S(q).
@@ -127,7 +176,9 @@ double Property3Residual(const P& plant, const VecT<P::kN>& q, const VecT<P::kN>
 /// (1)-(5) as inline functions of fixed-size vectors (Model::kN, Model::kM, Model::kR), its type,
 /// names and units (static, named as here), and is built from its `Model::Parameters`; every
 /// virtual function here forwards to it, so that the general interface and the compiled closed loop
-/// (which calls the model directly) share one copy of the physics.
+/// (which calls the model directly) share one copy of the physics. `Model::pose()` and
+/// `Model::joints()` (static) give its pose and joints; a fixed-size model declares no points and
+/// no domains.
 template <class Model>
 class FixedPlant final : public Plant {
  public:
@@ -162,6 +213,8 @@ class FixedPlant final : public Plant {
   Vec InternalVelocity(const Mat& S, const Vec& qdot) const override {
     return model_.InternalVelocity(MatT<Model::kN, Model::kR>(S), Q(qdot));
   }
+  std::optional<PoseIndices> pose() const override { return Model::pose(); }
+  std::vector<Joint> joints() const override { return Model::joints(); }
 
   /// The model itself, for the compiled closed loop.
   const Model& model() const { return model_; }

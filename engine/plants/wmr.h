@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,10 @@ class WmrModel {
   static std::vector<std::string> coordinate_units() { return {"m", "m", "rad"}; }
   static std::vector<std::string> velocity_units() { return {"m/s", "rad/s"}; }
   static std::vector<std::string> input_units() { return {"N m", "N m"}; }
+  /// The robot is its own pose: x, y, phi; nu, omega.
+  static std::optional<PoseIndices> pose() { return PoseIndices{0, 1, 2, 0, 1}; }
+  /// No joints.
+  static std::vector<Joint> joints() { return {}; }
 
   MatT<3, 3> M(const Q& q) const {
     const double s = std::sin(q(2)), c = std::cos(q(2)), md = p_.m * p_.d;

@@ -5,8 +5,8 @@
 
 #include <random>
 
-#include "engine/simulation/registry.h"
 #include "engine/plants/wmr.h"
+#include "engine/simulation/registry.h"
 
 namespace nonholo {
 namespace {
@@ -142,6 +142,28 @@ TEST_F(RandomStates, KinematicsSpanTheNullSpaceOfTheConstraint) {
       const Vec qdot = S * u;
       EXPECT_LT((plant->InternalVelocity(S, qdot) - u).norm(), kRoundOff);  // (8)
       EXPECT_LT((GenericInternalVelocity(S, qdot) - u).norm(), kRoundOff);
+    }
+  }
+}
+
+// A declared pose moves as a unicycle: x' = speed cos(heading), y' = speed sin(heading),
+// heading' = turn_rate, whatever the other velocities do.
+TEST_F(RandomStates, DeclaredPoseMovesAsAUnicycle) {
+  WheeledMobileRobot robot(WmrParameters{});
+  ASSERT_TRUE(robot.pose().has_value());
+  EXPECT_TRUE(robot.joints().empty());
+  EXPECT_TRUE(robot.point_names().empty());
+  EXPECT_TRUE(robot.domains().empty());
+  for (const auto& plant : RegistryPlants()) {
+    const auto pose = plant->pose();
+    if (!pose) continue;
+    for (int trial = 0; trial < 100; ++trial) {
+      const Vec q = RandomVec(plant->n(), 10.0), u = RandomVec(plant->r(), 5.0);
+      const Vec qdot = plant->S(q) * u;
+      const double heading = q(pose->heading), speed = u(pose->speed);
+      EXPECT_NEAR(qdot(pose->x), speed * std::cos(heading), kRoundOff);
+      EXPECT_NEAR(qdot(pose->y), speed * std::sin(heading), kRoundOff);
+      EXPECT_NEAR(qdot(pose->heading), u(pose->turn_rate), kRoundOff);
     }
   }
 }
