@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "engine/format.h"
+#include "engine/plants/described_plant.h"
 #include "engine/simulation/integrator.h"
 #include "engine/simulation/registry.h"
 
@@ -114,9 +115,68 @@ struct Dimensions {
   int r = -1;
 };
 
+/// The parameter values of a described plant: one per parameter of the description, each
+/// finite and within the parameter's min and max, named /PREFIX/parameters/NAME.
+void CheckParameterValues(const std::string& prefix, const PlantDescription& d,
+                          const std::vector<double>& values, Checker& c) {
+  const std::string at = prefix + "/parameters";
+  if (values.size() != d.parameters.size()) {
+    c.Fail(at, "must give " + std::to_string(d.parameters.size()) +
+                   " parameter values, one per parameter of the description (got " +
+                   std::to_string(values.size()) + ")");
+    return;
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const DescribedParameter& p = d.parameters[i];
+    const std::string pointer = at + "/" + p.name;
+    if (!c.Finite(pointer, values[i])) continue;
+    if ((p.min && values[i] < *p.min) || (p.max && values[i] > *p.max)) {
+      const std::string range = p.min && p.max ? "in [" + FormatNumber(*p.min) + ", " +
+                                                     FormatNumber(*p.max) + "]"
+                                : p.min       ? ">= " + FormatNumber(*p.min)
+                                              : "<= " + FormatNumber(*p.max);
+      c.Fail(pointer, "must be " + range + " (" + p.doc + ", " + p.unit + "), got " +
+                          FormatNumber(values[i]));
+    }
+  }
+}
+
+/// A described plant: its model and the true and nominal values of its parameters.
+void CheckDescribedPlant(const Scenario& s, Checker& c) {
+  if (!s.plant.model) {
+    c.Fail("/plant/model", "required for plant type 'described': a name of data/plants or a "
+                           "whole description");
+    return;
+  }
+  const PlantDescription& d = s.plant.model->description();
+  CheckParameterValues("/plant", d, s.plant.parameters, c);
+  CheckParameterValues("/nominal", d, s.nominal.parameters, c);
+}
+
+/// The references and both control laws of this engine drive q = [x, y, heading] with
+/// u = [speed, turn_rate]; a described plant must have that layout.
+void CheckUnicycleLayout(const Plant& plant, Checker& c) {
+  const std::optional<PoseIndices> pose = plant.pose();
+  const PoseIndices unicycle;
+  if (plant.n() == 3 && plant.r() == 2 && pose && pose->x == unicycle.x &&
+      pose->y == unicycle.y && pose->heading == unicycle.heading &&
+      pose->speed == unicycle.speed && pose->turn_rate == unicycle.turn_rate) {
+    return;
+  }
+  c.Fail("/plant/model",
+         "the references and controllers drive q = [x, y, heading] and u = [speed, turn_rate]: "
+         "a described plant needs n = 3, r = 2 and its pose at those places (got n = " +
+             std::to_string(plant.n()) + ", r = " + std::to_string(plant.r()) +
+             (pose ? "" : ", no pose") + ")");
+}
+
 void CheckPlant(const Scenario& s, Checker& c) {
   const PlantConfig& p = s.plant;
   c.Name("/plant/type", p.type, PlantTypes());
+  if (p.type == kDescribedPlantType) {
+    CheckDescribedPlant(s, c);
+    return;
+  }
   c.Positive("/plant/m", p.m);
   c.Positive("/plant/Ic", p.Ic);
   c.NonNegative("/plant/d", p.d);
@@ -324,11 +384,15 @@ std::vector<ScenarioIssue> Validate(const Scenario& s) {
 
   // The dimensions come from the plant type alone (its parameters may still be invalid).
   std::unique_ptr<Plant> plant;
-  if (Contains(PlantTypes(), s.plant.type)) {
+  if (s.plant.type == kDescribedPlantType) {
+    // A described plant's sizes come from its description; its values are checked above.
+    if (s.plant.model && c.count() == 0) plant = MakePlant(s.plant);
+  } else if (Contains(PlantTypes(), s.plant.type)) {
     PlantConfig probe;
     probe.type = s.plant.type;
     plant = MakePlant(probe);
   }
+  if (plant && s.plant.type == kDescribedPlantType) CheckUnicycleLayout(*plant, c);
   const Dimensions dim = plant ? Dimensions{plant->n(), plant->r()} : Dimensions{};
 
   CheckInitial(s, plant.get(), c);

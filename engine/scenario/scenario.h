@@ -6,13 +6,20 @@
 
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <variant>
 #include <vector>
 
 namespace nonholo {
 
-/// The true plant, used only to simulate. Wheeled mobile robot of Section V (type "wmr").
+class DescribedModel;
+
+/// The plant type of a plant described as data (SPEC 9).
+inline constexpr const char* kDescribedPlantType = "described";
+
+/// The true plant, used only to simulate: the wheeled mobile robot of Section V (type "wmr",
+/// the fields below), or a plant described as data (type "described": `model` and `parameters`).
 struct PlantConfig {
   std::string type = "wmr";  ///< plant type; required in the document
   double m = 3.0;            ///< mass (kg)
@@ -23,6 +30,10 @@ struct PlantConfig {
   /// Friction coefficients [cx, cy, cphi] of F = [cx (x' + sin x), cy y', cphi (phi' - sin phi)]
   /// (N s/m, N s/m, N m s/rad).
   std::vector<double> friction = {0.05, 0.08, 0.065};
+  /// Type "described": the compiled description, shared by every plant built from it.
+  std::shared_ptr<const DescribedModel> model;
+  /// Type "described": the true value of every parameter of the description, in its order.
+  std::vector<double> parameters;
 };
 
 /// What the controllers are told about the plant (nominal values; never the true plant).
@@ -32,6 +43,9 @@ struct NominalConfig {
   double d = 0.2;     ///< nominal mass-centre offset dhat (m)
   double R = 0.15;    ///< nominal wheel radius Rhat (m)
   double L = 0.6;     ///< nominal half axle length Lhat (m)
+  /// Plant type "described": the value the controllers are told of every parameter of the
+  /// description, in its order.
+  std::vector<double> parameters;
 };
 
 /// Initial conditions; q' must satisfy the constraint A(q) q' = 0.

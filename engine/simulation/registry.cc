@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "engine/plants/described_plant.h"
+
 namespace nonholo {
 
-std::vector<std::string> PlantTypes() { return {"wmr"}; }
+std::vector<std::string> PlantTypes() { return {"wmr", kDescribedPlantType}; }
 std::vector<std::string> ReferenceTypes() { return {"circle", "line", "figure_eight", "sinusoid"}; }
 std::vector<std::string> ControllerTypes() { return {"single_stage", "double_stage"}; }
 std::vector<std::string> Integrators() { return {"dopri5", "rk4"}; }
@@ -14,8 +16,9 @@ bool ControllerAcceptsPlant(const std::string& controller_type, const std::strin
   const auto plants = PlantTypes();
   if (std::find(plants.begin(), plants.end(), plant_type) == plants.end()) return false;
   if (controller_type == "single_stage") return true;
-  // Kanayama's kinematic law is written for unicycle kinematics q = [x, y, phi].
-  if (controller_type == "double_stage") return plant_type == "wmr";
+  // Kanayama's kinematic law is written for unicycle kinematics q = [x, y, phi]; a described
+  // plant's pose is checked by Validate.
+  if (controller_type == "double_stage") return plant_type == "wmr" || plant_type == kDescribedPlantType;
   return false;
 }
 
@@ -48,6 +51,10 @@ WmrParameters NominalWmrParameters(const NominalConfig& nominal) {
 }
 
 std::unique_ptr<Plant> MakePlant(const PlantConfig& config) {
+  if (config.type == kDescribedPlantType) {
+    if (!config.model) throw std::invalid_argument("plant type 'described' needs its model");
+    return std::make_unique<DescribedPlant>(config.model, config.parameters, true);
+  }
   if (config.type != "wmr") throw std::invalid_argument("unknown plant type '" + config.type + "'");
   return std::make_unique<WheeledMobileRobot>(WmrParametersOf(config));
 }
@@ -56,6 +63,12 @@ std::unique_ptr<Plant> MakeNominalPlant(const std::string& plant_type,
                                         const NominalConfig& nominal) {
   if (plant_type != "wmr") throw std::invalid_argument("unknown plant type '" + plant_type + "'");
   return std::make_unique<WheeledMobileRobot>(NominalWmrParameters(nominal));
+}
+
+std::unique_ptr<Plant> MakeNominalPlant(const PlantConfig& plant, const NominalConfig& nominal) {
+  if (plant.type != kDescribedPlantType) return MakeNominalPlant(plant.type, nominal);
+  if (!plant.model) throw std::invalid_argument("plant type 'described' needs its model");
+  return std::make_unique<DescribedPlant>(plant.model, nominal.parameters, false);
 }
 
 std::unique_ptr<Reference> MakeReference(const ReferenceConfig& c) {
@@ -83,13 +96,13 @@ std::unique_ptr<Controller> MakeController(const Scenario& scenario, std::size_t
   }
   if (const auto* single = std::get_if<SingleStageConfig>(&c.params)) {
     return std::make_unique<SingleStageController>(
-        *single, MakeNominalPlant(scenario.plant.type, scenario.nominal));
+        *single, MakeNominalPlant(scenario.plant, scenario.nominal));
   }
   const auto& dbl = std::get<DoubleStageConfig>(c.params);
   return std::make_unique<DoubleStageController>(
       dbl, dbl.knowledge == ModelKnowledge::kExact
                ? MakePlant(scenario.plant)
-               : MakeNominalPlant(scenario.plant.type, scenario.nominal));
+               : MakeNominalPlant(scenario.plant, scenario.nominal));
 }
 
 }  // namespace nonholo

@@ -19,7 +19,7 @@
 namespace nonholo {
 
 /// Names accepted for the type fields (for validation messages and the API description).
-std::vector<std::string> PlantTypes();       ///< {"wmr"}
+std::vector<std::string> PlantTypes();       ///< {"wmr", "described"}
 std::vector<std::string> ReferenceTypes();   ///< {"circle", "line", "figure_eight", "sinusoid"}
 std::vector<std::string> ControllerTypes();  ///< {"single_stage", "double_stage"}
 std::vector<std::string> Integrators();      ///< {"dopri5", "rk4"}
@@ -34,6 +34,9 @@ std::unique_ptr<Plant> MakePlant(const PlantConfig& config);
 /// The model a controller is told about: the nominal values, no friction, same plant type.
 std::unique_ptr<Plant> MakeNominalPlant(const std::string& plant_type,
                                         const NominalConfig& nominal);
+/// The same for any plant of a scenario: a described plant's nominal model is its description
+/// with the nominal parameter values and no friction (SPEC 3.2, 9.1).
+std::unique_ptr<Plant> MakeNominalPlant(const PlantConfig& plant, const NominalConfig& nominal);
 
 /// The reference trajectory. Throws std::invalid_argument for an unknown type.
 std::unique_ptr<Reference> MakeReference(const ReferenceConfig& config);

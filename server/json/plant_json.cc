@@ -1,8 +1,10 @@
 #include "server/json/plant_json.h"
 
+#include "engine/plants/described_plant.h"
+
 #include <utility>
 
-#include "server/json/json_reader.h"
+#include "engine/plants/plant_checks.h"
 
 namespace nonholo {
 
@@ -194,10 +196,14 @@ json EncodeVariables(const std::vector<DescribedVariable>& vars) {
 
 std::string DescriptionPointer(const std::string& base, const DescriptionLocation& where) {
   std::string p = base;
-  if (where.field != Field::kDescription) p += std::string("/") + FieldName(where.field);
-  if (where.row >= 0) p += "/" + std::to_string(where.row);
-  if (where.col >= 0) p += "/" + std::to_string(where.col);
-  if (!where.member.empty()) p += "/" + EscapeToken(where.member);
+  const auto token = [&p](const std::string& t) {
+    p += '/';
+    p += t;
+  };
+  if (where.field != Field::kDescription) token(FieldName(where.field));
+  if (where.row >= 0) token(std::to_string(where.row));
+  if (where.col >= 0) token(std::to_string(where.col));
+  if (!where.member.empty()) token(EscapeToken(where.member));
   return p;
 }
 
@@ -303,6 +309,139 @@ json EncodePlantDescription(const PlantDescription& d) {
     out["domain"] = std::move(domain);
   }
   return out;
+}
+
+namespace {
+
+/// Reads an object {NAME: number} at member `key` of `r`.
+void ReadNamedValues(ObjectReader& r, std::string_view key,
+                     std::vector<std::pair<std::string, double>>* out) {
+  const json* v = r.Get(key);
+  if (!v) return;
+  const std::string pointer = r.Pointer(key);
+  if (!v->is_object()) {
+    r.values().Fail(pointer, std::string("must be an object {parameter: value} (got ") +
+                                 v->type_name() + ")");
+    return;
+  }
+  for (const auto& [name, value] : v->items()) {
+    double x = 0.0;
+    if (r.values().Read(value, pointer + "/" + EscapeToken(name), &x)) out->emplace_back(name, x);
+  }
+}
+
+/// Overrides `values` (one per parameter of `d`) by name; reports unknown names at
+/// PREFIX/parameters/NAME.
+void Override(const PlantDescription& d, const std::vector<std::pair<std::string, double>>& by_name,
+              const std::string& prefix, std::vector<double>* values, Issues* issues) {
+  for (const auto& [name, value] : by_name) {
+    bool found = false;
+    for (std::size_t i = 0; i < d.parameters.size(); ++i) {
+      if (d.parameters[i].name != name) continue;
+      (*values)[i] = value;
+      found = true;
+    }
+    if (found) continue;
+    std::vector<std::string> allowed;
+    for (const auto& p : d.parameters) allowed.push_back(p.name);
+    issues->push_back({prefix + "/parameters/" + EscapeToken(name),
+                       "unknown parameter '" + name + "' of plant '" + d.name +
+                           "'; allowed: " + Join(allowed)});
+  }
+}
+
+/// The issues of checking one plant instance, at their pointers below /plant/model, with `what`
+/// ("the true plant", "the nominal model") said.
+void AddCheckIssues(const DescribedPlant& plant, const Vec& q0, const std::string& what,
+                    Issues* issues) {
+  const PlantCheckReport report = CheckDescribedPlant(plant, q0);
+  for (auto issue : DescriptionIssues("/plant/model", report.issues)) {
+    issue.message = what + ": " + issue.message;
+    issues->push_back(std::move(issue));
+  }
+}
+
+}  // namespace
+
+void ReadDescribedPlant(ObjectReader& plant, const PresetFiles& plants,
+                        DescribedPlantSection* out) {
+  out->present = true;
+  const std::string pointer = plant.Pointer("model");
+  Issues* issues = plant.values().issues();
+  if (const json* model = plant.Get("model", true, "a name of data/plants or a description")) {
+    if (model->is_string()) {
+      const std::string name = model->get<std::string>();
+      const std::optional<json> doc = plants.Find(name);
+      if (!doc) {
+        issues->push_back({pointer, "unknown plant model '" + name + "'; available in " +
+                                        plants.dir() + ": " + Join(plants.Names())});
+      } else {
+        PlantDecodeResult decoded = DecodePlantDescription(*doc, "");
+        for (const auto& issue : decoded.issues) {
+          issues->push_back({pointer, plants.dir() + "/" + name + ".json at '" + issue.pointer +
+                                          "': " + issue.message});
+        }
+        out->description = std::move(decoded.description);
+      }
+    } else if (model->is_object()) {
+      PlantDecodeResult decoded = DecodePlantDescription(*model, pointer);
+      issues->insert(issues->end(), decoded.issues.begin(), decoded.issues.end());
+      out->description = std::move(decoded.description);
+    } else {
+      issues->push_back({pointer, std::string("must be a name of data/plants or a description "
+                                              "object (got ") +
+                                      model->type_name() + ")"});
+    }
+  }
+  ReadNamedValues(plant, "parameters", &out->parameters);
+}
+
+void ReadDescribedNominal(ObjectReader& nominal, DescribedPlantSection* out) {
+  ReadNamedValues(nominal, "parameters", &out->nominal);
+}
+
+void ResolveDescribedPlant(const DescribedPlantSection& section, Scenario* s, Issues* issues) {
+  std::shared_ptr<const DescribedModel> model;
+  try {
+    model = DescribedModel::Compile(section.description);
+  } catch (const DescriptionError& e) {
+    const auto more = DescriptionIssues("/plant/model", e.issues());
+    issues->insert(issues->end(), more.begin(), more.end());
+    return;
+  }
+  const PlantDescription& d = model->description();
+  const std::size_t before = issues->size();
+  std::vector<double> values = model->TrueParameters();
+  Override(d, section.parameters, "/plant", &values, issues);
+  std::vector<double> nominal = model->NominalParameters(values);
+  Override(d, section.nominal, "/nominal", &nominal, issues);
+  if (issues->size() != before) return;
+  s->plant.model = model;
+  s->plant.parameters = values;
+  s->nominal.parameters = nominal;
+  // The checks need valid values (Validate reports the others) and q(0) of the plant's size.
+  for (const ScenarioIssue& issue : Validate(*s)) {
+    if (issue.pointer.rfind("/plant", 0) == 0 || issue.pointer.rfind("/nominal", 0) == 0) return;
+  }
+  const Vec q0 = static_cast<int>(s->initial.q.size()) == model->n() ? ToVec(s->initial.q)
+                                                                     : Vec(Vec::Zero(model->n()));
+  AddCheckIssues(DescribedPlant(model, values, true), q0, "the true plant", issues);
+  AddCheckIssues(DescribedPlant(model, nominal, false), q0, "the nominal model", issues);
+}
+
+void EncodeDescribedPlant(const Scenario& s, json* plant, json* nominal) {
+  const PlantDescription& d = s.plant.model->description();
+  json values = json::object(), nominal_values = json::object();
+  for (std::size_t i = 0; i < d.parameters.size(); ++i) {
+    if (i < s.plant.parameters.size()) values[d.parameters[i].name] = s.plant.parameters[i];
+    if (i < s.nominal.parameters.size()) {
+      nominal_values[d.parameters[i].name] = s.nominal.parameters[i];
+    }
+  }
+  *plant = {{"type", kDescribedPlantType},
+            {"model", EncodePlantDescription(d)},
+            {"parameters", std::move(values)}};
+  *nominal = {{"parameters", std::move(nominal_values)}};
 }
 
 }  // namespace nonholo

@@ -10,6 +10,7 @@
 
 #include "engine/simulation/registry.h"
 #include "server/json/json_reader.h"
+#include "server/json/plant_json.h"
 
 namespace nonholo {
 
@@ -391,18 +392,33 @@ ParseResult ParseJsonLimited(std::string_view body, int max_depth) {
   return builder.Take(ok);
 }
 
-DecodeResult DecodeScenario(const json& doc) {
+DecodeResult DecodeScenario(const json& doc) { return DecodeScenario(doc, PresetFiles(kDefaultPlantsDir)); }
+
+DecodeResult DecodeScenario(const json& doc, const PresetFiles& plants) {
   DecodeResult result;
   Scenario& s = result.scenario;
   Issues& issues = result.issues;
   ObjectReader top(doc, "", &issues);
   top.ReadText("name", &s.name, kMaxNameChars);
   top.ReadText("description", &s.description, kMaxDescriptionChars);
+  DescribedPlantSection described;
   top.Object("plant", true, [&](ObjectReader& r) {
     r.Read("type", &s.plant.type, true, "one of " + Join(PlantTypes()));
-    r.ReadFields(kPlantFields, &s.plant);
+    if (s.plant.type == kDescribedPlantType) {
+      r.set_context(" for plant type 'described'");
+      ReadDescribedPlant(r, plants, &described);
+    } else {
+      r.ReadFields(kPlantFields, &s.plant);
+    }
   });
-  top.Object("nominal", false, [&](ObjectReader& r) { r.ReadFields(kNominalFields, &s.nominal); });
+  top.Object("nominal", false, [&](ObjectReader& r) {
+    if (described.present) {
+      r.set_context(" for plant type 'described'");
+      ReadDescribedNominal(r, &described);
+    } else {
+      r.ReadFields(kNominalFields, &s.nominal);
+    }
+  });
   top.Object("initial", false, [&](ObjectReader& r) { r.ReadFields(kInitialFields, &s.initial); });
   top.Object("reference", true, [&](ObjectReader& r) { ReadReference(r, &s.reference); });
   top.Object("disturbance", false,
@@ -414,6 +430,8 @@ DecodeResult DecodeScenario(const json& doc) {
              [&](ObjectReader& r) { r.ReadFields(kSimulationFields, &s.simulation); });
   top.RejectUnknown();
   if (!top.valid()) return result;
+  if (described.present && issues.empty()) ResolveDescribedPlant(described, &s, &issues);
+  if (described.present && !s.plant.model) return result;
 
   MergeIssues(issues, Validate(s));
   return result;
@@ -431,7 +449,12 @@ void MergeIssues(std::vector<ScenarioIssue>& issues, std::vector<ScenarioIssue> 
 
 json EncodeScenario(const Scenario& s) {
   json plant = {{"type", s.plant.type}};
-  WriteFields(kPlantFields, s.plant, &plant);
+  json nominal = FieldsToJson(kNominalFields, s.nominal);
+  if (s.plant.type == kDescribedPlantType && s.plant.model) {
+    EncodeDescribedPlant(s, &plant, &nominal);
+  } else {
+    WriteFields(kPlantFields, s.plant, &plant);
+  }
   json reference = {{"type", s.reference.type}};
   if (const ReferenceShape* shape = FindReferenceShape(s.reference.type)) {
     WriteFields(shape->fields, s.reference, &reference);
@@ -447,7 +470,7 @@ json EncodeScenario(const Scenario& s) {
   return {{"name", s.name},
           {"description", s.description},
           {"plant", std::move(plant)},
-          {"nominal", FieldsToJson(kNominalFields, s.nominal)},
+          {"nominal", std::move(nominal)},
           {"initial", FieldsToJson(kInitialFields, s.initial)},
           {"reference", std::move(reference)},
           {"disturbance", FieldsToJson(kDisturbanceFields, s.disturbance)},

@@ -14,6 +14,7 @@
 #include "engine/simulation/metrics.h"
 #include "engine/scenario/scenario.h"
 #include "engine/simulation/simulation.h"
+#include "server/json/preset_files.h"
 
 namespace nonholo {
 
@@ -56,6 +57,10 @@ struct DecodeResult {
 /// label gets its type name as label. The reference object may carry only the fields of its type, a
 /// controller only those of its type.
 DecodeResult DecodeScenario(const nlohmann::json& doc);
+/// The same, with a described plant's `"model": "NAME"` looked up in `plants` (the one-argument
+/// form: in kDefaultPlantsDir). A described plant is compiled and checked here (SPEC 9.3, 9.5):
+/// its issues name their JSON pointers below /plant/model.
+DecodeResult DecodeScenario(const nlohmann::json& doc, const PresetFiles& plants);
 
 /// Appends to `issues` those of `more` whose pointer neither equals, contains nor lies inside the
 /// pointer of an issue in `issues` as it was (so that no field is reported twice).

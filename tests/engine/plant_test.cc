@@ -40,6 +40,9 @@ class RandomStates : public ::testing::Test {
 std::vector<std::unique_ptr<Plant>> RegistryPlants() {
   std::vector<std::unique_ptr<Plant>> plants;
   for (const std::string& type : PlantTypes()) {
+    // A described plant needs its description: tests/server/described_plant_test.cc checks the
+    // built-in ones.
+    if (type == kDescribedPlantType) continue;
     PlantConfig config;
     config.type = type;
     plants.push_back(MakePlant(config));

@@ -38,11 +38,16 @@ function(nonholo_fuzz name)
 endfunction()
 
 # One line per target (tests/CMakeLists.txt registers a test for every *_fuzz.cc).
-nonholo_fuzz(scenario server/json/scenario_json.cc server/json/json_reader.cc LIBS fuzz_engine)
+# A scenario's described plant is decoded by plant_json.cc, its named models found by
+# preset_files.cc.
+set(SCENARIO_CODEC server/json/scenario_json.cc server/json/plant_json.cc
+    server/json/preset_files.cc server/json/json_reader.cc)
+nonholo_fuzz(scenario ${SCENARIO_CODEC} LIBS fuzz_engine)
+nonholo_fuzz(plant_description ${SCENARIO_CODEC} LIBS fuzz_engine)
 # The study bodies of study_json.cc name run and study states as the store does: it links store/
 # (and the shard states of jobs/cluster_scripts.cc).
 file(GLOB STORE_SOURCES RELATIVE ${NONHOLO_SOURCE_DIR} ${NONHOLO_SOURCE_DIR}/server/store/*.cc)
-nonholo_fuzz(study server/json/study_json.cc server/json/scenario_json.cc server/json/json_reader.cc
+nonholo_fuzz(study server/json/study_json.cc ${SCENARIO_CODEC}
              server/json/run_json.cc server/jobs/cluster_scripts.cc ${STORE_SOURCES}
              LIBS fuzz_engine SQLite::SQLite3)
 # run_json.cc (the study bodies share its number writers) names the version in the health body.

@@ -1,0 +1,499 @@
+#include "engine/plants/described_plant.h"
+
+#include <array>
+#include <span>
+#include <unsupported/Eigen/AutoDiff>
+#include <utility>
+
+namespace nonholo {
+
+namespace {
+
+using Field = DescriptionLocation::Field;
+/// A value and its partials with respect to q (kMaxDof of them; those beyond n stay zero).
+using Ad = Eigen::AutoDiffScalar<Eigen::Matrix<double, kMaxDof, 1>>;
+
+DescriptionLocation Loc(Field field, int row = -1, int col = -1, std::string member = "") {
+  DescriptionLocation where;
+  where.field = field;
+  where.row = row;
+  where.col = col;
+  where.member = std::move(member);
+  return where;
+}
+
+std::string JoinIssues(const std::vector<DescriptionIssue>& issues) {
+  std::string out = "invalid plant description:";
+  for (const auto& i : issues) out += " " + i.message + ";";
+  out.pop_back();
+  return out;
+}
+
+/// The per-thread workspace of scalars T: grown to `size` on first use by a thread, then reused.
+template <class T>
+std::span<T> ThreadWorkspace(std::size_t size) {
+  thread_local std::vector<T> w;
+  if (w.size() < size) w.resize(size);
+  return {w.data(), size};
+}
+
+/// Parses the expressions of a description into one graph, remembering the problems.
+class Parser {
+ public:
+  Parser(ExpressionGraph* g, std::vector<DescriptionIssue>* issues) : g_(g), issues_(issues) {}
+
+  NodeId Parse(const std::string& text, DescriptionLocation where) {
+    try {
+      return g_->Parse(text);
+    } catch (const ExpressionError& e) {
+      issues_->push_back({std::move(where), e.what()});
+      return kNoNode;
+    }
+  }
+
+  std::vector<NodeId> Matrix(const ExpressionMatrix& m, Field field) {
+    std::vector<NodeId> out;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      for (std::size_t j = 0; j < m[i].size(); ++j) {
+        out.push_back(Parse(m[i][j], Loc(field, static_cast<int>(i), static_cast<int>(j))));
+      }
+    }
+    return out;
+  }
+
+ private:
+  ExpressionGraph* g_;
+  std::vector<DescriptionIssue>* issues_;
+};
+
+/// Values of the outputs `outs` of a tape, row-major into a rows x cols matrix.
+template <class T>
+Mat Values(const Tape& tape, std::span<const T> w, const std::vector<int>& outs, int rows,
+           int cols) {
+  Mat out(rows, cols);
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      out(i, j) = expression_math::Value(w[static_cast<std::size_t>(
+          tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]);
+    }
+  }
+  return out;
+}
+
+/// The directional derivative sum_k dX/dq_k q'_k of the outputs `outs` (rows x cols) from their
+/// AutoDiff partials, and optionally each partial dX/dq_k.
+Mat Directional(const Tape& tape, std::span<const Ad> w, const std::vector<int>& outs, int rows,
+                int cols, const Vec& qdot, std::array<Mat, kMaxDof>* partials = nullptr) {
+  const int n = static_cast<int>(qdot.size());
+  Mat out(rows, cols);
+  if (partials) {
+    for (int k = 0; k < n; ++k) (*partials)[static_cast<std::size_t>(k)].resize(rows, cols);
+  }
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      const auto& d = w[static_cast<std::size_t>(
+                           tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]
+                          .derivatives();
+      out(i, j) = d.head(n).dot(qdot);
+      if (partials) {
+        for (int k = 0; k < n; ++k) (*partials)[static_cast<std::size_t>(k)](i, j) = d(k);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+DescriptionError::DescriptionError(std::vector<DescriptionIssue> issues)
+    : std::invalid_argument(JoinIssues(issues)), issues_(std::move(issues)) {}
+
+std::shared_ptr<const DescribedModel> DescribedModel::Compile(PlantDescription d) {
+  std::vector<DescriptionIssue> issues = ValidateDescription(d);
+  if (!issues.empty()) throw DescriptionError(std::move(issues));
+  std::shared_ptr<DescribedModel> model(new DescribedModel(std::move(d)));
+  const PlantDescription& desc = model->d_;
+  const int n = desc.n(), r = desc.r();
+  model->n_ = n;
+  model->r_ = r;
+
+  model->graph_ = std::make_unique<ExpressionGraph>();
+  ExpressionGraph& g = *model->graph_;
+  for (const auto& c : desc.coordinates) g.DeclareVariable(c.name);
+  for (const auto& c : desc.coordinates) g.DeclareVariable(c.name + "_dot");
+  for (const auto& p : desc.parameters) g.DeclareVariable(p.name);
+
+  Parser parse(&g, &issues);
+  std::vector<NodeId> M;
+  NodeId T = kNoNode;
+  if (!desc.kinetic_energy.empty()) {
+    T = parse.Parse(desc.kinetic_energy, Loc(Field::kKineticEnergy, -1, -1));
+  } else {
+    M = parse.Matrix(desc.inertia, Field::kInertia);
+  }
+  const NodeId V = parse.Parse(desc.potential, Loc(Field::kPotential, -1, -1));
+  std::vector<NodeId> F;
+  for (std::size_t i = 0; i < desc.friction.size(); ++i) {
+    F.push_back(parse.Parse(desc.friction[i], Loc(Field::kFriction, static_cast<int>(i), -1)));
+  }
+  const std::vector<NodeId> B = parse.Matrix(desc.input_matrix, Field::kInputMatrix);
+  const std::vector<NodeId> A = parse.Matrix(desc.constraints, Field::kConstraints);
+  const std::vector<NodeId> S = parse.Matrix(desc.null_space, Field::kNullSpace);
+  std::vector<NodeId> points, domain;
+  for (std::size_t i = 0; i < desc.points.size(); ++i) {
+    const int row = static_cast<int>(i);
+    points.push_back(parse.Parse(desc.points[i].x, Loc(Field::kPoints, row, -1, "x")));
+    points.push_back(parse.Parse(desc.points[i].y, Loc(Field::kPoints, row, -1, "y")));
+  }
+  for (std::size_t i = 0; i < desc.domain.size(); ++i) {
+    domain.push_back(parse.Parse(desc.domain[i].expression,
+                                 Loc(Field::kDomain, static_cast<int>(i), -1, "expression")));
+  }
+  if (!issues.empty()) throw DescriptionError(std::move(issues));
+  if (T != kNoNode) {
+    // M_ij = d^2 T / dq'_i dq'_j: the upper triangle, mirrored.
+    M.assign(static_cast<std::size_t>(n * n), kNoNode);
+    for (int i = 0; i < n; ++i) {
+      const NodeId dTi = g.Derivative(T, n + i);
+      for (int j = i; j < n; ++j) {
+        M[static_cast<std::size_t>(i * n + j)] = M[static_cast<std::size_t>(j * n + i)] =
+            g.Derivative(dTi, n + j);
+      }
+    }
+  }
+  if (F.empty()) F.assign(static_cast<std::size_t>(n), g.Constant(0.0));
+
+  std::vector<NodeId> outputs;
+  const auto add = [&outputs](const std::vector<NodeId>& nodes, std::vector<int>* out) {
+    for (NodeId id : nodes) {
+      out->push_back(static_cast<int>(outputs.size()));
+      outputs.push_back(id);
+    }
+  };
+  add(M, &model->out_M_);
+  add(S, &model->out_S_);
+  add(B, &model->out_B_);
+  add(A, &model->out_A_);
+  add(F, &model->out_F_);
+  add(points, &model->out_points_);
+  add(domain, &model->out_domain_);
+  model->out_V_ = static_cast<int>(outputs.size());
+  outputs.push_back(V);
+  if (T != kNoNode) {
+    model->out_T_ = static_cast<int>(outputs.size());
+    outputs.push_back(T);
+  }
+  try {
+    model->tape_ = std::make_unique<Tape>(g, std::span<const NodeId>(outputs));
+  } catch (const ExpressionError& e) {
+    throw DescriptionError({{Loc(Field::kDescription, -1, -1), e.what()}});
+  }
+  const Tape& tape = *model->tape_;
+
+  // Terms of q alone must not read a velocity (structurally).
+  const auto only_q = [&](const std::vector<int>& outs, int cols, Field field, const char* what) {
+    for (std::size_t k = 0; k < outs.size(); ++k) {
+      for (int i = 0; i < n; ++i) {
+        if (!tape.DependsOn(outs[k], n + i)) continue;
+        // cols = 0: a scalar term; a point has its x and y.
+        const int row = cols ? static_cast<int>(k) / cols : -1;
+        const int col = cols ? static_cast<int>(k) % cols : -1;
+        const DescriptionLocation where = field == Field::kPoints
+                                              ? Loc(field, row, -1, col == 0 ? "x" : "y")
+                                              : Loc(field, row, col);
+        issues.push_back({where, std::string(what) + " must depend on q only (got " +
+                                     desc.coordinates[static_cast<std::size_t>(i)].name +
+                                     "_dot)"});
+        break;
+      }
+    }
+  };
+  if (T != kNoNode) {
+    for (std::size_t k = 0; k < model->out_M_.size(); ++k) {
+      for (int i = 0; i < n; ++i) {
+        if (!tape.DependsOn(model->out_M_[k], n + i)) continue;
+        issues.push_back({Loc(Field::kKineticEnergy, -1, -1),
+                          "T must be a quadratic form in q' (d^2 T / dq'_" +
+                              std::to_string(static_cast<int>(k) / n) + " dq'_" +
+                              std::to_string(static_cast<int>(k) % n) + " depends on " +
+                              desc.coordinates[static_cast<std::size_t>(i)].name + "_dot)"});
+        k = model->out_M_.size() - 1;
+        break;
+      }
+    }
+  } else {
+    only_q(model->out_M_, n, Field::kInertia, "the inertia");
+  }
+  only_q({model->out_V_}, 0, Field::kPotential, "V");
+  only_q(model->out_B_, r, Field::kInputMatrix, "B");
+  only_q(model->out_A_, n, Field::kConstraints, "A");
+  only_q(model->out_S_, r, Field::kNullSpace, "S");
+  only_q(model->out_points_, 2, Field::kPoints, "a point");
+  if (!issues.empty()) throw DescriptionError(std::move(issues));
+
+  const auto join = [](std::initializer_list<const std::vector<int>*> parts) {
+    std::vector<int> all;
+    for (const auto* p : parts) all.insert(all.end(), p->begin(), p->end());
+    return all;
+  };
+  const std::vector<int> v = {model->out_V_};
+  Tape& t = *model->tape_;
+  model->group_ad_ = t.AddGroup(join({&model->out_M_, &model->out_S_, &v}));
+  model->group_bf_ = t.AddGroup(join({&model->out_B_, &model->out_F_}));
+  model->group_sb_ = t.AddGroup(join({&model->out_S_, &model->out_B_}));
+  model->group_s_ = t.AddGroup(model->out_S_);
+  model->group_a_ = t.AddGroup(model->out_A_);
+  model->group_v_ = t.AddGroup(v);
+  model->group_t_ = model->out_T_ >= 0 ? t.AddGroup({model->out_T_}) : Tape::kAll;
+  model->group_points_ = t.AddGroup(model->out_points_);
+  model->group_domain_ = t.AddGroup(model->out_domain_);
+  return model;
+}
+
+std::vector<double> DescribedModel::TrueParameters() const {
+  std::vector<double> out;
+  for (const auto& p : d_.parameters) out.push_back(p.value);
+  return out;
+}
+
+std::vector<double> DescribedModel::NominalParameters(std::vector<double> true_values) const {
+  std::vector<double> out = true_values.empty() ? TrueParameters() : std::move(true_values);
+  for (const auto& [name, value] : d_.nominal) {
+    for (std::size_t i = 0; i < d_.parameters.size(); ++i) {
+      if (d_.parameters[i].name == name) out[i] = value;
+    }
+  }
+  return out;
+}
+
+DescribedPlant::DescribedPlant(std::shared_ptr<const DescribedModel> model,
+                               std::vector<double> parameters, bool friction)
+    : model_(std::move(model)), parameters_(std::move(parameters)), friction_(friction) {
+  if (parameters_.size() != model_->d_.parameters.size()) {
+    throw std::invalid_argument("DescribedPlant: expected " +
+                                std::to_string(model_->d_.parameters.size()) +
+                                " parameter values, got " + std::to_string(parameters_.size()));
+  }
+}
+
+DescribedPlant DescribedPlant::True(std::shared_ptr<const DescribedModel> model) {
+  std::vector<double> p = model->TrueParameters();
+  return DescribedPlant(std::move(model), std::move(p), true);
+}
+
+DescribedPlant DescribedPlant::Nominal(std::shared_ptr<const DescribedModel> model) {
+  std::vector<double> p = model->NominalParameters();
+  return DescribedPlant(std::move(model), std::move(p), false);
+}
+
+namespace {
+
+template <class Get>
+std::vector<std::string> Each(const std::vector<DescribedVariable>& vars, Get get) {
+  std::vector<std::string> out;
+  for (const auto& v : vars) out.push_back(get(v));
+  return out;
+}
+const auto kName = [](const DescribedVariable& v) { return v.name; };
+const auto kUnit = [](const DescribedVariable& v) { return v.unit; };
+
+}  // namespace
+
+std::vector<std::string> DescribedPlant::coordinate_names() const {
+  return Each(model_->d_.coordinates, kName);
+}
+std::vector<std::string> DescribedPlant::velocity_names() const {
+  return Each(model_->d_.velocities, kName);
+}
+std::vector<std::string> DescribedPlant::input_names() const {
+  return Each(model_->d_.inputs, kName);
+}
+std::vector<std::string> DescribedPlant::coordinate_units() const {
+  return Each(model_->d_.coordinates, kUnit);
+}
+std::vector<std::string> DescribedPlant::velocity_units() const {
+  return Each(model_->d_.velocities, kUnit);
+}
+std::vector<std::string> DescribedPlant::input_units() const {
+  return Each(model_->d_.inputs, kUnit);
+}
+
+template <class T>
+std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
+  const Tape& tape = *model_->tape_;
+  std::span<T> w = ThreadWorkspace<T>(static_cast<std::size_t>(tape.workspace_size()));
+  const int n = model_->n_;
+  for (int i = 0; i < n; ++i) {
+    if constexpr (std::is_same_v<T, Ad>) {
+      w[static_cast<std::size_t>(i)] = Ad(q(i), kMaxDof, i);
+    } else {
+      w[static_cast<std::size_t>(i)] = q(i);
+    }
+    w[static_cast<std::size_t>(n + i)] = T(qdot(i));
+  }
+  for (std::size_t k = 0; k < parameters_.size(); ++k) {
+    w[static_cast<std::size_t>(2 * n) + k] = T(parameters_[k]);
+  }
+  return w;
+}
+
+DescribedTerms DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, bool with_bf) const {
+  const DescribedModel& md = *model_;
+  const Tape& tape = *md.tape_;
+  const int n = md.n_, r = md.r_;
+  DescribedTerms t;
+  {
+    std::span<Ad> w = Workspace<Ad>(q, qdot);
+    tape.Evaluate<Ad>(md.group_ad_, w);
+    const std::span<const Ad> cw = w;
+    std::array<Mat, kMaxDof> dM;
+    t.M = Values(tape, cw, md.out_M_, n, n);
+    t.Mdot = Directional(tape, cw, md.out_M_, n, n, qdot, &dM);
+    // C = 1/2 (M' + W - W^T) with column j of W = dM/dq_j q': the Christoffel symbols.
+    Mat W(n, n);
+    for (int j = 0; j < n; ++j) W.col(j) = dM[static_cast<std::size_t>(j)] * qdot;
+    t.C = 0.5 * (t.Mdot + W - W.transpose());
+    t.S = Values(tape, cw, md.out_S_, n, r);
+    t.Sdot = Directional(tape, cw, md.out_S_, n, r, qdot);
+    t.G = w[static_cast<std::size_t>(tape.output_slot(md.out_V_))].derivatives().head(n);
+  }
+  if (with_bf) {
+    std::span<double> w = Workspace<double>(q, qdot);
+    tape.Evaluate<double>(md.group_bf_, w);
+    const std::span<const double> cw = w;
+    t.B = Values(tape, cw, md.out_B_, n, r);
+    t.F = friction_ ? Vec(Values(tape, cw, md.out_F_, n, 1)) : Vec(Vec::Zero(n));
+  }
+  return t;
+}
+
+DescribedTerms DescribedPlant::Terms(const Vec& q, const Vec& qdot) const {
+  return TermsAt(q, qdot, true);
+}
+
+Mat DescribedPlant::M(const Vec& q) const { return TermsAt(q, Vec::Zero(n()), false).M; }
+Mat DescribedPlant::Mdot(const Vec& q, const Vec& qdot) const {
+  return TermsAt(q, qdot, false).Mdot;
+}
+Mat DescribedPlant::C(const Vec& q, const Vec& qdot) const { return TermsAt(q, qdot, false).C; }
+Vec DescribedPlant::G(const Vec& q) const { return TermsAt(q, Vec::Zero(n()), false).G; }
+Vec DescribedPlant::F(const Vec& q, const Vec& qdot) const { return TermsAt(q, qdot, true).F; }
+Mat DescribedPlant::Sdot(const Vec& q, const Vec& qdot) const {
+  return TermsAt(q, qdot, false).Sdot;
+}
+
+Mat DescribedPlant::B(const Vec& q) const {
+  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  model_->tape_->Evaluate<double>(model_->group_sb_, w);
+  return Values(*model_->tape_, std::span<const double>(w), model_->out_B_, n(), r());
+}
+
+Mat DescribedPlant::S(const Vec& q) const {
+  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  model_->tape_->Evaluate<double>(model_->group_s_, w);
+  return Values(*model_->tape_, std::span<const double>(w), model_->out_S_, n(), r());
+}
+
+Mat DescribedPlant::A(const Vec& q) const {
+  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  model_->tape_->Evaluate<double>(model_->group_a_, w);
+  return Values(*model_->tape_, std::span<const double>(w), model_->out_A_, m(), n());
+}
+
+Mat DescribedPlant::Adot(const Vec& q, const Vec& qdot) const {
+  std::span<Ad> w = Workspace<Ad>(q, qdot);
+  model_->tape_->Evaluate<Ad>(model_->group_a_, w);
+  return Directional(*model_->tape_, std::span<const Ad>(w), model_->out_A_, m(), n(), qdot);
+}
+
+Mat DescribedPlant::ReducedInputMatrix(const Vec& q) const {
+  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  model_->tape_->Evaluate<double>(model_->group_sb_, w);
+  const std::span<const double> cw = w;
+  return Values(*model_->tape_, cw, model_->out_S_, n(), r()).transpose() *
+         Values(*model_->tape_, cw, model_->out_B_, n(), r());
+}
+
+ReducedDynamics DescribedPlant::Reduce(const Vec& q, const Vec& qdot) const {
+  const DescribedTerms t = TermsAt(q, qdot, true);
+  ReducedDynamics red;
+  const Mat St = t.S.transpose();
+  red.S = t.S;
+  red.Mbar = St * t.M * t.S;
+  red.Cbar = St * (t.M * t.Sdot + t.C * t.S);
+  red.Gbar = St * t.G;
+  red.Fbar = St * t.F;
+  red.Bbar = St * t.B;
+  return red;
+}
+
+double DescribedPlant::Potential(const Vec& q) const {
+  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  model_->tape_->Evaluate<double>(model_->group_v_, w);
+  return w[static_cast<std::size_t>(model_->tape_->output_slot(model_->out_V_))];
+}
+
+double DescribedPlant::KineticEnergy(const Vec& q, const Vec& qdot) const {
+  if (model_->out_T_ < 0) return 0.5 * qdot.dot(M(q) * qdot);
+  std::span<double> w = Workspace<double>(q, qdot);
+  model_->tape_->Evaluate<double>(model_->group_t_, w);
+  return w[static_cast<std::size_t>(model_->tape_->output_slot(model_->out_T_))];
+}
+
+namespace {
+
+int IndexOf(const std::vector<DescribedVariable>& vars, const std::string& name) {
+  for (std::size_t i = 0; i < vars.size(); ++i) {
+    if (vars[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+}  // namespace
+
+std::optional<PoseIndices> DescribedPlant::pose() const {
+  const PlantDescription& d = model_->d_;
+  if (!d.pose) return std::nullopt;
+  return PoseIndices{IndexOf(d.coordinates, d.pose->x), IndexOf(d.coordinates, d.pose->y),
+                     IndexOf(d.coordinates, d.pose->heading), IndexOf(d.velocities, d.pose->speed),
+                     IndexOf(d.velocities, d.pose->turn_rate)};
+}
+
+std::vector<Joint> DescribedPlant::joints() const {
+  const PlantDescription& d = model_->d_;
+  std::vector<Joint> out;
+  for (const auto& j : d.joints) {
+    out.push_back({IndexOf(d.velocities, j.velocity), IndexOf(d.coordinates, j.coordinate)});
+  }
+  return out;
+}
+
+std::vector<std::string> DescribedPlant::point_names() const {
+  std::vector<std::string> out;
+  for (const auto& p : model_->d_.points) out.push_back(p.name);
+  return out;
+}
+
+void DescribedPlant::PointPositions(const Vec& q, std::span<double> xy) const {
+  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  model_->tape_->Evaluate<double>(model_->group_points_, w);
+  for (std::size_t i = 0; i < model_->out_points_.size() && i < xy.size(); ++i) {
+    xy[i] = w[static_cast<std::size_t>(model_->tape_->output_slot(model_->out_points_[i]))];
+  }
+}
+
+std::vector<PlantDomain> DescribedPlant::domains() const {
+  std::vector<PlantDomain> out;
+  for (const auto& d : model_->d_.domain) out.push_back({d.name, d.min, d.max});
+  return out;
+}
+
+void DescribedPlant::DomainValues(const Vec& q, const Vec& qdot, std::span<double> values) const {
+  std::span<double> w = Workspace<double>(q, qdot);
+  model_->tape_->Evaluate<double>(model_->group_domain_, w);
+  for (std::size_t i = 0; i < model_->out_domain_.size() && i < values.size(); ++i) {
+    values[i] = w[static_cast<std::size_t>(model_->tape_->output_slot(model_->out_domain_[i]))];
+  }
+}
+
+}  // namespace nonholo
