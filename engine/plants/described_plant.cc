@@ -92,7 +92,7 @@ Mat Directional(const Tape& tape, std::span<const Ad> w, const std::vector<int>&
   for (int i = 0; i < rows; ++i) {
     for (int j = 0; j < cols; ++j) {
       const auto& d = w[static_cast<std::size_t>(
-                           tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]
+                            tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]
                           .derivatives();
       out(i, j) = d.head(n).dot(qdot);
       if (partials) {
@@ -202,8 +202,7 @@ std::shared_ptr<const DescribedModel> DescribedModel::Compile(PlantDescription d
                                               ? Loc(field, row, -1, col == 0 ? "x" : "y")
                                               : Loc(field, row, col);
         issues.push_back({where, std::string(what) + " must depend on q only (got " +
-                                     desc.coordinates[static_cast<std::size_t>(i)].name +
-                                     "_dot)"});
+                                     desc.coordinates[static_cast<std::size_t>(i)].name + "_dot)"});
         break;
       }
     }

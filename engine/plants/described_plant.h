@@ -39,14 +39,14 @@ class DescriptionError : public std::invalid_argument {
 /// The terms of (1)-(4) and their derivatives at one state, as one evaluation of the tape gives
 /// them (n x n, n x r, m x n; unused entries of the fixed maximum sizes are left unset).
 struct DescribedTerms {
-  Mat M;      ///< M(q)
-  Mat Mdot;   ///< M' = sum_i dM/dq_i q'_i
-  Mat C;      ///< Christoffel C(q, q')
-  Vec G;      ///< dV/dq
-  Vec F;      ///< F(q, q') (zero for a model without friction)
-  Mat B;      ///< B(q)
-  Mat S;      ///< S(q)
-  Mat Sdot;   ///< S' = sum_i dS/dq_i q'_i
+  Mat M;     ///< M(q)
+  Mat Mdot;  ///< M' = sum_i dM/dq_i q'_i
+  Mat C;     ///< Christoffel C(q, q')
+  Vec G;     ///< dV/dq
+  Vec F;     ///< F(q, q') (zero for a model without friction)
+  Mat B;     ///< B(q)
+  Mat S;     ///< S(q)
+  Mat Sdot;  ///< S' = sum_i dS/dq_i q'_i
 };
 
 /// The compiled form of a description: one ExpressionGraph and one Tape of every term (M, S, V, B,
@@ -85,18 +85,18 @@ class DescribedModel {
   std::unique_ptr<ExpressionGraph> graph_;
   std::unique_ptr<Tape> tape_;
   // Output indices into the tape, by term (row-major).
-  std::vector<int> out_M_;   ///< n x n (from T: the upper triangle mirrored)
+  std::vector<int> out_M_;  ///< n x n (from T: the upper triangle mirrored)
   std::vector<int> out_S_, out_B_, out_A_, out_F_, out_points_, out_domain_;
   int out_V_ = -1, out_T_ = -1;  ///< out_T_ < 0 when M is given as `inertia`
-  int group_ad_ = 0;      ///< M, S, V on AutoDiff
-  int group_bf_ = 0;      ///< B, F on doubles
-  int group_sb_ = 0;      ///< S and B (Bbar = S^T B)
-  int group_s_ = 0;       ///< S alone, on doubles
-  int group_a_ = 0;       ///< A (on AutoDiff for A')
-  int group_t_ = 0;       ///< T (the polarization check)
-  int group_v_ = 0;       ///< V alone, on doubles
-  int group_points_ = 0;  ///< the points
-  int group_domain_ = 0;  ///< the domains
+  int group_ad_ = 0;             ///< M, S, V on AutoDiff
+  int group_bf_ = 0;             ///< B, F on doubles
+  int group_sb_ = 0;             ///< S and B (Bbar = S^T B)
+  int group_s_ = 0;              ///< S alone, on doubles
+  int group_a_ = 0;              ///< A (on AutoDiff for A')
+  int group_t_ = 0;              ///< T (the polarization check)
+  int group_v_ = 0;              ///< V alone, on doubles
+  int group_points_ = 0;         ///< the points
+  int group_domain_ = 0;         ///< the domains
 };
 
 /// A plant instance over a shared DescribedModel, with its own parameter values; with

@@ -82,8 +82,9 @@ std::pair<int, int> FirstNonFinite(const Mat& X) {
 }
 
 /// The index of the first domain of `plant` that (q, q') lies outside of (NaN is outside).
-std::optional<int> OutsideDomain(const DescribedPlant& plant, const std::vector<PlantDomain>& domains,
-                                 const Vec& q, const Vec& qdot) {
+std::optional<int> OutsideDomain(const DescribedPlant& plant,
+                                 const std::vector<PlantDomain>& domains, const Vec& q,
+                                 const Vec& qdot) {
   std::vector<double> values(domains.size());
   plant.DomainValues(q, qdot, values);
   for (std::size_t i = 0; i < values.size(); ++i) {
@@ -131,11 +132,10 @@ PlantCheckReport CheckDescribedPlant(const DescribedPlant& plant, const Vec& q0)
         return report;
       }
       if (outside && draw + 1 == kCheckDraws) {
-        report.issues.push_back(
-            {Loc(Field::kDomain, *outside),
-             "no sample point within +-1 of q(0) lies inside the domain '" +
-                 d.domain[static_cast<std::size_t>(*outside)].name + "' after " +
-                 std::to_string(kCheckDraws) + " draws"});
+        report.issues.push_back({Loc(Field::kDomain, *outside),
+                                 "no sample point within +-1 of q(0) lies inside the domain '" +
+                                     d.domain[static_cast<std::size_t>(*outside)].name +
+                                     "' after " + std::to_string(kCheckDraws) + " draws"});
         return report;
       }
       if (outside) continue;
@@ -151,14 +151,13 @@ PlantCheckReport CheckDescribedPlant(const DescribedPlant& plant, const Vec& q0)
   const int symmetric = checks.Add("M symmetric", "|M - M^T| <= 1e-12 |M|", 1e-12, inertia);
   const int definite = checks.Add("M positive definite", "Cholesky of M succeeds", 0.0, inertia);
   const int as = checks.Add("A S = 0", "|A S| <= 1e-9 |A| |S|", 1e-9, Field::kNullSpace);
-  const int s_rank = checks.Add("S full column rank", "sigma_min(S) / sigma_max(S) >= 1e-9",
-                                1e-9, Field::kNullSpace, true);
-  const int b_rank = checks.Add("Bbar of rank r (Assumption 1)",
-                                "sigma_min(S^T B) / sigma_max(S^T B) >= 1e-9", 1e-9,
-                                Field::kInputMatrix, true);
-  const int p3 = checks.Add("Property 3'",
-                            "|sym(Mbar' - 2 Cbar)| <= 1e-9 (|Mbar'| + 2 |Cbar|)", 1e-9,
-                            Field::kDescription);
+  const int s_rank = checks.Add("S full column rank", "sigma_min(S) / sigma_max(S) >= 1e-9", 1e-9,
+                                Field::kNullSpace, true);
+  const int b_rank =
+      checks.Add("Bbar of rank r (Assumption 1)", "sigma_min(S^T B) / sigma_max(S^T B) >= 1e-9",
+                 1e-9, Field::kInputMatrix, true);
+  const int p3 = checks.Add("Property 3'", "|sym(Mbar' - 2 Cbar)| <= 1e-9 (|Mbar'| + 2 |Cbar|)",
+                            1e-9, Field::kDescription);
   const int polar = d.inertia.empty()
                         ? checks.Add("T quadratic in q'",
                                      "M_ii = 2 T(e_i), M_ij = T(e_i + e_j) - T(e_i) - T(e_j) "
@@ -187,7 +186,7 @@ PlantCheckReport CheckDescribedPlant(const DescribedPlant& plant, const Vec& q0)
 
     // Finite: the first non-finite entry of the first term that has one.
     const std::pair<const Mat*, Field> terms[] = {
-        {&t.M, inertia}, {&t.C, inertia}, {&t.B, Field::kInputMatrix},
+        {&t.M, inertia},           {&t.C, inertia},           {&t.B, Field::kInputMatrix},
         {&A, Field::kConstraints}, {&t.S, Field::kNullSpace}, {&t.Sdot, Field::kNullSpace}};
     bool all_finite = true;
     for (const auto& [X, field] : terms) {

@@ -18,8 +18,9 @@ constexpr std::size_t kMaxIdentifierChars = 64;
 bool IsIdentifier(const std::string& s) {
   if (s.empty() || s.size() > kMaxIdentifierChars) return false;
   if (!(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
-  return std::all_of(s.begin(), s.end(),
-                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
 }
 
 class Checker {
@@ -34,15 +35,18 @@ class Checker {
   bool Name(const std::string& name, Field field, int row) {
     if (!IsIdentifier(name)) {
       Fail(field, row, -1,
-           "name '" + name + "' must be an identifier: a letter or '_', then letters, digits or "
-           "'_', at most " + std::to_string(kMaxIdentifierChars) + " characters",
+           "name '" + name +
+               "' must be an identifier: a letter or '_', then letters, digits or "
+               "'_', at most " +
+               std::to_string(kMaxIdentifierChars) + " characters",
            "name");
       return false;
     }
     if (!taken_.insert(name).second) {
       Fail(field, row, -1,
-           "name '" + name + "' is already used (coordinates, their NAME_dot, velocities, "
-           "parameters and pi share one namespace)",
+           "name '" + name +
+               "' is already used (coordinates, their NAME_dot, velocities, "
+               "parameters and pi share one namespace)",
            "name");
       return false;
     }
@@ -126,8 +130,9 @@ std::vector<DescriptionIssue> ValidateDescription(const PlantDescription& d) {
   Checker c(&issues);
   const int n = d.n(), r = d.r();
   if (n < 1 || n > kMaxDof) {
-    c.Fail(Field::kCoordinates, -1, -1,
-           "must have 1 to " + std::to_string(kMaxDof) + " entries (got " + std::to_string(n) + ")");
+    c.Fail(
+        Field::kCoordinates, -1, -1,
+        "must have 1 to " + std::to_string(kMaxDof) + " entries (got " + std::to_string(n) + ")");
   }
   if (r < 1 || r > n) {
     c.Fail(Field::kVelocities, -1, -1,
@@ -144,7 +149,8 @@ std::vector<DescriptionIssue> ValidateDescription(const PlantDescription& d) {
     const std::string& name = d.coordinates[static_cast<std::size_t>(i)].name;
     if (c.Name(name, Field::kCoordinates, i)) c.Name(name + "_dot", Field::kCoordinates, i);
   }
-  for (int i = 0; i < r; ++i) c.Name(d.velocities[static_cast<std::size_t>(i)].name, Field::kVelocities, i);
+  for (int i = 0; i < r; ++i)
+    c.Name(d.velocities[static_cast<std::size_t>(i)].name, Field::kVelocities, i);
   for (std::size_t i = 0; i < d.parameters.size(); ++i) {
     const auto& p = d.parameters[i];
     const int row = static_cast<int>(i);
@@ -180,7 +186,8 @@ std::vector<DescriptionIssue> ValidateDescription(const PlantDescription& d) {
              "must have n = " + std::to_string(n) + " entries (got " +
                  std::to_string(d.friction.size()) + ")");
     } else {
-      for (int i = 0; i < n; ++i) c.Expression(d.friction[static_cast<std::size_t>(i)], Field::kFriction, i, -1);
+      for (int i = 0; i < n; ++i)
+        c.Expression(d.friction[static_cast<std::size_t>(i)], Field::kFriction, i, -1);
     }
   }
   c.Matrix(d.input_matrix, Field::kInputMatrix, n, r, "n x r");
@@ -190,8 +197,8 @@ std::vector<DescriptionIssue> ValidateDescription(const PlantDescription& d) {
   std::set<std::string> driven;  // velocities the pose or a joint already uses
   const auto coordinate = [&](const std::string& name, Field field, int row, const char* member) {
     if (IndexOf(d.coordinates, name) < 0) {
-      c.Fail(field, row, -1, "'" + name + "' is not a coordinate; allowed: " + NamesOf(d.coordinates),
-             member);
+      c.Fail(field, row, -1,
+             "'" + name + "' is not a coordinate; allowed: " + NamesOf(d.coordinates), member);
     }
   };
   const auto velocity = [&](const std::string& name, Field field, int row, const char* member) {

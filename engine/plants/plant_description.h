@@ -36,7 +36,7 @@ struct DescribedParameter {
 /// velocities speed, turn_rate with x' = speed cos heading, y' = speed sin heading,
 /// heading' = turn_rate in S.
 struct DescribedPose {
-  std::string x, y, heading;  ///< coordinate names
+  std::string x, y, heading;     ///< coordinate names
   std::string speed, turn_rate;  ///< velocity names
 };
 
@@ -72,9 +72,9 @@ struct PlantDescription {
   std::vector<DescribedParameter> parameters;
   /// Values the controllers are told where they differ from the true ones (name, value).
   std::vector<std::pair<std::string, double>> nominal;
-  std::string kinetic_energy;  ///< T(q, q') (J); empty when `inertia` is given
-  ExpressionMatrix inertia;    ///< M(q) (n x n, symmetric); empty when `kinetic_energy` is given
-  std::string potential = "0";        ///< V(q) (J)
+  std::string kinetic_energy;   ///< T(q, q') (J); empty when `inertia` is given
+  ExpressionMatrix inertia;     ///< M(q) (n x n, symmetric); empty when `kinetic_energy` is given
+  std::string potential = "0";  ///< V(q) (J)
   std::vector<std::string> friction;  ///< F(q, q') (n; empty: zero)
   ExpressionMatrix input_matrix;      ///< B(q) (n x r)
   ExpressionMatrix constraints;       ///< A(q) (m x n)

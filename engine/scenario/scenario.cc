@@ -131,10 +131,10 @@ void CheckParameterValues(const std::string& prefix, const PlantDescription& d,
     const std::string pointer = at + "/" + p.name;
     if (!c.Finite(pointer, values[i])) continue;
     if ((p.min && values[i] < *p.min) || (p.max && values[i] > *p.max)) {
-      const std::string range = p.min && p.max ? "in [" + FormatNumber(*p.min) + ", " +
-                                                     FormatNumber(*p.max) + "]"
-                                : p.min       ? ">= " + FormatNumber(*p.min)
-                                              : "<= " + FormatNumber(*p.max);
+      const std::string range =
+          p.min && p.max ? "in [" + FormatNumber(*p.min) + ", " + FormatNumber(*p.max) + "]"
+          : p.min        ? ">= " + FormatNumber(*p.min)
+                         : "<= " + FormatNumber(*p.max);
       c.Fail(pointer, "must be " + range + " (" + p.doc + ", " + p.unit + "), got " +
                           FormatNumber(values[i]));
     }
@@ -144,8 +144,8 @@ void CheckParameterValues(const std::string& prefix, const PlantDescription& d,
 /// A described plant: its model and the true and nominal values of its parameters.
 void CheckDescribedPlant(const Scenario& s, Checker& c) {
   if (!s.plant.model) {
-    c.Fail("/plant/model", "required for plant type 'described': a name of data/plants or a "
-                           "whole description");
+    c.Fail("/plant/model",
+           "required for plant type 'described': a name of data/plants or a whole description");
     return;
   }
   const PlantDescription& d = s.plant.model->description();
@@ -158,9 +158,9 @@ void CheckDescribedPlant(const Scenario& s, Checker& c) {
 void CheckUnicycleLayout(const Plant& plant, Checker& c) {
   const std::optional<PoseIndices> pose = plant.pose();
   const PoseIndices unicycle;
-  if (plant.n() == 3 && plant.r() == 2 && pose && pose->x == unicycle.x &&
-      pose->y == unicycle.y && pose->heading == unicycle.heading &&
-      pose->speed == unicycle.speed && pose->turn_rate == unicycle.turn_rate) {
+  if (plant.n() == 3 && plant.r() == 2 && pose && pose->x == unicycle.x && pose->y == unicycle.y &&
+      pose->heading == unicycle.heading && pose->speed == unicycle.speed &&
+      pose->turn_rate == unicycle.turn_rate) {
     return;
   }
   c.Fail("/plant/model",

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "engine/plants/described_plant.h"
+
 namespace nonholo {
 
 namespace {
@@ -233,8 +235,41 @@ constexpr std::string_view kTopLevelNames[] = {"name",        "description", "pl
                                                "nominal",     "initial",     "reference",
                                                "disturbance", "controllers", "simulation"};
 
+/// What a study offers for a described plant's parameter: [v/2, 2 v] (its unit is the
+/// description's).
+constexpr FieldInfo kDescribedParameterInfo =
+    scenario_fields::Linear("a parameter of the described plant", scenario_fields::kMixed);
+
+bool IsDescribed(const Scenario& s) {
+  return s.plant.type == kDescribedPlantType && s.plant.model != nullptr;
+}
+
+/// /plant/parameters/NAME and /nominal/parameters/NAME of a described plant (the only numeric
+/// fields of its plant and nominal sections).
+NumericLeaf ResolveDescribedParameter(Scenario& s, const Tokens& t) {
+  const PlantDescription& d = s.plant.model->description();
+  std::vector<double>& values = t.names[0] == "plant" ? s.plant.parameters : s.nominal.parameters;
+  std::vector<std::string_view> names;
+  for (const auto& p : d.parameters) names.push_back(p.name);
+  const std::string at = "/" + t.names[0] + "/parameters";
+  if (t.names.size() < 2 || t.names[1] != "parameters") {
+    return Fail(t, "names no field: the numeric fields of a described plant are " + at +
+                       "/NAME, NAME one of: " + Join(names));
+  }
+  if (t.names.size() == 2) return Fail(t, "is an object; name a parameter: " + Join(names));
+  for (std::size_t i = 0; i < d.parameters.size() && i < values.size(); ++i) {
+    if (d.parameters[i].name != t.names[2]) continue;
+    if (t.names.size() > 3) return Fail(t, "goes past the number " + t.Prefix(2));
+    return {&values[i], &kDescribedParameterInfo, d.parameters[i].unit, {}};
+  }
+  return Fail(t, "names no parameter of plant '" + d.name + "'; its parameters: " + Join(names));
+}
+
 NumericLeaf Resolve(Scenario& s, const Tokens& t) {
   const std::string& top = t.names[0];
+  if (IsDescribed(s) && (top == "plant" || top == "nominal")) {
+    return ResolveDescribedParameter(s, t);
+  }
   if (top == "name" || top == "description") return Fail(t, "is a string, not a number");
   if (top == "controllers") {
     const std::size_t count = s.controllers.size();
@@ -337,8 +372,23 @@ NumericField Offer(std::string pointer, const FieldInfo& info, std::size_t entry
 
 std::vector<NumericField> NumericFields(const Scenario& s) {
   std::vector<NumericField> out;
+  const bool described = IsDescribed(s);
+  if (described) {
+    const PlantDescription& d = s.plant.model->description();
+    for (const auto& [prefix, values] :
+         {std::pair{"/plant", &s.plant.parameters}, std::pair{"/nominal", &s.nominal.parameters}}) {
+      for (std::size_t i = 0; i < d.parameters.size() && i < values->size(); ++i) {
+        NumericField f = Offer(std::string(prefix) + "/parameters/" + d.parameters[i].name,
+                               kDescribedParameterInfo, 0, (*values)[i]);
+        f.description = d.parameters[i].doc;
+        f.unit = d.parameters[i].unit;
+        out.push_back(std::move(f));
+      }
+    }
+  }
   // The walk only reads the scenario.
   ForEachSection(const_cast<Scenario&>(s), [&](const auto& sec) {
+    if (described && (sec.prefix == "/plant" || sec.prefix == "/nominal")) return;
     for (const auto& field : sec.fields) {
       std::visit(
           [&](auto member) {

@@ -18,7 +18,9 @@ bool ControllerAcceptsPlant(const std::string& controller_type, const std::strin
   if (controller_type == "single_stage") return true;
   // Kanayama's kinematic law is written for unicycle kinematics q = [x, y, phi]; a described
   // plant's pose is checked by Validate.
-  if (controller_type == "double_stage") return plant_type == "wmr" || plant_type == kDescribedPlantType;
+  if (controller_type == "double_stage") {
+    return plant_type == "wmr" || plant_type == kDescribedPlantType;
+  }
   return false;
 }
 

@@ -1,9 +1,8 @@
 #include "server/json/plant_json.h"
 
-#include "engine/plants/described_plant.h"
-
 #include <utility>
 
+#include "engine/plants/described_plant.h"
 #include "engine/plants/plant_checks.h"
 
 namespace nonholo {
@@ -20,23 +19,40 @@ constexpr std::size_t kMaxDocChars = 2000;
 
 const char* FieldName(Field f) {
   switch (f) {
-    case Field::kDescription: return "";
-    case Field::kCoordinates: return "coordinates";
-    case Field::kVelocities: return "velocities";
-    case Field::kInputs: return "inputs";
-    case Field::kParameters: return "parameters";
-    case Field::kNominal: return "nominal";
-    case Field::kKineticEnergy: return "kinetic_energy";
-    case Field::kInertia: return "inertia";
-    case Field::kPotential: return "potential";
-    case Field::kFriction: return "friction";
-    case Field::kInputMatrix: return "input_matrix";
-    case Field::kConstraints: return "constraints";
-    case Field::kNullSpace: return "null_space";
-    case Field::kPose: return "pose";
-    case Field::kJoints: return "joints";
-    case Field::kPoints: return "points";
-    case Field::kDomain: return "domain";
+    case Field::kDescription:
+      return "";
+    case Field::kCoordinates:
+      return "coordinates";
+    case Field::kVelocities:
+      return "velocities";
+    case Field::kInputs:
+      return "inputs";
+    case Field::kParameters:
+      return "parameters";
+    case Field::kNominal:
+      return "nominal";
+    case Field::kKineticEnergy:
+      return "kinetic_energy";
+    case Field::kInertia:
+      return "inertia";
+    case Field::kPotential:
+      return "potential";
+    case Field::kFriction:
+      return "friction";
+    case Field::kInputMatrix:
+      return "input_matrix";
+    case Field::kConstraints:
+      return "constraints";
+    case Field::kNullSpace:
+      return "null_space";
+    case Field::kPose:
+      return "pose";
+    case Field::kJoints:
+      return "joints";
+    case Field::kPoints:
+      return "points";
+    case Field::kDomain:
+      return "domain";
   }
   return "";
 }
@@ -91,8 +107,8 @@ void ReadMatrix(ObjectReader& r, std::string_view key, bool required, Expression
   ReadArray(r, key, required, [&](const json& row, const std::string& pointer) {
     out->emplace_back();
     if (!row.is_array()) {
-      r.values().Fail(pointer, std::string("must be an array of expressions (got ") +
-                                   row.type_name() + ")");
+      r.values().Fail(pointer,
+                      std::string("must be an array of expressions (got ") + row.type_name() + ")");
       return;
     }
     for (std::size_t j = 0; j < row.size(); ++j) {
@@ -151,8 +167,8 @@ void ReadNominal(ObjectReader& r, std::vector<std::pair<std::string, double>>* o
   if (!v) return;
   const std::string pointer = r.Pointer("nominal");
   if (!v->is_object()) {
-    r.values().Fail(pointer, std::string("must be an object {parameter: value} (got ") +
-                                 v->type_name() + ")");
+    r.values().Fail(
+        pointer, std::string("must be an object {parameter: value} (got ") + v->type_name() + ")");
     return;
   }
   for (const auto& [name, value] : v->items()) {
@@ -320,8 +336,8 @@ void ReadNamedValues(ObjectReader& r, std::string_view key,
   if (!v) return;
   const std::string pointer = r.Pointer(key);
   if (!v->is_object()) {
-    r.values().Fail(pointer, std::string("must be an object {parameter: value} (got ") +
-                                 v->type_name() + ")");
+    r.values().Fail(
+        pointer, std::string("must be an object {parameter: value} (got ") + v->type_name() + ")");
     return;
   }
   for (const auto& [name, value] : v->items()) {
@@ -344,9 +360,9 @@ void Override(const PlantDescription& d, const std::vector<std::pair<std::string
     if (found) continue;
     std::vector<std::string> allowed;
     for (const auto& p : d.parameters) allowed.push_back(p.name);
-    issues->push_back({prefix + "/parameters/" + EscapeToken(name),
-                       "unknown parameter '" + name + "' of plant '" + d.name +
-                           "'; allowed: " + Join(allowed)});
+    issues->push_back(
+        {prefix + "/parameters/" + EscapeToken(name),
+         "unknown parameter '" + name + "' of plant '" + d.name + "'; allowed: " + Join(allowed)});
   }
 }
 

@@ -52,8 +52,8 @@ inline constexpr const char* kDefaultPlantsDir = "data/plants";
 /// A scenario's described plant as read, before it is compiled (SPEC 9.5): the description and
 /// the parameter values the scenario gives by name for the true plant and the nominal model.
 struct DescribedPlantSection {
-  bool present = false;                 ///< whether the plant's type is "described"
-  PlantDescription description;         ///< valid when `present` and no issue was reported
+  bool present = false;          ///< whether the plant's type is "described"
+  PlantDescription description;  ///< valid when `present` and no issue was reported
   std::vector<std::pair<std::string, double>> parameters;  ///< /plant/parameters
   std::vector<std::pair<std::string, double>> nominal;     ///< /nominal/parameters
 };
@@ -62,8 +62,7 @@ struct DescribedPlantSection {
 /// {NAME: value}}` (type already read): a NAME of `plants` (an unknown one lists the available
 /// ones; a problem in the file is reported at /plant/model, naming the file and the pointer in
 /// it) or an inline description (problems at their pointers below /plant/model).
-void ReadDescribedPlant(ObjectReader& plant, const PresetFiles& plants,
-                        DescribedPlantSection* out);
+void ReadDescribedPlant(ObjectReader& plant, const PresetFiles& plants, DescribedPlantSection* out);
 /// Reads `"nominal": {"parameters": {NAME: value}}` of a described plant.
 void ReadDescribedNominal(ObjectReader& nominal, DescribedPlantSection* out);
 /// Compiles the description, checks it (SPEC 9.3) with the scenario's true and nominal values

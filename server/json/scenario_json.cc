@@ -392,7 +392,9 @@ ParseResult ParseJsonLimited(std::string_view body, int max_depth) {
   return builder.Take(ok);
 }
 
-DecodeResult DecodeScenario(const json& doc) { return DecodeScenario(doc, PresetFiles(kDefaultPlantsDir)); }
+DecodeResult DecodeScenario(const json& doc) {
+  return DecodeScenario(doc, PresetFiles(kDefaultPlantsDir));
+}
 
 DecodeResult DecodeScenario(const json& doc, const PresetFiles& plants) {
   DecodeResult result;

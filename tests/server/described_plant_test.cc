@@ -16,6 +16,7 @@
 
 #include "engine/plants/plant_checks.h"
 #include "engine/plants/wmr.h"
+#include "engine/scenario/scenario_fields.h"
 #include "engine/simulation/simulation.h"
 #include "server/json/plant_json.h"
 #include "server/json/scenario_json.h"
@@ -81,7 +82,8 @@ TEST(DescribedPlant, BuiltInsPassTheLoadChecks) {
   for (const char* name : kBuiltIns) {
     SCOPED_TRACE(name);
     const auto model = Model(name);
-    const PlantCheckReport report = CheckDescribedPlant(DescribedPlant::True(model), Vec::Zero(model->n()));
+    const PlantCheckReport report =
+        CheckDescribedPlant(DescribedPlant::True(model), Vec::Zero(model->n()));
     for (const auto& issue : report.issues) ADD_FAILURE() << issue.message;
     EXPECT_EQ(report.q.size(), static_cast<std::size_t>(kCheckPoints + 1));
     EXPECT_GT(report.mbar_eigenvalue_min, 0.0);
@@ -203,9 +205,9 @@ TEST(DescribedPlant, ManipulatorWithAMasslessArmHasTheRobotsBase) {
     const ReducedDynamics red = plant.Reduce(q, qdot);
     EXPECT_LE(MaxAbs(red.Mbar.topLeftCorner(2, 2) - RobotMbar(mb, Ib + mb * db * db)), 1e-13);
     EXPECT_LE(MaxAbs(red.Cbar.topLeftCorner(2, 2) - RobotCbar(mb, -db, qdot(2))), 1e-13);
-    EXPECT_LE(MaxAbs(red.Bbar.topLeftCorner(2, 2) -
-                     RobotBbar(Param(*model, "R"), Param(*model, "L"))),
-              1e-13);
+    EXPECT_LE(
+        MaxAbs(red.Bbar.topLeftCorner(2, 2) - RobotBbar(Param(*model, "R"), Param(*model, "L"))),
+        1e-13);
     EXPECT_LE(MaxAbs(red.Mbar.bottomRows(2)), 0.0);  // the massless arm adds nothing
   }
 }
@@ -248,7 +250,8 @@ TEST(DescribedPlant, ManipulatorWithTheBaseHeldStillIsTheTwoLinkArm) {
 /// Smooth open-loop torques and a disturbance for the physics tests.
 Vec Torque(int r, double t) {
   Vec tau(r);
-  for (int i = 0; i < r; ++i) tau(i) = 0.4 * std::sin(1.3 * t + i) + 0.1 * std::cos(0.7 * t * (i + 1));
+  for (int i = 0; i < r; ++i)
+    tau(i) = 0.4 * std::sin(1.3 * t + i) + 0.1 * std::cos(0.7 * t * (i + 1));
   return tau;
 }
 Vec Disturbance(int n, double t) {
@@ -291,8 +294,9 @@ TEST(DescribedPlant, EnergyBalanceOpenLoop) {
     State x(static_cast<std::size_t>(n + r + 1), 0.0);
     for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = q0(i);
     for (int i = 0; i < r; ++i) x[static_cast<std::size_t>(n + i)] = u0(i);
-    odeint::integrate_adaptive(odeint::make_controlled(1e-12, 1e-12, odeint::runge_kutta_dopri5<State>()),
-                               rhs, x, 0.0, 3.0, 1e-3);
+    odeint::integrate_adaptive(
+        odeint::make_controlled(1e-12, 1e-12, odeint::runge_kutta_dopri5<State>()), rhs, x, 0.0,
+        3.0, 1e-3);
     const Vec q = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
     const Vec u = Eigen::Map<const Eigen::VectorXd>(x.data() + n, r);
     const double dH = energy(q, u) - energy(q0, u0), work = x.back();
@@ -306,8 +310,9 @@ TEST(DescribedPlant, EnergyBalanceOpenLoop) {
 /// observe(x, t) every 0.01 s.
 template <class Rhs, class Observe>
 void Integrate(Rhs rhs, State& x, double t_end, Observe observe) {
-  odeint::integrate_const(odeint::make_dense_output(1e-12, 1e-12, odeint::runge_kutta_dopri5<State>()),
-                          rhs, x, 0.0, t_end, 0.01, observe);
+  odeint::integrate_const(
+      odeint::make_dense_output(1e-12, 1e-12, odeint::runge_kutta_dopri5<State>()), rhs, x, 0.0,
+      t_end, 0.01, observe);
 }
 
 TEST(DescribedPlant, FullOrderDynamicsWithMultipliersAgreeWithTheReducedOnes) {
@@ -437,8 +442,8 @@ TEST(DescribedPlant, PaperPresetOnTheDescribedRobotGivesTheCompiledRobotsNumbers
   const DecodeResult compiled = DecodeScenario(PaperPreset(), kPlants);
   const DecodeResult described = DecodeScenario(DescribedPaperPreset(), kPlants);
   ASSERT_TRUE(compiled.issues.empty());
-  ASSERT_TRUE(described.issues.empty()) << described.issues[0].pointer << ": "
-                                        << described.issues[0].message;
+  ASSERT_TRUE(described.issues.empty())
+      << described.issues[0].pointer << ": " << described.issues[0].message;
   RunOptions options;
   options.record_series = false;
   for (std::size_t i = 0; i < compiled.scenario.controllers.size(); ++i) {
@@ -475,6 +480,32 @@ TEST(DescribedPlant, TheResolvedScenarioHoldsTheWholeDescription) {
   const DecodeResult again = DecodeScenario(resolved, PresetFiles("/nonexistent"));
   ASSERT_TRUE(again.issues.empty()) << again.issues[0].message;
   EXPECT_EQ(EncodeScenario(again.scenario), resolved);
+}
+
+TEST(DescribedPlant, ParametersAreNumericFieldsOfTheScenario) {
+  Scenario s = DecodeScenario(DescribedPaperPreset(), kPlants).scenario;
+  ASSERT_TRUE(s.plant.model);
+  EXPECT_EQ(GetNumericField(s, "/nominal/parameters/R"), 0.15);
+  SetNumericField(s, "/plant/parameters/m", 4.0);
+  EXPECT_EQ(s.plant.parameters[0], 4.0);
+  EXPECT_EQ(EncodeScenario(s)["plant"]["parameters"]["m"], 4.0);
+  EXPECT_EQ(FindNumericLeaf(s, "/plant/parameters/m").unit, "kg");
+  EXPECT_NE(FindNumericLeaf(s, "/plant/m").error.find("/plant/parameters/NAME, NAME one of: m, Ic"),
+            std::string::npos);
+  EXPECT_NE(FindNumericLeaf(s, "/plant/parameters/mass").error.find("names no parameter"),
+            std::string::npos);
+  bool listed = false;
+  for (const NumericField& f : NumericFields(s)) {
+    EXPECT_NE(f.pointer, "/plant/m");  // the robot's fields are not the described plant's
+    listed = listed || (f.pointer == "/nominal/parameters/L" && f.unit == "m");
+  }
+  EXPECT_TRUE(listed);
+  // A value a study sets is validated like any other.
+  SetNumericField(s, "/plant/parameters/R", -1.0);
+  bool reported = false;
+  for (const auto& issue : Validate(s))
+    reported = reported || issue.pointer == "/plant/parameters/R";
+  EXPECT_TRUE(reported);
 }
 
 /// A described scenario edited, the pointer it must be reported at and a part of the message.
@@ -528,7 +559,9 @@ const BadScenario kBadScenarios[] = {
      R"([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
          {"op": "replace", "path": "/plant/model/null_space/0/0", "value": "2*cos(phi)"},
          {"op": "replace", "path": "/plant/model/constraints/0/1", "value": "2*cos(phi)"}])",
-     "/plant/model/null_space/0", "pose moves as a unicycle fails"},
+     "/plant/model/null_space/0", "pose moves as a unicycle fails"
+}
+,
     {"inline description with Bbar singular",
      R"([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
          {"op": "replace", "path": "/plant/model/input_matrix/2/1", "value": "L/R"}])",

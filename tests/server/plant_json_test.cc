@@ -43,14 +43,14 @@ TEST(PlantJson, BuiltInDescriptionsDecodeAndRoundTrip) {
 }
 
 TEST(PlantJson, SizesOfTheBuiltIns) {
-  const PlantDescription mm = DecodePlantDescription(LoadPlantFile("mobile-manipulator"), "")
-                                  .description;
+  const PlantDescription mm =
+      DecodePlantDescription(LoadPlantFile("mobile-manipulator"), "").description;
   EXPECT_EQ(mm.n(), 5);
   EXPECT_EQ(mm.r(), 4);
   EXPECT_EQ(mm.m(), 1);
   ASSERT_EQ(mm.joints.size(), 2u);
-  const PlantDescription tt = DecodePlantDescription(LoadPlantFile("tractor-trailer"), "")
-                                  .description;
+  const PlantDescription tt =
+      DecodePlantDescription(LoadPlantFile("tractor-trailer"), "").description;
   EXPECT_EQ(tt.n(), 4);
   EXPECT_EQ(tt.m(), 2);
 }
@@ -65,23 +65,26 @@ struct BadEdit {
 };
 
 const BadEdit kBadEdits[] = {
-    {"unknown top-level field", R"([{"op": "add", "path": "/mass", "value": 1}])", "/plant/model/mass",
-     "allowed: name, description, coordinates"},
+    {"unknown top-level field", R"([{"op": "add", "path": "/mass", "value": 1}])",
+     "/plant/model/mass", "allowed: name, description, coordinates"},
     {"unknown parameter field", R"([{"op": "add", "path": "/parameters/0/mean", "value": 1}])",
      "/plant/model/parameters/0/mean", "allowed: name, value, unit, min, max, doc"},
     {"missing name", R"([{"op": "remove", "path": "/name"}])", "/plant/model/name",
      "required field is missing"},
-    {"null-space entry not a string", R"([{"op": "replace", "path": "/null_space/3/0", "value": 1}])",
-     "/plant/model/null_space/3/0", "must be a string"},
+    {"null-space entry not a string",
+     R"([{"op": "replace", "path": "/null_space/3/0", "value": 1}])", "/plant/model/null_space/3/0",
+     "must be a string"},
     {"null space short of a row", R"([{"op": "remove", "path": "/null_space/3"}])",
      "/plant/model/null_space", "must have 4 rows"},
     {"null-space row short of an entry", R"([{"op": "remove", "path": "/null_space/3/1"}])",
      "/plant/model/null_space/3", "must have 2 entries"},
-    {"constraint row too many", R"([{"op": "add", "path": "/constraints/-", "value": ["0","0","0","0"]}])",
+    {"constraint row too many",
+     R"([{"op": "add", "path": "/constraints/-", "value": ["0","0","0","0"]}])",
      "/plant/model/constraints", "must have 2 rows"},
     {"inputs not r", R"([{"op": "remove", "path": "/inputs/1"}])", "/plant/model/inputs",
      "must have r = 2 entries"},
-    {"velocities more than n", R"([{"op": "add", "path": "/velocities/-", "value": {"name": "a1", "unit": "-"}},
+    {"velocities more than n",
+     R"([{"op": "add", "path": "/velocities/-", "value": {"name": "a1", "unit": "-"}},
       {"op": "add", "path": "/velocities/-", "value": {"name": "a2", "unit": "-"}},
       {"op": "add", "path": "/velocities/-", "value": {"name": "a3", "unit": "-"}}])",
      "/plant/model/velocities", "must have 1 to n = 4 entries"},
@@ -91,13 +94,15 @@ const BadEdit kBadEdits[] = {
      "exactly one of kinetic_energy"},
     {"neither T nor M", R"([{"op": "remove", "path": "/kinetic_energy"}])", "/plant/model",
      "exactly one of kinetic_energy"},
-    {"parameter below its min", R"([{"op": "replace", "path": "/parameters/0/value", "value": -1}])",
+    {"parameter below its min",
+     R"([{"op": "replace", "path": "/parameters/0/value", "value": -1}])",
      "/plant/model/parameters/0/value", "must be at least 0"},
     {"nominal of an unknown parameter", R"([{"op": "add", "path": "/nominal/Rr", "value": 1}])",
      "/plant/model/nominal/Rr", "unknown parameter 'Rr'"},
     {"nominal below its min", R"([{"op": "replace", "path": "/nominal/R", "value": -0.1}])",
      "/plant/model/nominal/R", "must be at least 0"},
-    {"a parameter named like a velocity", R"([{"op": "replace", "path": "/parameters/0/name", "value": "x_dot"}])",
+    {"a parameter named like a velocity",
+     R"([{"op": "replace", "path": "/parameters/0/name", "value": "x_dot"}])",
      "/plant/model/parameters/0/name", "already used"},
     {"pi taken", R"([{"op": "replace", "path": "/parameters/0/name", "value": "pi"}])",
      "/plant/model/parameters/0/name", "already used"},
@@ -107,8 +112,9 @@ const BadEdit kBadEdits[] = {
      "/plant/model/pose/heading", "not a coordinate; allowed: x, y, th0, th1"},
     {"pose names no velocity", R"([{"op": "replace", "path": "/pose/speed", "value": "nu"}])",
      "/plant/model/pose/speed", "not a velocity; allowed: v, w"},
-    {"joint uses the pose's velocity", R"([{"op": "add", "path": "/joints", "value": {"w": "th1"}}])",
-     "/plant/model/joints/w", "already drives another coordinate"},
+    {"joint uses the pose's velocity",
+     R"([{"op": "add", "path": "/joints", "value": {"w": "th1"}}])", "/plant/model/joints/w",
+     "already drives another coordinate"},
     {"domain without bounds", R"([{"op": "remove", "path": "/domain/0/max"}])",
      "/plant/model/domain/0/max", "needs min, max or both"},
     {"empty expression", R"([{"op": "replace", "path": "/input_matrix/2/1", "value": ""}])",
@@ -143,9 +149,9 @@ TEST(PlantJson, EveryStructuralProblemIsReportedAtItsPointer) {
 
 TEST(PlantJson, ValidateDescriptionOfTheBuiltInsIsClean) {
   // Guards the table above: the base file itself has no issue, so each issue comes from its edit.
-  EXPECT_TRUE(ValidateDescription(
-                  DecodePlantDescription(LoadPlantFile("tractor-trailer"), "").description)
-                  .empty());
+  EXPECT_TRUE(
+      ValidateDescription(DecodePlantDescription(LoadPlantFile("tractor-trailer"), "").description)
+          .empty());
 }
 
 }  // namespace
