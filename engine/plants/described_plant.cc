@@ -439,30 +439,19 @@ double DescribedPlant::KineticEnergy(const Vec& q, const Vec& qdot) const {
   return w[static_cast<std::size_t>(model_->tape_->output_slot(model_->out_T_))];
 }
 
-namespace {
-
-int IndexOf(const std::vector<DescribedVariable>& vars, const std::string& name) {
-  for (std::size_t i = 0; i < vars.size(); ++i) {
-    if (vars[i].name == name) return static_cast<int>(i);
-  }
-  return -1;
-}
-
-}  // namespace
-
 std::optional<PoseIndices> DescribedPlant::pose() const {
   const PlantDescription& d = model_->d_;
   if (!d.pose) return std::nullopt;
-  return PoseIndices{IndexOf(d.coordinates, d.pose->x), IndexOf(d.coordinates, d.pose->y),
-                     IndexOf(d.coordinates, d.pose->heading), IndexOf(d.velocities, d.pose->speed),
-                     IndexOf(d.velocities, d.pose->turn_rate)};
+  return PoseIndices{VariableIndex(d.coordinates, d.pose->x), VariableIndex(d.coordinates, d.pose->y),
+                     VariableIndex(d.coordinates, d.pose->heading), VariableIndex(d.velocities, d.pose->speed),
+                     VariableIndex(d.velocities, d.pose->turn_rate)};
 }
 
 std::vector<Joint> DescribedPlant::joints() const {
   const PlantDescription& d = model_->d_;
   std::vector<Joint> out;
   for (const auto& j : d.joints) {
-    out.push_back({IndexOf(d.velocities, j.velocity), IndexOf(d.coordinates, j.coordinate)});
+    out.push_back({VariableIndex(d.velocities, j.velocity), VariableIndex(d.coordinates, j.coordinate)});
   }
   return out;
 }

@@ -103,13 +103,6 @@ class Checker {
   std::set<std::string> taken_{"pi"};
 };
 
-int IndexOf(const std::vector<DescribedVariable>& vars, const std::string& name) {
-  for (std::size_t i = 0; i < vars.size(); ++i) {
-    if (vars[i].name == name) return static_cast<int>(i);
-  }
-  return -1;
-}
-
 std::string NamesOf(const std::vector<DescribedVariable>& vars) {
   std::string out;
   for (const auto& v : vars) out += (out.empty() ? "" : ", ") + v.name;
@@ -117,6 +110,13 @@ std::string NamesOf(const std::vector<DescribedVariable>& vars) {
 }
 
 }  // namespace
+
+int VariableIndex(const std::vector<DescribedVariable>& vars, const std::string& name) {
+  for (std::size_t i = 0; i < vars.size(); ++i) {
+    if (vars[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
 
 const DescribedParameter* FindParameter(const PlantDescription& d, const std::string& name) {
   for (const auto& p : d.parameters) {
@@ -196,13 +196,13 @@ std::vector<DescriptionIssue> ValidateDescription(const PlantDescription& d) {
 
   std::set<std::string> driven;  // velocities the pose or a joint already uses
   const auto coordinate = [&](const std::string& name, Field field, int row, const char* member) {
-    if (IndexOf(d.coordinates, name) < 0) {
+    if (VariableIndex(d.coordinates, name) < 0) {
       c.Fail(field, row, -1,
              "'" + name + "' is not a coordinate; allowed: " + NamesOf(d.coordinates), member);
     }
   };
   const auto velocity = [&](const std::string& name, Field field, int row, const char* member) {
-    if (IndexOf(d.velocities, name) < 0) {
+    if (VariableIndex(d.velocities, name) < 0) {
       c.Fail(field, row, -1, "'" + name + "' is not a velocity; allowed: " + NamesOf(d.velocities),
              member);
     } else if (!driven.insert(name).second) {

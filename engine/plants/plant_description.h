@@ -135,6 +135,9 @@ struct DescriptionIssue {
 /// Returns every issue found (empty: valid).
 std::vector<DescriptionIssue> ValidateDescription(const PlantDescription& d);
 
+/// The index of the variable `name` in `vars`, or -1.
+int VariableIndex(const std::vector<DescribedVariable>& vars, const std::string& name);
+
 /// The value of parameter `name` in `d` (nullptr when there is none).
 const DescribedParameter* FindParameter(const PlantDescription& d, const std::string& name);
 

@@ -379,10 +379,19 @@ TEST(DescribedPlant, FeedForwardTracksTheReferenceExactly) {
     SCOPED_TRACE(name);
     const DescribedPlant plant = DescribedPlant::True(Model(name));
     const int n = plant.n(), r = plant.r();
-    const auto ud = [r](double t, bool derivative) {
+    // The base drives on (a towed trailer is stable); a joint swings about its coordinate's
+    // start, which hangs the arm below the shoulder: open loop, gravity's unstable equilibrium
+    // above it would amplify round-off by e^(4 s * 3.8/s).
+    std::vector<bool> joint(static_cast<std::size_t>(r), false);
+    for (const Joint& j : plant.joints()) joint[static_cast<std::size_t>(j.velocity)] = true;
+    const auto ud = [r, &joint](double t, bool derivative) {
       Vec v(r);
       for (int i = 0; i < r; ++i) {
-        v(i) = derivative ? 0.3 * std::cos(t + i) : 0.5 + 0.3 * std::sin(t + i);
+        if (joint[static_cast<std::size_t>(i)]) {
+          v(i) = derivative ? -0.3 * std::sin(t + i) : 0.3 * std::cos(t + i);
+        } else {
+          v(i) = derivative ? 0.3 * std::cos(t + i) : 0.5 + 0.3 * std::sin(t + i);
+        }
       }
       return v;
     };
@@ -403,7 +412,8 @@ TEST(DescribedPlant, FeedForwardTracksTheReferenceExactly) {
       }
       for (int i = 0; i < r; ++i) dxdt[static_cast<std::size_t>(n + i)] = udot(i);
     };
-    const auto [q0, u0] = InitialState(plant);
+    auto [q0, u0] = InitialState(plant);
+    for (const Joint& j : plant.joints()) q0(j.coordinate) -= 1.7;  // th1 = 0.4 - 1.7: hanging
     State x(static_cast<std::size_t>(2 * n + r));
     const Vec u_start = ud(0.0, false);
     for (int i = 0; i < n; ++i) {
@@ -517,54 +527,54 @@ struct BadScenario {
 };
 
 const BadScenario kBadScenarios[] = {
-    {"unknown model", R"([{"op": "replace", "path": "/plant/model", "value": "tank"}])",
+    {"unknown model", R"j([{"op": "replace", "path": "/plant/model", "value": "tank"}])j",
      "/plant/model", "unknown plant model 'tank'; available in"},
-    {"model missing", R"([{"op": "remove", "path": "/plant/model"}])", "/plant/model",
+    {"model missing", R"j([{"op": "remove", "path": "/plant/model"}])j", "/plant/model",
      "required field is missing"},
-    {"model of a wrong type", R"([{"op": "replace", "path": "/plant/model", "value": 3}])",
+    {"model of a wrong type", R"j([{"op": "replace", "path": "/plant/model", "value": 3}])j",
      "/plant/model", "must be a name of data/plants or a description object"},
-    {"unknown parameter", R"([{"op": "add", "path": "/plant/parameters", "value": {"mass": 3}}])",
+    {"unknown parameter", R"j([{"op": "add", "path": "/plant/parameters", "value": {"mass": 3}}])j",
      "/plant/parameters/mass", "unknown parameter 'mass' of plant 'wmr'; allowed: m, Ic, d, R"},
     {"unknown nominal parameter",
-     R"([{"op": "add", "path": "/nominal", "value": {"parameters": {"Rhat": 0.1}}}])",
+     R"j([{"op": "add", "path": "/nominal", "value": {"parameters": {"Rhat": 0.1}}}])j",
      "/nominal/parameters/Rhat", "unknown parameter 'Rhat'"},
-    {"parameter below its min", R"([{"op": "add", "path": "/plant/parameters", "value": {"R": -0.1}}])",
+    {"parameter below its min", R"j([{"op": "add", "path": "/plant/parameters", "value": {"R": -0.1}}])j",
      "/plant/parameters/R", "must be >= 0 (wheel radius, m)"},
-    {"wmr field on a described plant", R"([{"op": "add", "path": "/plant/m", "value": 3}])",
+    {"wmr field on a described plant", R"j([{"op": "add", "path": "/plant/m", "value": 3}])j",
      "/plant/m", "unknown field 'm' for plant type 'described'; allowed: type, model, parameters"},
-    {"nominal wmr field", R"([{"op": "add", "path": "/nominal", "value": {"R": 0.1}}])",
+    {"nominal wmr field", R"j([{"op": "add", "path": "/nominal", "value": {"R": 0.1}}])j",
      "/nominal/R", "unknown field 'R' for plant type 'described'; allowed: parameters"},
-    {"massless plant: M singular", R"([{"op": "add", "path": "/plant/parameters", "value": {"m": 0}}])",
+    {"massless plant: M singular", R"j([{"op": "add", "path": "/plant/parameters", "value": {"m": 0}}])j",
      "/plant/model/kinetic_energy", "the true plant: M positive definite fails"},
     {"nominal wheel radius zero: B not finite",
-     R"([{"op": "add", "path": "/nominal", "value": {"parameters": {"R": 0}}}])",
+     R"j([{"op": "add", "path": "/nominal", "value": {"parameters": {"R": 0}}}])j",
      "/plant/model/input_matrix/0/0", "the nominal model: finite fails"},
     {"inline description with a parse error",
-     R"([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
-         {"op": "replace", "path": "/plant/model/null_space/1/0", "value": "sin(phi"}])",
+     R"j([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
+         {"op": "replace", "path": "/plant/model/null_space/1/0", "value": "sin(phi"}])j",
      "/plant/model/null_space/1/0", "column"},
     {"inline description with S not in the null space of A",
-     R"([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
-         {"op": "replace", "path": "/plant/model/null_space/1/0", "value": "cos(phi)"}])",
+     R"j([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
+         {"op": "replace", "path": "/plant/model/null_space/1/0", "value": "cos(phi)"}])j",
      "/plant/model/null_space", "A S = 0 fails"},
     {"inline description whose T is not quadratic",
-     R"([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
-         {"op": "replace", "path": "/plant/model/kinetic_energy", "value": "0.5*m*(x_dot^2 + y_dot^2) + 0.5*Ic*phi_dot^2 + x_dot^4"}])",
+     R"j([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
+         {"op": "replace", "path": "/plant/model/kinetic_energy", "value": "0.5*m*(x_dot^2 + y_dot^2) + 0.5*Ic*phi_dot^2 + x_dot^4"}])j",
      "/plant/model/kinetic_energy", "quadratic form"},
     {"inline description with a velocity in S",
-     R"([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
-         {"op": "replace", "path": "/plant/model/null_space/2/1", "value": "1 + phi_dot"}])",
+     R"j([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
+         {"op": "replace", "path": "/plant/model/null_space/2/1", "value": "1 + phi_dot"}])j",
      "/plant/model/null_space/2/1", "must depend on q only"},
     {"inline description whose pose is no unicycle",
-     R"([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
+     R"j([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
          {"op": "replace", "path": "/plant/model/null_space/0/0", "value": "2*cos(phi)"},
-         {"op": "replace", "path": "/plant/model/constraints/0/1", "value": "2*cos(phi)"}])",
+         {"op": "replace", "path": "/plant/model/constraints/0/1", "value": "2*cos(phi)"}])j",
      "/plant/model/null_space/0", "pose moves as a unicycle fails"
 }
 ,
     {"inline description with Bbar singular",
-     R"([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
-         {"op": "replace", "path": "/plant/model/input_matrix/2/1", "value": "L/R"}])",
+     R"j([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
+         {"op": "replace", "path": "/plant/model/input_matrix/2/1", "value": "L/R"}])j",
      "/plant/model/input_matrix", "Bbar of rank r (Assumption 1) fails"},
 };
 
