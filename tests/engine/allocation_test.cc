@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "engine/plants/described_plant.h"
 #include "engine/simulation/closed_loop.h"
 #include "engine/simulation/metrics.h"
 #include "engine/simulation/registry.h"
@@ -76,6 +77,50 @@ TEST(Observer, AllocatesNothing) {
     EXPECT_EQ(g_allocations.load() - before, 0) << label;
     EXPECT_EQ(tau.size(), 1000u);
   });
+}
+
+/// The robot of Section V written as a description (data/plants/wmr.json, by hand: the engine
+/// reads no JSON).
+PlantDescription RobotDescription() {
+  PlantDescription d;
+  d.name = "wmr";
+  d.coordinates = {{"x", "m"}, {"y", "m"}, {"phi", "rad"}};
+  d.velocities = {{"nu", "m/s"}, {"omega", "rad/s"}};
+  d.inputs = {{"r", "N m"}, {"l", "N m"}};
+  for (const auto& [name, value] : std::initializer_list<std::pair<const char*, double>>{
+           {"m", 3.0}, {"Ic", 5.625}, {"d", 0.2}, {"R", 0.13}, {"L", 0.75},
+           {"cx", 0.05}, {"cy", 0.08}, {"cphi", 0.065}}) {
+    d.parameters.push_back({name, value, "", std::nullopt, std::nullopt, ""});
+  }
+  d.nominal = {{"R", 0.15}, {"L", 0.6}};
+  d.kinetic_energy =
+      "0.5*m*(x_dot^2 + y_dot^2) + m*d*phi_dot*(x_dot*sin(phi) - y_dot*cos(phi)) + "
+      "0.5*Ic*phi_dot^2";
+  d.friction = {"cx*(x_dot + sin(x))", "cy*y_dot", "cphi*(phi_dot - sin(phi))"};
+  d.input_matrix = {{"cos(phi)/R", "cos(phi)/R"}, {"sin(phi)/R", "sin(phi)/R"}, {"L/R", "-L/R"}};
+  d.constraints = {{"-sin(phi)", "cos(phi)", "0"}};
+  d.null_space = {{"cos(phi)", "0"}, {"sin(phi)", "0"}, {"0", "1"}};
+  d.pose = DescribedPose{"x", "y", "phi", "nu", "omega"};
+  return d;
+}
+
+TEST(RightHandSide, AllocatesNothingOnADescribedPlant) {
+  Scenario s = PaperScenario();
+  s.plant.type = kDescribedPlantType;
+  s.plant.model = DescribedModel::Compile(RobotDescription());
+  s.plant.parameters = s.plant.model->TrueParameters();
+  s.nominal.parameters = s.plant.model->NominalParameters();
+  ASSERT_TRUE(Validate(s).empty());
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    VisitClosedLoop(s, i, false, [&](const auto& loop) {
+      auto x = loop.InitialState(s.initial), dxdt = x;
+      loop.Derivative(0.0, x.data(), dxdt.data());  // sizes this thread's tape workspaces
+      const long before = g_allocations.load();
+      for (int k = 0; k < 1000; ++k) loop.Derivative(1e-3 * k, x.data(), dxdt.data());
+      EXPECT_EQ(g_allocations.load() - before, 0) << ControllerType(s.controllers[i]);
+      return 0;
+    });
+  }
 }
 
 TEST(RightHandSide, CounterSeesAllocations) {
