@@ -78,6 +78,15 @@ struct RandomStates {
 
 double MaxAbs(const Mat& X) { return X.size() ? X.cwiseAbs().maxCoeff() : 0.0; }
 
+/// Integrates dx/dt = rhs(x, t) from 0 to t_end with dopri5 at tight tolerances, calling
+/// observe(x, t) every 0.01 s.
+template <class Rhs, class Observe>
+void Integrate(Rhs rhs, State& x, double t_end, Observe observe) {
+  odeint::integrate_const(
+      odeint::make_dense_output(1e-12, 1e-12, odeint::runge_kutta_dopri5<State>()), rhs, x, 0.0,
+      t_end, 0.01, observe);
+}
+
 TEST(DescribedPlant, BuiltInsPassTheLoadChecks) {
   for (const char* name : kBuiltIns) {
     SCOPED_TRACE(name);
@@ -178,6 +187,22 @@ TEST(DescribedPlant, TrailerWithTheHitchOnTheAxle) {
     EXPECT_LE(MaxAbs(red.Mbar - expected), 1e-13);
     EXPECT_LE(MaxAbs(red.Bbar - RobotBbar(Param(*model, "R"), Param(*model, "L"))), 1e-13);
   }
+}
+
+TEST(DescribedPlant, TrailerOnACircleSettlesAtTheSteadyHitchAngle) {
+  // a = 0, u = (rho w, w): psi' = w - rho w sin(psi) / L1 settles at psi = asin(L1 / rho).
+  const DescribedPlant plant = DescribedPlant::True(Model("tractor-trailer"));
+  const double rho = 2.0, w = 1.0, L1 = 0.5;
+  Vec u(2);
+  u << rho * w, w;
+  State x = {0.0, -rho, 0.0, 0.0};
+  Integrate(
+      [&](const State& s, State& dxdt, double) {
+        const Vec qd = plant.S(Eigen::Map<const Eigen::VectorXd>(s.data(), 4)) * u;
+        for (int i = 0; i < 4; ++i) dxdt[static_cast<std::size_t>(i)] = qd(i);
+      },
+      x, 20.0, [](const State&, double) {});
+  EXPECT_NEAR(x[2] - x[3], std::asin(L1 / rho), 1e-9);
 }
 
 TEST(DescribedPlant, MasslessTrailerIsTheRobot) {
@@ -304,15 +329,6 @@ TEST(DescribedPlant, EnergyBalanceOpenLoop) {
         << "dH " << dH << " work " << work;
     EXPECT_GT(std::abs(work), 1e-3);  // the balance is not trivially 0 = 0
   }
-}
-
-/// Integrates dx/dt = rhs(x, t) from 0 to t_end with dopri5 at tight tolerances, calling
-/// observe(x, t) every 0.01 s.
-template <class Rhs, class Observe>
-void Integrate(Rhs rhs, State& x, double t_end, Observe observe) {
-  odeint::integrate_const(
-      odeint::make_dense_output(1e-12, 1e-12, odeint::runge_kutta_dopri5<State>()), rhs, x, 0.0,
-      t_end, 0.01, observe);
 }
 
 TEST(DescribedPlant, FullOrderDynamicsWithMultipliersAgreeWithTheReducedOnes) {
@@ -538,13 +554,15 @@ const BadScenario kBadScenarios[] = {
     {"unknown nominal parameter",
      R"j([{"op": "add", "path": "/nominal", "value": {"parameters": {"Rhat": 0.1}}}])j",
      "/nominal/parameters/Rhat", "unknown parameter 'Rhat'"},
-    {"parameter below its min", R"j([{"op": "add", "path": "/plant/parameters", "value": {"R": -0.1}}])j",
+    {"parameter below its min",
+     R"j([{"op": "add", "path": "/plant/parameters", "value": {"R": -0.1}}])j",
      "/plant/parameters/R", "must be >= 0 (wheel radius, m)"},
     {"wmr field on a described plant", R"j([{"op": "add", "path": "/plant/m", "value": 3}])j",
      "/plant/m", "unknown field 'm' for plant type 'described'; allowed: type, model, parameters"},
     {"nominal wmr field", R"j([{"op": "add", "path": "/nominal", "value": {"R": 0.1}}])j",
      "/nominal/R", "unknown field 'R' for plant type 'described'; allowed: parameters"},
-    {"massless plant: M singular", R"j([{"op": "add", "path": "/plant/parameters", "value": {"m": 0}}])j",
+    {"massless plant: M singular",
+     R"j([{"op": "add", "path": "/plant/parameters", "value": {"m": 0}}])j",
      "/plant/model/kinetic_energy", "the true plant: M positive definite fails"},
     {"nominal wheel radius zero: B not finite",
      R"j([{"op": "add", "path": "/nominal", "value": {"parameters": {"R": 0}}}])j",
@@ -569,9 +587,7 @@ const BadScenario kBadScenarios[] = {
      R"j([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
          {"op": "replace", "path": "/plant/model/null_space/0/0", "value": "2*cos(phi)"},
          {"op": "replace", "path": "/plant/model/constraints/0/1", "value": "2*cos(phi)"}])j",
-     "/plant/model/null_space/0", "pose moves as a unicycle fails"
-}
-,
+     "/plant/model/null_space/0", "pose moves as a unicycle fails"},
     {"inline description with Bbar singular",
      R"j([{"op": "replace", "path": "/plant/model", "value": "INLINE"},
          {"op": "replace", "path": "/plant/model/input_matrix/2/1", "value": "L/R"}])j",
