@@ -87,9 +87,15 @@ PlantDescription RobotDescription() {
   d.coordinates = {{"x", "m"}, {"y", "m"}, {"phi", "rad"}};
   d.velocities = {{"nu", "m/s"}, {"omega", "rad/s"}};
   d.inputs = {{"r", "N m"}, {"l", "N m"}};
-  for (const auto& [name, value] : std::initializer_list<std::pair<const char*, double>>{
-           {"m", 3.0}, {"Ic", 5.625}, {"d", 0.2}, {"R", 0.13}, {"L", 0.75},
-           {"cx", 0.05}, {"cy", 0.08}, {"cphi", 0.065}}) {
+  for (const auto& [name, value] :
+       std::initializer_list<std::pair<const char*, double>>{{"m", 3.0},
+                                                             {"Ic", 5.625},
+                                                             {"d", 0.2},
+                                                             {"R", 0.13},
+                                                             {"L", 0.75},
+                                                             {"cx", 0.05},
+                                                             {"cy", 0.08},
+                                                             {"cphi", 0.065}}) {
     d.parameters.push_back({name, value, "", std::nullopt, std::nullopt, ""});
   }
   d.nominal = {{"R", 0.15}, {"L", 0.6}};
