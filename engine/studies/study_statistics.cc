@@ -244,6 +244,40 @@ double Median(std::vector<double> values) {
   return Quantile(values, 0.5);
 }
 
+}  // namespace
+
+void CountPair(bool a_ok, double ja, bool b_ok, double jb, PairedMetric& pm,
+               std::vector<double>& ratios) {
+  ++pm.n;
+  if (a_ok && b_ok) {
+    if (ja < jb) {
+      ++pm.wins;
+    } else if (jb < ja) {
+      ++pm.losses;
+    } else {
+      ++pm.ties;
+    }
+    const double ratio = ja / jb;
+    if (!std::isnan(ratio)) ratios.push_back(ratio);
+  } else if (a_ok) {
+    ++pm.wins;
+  } else if (b_ok) {
+    ++pm.losses;
+  } else {
+    ++pm.ties;
+  }
+}
+
+void FinishPair(PairedMetric& pm, std::vector<double>& ratios) {
+  pm.win_rate = MakeProportion(pm.wins, pm.wins + pm.losses);
+  pm.n_ratio = ratios.size();
+  if (ratios.empty()) return;
+  std::sort(ratios.begin(), ratios.end());
+  pm.median_ratio = Quantile(ratios, 0.5);
+}
+
+namespace {
+
 /// Whether a row is of a run that ran (succeeded or failed).
 bool Ran(const SampleRow* row) { return row && row->status != RunStatus::kCancelled; }
 
@@ -338,26 +372,8 @@ void StudyStatisticsBuilder::Add(std::span<const SampleRow> rows) {
       const bool b_ok = rb->status == RunStatus::kSucceeded;
       for (std::size_t m = 0; m < metrics_.size(); ++m) {
         PairedMetric& pm = paired_[pair * metrics_.size() + m];
-        ++pm.n;
-        const double ja = ra->metrics[metrics_[m]];
-        const double jb = rb->metrics[metrics_[m]];
-        if (a_ok && b_ok) {
-          if (ja < jb) {
-            ++pm.wins;
-          } else if (jb < ja) {
-            ++pm.losses;
-          } else {
-            ++pm.ties;
-          }
-          const double ratio = ja / jb;
-          if (!std::isnan(ratio)) ratios_[pair * metrics_.size() + m].push_back(ratio);
-        } else if (a_ok) {
-          ++pm.wins;
-        } else if (b_ok) {
-          ++pm.losses;
-        } else {
-          ++pm.ties;
-        }
+        CountPair(a_ok, ra->metrics[metrics_[m]], b_ok, rb->metrics[metrics_[m]], pm,
+                  ratios_[pair * metrics_.size() + m]);
       }
     }
   }
@@ -401,10 +417,8 @@ StudyStatistics StudyStatisticsBuilder::Finish() const {
       p.b = b;
       for (std::size_t m = 0; m < metrics_.size(); ++m) {
         PairedMetric pm = paired_[pair * metrics_.size() + m];
-        pm.win_rate = MakeProportion(pm.wins, pm.wins + pm.losses);
-        const std::vector<double>& ratios = ratios_[pair * metrics_.size() + m];
-        pm.n_ratio = ratios.size();
-        if (!ratios.empty()) pm.median_ratio = Median(ratios);
+        std::vector<double> ratios = ratios_[pair * metrics_.size() + m];
+        FinishPair(pm, ratios);
         p.metrics.push_back(pm);
       }
     }

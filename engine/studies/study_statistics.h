@@ -166,6 +166,17 @@ struct PairedMetric {
   std::optional<double> median_ratio;  ///< median of J_a / J_b (0/0 and inf/inf left out)
 };
 
+/// Counts one sample into `pm`: run a (succeeded: `a_ok`, metric value `ja`) against run b, both
+/// of which ran. Both succeeded: a win when J_a < J_b, a loss when J_a > J_b, else a tie, and
+/// J_a / J_b goes into `ratios` unless it is NaN (0/0, inf/inf); one failed: it loses; both
+/// failed: a tie.
+void CountPair(bool a_ok, double ja, bool b_ok, double jb, PairedMetric& pm,
+               std::vector<double>& ratios);
+
+/// Completes the counts of CountPair: win_rate = wins of wins + losses with Wilson's interval,
+/// n_ratio and median_ratio of `ratios` (reordered).
+void FinishPair(PairedMetric& pm, std::vector<double>& ratios);
+
 /// Controllers a < b compared on every metric.
 struct PairStatistics {
   std::size_t a = 0;

@@ -38,6 +38,7 @@ const std::vector<HttpServer::Impl::Route>& HttpServer::Impl::Table() {
       {"GET", "/api/compare", false, &Impl::Compare},
       {"POST", "/api/studies", true, &Impl::CreateStudy},
       {"GET", "/api/studies", false, &Impl::ListStudies},
+      {"GET", "/api/studies/compare", false, &Impl::CompareStudies},
       {"GET", "/api/studies/{id}", false, &Impl::GetStudy},
       {"DELETE", "/api/studies/{id}", false, &Impl::DeleteStudy},
       {"GET", "/api/studies/{id}/samples", false, &Impl::GetStudySamples},

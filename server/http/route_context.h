@@ -140,6 +140,7 @@ struct HttpServer::Impl {
   void CreateStudy(Exchange& ex);         // study_routes.cc
   void ListStudies(Exchange& ex);         // study_routes.cc
   void GetStudy(Exchange& ex);            // study_routes.cc
+  void CompareStudies(Exchange& ex);      // study_routes.cc
   void DeleteStudy(Exchange& ex);         // study_routes.cc
   void GetStudySamples(Exchange& ex);     // study_routes.cc
   void GetStudyScatter(Exchange& ex);     // study_routes.cc

@@ -1,5 +1,5 @@
 // POST /api/studies, GET /api/studies, GET and DELETE /api/studies/{id},
-// GET /api/studies/{id}/samples, GET /api/studies/{id}/scatter,
+// GET /api/studies/compare, GET /api/studies/{id}/samples, GET /api/studies/{id}/scatter,
 // POST /api/studies/{id}/samples/{k}/runs, POST /api/studies/{id}/cancel and /resume,
 // GET /api/study-presets[/{name}], GET and POST /api/scenario-fields.
 #include <algorithm>
@@ -29,6 +29,7 @@ constexpr std::size_t kMaxSampleLimit = 500;
 constexpr std::size_t kDefaultScatterPoints = 2000;
 constexpr std::size_t kMaxScatterPoints = 20000;
 constexpr std::size_t kCsvPage = 1000;
+constexpr std::size_t kMaxCompareStudies = 8;
 
 std::vector<FieldError> StudyErrors(const std::vector<StudyIssue>& issues) {
   std::vector<FieldError> errors;
@@ -194,6 +195,31 @@ void HttpServer::Impl::GetStudy(Exchange& ex) {
   }
   if (IsTerminal(record.state)) return WriteValidated(ex, Dump(body), kJson);
   WriteJson(ex, 200, body);
+}
+
+void HttpServer::Impl::CompareStudies(Exchange& ex) {
+  const std::string range = "2 to " + std::to_string(kMaxCompareStudies);
+  const std::optional<std::string> ids_param = ex.Param("ids");
+  if (!ids_param || ids_param->empty()) {
+    throw BadParameter("ids", "list " + range + " study ids to compare, e.g. ids=1,2");
+  }
+  std::vector<std::int64_t> ids;
+  for (std::string_view s : Split(*ids_param, ',')) {
+    const std::optional<std::int64_t> id = ParseInteger(Trim(s));
+    if (!id || *id < 1) throw BadParameter("ids", "'" + std::string(s) + "' is not a study id");
+    if (std::find(ids.begin(), ids.end(), *id) != ids.end()) {
+      throw BadParameter("ids", "study " + std::to_string(*id) + " is listed twice");
+    }
+    ids.push_back(*id);
+  }
+  if (ids.size() < 2 || ids.size() > kMaxCompareStudies) {
+    throw BadParameter("ids", "compare " + range + " studies, not " + std::to_string(ids.size()));
+  }
+  const std::size_t metric =
+      MetricParameter("metric", ex.Param("metric").value_or("e_q.table_norm"));
+  std::vector<StudyRecord> records;
+  for (std::int64_t id : ids) records.push_back(RequireStudy(id));
+  WriteJson(ex, 200, EncodeStudyComparison(nonholo::CompareStudies(studies, store, records, metric)));
 }
 
 void HttpServer::Impl::DeleteStudy(Exchange& ex) {

@@ -440,6 +440,13 @@ json EncodeMetricSummary(const MetricSummary& m, const Ecdf& ecdf,
           {"spearman", std::move(rho)}};
 }
 
+json EncodePairedMetric(const PairedMetric& pm) {
+  const json rate = EncodeProportion(pm.win_rate);
+  return {{"n", pm.n},        {"wins", pm.wins},       {"losses", pm.losses},
+          {"ties", pm.ties},  {"win_rate", rate["p"]}, {"lo", rate["lo"]},
+          {"hi", rate["hi"]}, {"n_ratio", pm.n_ratio}, {"median_ratio", OrNull(pm.median_ratio)}};
+}
+
 void AppendCsvText(std::string& out, const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) {
     out += text;
@@ -552,12 +559,7 @@ json EncodeStudyStatistics(const StudyReport& report, const Study& study,
   for (const PairStatistics& pair : st.pairs) {
     json metrics = json::object();
     for (std::size_t i = 0; i < st.metrics.size(); ++i) {
-      const PairedMetric& pm = pair.metrics[i];
-      const json rate = EncodeProportion(pm.win_rate);
-      metrics[MetricName(st.metrics[i])] = {
-          {"n", pm.n},        {"wins", pm.wins},       {"losses", pm.losses},
-          {"ties", pm.ties},  {"win_rate", rate["p"]}, {"lo", rate["lo"]},
-          {"hi", rate["hi"]}, {"n_ratio", pm.n_ratio}, {"median_ratio", OrNull(pm.median_ratio)}};
+      metrics[MetricName(st.metrics[i])] = EncodePairedMetric(pair.metrics[i]);
     }
     paired.push_back({{"a", pair.a}, {"b", pair.b}, {"metrics", std::move(metrics)}});
   }
@@ -626,6 +628,54 @@ json EncodeStudyStatistics(const StudyReport& report, const Study& study,
           {"paired", std::move(paired)},
           {"grid", std::move(grid)},
           {"tuning", std::move(tuning)}};
+}
+
+json EncodeStudyComparison(const StudyComparison& comparison) {
+  const std::size_t m = comparison.metric;
+  json studies = json::array();
+  for (const ComparedStudy& s : comparison.studies) {
+    const StudyStatistics& st = s.report->statistics;
+    const auto at = static_cast<std::size_t>(std::find(st.metrics.begin(), st.metrics.end(), m) -
+                                             st.metrics.begin());
+    json controllers = json::array();
+    for (std::size_t c = 0; c < st.controllers.size(); ++c) {
+      const ControllerStatistics& cs = st.controllers[c];
+      const ControllerConfig& cfg = s.study.base.controllers.at(c);
+      const Ecdf& ecdf = s.report->ecdf.at(c).at(at);
+      controllers.push_back({{"index", c},
+                             {"label", cfg.label},
+                             {"type", ControllerType(cfg)},
+                             {"n", cs.n},
+                             {"n_succeeded", cs.n_succeeded},
+                             {"n_failed", cs.n_failed},
+                             {"median", OrNull(cs.metrics.at(at).median)},
+                             {"ecdf", {{"x", ecdf.x}, {"p", ecdf.p}}}});
+    }
+    studies.push_back({{"id", s.record.id},
+                       {"name", s.record.name},
+                       {"state", ToString(s.record.state)},
+                       {"design", s.record.design},
+                       {"samples", s.record.samples},
+                       {"samples_done", s.report->samples_done},
+                       {"controllers", std::move(controllers)}});
+  }
+  json paired = nullptr;
+  if (!comparison.unpaired) {
+    paired = json::array();
+    for (const StudyPairing& p : comparison.pairs) {
+      paired.push_back(
+          {{"a",
+            {{"study", comparison.studies[p.study_a].record.id}, {"controller", p.controller_a}}},
+           {"b",
+            {{"study", comparison.studies[p.study_b].record.id}, {"controller", p.controller_b}}},
+           {"statistics", EncodePairedMetric(p.metric)}});
+    }
+  }
+  return {{"metric", MetricName(m)},
+          {"unit", std::string(SampleMetrics()[m].unit)},
+          {"studies", std::move(studies)},
+          {"paired", std::move(paired)},
+          {"reason", comparison.unpaired ? json(*comparison.unpaired) : json(nullptr)}};
 }
 
 json EncodeSampleRow(const SampleRow& row, const Study& study) {

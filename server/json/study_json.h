@@ -24,6 +24,7 @@
 #include "engine/scenario/scenario_fields.h"
 #include "engine/studies/study.h"
 #include "engine/studies/study_statistics.h"
+#include "server/jobs/study_comparison.h"
 #include "server/jobs/study_executor.h"
 #include "server/jobs/study_report.h"
 #include "server/store/store.h"
@@ -81,6 +82,13 @@ nlohmann::json EncodeShards(const std::vector<ShardStatus>& shards);
 /// into SampleMetrics()) are the metrics whose grid cells are included.
 nlohmann::json EncodeStudyStatistics(const StudyReport& report, const Study& study,
                                      const std::vector<std::size_t>& grid_metrics);
+
+/// GET /api/studies/compare: {"metric", "unit", "studies": [{"id", "name", "state", "design",
+/// "samples", "samples_done", "controllers": [{"index", "label", "type", "n", "n_succeeded",
+/// "n_failed", "median", "ecdf": {"x", "p"}}]}], "paired": [{"a": {"study", "controller"},
+/// "b": {...}, "statistics": {"n", "wins", "losses", "ties", "win_rate", "lo", "hi", "n_ratio",
+/// "median_ratio"}}] | null, "reason": why not paired | null}.
+nlohmann::json EncodeStudyComparison(const StudyComparison& comparison);
 
 /// One sample row: {"sample", "controller", "label", "status", "reason" (null unless failed),
 /// "message" (null when empty), "t_reached", "parameters": [values], "metrics": {name:
