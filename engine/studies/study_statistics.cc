@@ -113,7 +113,10 @@ std::optional<Interval> WilsonInterval(std::size_t x, std::size_t n, double z) {
   const double denominator = 1 + z2 / nn;
   const double centre = (p + z2 / (2 * nn)) / denominator;
   const double half = z / denominator * std::sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn));
-  return Interval{std::max(0.0, centre - half), std::min(1.0, centre + half)};
+  // At x = 0 (x = n) centre and half width are equal in exact arithmetic; their rounded
+  // difference is not, so the ends are set exactly.
+  return Interval{x == 0 ? 0.0 : std::max(0.0, centre - half),
+                  x == n ? 1.0 : std::min(1.0, centre + half)};
 }
 
 std::optional<Interval> MeanInterval(std::span<const double> values) {

@@ -89,7 +89,8 @@ struct Interval {
 
 /// Wilson's score interval of a proportion p = x / n (nullopt when n = 0):
 ///   centre = (p + z^2 / (2n)) / (1 + z^2 / n),
-///   half width = z / (1 + z^2 / n) sqrt(p (1 - p) / n + z^2 / (4 n^2)).
+///   half width = z / (1 + z^2 / n) sqrt(p (1 - p) / n + z^2 / (4 n^2)),
+/// clipped to [0, 1]; the low end is exactly 0 at x = 0 and the high end exactly 1 at x = n.
 std::optional<Interval> WilsonInterval(std::size_t x, std::size_t n, double z = kZ95);
 
 /// Student's t 95 % interval of the mean of `values`: mean -+ t s / sqrt(n), with s the sample

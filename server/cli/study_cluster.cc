@@ -15,6 +15,7 @@
 #include "server/jobs/cluster_scripts.h"
 #include "server/jobs/executable.h"
 #include "server/jobs/slurm.h"
+#include "server/jobs/study_service.h"
 #include "server/json/study_json.h"
 #include "server/store/store.h"
 
@@ -40,7 +41,7 @@ ShardedStudy Describe(const ClusterOptions& o, const Study& study, int threads) 
   s.threads = threads;
   // Already validated against the command's bound: N itself is all that is wanted here.
   s.samples = static_cast<std::int64_t>(
-      StudyExpansion(study, StudyLimits{std::numeric_limits<std::uint64_t>::max()}).size());
+      StudyExpansion(study, kStoredStudyLimits).size());
   s.import_db = o.db.empty() ? s.dir + "/study.db" : fs::absolute(o.db).string();
   s.sbatch_args = o.sbatch_args;
   return s;

@@ -21,6 +21,7 @@ constexpr std::array<Entry, 22> kProblems = {{
     {ProblemKind::kConflict, {409, "run-finished", "Run already finished"}},
     {ProblemKind::kStudyFinished, {409, "study-finished", "Study already ended"}},
     {ProblemKind::kStudyNotResumable, {409, "study-not-resumable", "Study has nothing to resume"}},
+    {ProblemKind::kStudyUnreadable, {409, "study-unreadable", "Stored study cannot be read"}},
     {ProblemKind::kNotFinished, {409, "run-not-finished", "Run has not ended"}},
     {ProblemKind::kLengthRequired, {411, "length-required", "Content-Length required"}},
     {ProblemKind::kPayloadTooLarge, {413, "payload-too-large", "Request body too large"}},

@@ -25,6 +25,7 @@ enum class ProblemKind {
   kConflict,              ///< 409 the run has already finished
   kStudyFinished,         ///< 409 the study has already ended
   kStudyNotResumable,     ///< 409 the study is queued, running or succeeded: nothing to resume
+  kStudyUnreadable,       ///< 409 the stored study's document cannot be read
   kNotFinished,           ///< 409 the run has not ended yet (its series is not stored)
   kLengthRequired,        ///< 411 a body without Content-Length
   kPayloadTooLarge,       ///< 413 body over the limit, or a chunked body

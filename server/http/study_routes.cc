@@ -52,17 +52,19 @@ std::size_t MetricParameter(const std::string& name, const std::string& value) {
   return *m;
 }
 
-/// The cursor after `row` of a page sorted by `sort`: "s1:<sort>:<value bits or n>:<k>:<c>".
+/// The cursor after `row` of a page sorted by `sort`:
+/// "s2:<sort>:<MetricRank>:<value bits or n>:<k>:<c>".
 std::string SampleCursor(const std::string& sort, const std::optional<std::size_t>& metric,
                          const SampleRow& row) {
+  const StudyRowKey key = StudyRowKey::Of(row, metric);
   std::string value = "n";
-  if (metric && !std::isnan(row.metrics[*metric])) {
+  if (key.value) {
     char hex[17];
-    const auto end = std::to_chars(hex, hex + sizeof hex,
-                                   std::bit_cast<std::uint64_t>(row.metrics[*metric]), 16);
+    const auto end = std::to_chars(hex, hex + sizeof hex, std::bit_cast<std::uint64_t>(*key.value), 16);
     value.assign(hex, end.ptr);
   }
-  return EncodeOpaque("s1:" + sort + ":" + value + ":" + std::to_string(row.sample) + ":" +
+  return EncodeOpaque("s2:" + sort + ":" + std::to_string(static_cast<int>(key.rank)) + ":" +
+                      value + ":" + std::to_string(row.sample) + ":" +
                       std::to_string(row.controller));
 }
 
@@ -70,20 +72,50 @@ std::optional<StudyRowKey> ParseSampleCursor(const std::string& cursor, const st
   const std::optional<std::string> raw = DecodeOpaque(cursor);
   if (!raw) return std::nullopt;
   const std::vector<std::string_view> parts = Split(*raw, ':');
-  if (parts.size() != 5 || parts[0] != "s1" || parts[1] != sort) return std::nullopt;
+  if (parts.size() != 6 || parts[0] != "s2" || parts[1] != sort) return std::nullopt;
   StudyRowKey key;
-  if (parts[2] != "n") {
+  const std::optional<std::int64_t> rank = ParseInteger(parts[2]);
+  if (!rank || *rank < 0 || *rank > static_cast<int>(MetricRank::kFailed)) return std::nullopt;
+  key.rank = static_cast<MetricRank>(*rank);
+  if (parts[3] != "n") {
     std::uint64_t bits = 0;
-    const auto r = std::from_chars(parts[2].data(), parts[2].data() + parts[2].size(), bits, 16);
-    if (r.ec != std::errc() || r.ptr != parts[2].data() + parts[2].size()) return std::nullopt;
+    const auto r = std::from_chars(parts[3].data(), parts[3].data() + parts[3].size(), bits, 16);
+    if (r.ec != std::errc() || r.ptr != parts[3].data() + parts[3].size()) return std::nullopt;
     key.value = std::bit_cast<double>(bits);
   }
-  const std::optional<std::int64_t> sample = ParseInteger(parts[3]);
-  const std::optional<std::int64_t> controller = ParseInteger(parts[4]);
+  if ((key.rank == MetricRank::kNumber) != key.value.has_value()) return std::nullopt;
+  const std::optional<std::int64_t> sample = ParseInteger(parts[4]);
+  const std::optional<std::int64_t> controller = ParseInteger(parts[5]);
   if (!sample || !controller || *sample < 0 || *controller < 0) return std::nullopt;
   key.sample = static_cast<std::uint64_t>(*sample);
   key.controller = static_cast<std::size_t>(*controller);
   return key;
+}
+
+/// read(record) (StudyService::StoredStudy or Expansion), or a problem (409 study-unreadable)
+/// when the stored document cannot be read (a damaged database, or one of another version).
+template <class Read>
+auto Readable(const StudyRecord& record, Read read) {
+  try {
+    return read(record);
+  } catch (const std::exception& e) {
+    throw Problem(ProblemKind::kStudyUnreadable,
+                  "study " + std::to_string(record.id) + " cannot be read: " + e.what());
+  }
+}
+
+Study ReadableStudy(const StudyRecord& record) {
+  return Readable(record, StudyService::StoredStudy);
+}
+
+/// The summary of a stored study; one whose document cannot be read is still listed, with
+/// error {"reason": "unreadable"} saying why.
+json SummaryOf(const StudyRecord& record) {
+  try {
+    return EncodeStudySummary(record, StudyService::StoredStudy(record));
+  } catch (const std::exception& e) {
+    return EncodeUnreadableStudySummary(record, e.what());
+  }
 }
 
 /// Indices of `count` of n items evenly spread, first and last included (all when count >= n).
@@ -166,14 +198,13 @@ void HttpServer::Impl::ListStudies(Exchange& ex) {
   }
   json list = json::array();
   for (const StudyRecord& r : records) {
-    list.push_back(EncodeStudySummary(r, StudyService::StoredStudy(r)));
+    list.push_back(SummaryOf(r));
   }
   WriteJson(ex, 200, {{"studies", std::move(list)}, {"next_cursor", std::move(next)}});
 }
 
 void HttpServer::Impl::GetStudy(Exchange& ex) {
   const StudyRecord record = RequireStudy(ex.Id());
-  const Study study = StudyService::StoredStudy(record);
   std::vector<std::size_t> grid_metrics;
   if (const std::optional<std::string> v = ex.Param("grid_metrics"); v && !v->empty()) {
     for (std::string_view name : Split(*v, ',')) {
@@ -187,11 +218,22 @@ void HttpServer::Impl::GetStudy(Exchange& ex) {
       grid_metrics.push_back(*FindSampleMetric(name));
     }
   }
-  json body = EncodeStudySummary(record, study);
-  body["document"] = json::parse(record.document);
-  body["statistics"] = EncodeStudyStatistics(*studies.Report(record), study, grid_metrics);
-  if (const std::vector<ShardStatus> shards = studies.Shards(record); !shards.empty()) {
-    body["shards"] = EncodeShards(shards);
+  // Whatever is stored, the study is shown: what cannot be read or computed is null, and
+  // error (unreadable) or statistics_error says why.
+  json body = SummaryOf(record);
+  body["document"] = json::parse(record.document, nullptr, false);
+  if (body["document"].is_discarded()) body["document"] = nullptr;
+  body["statistics"] = nullptr;
+  body["statistics_error"] = nullptr;
+  try {
+    const Study study = ReadableStudy(record);
+    body["statistics"] = EncodeStudyStatistics(*studies.Report(record), study, grid_metrics);
+    if (const std::vector<ShardStatus> shards = studies.Shards(record); !shards.empty()) {
+      body["shards"] = EncodeShards(shards);
+    }
+  } catch (const std::exception& e) {
+    body["statistics"] = nullptr;
+    body["statistics_error"] = std::string("the statistics cannot be computed: ") + e.what();
   }
   if (IsTerminal(record.state)) return WriteValidated(ex, Dump(body), kJson);
   WriteJson(ex, 200, body);
@@ -218,7 +260,10 @@ void HttpServer::Impl::CompareStudies(Exchange& ex) {
   const std::size_t metric =
       MetricParameter("metric", ex.Param("metric").value_or("e_q.table_norm"));
   std::vector<StudyRecord> records;
-  for (std::int64_t id : ids) records.push_back(RequireStudy(id));
+  for (std::int64_t id : ids) {
+    records.push_back(RequireStudy(id));
+    Readable(records.back(), StudyService::Expansion);
+  }
   WriteJson(ex, 200, EncodeStudyComparison(nonholo::CompareStudies(studies, store, records, metric)));
 }
 
@@ -231,7 +276,7 @@ void HttpServer::Impl::DeleteStudy(Exchange& ex) {
 
 void HttpServer::Impl::GetStudySamples(Exchange& ex) {
   const StudyRecord record = RequireStudy(ex.Id());
-  const Study study = StudyService::StoredStudy(record);
+  const Study study = ReadableStudy(record);
   StudyRowQuery query;
   query.study_id = record.id;
   if (const std::optional<std::string> v = ex.Param("controller"); v && !v->empty()) {
@@ -302,11 +347,7 @@ void HttpServer::Impl::GetStudySamples(Exchange& ex) {
           std::size_t rows = 0;
           stream->store->ForEachStudyRow(stream->query, [&](const SampleRow& row) {
             AppendStudyCsvRow(text, row, stream->study);
-            const std::optional<std::size_t> m = stream->query.metric;
-            const double v = m ? row.metrics[*m] : 0.0;
-            stream->query.after =
-                StudyRowKey{m && !std::isnan(v) ? std::optional<double>(v) : std::nullopt,
-                            row.sample, row.controller};
+            stream->query.after = StudyRowKey::Of(row, stream->query.metric);
             ++rows;
             return true;
           });
@@ -328,7 +369,7 @@ void HttpServer::Impl::GetStudySamples(Exchange& ex) {
 
 void HttpServer::Impl::GetStudyScatter(Exchange& ex) {
   const StudyRecord record = RequireStudy(ex.Id());
-  const Study study = StudyService::StoredStudy(record);
+  const Study study = ReadableStudy(record);
   const std::string x = ex.Param("x").value_or("");
   std::size_t parameter = study.parameters.size();
   std::string pointers;
@@ -388,7 +429,7 @@ void HttpServer::Impl::RerunStudySample(Exchange& ex) {
     throw Problem(ProblemKind::kNotFound, "study " + ex.captures[0] + " has samples 0 to " +
                                               std::to_string(record.samples - 1));
   }
-  const StudyExpansion expansion = StudyService::Expansion(record);
+  const StudyExpansion expansion = Readable(record, StudyService::Expansion);
   const Sample sample = expansion.Expand(static_cast<std::uint64_t>(k));
   Scenario scenario = expansion.Materialize(sample);
   scenario.name = record.name + " sample " + std::to_string(k);
@@ -420,7 +461,7 @@ void HttpServer::Impl::CancelStudy(Exchange& ex) {
                   "study " + ex.captures[0] + " has already ended as " + ToString(record.state));
   }
   WriteJson(ex, outcome == CancelOutcome::kCancelled ? 200 : 202,
-            EncodeStudySummary(record, StudyService::StoredStudy(record)));
+            SummaryOf(record));
 }
 
 void HttpServer::Impl::ResumeStudy(Exchange& ex) {
@@ -431,7 +472,7 @@ void HttpServer::Impl::ResumeStudy(Exchange& ex) {
                       "; only an incomplete, failed, cancelled or interrupted study resumes");
   }
   const StudyRecord record = RequireStudy(before.id);
-  WriteJson(ex, 202, EncodeStudySummary(record, StudyService::StoredStudy(record)));
+  WriteJson(ex, 202, SummaryOf(record));
 }
 
 void HttpServer::Impl::ListStudyPresets(Exchange& ex) {

@@ -315,8 +315,10 @@ Study StudyService::StoredStudy(const StudyRecord& study) {
 }
 
 StudyExpansion StudyService::Expansion(const StudyRecord& study) {
-  const auto n = static_cast<std::uint64_t>(std::max<std::int64_t>(1, study.samples));
-  return StudyExpansion(StoredStudy(study), StudyLimits{n});
+  // Checked against the service's limits when it was submitted; bounding it again by its own N
+  // refused what N does not bound (a tuning's validation draws, or its inner plants, may
+  // outnumber its evaluations), so a stored study is read against its definition only.
+  return StudyExpansion(StoredStudy(study), kStoredStudyLimits);
 }
 
 std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,

@@ -18,6 +18,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -53,6 +54,10 @@ struct StudyServiceOptions {
   /// outlive the service); studies stored with another executor are followed by it.
   StudyExecutor* executor = nullptr;
 };
+
+/// The bounds a stored study is read against: none but its own definition's (it was checked
+/// against the service's limits when it was submitted).
+inline constexpr StudyLimits kStoredStudyLimits{std::numeric_limits<std::uint64_t>::max() - 1};
 
 /// The samples one study runs: k with k mod count = index (a shard of a study split N ways).
 struct StudyShard {

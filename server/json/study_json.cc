@@ -525,6 +525,12 @@ json EncodeStudySummary(const StudyRecord& record, const Study& study) {
            record.validation_study_id ? json(*record.validation_study_id) : json(nullptr)}};
 }
 
+json EncodeUnreadableStudySummary(const StudyRecord& record, const std::string& why) {
+  json summary = EncodeStudySummary(record, Study{});
+  summary["error"] = {{"reason", "unreadable"}, {"message", why}};
+  return summary;
+}
+
 json EncodeStudyStatistics(const StudyReport& report, const Study& study,
                            const std::vector<std::size_t>& grid_metrics) {
   const StudyStatistics& st = report.statistics;
@@ -679,10 +685,14 @@ json EncodeStudyComparison(const StudyComparison& comparison) {
 }
 
 json EncodeSampleRow(const SampleRow& row, const Study& study) {
+  const bool failed = row.status == RunStatus::kFailed;
   json metrics = json::object();
+  json partial = failed ? json::object() : json(nullptr);
   for (std::size_t m = 0; m < kSampleMetricCount; ++m) {
     const double v = row.metrics[m];
-    metrics[MetricName(m)] = std::isfinite(v) ? json(v) : json(nullptr);
+    const json number = std::isfinite(v) ? json(v) : json(nullptr);
+    metrics[MetricName(m)] = failed ? json(nullptr) : number;
+    if (failed) partial[MetricName(m)] = number;
   }
   return {
       {"sample", row.sample},
@@ -694,6 +704,7 @@ json EncodeSampleRow(const SampleRow& row, const Study& study) {
       {"t_reached", row.t_reached},
       {"parameters", row.values},
       {"metrics", std::move(metrics)},
+      {"partial_metrics", std::move(partial)},
       {"t_norm", row.t_norm},
       {"assumption2_holds", row.assumption2 ? json(*row.assumption2) : json(nullptr)},
       {"rhs_evals", row.rhs_evals},
@@ -740,7 +751,8 @@ void AppendStudyCsvRow(std::string& out, const SampleRow& row, const Study& stud
   }
   for (double v : row.metrics) {
     out += ',';
-    AppendCsvNumber(out, v);
+    // A failed run's metrics cover only [0, t_reached]: empty cells, not numbers to average.
+    if (row.status != RunStatus::kFailed) AppendCsvNumber(out, v);
   }
   out += ',';
   AppendCsvNumber(out, row.t_norm);

@@ -78,6 +78,10 @@ nlohmann::json EncodeStudySummary(const StudyRecord& record, const Study& study)
 /// "job"}].
 nlohmann::json EncodeShards(const std::vector<ShardStatus>& shards);
 
+/// The summary of a stored study whose document cannot be read (`why`): no controllers, no
+/// parameters, error {"reason": "unreadable", "message": why}.
+nlohmann::json EncodeUnreadableStudySummary(const StudyRecord& record, const std::string& why);
+
 /// The statistics object of GET /api/studies/{id} (README, "Studies"); `grid_metrics` (indices
 /// into SampleMetrics()) are the metrics whose grid cells are included.
 nlohmann::json EncodeStudyStatistics(const StudyReport& report, const Study& study,
@@ -92,7 +96,9 @@ nlohmann::json EncodeStudyComparison(const StudyComparison& comparison);
 
 /// One sample row: {"sample", "controller", "label", "status", "reason" (null unless failed),
 /// "message" (null when empty), "t_reached", "parameters": [values], "metrics": {name:
-/// value|null}, "t_norm", "assumption2_holds" (null without Tbar), "rhs_evals", "wall_time"}.
+/// value|null} (all null for a failed run), "partial_metrics" (a failed run: its metrics over
+/// [0, t_reached], else null), "t_norm", "assumption2_holds" (null without Tbar), "rhs_evals",
+/// "wall_time", "objective"}.
 nlohmann::json EncodeSampleRow(const SampleRow& row, const Study& study);
 
 /// A page of rows: {"parameters": [pointers], "metrics": [names], "samples": [rows],
@@ -103,7 +109,8 @@ nlohmann::json EncodeSamplePage(const std::vector<SampleRow>& rows, const Study&
 /// The CSV header: sample, controller, label, status, reason, t_reached, the parameters'
 /// pointers, every metric's name, t_norm, assumption2_holds, rhs_evals, wall_time.
 std::string StudyCsvHeader(const Study& study);
-/// Appends one CSV line of a row (non-finite numbers as nan, inf or -inf).
+/// Appends one CSV line of a row (non-finite numbers as nan, inf or -inf; a failed run's
+/// metric cells empty: its t_reached says how far it got).
 void AppendStudyCsvRow(std::string& out, const SampleRow& row, const Study& study);
 
 /// One controller's points of a scatter plot.

@@ -219,11 +219,20 @@ struct StudyQuery {
   std::size_t limit = 50;
 };
 
+/// How a row ranks in a sort by a metric, best first: a succeeded run with a number (by the
+/// number), a succeeded run without one (NaN), then a failed run, worse than any success
+/// whatever its metrics (they cover only [0, t_reached]); ties by (sample, controller).
+enum class MetricRank { kNumber = 0, kNotANumber = 1, kFailed = 2 };
+
 /// Where a page of sample rows starts: after the row with this sort key.
 struct StudyRowKey {
-  std::optional<double> value;  ///< the sorted metric (empty: NULL, i.e. not a number)
+  MetricRank rank = MetricRank::kNumber;  ///< metric sorts only
+  std::optional<double> value;  ///< the sorted metric, for rank kNumber (empty: otherwise)
   std::uint64_t sample = 0;
   std::size_t controller = 0;
+
+  /// The key of `row` in a sort by `metric` (index into SampleMetrics(); empty: by sample).
+  static StudyRowKey Of(const SampleRow& row, std::optional<std::size_t> metric);
 };
 
 /// Which sample rows, in which order.
@@ -231,10 +240,12 @@ struct StudyRowQuery {
   std::int64_t study_id = 0;
   std::optional<std::size_t> controller;  ///< only this controller's rows
   std::optional<RunStatus> status;        ///< only succeeded or only failed rows
-  /// Sort by this metric (index into SampleMetrics()), rows without a number last, ties by
-  /// (sample, controller); empty: by (sample, controller).
+  /// Sort by this metric (index into SampleMetrics()) in MetricRank order, ties by (sample,
+  /// controller); empty: by (sample, controller).
   std::optional<std::size_t> metric;
-  bool descending = false;           ///< the metric (or the sample) in descending order
+  /// The sample, or the metric's ranking, reversed (worst first: failed runs, then runs
+  /// without a number, then the numbers descending); ties still by (sample, controller).
+  bool descending = false;
   std::optional<StudyRowKey> after;  ///< keyset cursor: rows after this one
   std::size_t limit = 0;             ///< most rows; 0: all
 };

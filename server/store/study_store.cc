@@ -478,16 +478,22 @@ void Store::ForEachStudyRow(const StudyRowQuery& q,
   if (q.controller) sql += " AND controller = ?";
   if (q.status) sql += " AND status = ?";
   const char* dir = q.descending ? "DESC" : "ASC";
+  const bool after_number = q.after && q.after->rank == MetricRank::kNumber;
   if (q.metric) {
     if (*q.metric >= kSampleMetricCount) throw std::invalid_argument("no such metric");
     const std::string m = MetricColumn(*q.metric);
-    if (q.after && q.after->value) {
-      sql += " AND (" + m + " IS NULL OR " + m + (q.descending ? " < ?" : " > ?") + " OR (" + m +
-             " = ? AND (sample, controller) > (?, ?)))";
+    // MetricRank in SQL; the number orders only rank 0 (a failed run's partial metrics do not).
+    const std::string rank =
+        "(CASE WHEN status = 'failed' THEN 2 WHEN " + m + " IS NULL THEN 1 ELSE 0 END)";
+    const std::string further = q.descending ? " < ?" : " > ?";
+    if (after_number) {
+      sql += " AND (" + rank + further + " OR (" + rank + " = 0 AND (" + m + further + " OR (" +
+             m + " = ? AND (sample, controller) > (?, ?)))))";
     } else if (q.after) {
-      sql += " AND " + m + " IS NULL AND (sample, controller) > (?, ?)";
+      sql += " AND (" + rank + further + " OR (" + rank + " = ? AND (sample, controller) > (?, ?)))";
     }
-    sql += " ORDER BY " + m + " IS NULL, " + m + " " + dir + ", sample, controller";
+    sql += " ORDER BY " + rank + " " + dir + ", CASE WHEN " + rank + " = 0 THEN " + m +
+           " END " + dir + ", sample, controller";
   } else {
     if (q.after) {
       sql += q.descending ? " AND (sample < ? OR (sample = ? AND controller > ?))"
@@ -507,9 +513,16 @@ void Store::ForEachStudyRow(const StudyRowQuery& q,
   if (q.after) {
     const auto sample = static_cast<std::int64_t>(q.after->sample);
     const auto controller = static_cast<std::int64_t>(q.after->controller);
-    if (q.metric && q.after->value) {
-      s.Bind(i, *q.after->value).Bind(i + 1, *q.after->value);
-      i += 2;
+    if (q.metric) {
+      const auto rank = static_cast<std::int64_t>(q.after->rank);
+      if (after_number) {
+        const double value = q.after->value.value_or(0.0);
+        s.Bind(i, rank).Bind(i + 1, value).Bind(i + 2, value);
+        i += 3;
+      } else {
+        s.Bind(i, rank).Bind(i + 1, rank);
+        i += 2;
+      }
     }
     if (!q.metric && q.descending) s.Bind(i++, sample);
     s.Bind(i, sample).Bind(i + 1, controller);
@@ -519,6 +532,22 @@ void Store::ForEachStudyRow(const StudyRowQuery& q,
   while (s.Step()) {
     if (!fn(ReadSampleRow(s))) break;
   }
+}
+
+StudyRowKey StudyRowKey::Of(const SampleRow& row, std::optional<std::size_t> metric) {
+  StudyRowKey key;
+  key.sample = row.sample;
+  key.controller = row.controller;
+  if (!metric) return key;
+  const double v = row.metrics.at(*metric);
+  if (row.status == RunStatus::kFailed) {
+    key.rank = MetricRank::kFailed;
+  } else if (std::isnan(v)) {
+    key.rank = MetricRank::kNotANumber;
+  } else {
+    key.value = v;
+  }
+  return key;
 }
 
 std::vector<SampleRow> Store::ReadStudyRows(const StudyRowQuery& query) {

@@ -41,6 +41,14 @@ TEST(WilsonInterval, EndsAndEmpty) {
   EXPECT_FALSE(none.interval.has_value());
 }
 
+TEST(WilsonInterval, ExactlyZeroAtNoneAndOneAtAll) {
+  // Rounding left 8.7e-19 for 0 of 100 (centre - half width, equal in exact arithmetic).
+  for (const std::size_t n : {1u, 3u, 7u, 10u, 100u, 1000u, 12345u}) {
+    EXPECT_EQ(WilsonInterval(0, n)->low, 0.0) << n;
+    EXPECT_EQ(WilsonInterval(n, n)->high, 1.0) << n;
+  }
+}
+
 TEST(MeanInterval, StudentT) {
   // 1..5: mean 3, s = sqrt(2.5), t(0.975, 4) = 2.776445: half width 2.776445 sqrt(2.5 / 5).
   const std::vector<double> v = {1, 2, 3, 4, 5};

@@ -255,6 +255,58 @@ TEST_F(StudyApiTest, CancelListAndDelete) {
   EXPECT_EQ(Get("/api/studies")["studies"].size(), 1u);
 }
 
+TEST_F(StudyApiTest, AStoredStudyIsShownWhateverIsStoredNeverA500) {
+  // A document that is not JSON (a damaged database): listed and shown, error "unreadable";
+  // the routes that need the document answer 409 study-unreadable.
+  NewStudy broken;
+  broken.name = "damaged";
+  broken.document = "{\"name\": ";
+  broken.design = "grid";
+  broken.samples = 4;
+  broken.controllers = 2;
+  const std::int64_t bad = server_.store().CreateStudy(broken, 0);
+  const std::string at = "/api/studies/" + std::to_string(bad);
+  const json shown = Get(at);
+  EXPECT_EQ(shown["error"]["reason"], "unreadable");
+  EXPECT_TRUE(shown["document"].is_null());
+  EXPECT_TRUE(shown["statistics"].is_null());
+  EXPECT_TRUE(shown["controllers"].empty());
+  EXPECT_EQ(Get("/api/studies")["studies"][0]["error"]["reason"], "unreadable");
+  for (const std::string path : {at + "/samples", at + "/scatter?x=/plant/m&y=effort",
+                                 "/api/studies/compare?ids=" + std::to_string(bad) + "," +
+                                     std::to_string(bad + 1)}) {
+    const httplib::Result r = client_.Get(path.c_str());
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 409) << path;
+  }
+  const httplib::Result rerun = client_.Post((at + "/samples/0/runs").c_str());
+  EXPECT_EQ(rerun->status, 409) << rerun->body;
+  EXPECT_EQ(json::parse(rerun->body)["type"], "urn:nonholo:problem:study-unreadable");
+
+  // A tuning whose rows lack their gains (a partial state): shown, statistics null and
+  // statistics_error saying why.
+  json doc = *kStudyPresets.Find("tune-paper");
+  doc["design"]["evaluations"] = 2;
+  const StudyDecodeResult decoded = DecodeStudy(
+      doc, [](const std::string& name) { return kPresets.Find(name); }, {});
+  ASSERT_TRUE(decoded.issues.empty());
+  NewStudy partial;
+  partial.name = "partial";
+  partial.document = EncodeStudy(decoded.study).dump();
+  partial.design = "optimize";
+  partial.samples = 2;
+  partial.controllers = 2;
+  const std::int64_t id = server_.store().CreateStudy(partial, 0);
+  SampleRow row;
+  row.objective = 1.0;  // no parameter values
+  server_.store().AddStudyRows(id, std::vector<SampleRow>{row});
+  const json report = Get("/api/studies/" + std::to_string(id));
+  EXPECT_TRUE(report["statistics"].is_null());
+  EXPECT_NE(report["statistics_error"].get<std::string>().find("cannot be computed"),
+            std::string::npos);
+  EXPECT_EQ(report["name"], "partial");
+}
+
 TEST_F(StudyApiTest, PresetsAreValidStudiesAndScenarioFieldsAreListed) {
   const json list = Get("/api/study-presets");
   std::set<std::string> names;

@@ -187,6 +187,27 @@ TEST_F(StudyServiceTest, ATuningsConvergenceIsThinnedToTheExtremesOfEachRun) {
   EXPECT_LT(EncodeStudyStatistics(*report, study, {}).dump().size(), 300'000u);
 }
 
+TEST_F(StudyServiceTest, ASmallTuningReadsBackThoughItsValidationDrawsOutnumberItsEvaluations) {
+  // tune-paper with 20 evaluations and its 100 validation draws: the stored study was read
+  // against a bound of N = 20 and failed ("validation_samples must be in [1, 20]"), at setup
+  // and in every report after.
+  json doc = *kStudyPresets.Find("tune-paper");
+  doc["design"]["evaluations"] = 20;
+  const Study study = Decode(doc);
+  ASSERT_EQ(study.design.optimize.validation_samples, 100);
+  Store store((dir_.path() / "small.db").string());
+  NewStudy record;
+  record.name = study.name;
+  record.document = EncodeStudy(study).dump();
+  record.design = "optimize";
+  record.samples = 20;
+  record.controllers = 2;
+  const std::int64_t id = store.CreateStudy(record, 0);
+  EXPECT_EQ(StudyService::Expansion(*store.GetStudy(id)).size(), 20u);
+  const auto report = StudyService::ComputeReport(store, *store.GetStudy(id));
+  EXPECT_EQ(report->tuning.size(), 2u);
+}
+
 TEST_F(StudyServiceTest, RunsEverySampleOnEveryControllerAsTheEngineDoes) {
   Services s(dir_.path() / "a.db");
   const Study study = MonteCarlo(12);

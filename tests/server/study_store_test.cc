@@ -254,22 +254,24 @@ TEST_F(StudyStoreTest, PagesSortByAnyMetricWithKeysetCursors) {
       const std::vector<SampleRow> rows = store_.ReadStudyRows(page);
       if (rows.empty()) break;
       paged.insert(paged.end(), rows.begin(), rows.end());
-      const SampleRow& last = rows.back();
-      const double v = last.metrics[0];
-      page.after = StudyRowKey{std::isnan(v) ? std::nullopt : std::optional<double>(v), last.sample,
-                               last.controller};
+      page.after = StudyRowKey::Of(rows.back(), all.metric);
     }
     ASSERT_EQ(paged.size(), whole.size());
     for (std::size_t i = 0; i < whole.size(); ++i) {
       EXPECT_EQ(paged[i].sample, whole[i].sample);
       EXPECT_EQ(paged[i].controller, whole[i].controller);
     }
-    // Numbers in order, the rows without one last.
-    for (std::size_t i = 1; i < 30; ++i) {
+    // The succeeded runs' numbers in order; the failed runs worst: last ascending, first
+    // descending.
+    const std::size_t numbers = descending ? 10 : 0;
+    for (std::size_t i = numbers + 1; i < numbers + 30; ++i) {
       const double a = whole[i - 1].metrics[0], b = whole[i].metrics[0];
       EXPECT_TRUE(descending ? a >= b : a <= b) << i;
     }
-    for (std::size_t i = 30; i < 40; ++i) EXPECT_TRUE(std::isnan(whole[i].metrics[0]));
+    const std::size_t failures = descending ? 0 : 30;
+    for (std::size_t i = failures; i < failures + 10; ++i) {
+      EXPECT_EQ(whole[i].status, RunStatus::kFailed) << i;
+    }
   }
   StudyRowQuery failed = All(id);
   failed.status = RunStatus::kFailed;
@@ -282,8 +284,43 @@ TEST_F(StudyStoreTest, PagesSortByAnyMetricWithKeysetCursors) {
   ASSERT_EQ(top.size(), 3u);
   EXPECT_EQ(top[0].sample, 19u);
   EXPECT_EQ(top[2].sample, 17u);
-  first.after = StudyRowKey{std::nullopt, 17, 0};
+  first.after = StudyRowKey{MetricRank::kNumber, std::nullopt, 17, 0};
   EXPECT_EQ(store_.ReadStudyRows(first)[0].sample, 16u);
+}
+
+TEST_F(StudyStoreTest, AFailedRunRanksWorseThanAnySuccessWhateverItsPartialMetrics) {
+  // A failed run's metrics cover only [0, t_reached]: 1.0 here, below every success (100 and
+  // more), and they ranked it the best ascending and the last descending ("worst samples").
+  const std::int64_t id = store_.CreateStudy(MakeNewStudy(6), 0);
+  std::vector<SampleRow> rows = Batch(0, 6);
+  for (SampleRow& r : rows) {
+    if (r.status == RunStatus::kFailed) r.metrics[0] = 1.0;
+  }
+  rows[2].metrics[0] = std::nan("");  // sample 1, controller 0: succeeded without a number
+  store_.AddStudyRows(id, rows);
+  const auto order = [&](bool descending, std::size_t limit) {
+    std::vector<std::pair<std::uint64_t, std::size_t>> out;
+    StudyRowQuery q = All(id);
+    q.metric = 0;
+    q.descending = descending;
+    q.limit = limit;
+    while (true) {
+      const std::vector<SampleRow> page = store_.ReadStudyRows(q);
+      for (const SampleRow& r : page) out.emplace_back(r.sample, r.controller);
+      if (page.size() < limit) return out;
+      q.after = StudyRowKey::Of(page.back(), q.metric);
+    }
+  };
+  using Order = std::vector<std::pair<std::uint64_t, std::size_t>>;
+  // Values (k * 7) % 10 + 0.5 c: k 0 -> 0, 2 -> 4, 3 -> 1, 4 -> 8, 5 -> 5; 1 (c = 0) is NaN.
+  const Order best_first = {{0, 0}, {0, 1}, {3, 0}, {2, 0}, {2, 1}, {5, 0}, {4, 0}, {4, 1},
+                            {1, 0}, {1, 1}, {3, 1}, {5, 1}};
+  const Order worst_first = {{1, 1}, {3, 1}, {5, 1}, {1, 0}, {4, 1}, {4, 0}, {5, 0}, {2, 1},
+                             {2, 0}, {3, 0}, {0, 1}, {0, 0}};
+  for (const std::size_t limit : {100u, 1u, 5u}) {
+    EXPECT_EQ(order(false, limit), best_first) << limit;
+    EXPECT_EQ(order(true, limit), worst_first) << limit;
+  }
 }
 
 TEST_F(StudyStoreTest, FinishRequeueRecoverAndDelete) {
