@@ -2,6 +2,7 @@
 #include "engine/studies/study.h"
 
 #include <algorithm>
+#include <bit>
 #include <boost/math/distributions/complement.hpp>
 #include <boost/math/distributions/lognormal.hpp>
 #include <boost/math/distributions/normal.hpp>
@@ -214,7 +215,7 @@ void CheckList(const Parameter& p, const std::string& at, const StudyLimits& lim
     return;
   }
   const Spacing& s = std::get<Spacing>(p.values);
-  const std::string list = at + (s.geometric ? "/logspace" : "/linspace");
+  const std::string list = at + "/" + std::string(SpacingName(s));
   const bool first = c.Finite(list + "/0", s.first);
   const bool last = c.Finite(list + "/1", s.last);
   if (s.count < 1 || static_cast<std::uint64_t>(s.count) > limits.max_samples) {
@@ -222,13 +223,21 @@ void CheckList(const Parameter& p, const std::string& at, const StudyLimits& lim
                             "] (got " + std::to_string(s.count) + ")");
   }
   if (!s.geometric) return;
+  // Ends <= 0 under "logspace" are most likely NumPy's exponents (logspace(-2, 1, n) is 10^-2
+  // to 10^1): refused with both readings rather than read as something else.
+  const std::string why =
+      s.logspace ? ": logspace [first, last, count] here is geomspace, count values from first "
+                   "to last geometrically, not NumPy's logspace from 10^first to 10^last; for "
+                   "10^" +
+                       FormatNumber(s.first) + " to 10^" + FormatNumber(s.last) +
+                       " write geomspace [" + FormatNumber(std::pow(10.0, s.first)) + ", " +
+                       FormatNumber(std::pow(10.0, s.last)) + ", " + std::to_string(s.count) + "]"
+                 : ": geomspace spaces values geometrically from first to last";
   if (first && !(s.first > 0)) {
-    c.Fail(list + "/0",
-           "must be > 0: logspace spaces values geometrically (got " + FormatNumber(s.first) + ")");
+    c.Fail(list + "/0", "must be > 0" + why + " (got " + FormatNumber(s.first) + ")");
   }
   if (last && !(s.last > 0)) {
-    c.Fail(list + "/1",
-           "must be > 0: logspace spaces values geometrically (got " + FormatNumber(s.last) + ")");
+    c.Fail(list + "/1", "must be > 0" + why + " (got " + FormatNumber(s.last) + ")");
   }
 }
 
@@ -353,7 +362,7 @@ void CheckOptimize(const Study& study, const StudyLimits& limits, Checker& c) {
       if (range) {
         c.Fail(At(i) + "/pointer",
                "only controller fields (/controllers/...) are tuned; a field of the plant, "
-               "reference or simulation takes values, linspace, logspace or a distribution "
+               "reference or simulation takes values, linspace, geomspace or a distribution "
                "(the inner plants the objective is evaluated on)");
       }
       continue;
@@ -444,13 +453,13 @@ void CheckDefinition(const Study& study, const StudyLimits& limits, Checker& c) 
     if (std::holds_alternative<SearchRange>(params[i].values)) {
       c.Fail(At(i) + "/min",
              "min, max and scale are the search range of a tuned field: only "
-             "design 'optimize' takes them; give values, linspace, logspace or "
+             "design 'optimize' takes them; give values, linspace, geomspace or "
              "a distribution");
     } else if (const auto* d = std::get_if<Distribution>(&params[i].values)) {
       any_distribution = true;
       if (known && !random) {
         c.Fail(At(i) + "/distribution",
-               "design 'grid' takes values, linspace or logspace; a distribution needs a random "
+               "design 'grid' takes values, linspace or geomspace; a distribution needs a random "
                "design (monte_carlo, latin_hypercube or sobol)");
       }
       CheckDistribution(*d, At(i) + "/distribution", c);
@@ -532,7 +541,7 @@ void CheckAlone(const Study& study, std::vector<StudyIssue>* issues) {
       }
     } else {  // its ends: the points between them are samples, checked in stage 3
       const Spacing& s = std::get<Spacing>(p.values);
-      const std::string list = At(i) + (s.geometric ? "/logspace" : "/linspace");
+      const std::string list = At(i) + "/" + std::string(SpacingName(s));
       numbers = {{list + "/0", s.first}, {list + "/1", s.last}};
     }
     for (const auto& [where, x] : numbers) {
@@ -605,6 +614,52 @@ std::vector<std::string> TuningAlgorithms() {
 std::vector<std::string> TuningAggregates() { return {"mean", "p90", "max"}; }
 
 bool IsControllerPointer(std::string_view pointer) { return pointer.starts_with("/controllers/"); }
+
+std::string_view SpacingName(const Spacing& s) {
+  if (!s.geometric) return "linspace";
+  return s.logspace ? "logspace" : "geomspace";
+}
+
+std::vector<StudyIssue> StudyWarnings(const Study& study) {
+  std::vector<StudyIssue> out;
+  const SimulationConfig& sim = study.base.simulation;
+  const bool rk4 = sim.integrator == "rk4";
+  for (std::size_t i = 0; i < study.parameters.size(); ++i) {
+    const Parameter& p = study.parameters[i];
+    if (const auto* s = std::get_if<Spacing>(&p.values); s && s->logspace) {
+      out.push_back({At(i) + "/logspace",
+                     "read as geomspace: " + std::to_string(s->count) + " values from " +
+                         FormatNumber(s->first) + " to " + FormatNumber(s->last) +
+                         " geometrically, not NumPy's logspace from 10^" + FormatNumber(s->first) +
+                         " to 10^" + FormatNumber(s->last) + "; write geomspace to say so"});
+    }
+    std::string ignored;
+    if (p.pointer.starts_with("/disturbance/") && !study.base.disturbance.enabled) {
+      ignored = "the base's disturbance is disabled (/disturbance/enabled is false)";
+    } else if (p.pointer == "/simulation/dt" && !rk4) {
+      ignored = "dt is the step of rk4 and the base integrates with " + sim.integrator;
+    } else if (rk4 && (p.pointer == "/simulation/rtol" || p.pointer == "/simulation/atol" ||
+                       p.pointer == "/simulation/max_step")) {
+      ignored = p.pointer.substr(12) +
+                " sets dopri5's step control and the base integrates "
+                "with rk4 (fixed step dt)";
+    }
+    if (!ignored.empty()) {
+      out.push_back({At(i) + "/pointer", "varies " + p.pointer + ", which no run reads: " +
+                                             ignored + "; every sample's runs are the same"});
+    }
+  }
+  const std::optional<std::int64_t> n = study.design.samples;
+  if (study.design.type == "sobol" && n && *n > 0 &&
+      !std::has_single_bit(static_cast<std::uint64_t>(*n))) {
+    const std::uint64_t below = std::bit_floor(static_cast<std::uint64_t>(*n));
+    out.push_back({"/design/samples", "Sobol points are balanced in powers of two; " +
+                                          std::to_string(*n) + " is not one (take " +
+                                          std::to_string(below) + " or " +
+                                          std::to_string(2 * below) + ")"});
+  }
+  return out;
+}
 
 Study InnerStudy(const Study& study, bool validation) {
   const Optimization& o = study.design.optimize;

@@ -35,8 +35,8 @@
 #include <variant>
 #include <vector>
 
-#include "engine/studies/random.h"
 #include "engine/scenario/scenario.h"
+#include "engine/studies/random.h"
 
 namespace nonholo {
 
@@ -58,15 +58,20 @@ struct Distribution {
 };
 
 /// `linspace` [first, last, count] (x_i = first + i (last - first) / (count - 1), as NumPy's
-/// linspace) or, when geometric, `logspace` [first, last, count] from first to last
+/// linspace) or, when geometric, `geomspace` [first, last, count] from first to last
 /// geometrically (x_i = 10^(lg first + i (lg last - lg first) / (count - 1)), as NumPy's
-/// geomspace); the last entry is `last` exactly; count = 1 gives [first].
+/// geomspace); the last entry is `last` exactly; count = 1 gives [first]. `logspace` is an
+/// older name of geomspace (not NumPy's logspace, whose ends are exponents).
 struct Spacing {
   double first = 0.0;
   double last = 0.0;
   std::int64_t count = 0;  ///< >= 1
-  bool geometric = false;  ///< logspace (0 < first, last)
+  bool geometric = false;  ///< geomspace (0 < first, last)
+  bool logspace = false;   ///< geometric, written "logspace" (kept so a document reads back)
 };
+
+/// The name of a spacing in a study document: "linspace", "geomspace" or "logspace".
+std::string_view SpacingName(const Spacing& s);
 
 /// The search interval of a tuned controller field (design "optimize"): the optimiser searches
 /// x in [min, max], on a linear scale or, when `log`, in ln x (0 < min).
@@ -190,6 +195,13 @@ struct StudyIssue {
 ///    (tests/bench/engine_study_bench).
 /// Returns every issue found (empty: valid).
 std::vector<StudyIssue> ValidateStudy(const Study& study, const StudyLimits& limits = {});
+
+/// What a valid study does that its author may not mean (pointer and message; sample and field
+/// empty): a `logspace` (read as geomspace); a varied field the base ignores (a /disturbance/
+/// field with the disturbance disabled, /simulation/dt under dopri5, /simulation/rtol, atol or
+/// max_step under rk4); a Sobol design whose S is not a power of two (its balance properties
+/// hold for powers of two).
+std::vector<StudyIssue> StudyWarnings(const Study& study);
 
 /// One sample of a study.
 struct Sample {

@@ -46,7 +46,7 @@ void ReadOptimizeDesign(ObjectReader& r, Design* d) {
   Optimization& o = d->optimize;
   const ValueReader& v = r.values();
   std::int64_t n = 0;
-  r.Read("algorithm", &o.algorithm, true, "one of " + Join(TuningAlgorithms()));
+  r.Read("algorithm", &o.algorithm);  // optional: bobyqa
   if (const json* e = r.Get("evaluations", true, "the budget of evaluations per controller, >= 1");
       e && v.ReadInteger(*e, r.Pointer("evaluations"), 0, kMaxStudySeed, &n)) {
     o.evaluations = n;
@@ -161,7 +161,7 @@ void ReadDistribution(ObjectReader& r, Distribution* d) {
   }
 }
 
-/// [first, last, count] of a linspace or logspace.
+/// [first, last, count] of a linspace or geomspace (logspace).
 bool ReadSpacing(const json& v, const std::string& pointer, const ValueReader& values,
                  Spacing* out) {
   if (!v.is_array() || v.size() != 3) {
@@ -176,7 +176,8 @@ bool ReadSpacing(const json& v, const std::string& pointer, const ValueReader& v
   return first && last && count;
 }
 
-constexpr std::string_view kNumberKinds[] = {"values", "linspace", "logspace", "distribution"};
+constexpr std::string_view kNumberKinds[] = {"values", "linspace", "geomspace", "logspace",
+                                             "distribution"};
 
 void ReadParameter(ObjectReader& r, Parameter* p) {
   r.Read("pointer", &p->pointer, true,
@@ -190,7 +191,7 @@ void ReadParameter(ObjectReader& r, Parameter* p) {
     const std::string at = r.Pointer(kind);
     if (present.size() > 1) {
       r.values().Fail(at,
-                      "a parameter takes one of values, linspace, logspace or distribution; "
+                      "a parameter takes one of values, linspace, geomspace or distribution; "
                       "this one has '" +
                           std::string(present[0]) + "' already");
       continue;
@@ -207,7 +208,8 @@ void ReadParameter(ObjectReader& r, Parameter* p) {
       p->values = std::move(d);
     } else {
       Spacing s;
-      s.geometric = kind == "logspace";
+      s.geometric = kind == "geomspace" || kind == "logspace";
+      s.logspace = kind == "logspace";
       if (ReadSpacing(*v, at, r.values(), &s)) p->values = s;
     }
   }
@@ -243,7 +245,7 @@ void ReadParameter(ObjectReader& r, Parameter* p) {
   if (present.empty()) {
     r.values().Fail(r.Pointer("values"),
                     "a parameter needs its numbers: one of values [x, ...], linspace [first, "
-                    "last, count], logspace [first, last, count], distribution {type, ...} or, "
+                    "last, count], geomspace [first, last, count], distribution {type, ...} or, "
                     "for a tuned field of design 'optimize', min and max");
   }
 }
@@ -276,7 +278,7 @@ json EncodeParameter(const Parameter& p) {
   if (const auto* list = std::get_if<std::vector<double>>(&p.values)) {
     out["values"] = *list;
   } else if (const auto* s = std::get_if<Spacing>(&p.values)) {
-    out[s->geometric ? "logspace" : "linspace"] = {s->first, s->last, s->count};
+    out[std::string(SpacingName(*s))] = {s->first, s->last, s->count};
   } else if (const auto* range = std::get_if<SearchRange>(&p.values)) {
     out["min"] = range->min;
     out["max"] = range->max;
@@ -353,7 +355,31 @@ StudyDecodeResult ReadStudy(const json& doc, const PresetLookup& presets) {
 StudyDecodeResult DecodeStudy(const json& doc, const PresetLookup& presets,
                               const StudyLimits& limits) {
   StudyDecodeResult result = ReadStudy(doc, presets);
-  if (result.issues.empty()) result.issues = ValidateStudy(result.study, limits);
+  // Every error at once: what was read is checked too, except where reading failed already:
+  // not at all when the base or the design's type could not be read (every check would be in
+  // doubt), and not the design or a parameter that had an error (a field that could not be
+  // read stands at its default and would be reported twice).
+  const auto under = [](const std::string& p, const std::string& root) {
+    return p.starts_with(root) && (p.size() == root.size() || p[root.size()] == '/');
+  };
+  const auto scope = [](const std::string& p) {  // "/design", "/parameters/3", "/name", ...
+    std::size_t end = p.find('/', 1);
+    if (p.starts_with("/parameters/")) end = p.find('/', end + 1);
+    return p.substr(0, end);
+  };
+  std::vector<std::string> failed;
+  for (const StudyIssue& i : result.issues) {
+    if (i.pointer.empty() || under(i.pointer, "/base") || under(i.pointer, "/design/type") ||
+        i.pointer == "/design" || i.pointer == "/parameters") {
+      return result;
+    }
+    failed.push_back(scope(i.pointer));
+  }
+  for (StudyIssue& issue : ValidateStudy(result.study, limits)) {
+    if (std::find(failed.begin(), failed.end(), scope(issue.pointer)) == failed.end()) {
+      result.issues.push_back(std::move(issue));
+    }
+  }
   return result;
 }
 
@@ -499,6 +525,10 @@ json EncodeStudySummary(const StudyRecord& record, const Study& study) {
     }
   }
   const std::int64_t runs = ShardSamples(record.samples, record.shard_index, record.shard_count);
+  json warnings = json::array();
+  for (const StudyIssue& w : StudyWarnings(study)) {
+    warnings.push_back({{"pointer", w.pointer}, {"message", w.message}});
+  }
   return {{"id", record.id},
           {"name", record.name},
           {"description", record.description},
@@ -522,7 +552,8 @@ json EncodeStudySummary(const StudyRecord& record, const Study& study) {
           {"shard", {{"index", record.shard_index}, {"count", record.shard_count}}},
           {"tuned_job_id", record.tuned_job_id ? json(*record.tuned_job_id) : json(nullptr)},
           {"validation_study_id",
-           record.validation_study_id ? json(*record.validation_study_id) : json(nullptr)}};
+           record.validation_study_id ? json(*record.validation_study_id) : json(nullptr)},
+          {"warnings", std::move(warnings)}};
 }
 
 json EncodeUnreadableStudySummary(const StudyRecord& record, const std::string& why) {

@@ -8,8 +8,9 @@
 ///      "design": {"type": "grid"} | {"type": "monte_carlo" | "latin_hypercube" | "sobol",
 ///                                    "samples": S, "seed": SEED},
 ///      "parameters": [{"pointer": "/plant/m", "relative_to": POINTER (optional),
-///                      one of "values": [x...], "linspace": [a, b, n], "logspace": [a, b, n],
-///                      "distribution": {"type", "min", "max", "mean", "sd", "mu", "sigma"}}]}
+///                      one of "values": [x...], "linspace": [a, b, n], "geomspace" (or
+///                      "logspace"): [a, b, n], "distribution": {"type", "min", "max", "mean",
+///                      "sd", "mu", "sigma"}}]}
 ///
 /// Each design type has its own table of fields (DesignShape), so a new design (an optimiser
 /// with its own fields) is one more entry.

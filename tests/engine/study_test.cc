@@ -11,8 +11,8 @@
 #include <set>
 #include <thread>
 
-#include "engine/studies/random.h"
 #include "engine/scenario/scenario_fields.h"
+#include "engine/studies/random.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace nonholo {
@@ -484,10 +484,51 @@ TEST(StudyValidation, Lists) {
             "must be a finite number");
   OnlyIssue(MakeStudy("grid", {Spaced("/plant/m", 2, 3, 0)}), "/parameters/0/linspace/2",
             "the count must be in [1, 100000] (got 0)");
-  OnlyIssue(MakeStudy("grid", {Spaced("/plant/m", 0, 3, 4, true)}), "/parameters/0/logspace/0",
-            "must be > 0: logspace spaces values geometrically (got 0)");
-  OnlyIssue(MakeStudy("grid", {Spaced("/plant/m", 2, -3, 4, true)}), "/parameters/0/logspace/1",
+  OnlyIssue(MakeStudy("grid", {Spaced("/plant/m", 0, 3, 4, true)}), "/parameters/0/geomspace/0",
+            "must be > 0: geomspace spaces values geometrically from first to last (got 0)");
+  OnlyIssue(MakeStudy("grid", {Spaced("/plant/m", 2, -3, 4, true)}), "/parameters/0/geomspace/1",
             "must be > 0");
+}
+
+TEST(StudyValidation, NumPyStyleLogspaceExponentsAreRefusedWithBothReadings) {
+  // logspace [-2, 1, 4] means 10^-2 to 10^1 in NumPy; here it would be geometric from -2 to 1.
+  Parameter p = Spaced("/plant/m", -2, 1, 4, true);
+  std::get<Spacing>(p.values).logspace = true;
+  OnlyIssue(MakeStudy("grid", {p}), "/parameters/0/logspace/0",
+            "not NumPy's logspace from 10^first to 10^last; for 10^-2 to 10^1 write geomspace "
+            "[0.01, 10, 4]");
+}
+
+TEST(StudyWarnings, WhatAValidStudyDoesThatItsAuthorMayNotMean) {
+  Parameter logspace = Spaced("/plant/m", 2, 4, 3, true);
+  std::get<Spacing>(logspace.values).logspace = true;
+  Study s = MakeStudy("grid", {logspace, List("/disturbance/omega", {0.1, 0.2}),
+                               List("/simulation/dt", {1e-4, 2e-4})});
+  s.base.disturbance.enabled = false;
+  ASSERT_TRUE(ValidateStudy(s).empty());
+  std::vector<StudyIssue> w = StudyWarnings(s);  // dopri5: dt is not read
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_EQ(w[0].pointer, "/parameters/0/logspace");
+  EXPECT_THAT(w[0].message, HasSubstr("read as geomspace: 3 values from 2 to 4 geometrically"));
+  EXPECT_EQ(w[1].pointer, "/parameters/1/pointer");
+  EXPECT_THAT(w[1].message, HasSubstr("disturbance is disabled"));
+  EXPECT_EQ(w[2].pointer, "/parameters/2/pointer");
+  EXPECT_THAT(w[2].message, HasSubstr("dt is the step of rk4"));
+
+  Study rk4 = MakeStudy(
+      "grid", {List("/simulation/rtol", {1e-6, 1e-8}), List("/simulation/dt", {1e-4, 2e-4})});
+  rk4.base.simulation.integrator = "rk4";
+  w = StudyWarnings(rk4);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].pointer, "/parameters/0/pointer");
+  EXPECT_THAT(w[0].message, HasSubstr("rtol sets dopri5's step control"));
+
+  EXPECT_TRUE(StudyWarnings(MakeStudy("sobol", {Drawn("/plant/m", Uniform(2, 4))}, 64)).empty());
+  w = StudyWarnings(MakeStudy("sobol", {Drawn("/plant/m", Uniform(2, 4))}, 100));
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].pointer, "/design/samples");
+  EXPECT_THAT(w[0].message, HasSubstr("100 is not one (take 64 or 128)"));
+  EXPECT_TRUE(StudyWarnings(MakeStudy("grid", {List("/plant/m", {2, 3})})).empty());
 }
 
 TEST(StudyValidation, Distributions) {

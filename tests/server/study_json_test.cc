@@ -166,6 +166,34 @@ TEST(StudyJson, OptimizeDocumentsNameEachBadFieldByItsPointer) {
             "required field is missing");
 }
 
+TEST(StudyJson, TheAlgorithmIsOptionalBobyqaAsTheReadmeSays) {
+  const StudyDecodeResult r = Decode(Doc([](json& d) {
+    d["design"] = {
+        {"type", "optimize"}, {"evaluations", 10}, {"objective", {{{"metric", "e_q.table_norm"}}}}};
+    d["parameters"] = {{{"pointer", "/controllers/0/K/0"}, {"min", 1}, {"max", 100}},
+                       {{"pointer", "/controllers/1/k/0"}, {"min", 0.1}, {"max", 2}}};
+  }));
+  ASSERT_TRUE(r.issues.empty()) << r.issues[0].pointer << ": " << r.issues[0].message;
+  EXPECT_EQ(r.study.design.optimize.algorithm, "bobyqa");
+}
+
+TEST(StudyJson, EveryErrorOfADocumentAtOnce) {
+  // A field that cannot be read (an unknown key) and one that reads but does not validate (a
+  // count of 0): both, where only the first was reported.
+  const StudyDecodeResult r = Decode(Doc([](json& d) {
+    d["colour"] = "red";
+    d["parameters"][0]["linspace"] = {0.7, 1.3, 0};
+  }));
+  ASSERT_EQ(r.issues.size(), 2u);
+  EXPECT_EQ(r.issues[0].pointer, "/colour");
+  EXPECT_EQ(r.issues[1].pointer, "/parameters/0/linspace/2");
+  // A parameter that could not be read is not checked again: one error, not two.
+  OnlyIssue(Doc([](json& d) {
+              d["parameters"][0]["linspace"] = {0.7, "x", 3};
+            }),
+            "/parameters/0/linspace/1", "number");
+}
+
 TEST(StudyJson, EachBadFieldIsNamedByItsPointer) {
   OnlyIssue(Doc([](json& d) { d["colour"] = "red"; }), "/colour",
             "unknown field 'colour'; allowed: name, description, base, design, parameters");
