@@ -15,6 +15,7 @@
 
 #include "server/cli/commands.h"
 #include "server/http/http_server.h"
+#include "server/http/static_files.h"
 #include "server/jobs/run_service.h"
 #include "server/jobs/slurm_executor.h"
 #include "server/jobs/study_service.h"
@@ -228,6 +229,9 @@ int RunServeCommand(int argc, char** argv) {
                 Url(config.http.host, port).c_str(), config.db.c_str(), service.workers(),
                 start.queued, slurm ? (", studies on Slurm in " + config.slurm.dir).c_str() : "");
     std::fflush(stdout);
+    if (std::optional<std::string> uplot = MissingUplot(config.http.web_dir)) {
+      std::fprintf(stderr, "nonholo serve: warning: %s\n", uplot->c_str());
+    }
 
     std::atomic<bool> listen_returned{false};
     std::thread waiter([&] {

@@ -1,6 +1,9 @@
 // GET /api/health, GET /api/presets, GET /api/presets/{name}[?resolved=true].
+#include <filesystem>
+
 #include "server/http/query.h"
 #include "server/http/route_context.h"
+#include "server/http/static_files.h"
 #include "server/json/preset_files.h"
 #include "server/json/run_json.h"
 #include "server/json/scenario_json.h"
@@ -10,7 +13,12 @@ namespace nonholo {
 using nlohmann::json;
 
 void HttpServer::Impl::Health(Exchange& ex) {
-  WriteJson(ex, 200, EncodeHealth(store.path(), service.workers(), store.CountStates()));
+  std::vector<std::string> warnings;
+  if (std::optional<std::string> uplot = MissingUplot(options.web_dir)) warnings.push_back(*uplot);
+  // The file name only: the absolute path would tell any client the server's directories.
+  WriteJson(ex, 200,
+            EncodeHealth(std::filesystem::path(store.path()).filename().string(), service.workers(),
+                         store.CountStates(), warnings));
 }
 
 void HttpServer::Impl::ListPresets(Exchange& ex) {

@@ -180,8 +180,11 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
       if (route.takes_body) {
         const std::string type = Lower(Trim(Split(req.get_header_value("Content-Type"), ';')[0]));
         if (type != kJson) {
+          const std::string body = std::string_view(route.path).starts_with("/api/studies")
+                                       ? "the study document"
+                                       : "the scenario";
           throw Problem(ProblemKind::kUnsupportedMediaType,
-                        "send the scenario as Content-Type: application/json");
+                        "send " + body + " as Content-Type: application/json");
         }
         const std::string coding = Lower(Trim(req.get_header_value("Content-Encoding")));
         if (!coding.empty() && coding != "identity") {

@@ -45,6 +45,16 @@ std::optional<std::string> SafeFile(const std::string& root, const std::vector<s
   return path;
 }
 
+std::optional<std::string> MissingUplot(const std::string& web_dir) {
+  for (const char* name : kVendorFiles) {
+    if (!SafeFile(web_dir, {"node_modules", "uplot", "dist", name})) {
+      return "the dashboard's uPlot is missing (node_modules/uplot/dist/" + std::string(name) +
+             " under the web directory): its pages show no charts; run server/install_deps.sh";
+    }
+  }
+  return std::nullopt;
+}
+
 std::optional<std::string> ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;

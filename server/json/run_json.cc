@@ -173,13 +173,15 @@ json EncodeRunList(const std::vector<json>& summaries,
   return {{"runs", summaries}, {"next_cursor", next_cursor ? json(*next_cursor) : json(nullptr)}};
 }
 
-json EncodeHealth(const std::string& database, int workers, const StateCounts& counts) {
+json EncodeHealth(const std::string& database, int workers, const StateCounts& counts,
+                  const std::vector<std::string>& warnings) {
   return {
       {"status", "ok"},
       {"version", NONHOLO_VERSION},
       {"database", database},
       {"workers", workers},
-      {"runs", {{"queued", counts.queued}, {"running", counts.running}, {"total", counts.total}}}};
+      {"runs", {{"queued", counts.queued}, {"running", counts.running}, {"total", counts.total}}},
+      {"warnings", warnings}};
 }
 
 json EncodePresetList(const std::vector<std::pair<std::string, json>>& presets) {

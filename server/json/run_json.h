@@ -57,9 +57,10 @@ nlohmann::json EncodeComparison(
 nlohmann::json EncodeRunList(const std::vector<nlohmann::json>& summaries,
                              const std::optional<std::string>& next_cursor);
 
-/// GET /api/health: {"status": "ok", "version", "database", "workers", "runs": {"queued",
-/// "running", "total"}}.
-nlohmann::json EncodeHealth(const std::string& database, int workers, const StateCounts& counts);
+/// GET /api/health: {"status": "ok", "version", "database" (its file name), "workers", "runs":
+/// {"queued", "running", "total"}, "warnings": [text]}.
+nlohmann::json EncodeHealth(const std::string& database, int workers, const StateCounts& counts,
+                            const std::vector<std::string>& warnings);
 
 /// The preset list {"presets": [{"name", "title", "description"}]} of (name, scenario document)
 /// pairs; the title is the document's "name" (the preset's name without one).

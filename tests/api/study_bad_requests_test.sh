@@ -111,6 +111,12 @@ bad_doc 422 /parameters/0/values/1 "a value that is a string" '.parameters[0].va
 bad_doc 422 /parameters/0/linspace "linspace of two numbers" '.parameters[0] = {"pointer": "/plant/m", "linspace": [2, 4]}'
 bad_doc 422 /parameters/0/linspace/2 "linspace count zero" '.parameters[0] = {"pointer": "/plant/m", "linspace": [2, 4, 0]}'
 bad_doc 422 /parameters/0/logspace/0 "logspace from zero" '.parameters[0] = {"pointer": "/plant/m", "logspace": [0, 4, 3]}'
+bad_doc 422 /parameters/0/logspace/0 "NumPy-style logspace exponents" '.parameters[0] = {"pointer": "/plant/m", "logspace": [-1, 1, 3]}'
+check "NumPy-style logspace: both readings and the geomspace to write" \
+  jq -e '.errors[0].message | test("not NumPy.s logspace from 10\\^first to 10\\^last; for 10\\^-1 to 10\\^1 write geomspace \\[0.1, 10, 3\\]")' "$WORK/p.json" >/dev/null
+bad_doc 422 /parameters/0/geomspace/1 "geomspace to a negative end" '.parameters[0] = {"pointer": "/plant/m", "geomspace": [2, -4, 3]}'
+bad_doc 422 /parameters/0/linspace/2 "a read error and a validation error together" '.colour = "red" | .parameters[0] = {"pointer": "/plant/m", "linspace": [2, 4, 0]}'
+check "both errors at once" jq -e '[.errors[].pointer] == ["/colour", "/parameters/0/linspace/2"]' "$WORK/p.json" >/dev/null
 bad_doc 422 /parameters/0/step "unknown parameter field" '.parameters[0].step = 1'
 bad_doc 422 /parameters/0/distribution "a distribution in a grid" '.parameters[0] = {"pointer": "/plant/m", "distribution": {"type": "uniform", "min": 2, "max": 4}}'
 # Distributions.
@@ -133,6 +139,7 @@ bad_doc 422 /parameters/0 "a sample over the duration limit" '.parameters[0] = {
 check "the sample over the limit is sample 1" jq -e '.type == "urn:nonholo:problem:limit-exceeded" and .errors[0].sample == 1' "$WORK/p.json" >/dev/null
 # Transport.
 problem 415 "text/plain study" -X POST -H 'Content-Type: text/plain' --data-binary @"$WORK/valid.json" /api/studies
+check "the 415 speaks of a study document" jq -e '.detail == "send the study document as Content-Type: application/json"' "$WORK/p.json" >/dev/null
 problem 400 "bad wait flag" -X POST -H 'Content-Type: application/json' --data-binary @"$WORK/valid.json" '/api/studies?wait=maybe'
 problem 400 "a body on re-simulate" -X POST -H 'Content-Type: application/json' --data-binary '{}' "/api/studies/$id/samples/0/runs"
 # Parameters and resources.

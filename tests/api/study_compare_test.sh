@@ -3,7 +3,7 @@
 # disturbance share their samples and are paired (a pair within one study equals that study's
 # own paired statistics, the ECDFs are the studies' own); other draws, or another N, are not,
 # and the answer says why; bad queries are 4xx naming the parameter. Every answer is checked
-# against the OpenAPI document.
+# against the OpenAPI document. Also: warnings on study answers, and what /api/health tells.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 start_server "$WORK/c.db" --workers 2 --quiet
 
@@ -68,5 +68,44 @@ bad "not an id" "?ids=$a,x" 400 ids
 bad "nine ids" "?ids=1,2,3,4,5,6,7,8,9" 400 ids
 bad "an unknown metric" "?ids=$a,$b&metric=speed" 400 metric
 bad "a study that does not exist" "?ids=$a,999" 404 ""
+# Accepted with warnings: a logspace, a varied field the base ignores, a Sobol N not a power of
+# two; in the POST answer and, computed from the stored document, in every later one.
+jq -n --slurpfile base "$WORK/base.json" '{name: "warned", base: ($base[0] | .disturbance.enabled = false),
+  design: {type: "sobol", samples: 6, seed: 1},
+  parameters: [
+    {pointer: "/plant/m", distribution: {type: "uniform", min: 2.5, max: 3.5}},
+    {pointer: "/disturbance/amplitude/0", logspace: [0.1, 1, 2]},
+    {pointer: "/simulation/dt", values: [1e-4]}]}' >"$WORK/warned.json"
+posted="$(post_json /api/studies "$WORK/warned.json")"
+check "warned: accepted" test "$(cat "$WORK/status")" = 202
+check "warned: the four warnings, by pointer" \
+  jq -e '[.warnings[].pointer] == ["/parameters/1/logspace", "/parameters/1/pointer", "/parameters/2/pointer", "/design/samples"]' <<<"$posted" >/dev/null
+check "warned: logspace is read as geomspace" jq -e '.warnings[0].message | test("read as geomspace")' <<<"$posted" >/dev/null
+w="$(jq .id <<<"$posted")"
+check "warned: succeeds" test "$(wait_done "$w")" = succeeded
+check "warned: GET shows the same warnings" \
+  jq -e --argjson p "$(jq .warnings <<<"$posted")" '.warnings == $p' <<<"$(get_json "/api/studies/$w")" >/dev/null
+check "unwarned studies have none" jq -e '.warnings == []' <<<"$(get_json "/api/studies/$a")" >/dev/null
+
+# The health answer names the database file, not its path, and warns when uPlot is missing.
+health="$(get_json /api/health)"
+check "health: the database's file name" jq -e '.database == "c.db"' <<<"$health" >/dev/null
+check "health: no warnings with uPlot installed" jq -e '.warnings == []' <<<"$health" >/dev/null
 check_recorded_answers
+stop_server TERM
+mkdir -p "$WORK/bare-web"
+cp "$TOP/web/index.html" "$WORK/bare-web/"
+: >"$WORK/serve.err"
+"$NONHOLO" serve --port 0 --db "$WORK/c.db" --web "$WORK/bare-web" --presets "$TOP/data/presets" \
+  --quiet >"$WORK/serve.out" 2>"$WORK/serve.err" &
+SERVER_PID=$!
+for _ in $(seq 1 200); do
+  BASE="$(sed -n 's|.*serving \(http://[^ ]*\)/ .*|\1|p' "$WORK/serve.out")"
+  [ -n "$BASE" ] && curl -fsS "$BASE/api/health" >/dev/null 2>&1 && break
+  sleep 0.05
+done
+check "without uPlot: a warning at start-up" grep -q "warning: the dashboard's uPlot is missing" "$WORK/serve.err"
+check "without uPlot: a warning in /api/health" \
+  jq -e '.warnings | length == 1 and (.[0] | test("uPlot is missing"))' <<<"$(curl -fsS "$BASE/api/health")" >/dev/null
+stop_server TERM
 finish
