@@ -217,6 +217,9 @@ MetricSummary Summarize(const std::vector<double>& values, const std::vector<dou
   MetricSummary s;
   s.n = values.size();
   if (s.n == 0) return s;
+  s.n_infinite =
+      static_cast<std::size_t>(sorted.end() - std::upper_bound(sorted.begin(), sorted.end(),
+                                                               std::numeric_limits<double>::max()));
   s.min = sorted.front();
   s.p5 = Quantile(sorted, 0.05);
   s.p25 = Quantile(sorted, 0.25);

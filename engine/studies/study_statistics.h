@@ -129,7 +129,10 @@ Proportion MakeProportion(std::size_t x, std::size_t n);
 
 /// One metric over the succeeded runs of one controller. Every optional is empty when n = 0.
 struct MetricSummary {
-  std::size_t n = 0;           ///< succeeded runs
+  std::size_t n = 0;  ///< succeeded runs
+  /// Of those, the runs whose value is +infinity: a settling time never reached within T (the
+  /// run did not settle; it is data, not a missing value).
+  std::size_t n_infinite = 0;
   std::optional<double> mean;  ///< +infinity when a value is (a settling time never reached)
   std::optional<Interval> mean_interval;                      ///< MeanInterval
   std::optional<double> min, p5, p25, median, p75, p95, max;  ///< Quantile at 0, .05, ..., 1

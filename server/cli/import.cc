@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "server/cli/commands.h"
+#include "server/cli/terminal.h"
 #include "server/jobs/run_service.h"
 #include "server/store/store.h"
 
@@ -64,7 +65,8 @@ int RunImportCommand(int argc, char** argv) {
       return kExitOk;
     }
     if ((arg == "--db" || arg == "--study") && i + 1 >= argc) {
-      std::fprintf(stderr, "nonholo import: %s needs a value\n\n%s", arg.c_str(), kUsage);
+      std::fprintf(stderr, "nonholo import: %s needs a value\n%s", arg.c_str(),
+                   SeeHelp("import").c_str());
       return kExitUsage;
     }
     if (arg == "--db") {
@@ -75,14 +77,15 @@ int RunImportCommand(int argc, char** argv) {
       if (*end != '\0' || id < 1) return Refuse("--study needs a study id");
       target_id = id;
     } else if (arg.size() > 1 && arg[0] == '-') {
-      std::fprintf(stderr, "nonholo import: unknown option '%s'\n\n%s", arg.c_str(), kUsage);
+      std::fprintf(stderr, "nonholo import: unknown option '%s'\n%s", arg.c_str(),
+                   SeeHelp("import").c_str());
       return kExitUsage;
     } else {
       files.push_back(arg);
     }
   }
   if (files.empty()) {
-    std::fprintf(stderr, "nonholo import: no FILE.db to import\n\n%s", kUsage);
+    std::fprintf(stderr, "nonholo import: no FILE.db to import\n%s", SeeHelp("import").c_str());
     return kExitUsage;
   }
 

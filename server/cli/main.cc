@@ -8,6 +8,7 @@
 #include <string>
 
 #include "server/cli/commands.h"
+#include "server/cli/terminal.h"
 #include "server/jobs/executable.h"
 
 namespace {
@@ -46,6 +47,6 @@ int main(int argc, char** argv) {
   if (std::strcmp(argv[1], "simulate") == 0) return nonholo::RunSimulateCommand(argc - 1, argv + 1);
   if (std::strcmp(argv[1], "study") == 0) return nonholo::RunStudyCommand(argc - 1, argv + 1);
   if (std::strcmp(argv[1], "import") == 0) return nonholo::RunImportCommand(argc - 1, argv + 1);
-  std::fprintf(stderr, "nonholo: unknown command '%s'\n\n%s", argv[1], kUsage);
+  std::fprintf(stderr, "nonholo: unknown command '%s'\n%s", argv[1], SeeHelp("").c_str());
   return 2;
 }

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "server/cli/commands.h"
+#include "server/cli/terminal.h"
 #include "server/http/http_server.h"
 #include "server/http/static_files.h"
 #include "server/jobs/run_service.h"
@@ -187,7 +188,7 @@ int RunServeCommand(int argc, char** argv) {
   try {
     if (!ParseFlags(argc, argv, config)) return 0;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "nonholo serve: %s\n\n%s", e.what(), kServeUsage);
+    std::fprintf(stderr, "nonholo serve: %s\n%s", e.what(), SeeHelp("serve").c_str());
     return 2;
   }
 

@@ -252,7 +252,7 @@ int RunSimulateCommand(int argc, char** argv) {
     return kExitOk;
   }
   if (!options) {
-    std::fputs(kUsage, stderr);
+    std::fputs(SeeHelp("simulate").c_str(), stderr);
     return kExitUsage;
   }
   const std::optional<Scenario> scenario = LoadScenario(options->file);

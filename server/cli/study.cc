@@ -259,8 +259,19 @@ std::string Number(const std::optional<double>& v) {
   return buffer;
 }
 
-/// The summary: per controller the failure rate and median / p95 of the Table I norms; the
-/// paired win rates of each pair on them.
+/// A metric's median / p95 as the summary prints it: a settling time that a run never reached
+/// is +infinity, printed as "not settled within T (n of N)" rather than as a number or as none.
+std::string MedianAndP95(const MetricSummary& m, double horizon) {
+  if (m.n_infinite > 0 && m.p95 && std::isinf(*m.p95)) {
+    const std::string when = (m.median && std::isinf(*m.median) ? "" : Number(m.median) + " / ");
+    return when + "not settled within " + FormatNumber(horizon) + " s (" +
+           std::to_string(m.n_infinite) + " of " + std::to_string(m.n) + ")";
+  }
+  return Number(m.median) + " / " + Number(m.p95);
+}
+
+/// The summary, within 80 columns: per controller the failure rate and median / p95 of the
+/// summarised metrics; the paired win rates of each pair on them.
 void PrintSummary(const StudyRecord& record, const Study& study, const StudyReport& report) {
   const StudyStatistics& st = report.statistics;
   std::printf("study %s: %lld samples x %zu controllers, design %s%s\n", record.name.c_str(),
@@ -270,16 +281,10 @@ void PrintSummary(const StudyRecord& record, const Study& study, const StudyRepo
                                         std::to_string(record.shard_count) + ")")
                                            .c_str()
                                      : "");
-  std::printf("\n%-28s %22s %20s %20s %20s\n", "controller", "failed [95 % CI]",
-              "|e_q| median / p95", "|e_u| median / p95", "|tau| median / p95");
   for (std::size_t c = 0; c < st.controllers.size(); ++c) {
     const ControllerStatistics& cs = st.controllers[c];
-    std::printf("%-28s %22s", study.base.controllers[c].label.c_str(),
-                (Percent(cs.failure_rate.rate) + Interval(cs.failure_rate)).c_str());
-    for (const MetricSummary& m : cs.metrics) {
-      std::printf(" %20s", (Number(m.median) + " / " + Number(m.p95)).c_str());
-    }
-    std::printf("\n");
+    std::printf("\n%s: failed [95 %% CI] %s of %zu runs\n", study.base.controllers[c].label.c_str(),
+                (Percent(cs.failure_rate.rate) + Interval(cs.failure_rate)).c_str(), cs.n);
     for (const auto& [reason, n] : cs.failed_by_reason) {
       std::printf("  %zu failed: %s\n", n, ToString(reason).c_str());
     }
@@ -287,14 +292,20 @@ void PrintSummary(const StudyRecord& record, const Study& study, const StudyRepo
       std::printf("  Assumption 2 (|T| <= Tbar) held in %s of the runs\n",
                   Percent(cs.assumption2->rate).c_str());
     }
+    std::printf("  %-20s median / p95\n", "");
+    for (std::size_t i = 0; i < st.metrics.size(); ++i) {
+      std::printf("  %-20s %s\n", std::string(SampleMetrics()[st.metrics[i]].name).c_str(),
+                  MedianAndP95(cs.metrics[i], study.base.simulation.duration).c_str());
+    }
   }
   for (const PairStatistics& pair : st.pairs) {
-    std::printf("\n%s beats %s (lower norm; a failed run loses) [95 %% CI]:\n",
-                study.base.controllers[pair.a].label.c_str(),
-                study.base.controllers[pair.b].label.c_str());
+    std::printf(
+        "\n%s beats %s\n(lower value; a failed run loses; equal values, two failed runs "
+        "or two runs\nthat never settled are ties) [95 %% CI]:\n",
+        study.base.controllers[pair.a].label.c_str(), study.base.controllers[pair.b].label.c_str());
     for (std::size_t i = 0; i < st.metrics.size(); ++i) {
       const PairedMetric& pm = pair.metrics[i];
-      std::printf("  %-16s %s%s of %zu samples (%zu ties); median ratio %s\n",
+      std::printf("  %-18s %s%s of %zu (%zu ties), median ratio %s\n",
                   std::string(SampleMetrics()[st.metrics[i]].name).c_str(),
                   Percent(pm.win_rate.rate).c_str(), Interval(pm.win_rate).c_str(), pm.n, pm.ties,
                   Number(pm.median_ratio).c_str());
@@ -387,7 +398,7 @@ int RunStudyCommand(int argc, char** argv) {
     return kExitOk;
   }
   if (!options) {
-    std::fputs(kUsage, stderr);
+    std::fputs(SeeHelp("study").c_str(), stderr);
     return kExitUsage;
   }
   const std::optional<nlohmann::json> doc = LoadJsonFile(options->file, "nonholo study");
@@ -454,6 +465,14 @@ int RunStudyCommand(int argc, char** argv) {
                  static_cast<long long>(record.samples_done - before), seconds, options->threads,
                  static_cast<long long>(record.samples_done), static_cast<long long>(n),
                  options->out ? path.c_str() : "a temporary database");
+    if (g_interrupted.load() && record.state == StudyState::kQueued) {
+      std::fprintf(stderr,
+                   "nonholo study: interrupted (Ctrl-C) with %lld of %lld samples stored%s\n",
+                   static_cast<long long>(record.samples_done), static_cast<long long>(n),
+                   options->out ? "; run the same command again to resume"
+                                : " in a temporary database, removed at exit; --out keeps them");
+      return kExitFailed;
+    }
     if (record.state != StudyState::kSucceeded) {
       std::fprintf(stderr, "nonholo study: the study is %s%s%s%s\n", ToString(record.state).c_str(),
                    record.error_message.empty() ? "" : ": ", record.error_message.c_str(),
@@ -463,7 +482,8 @@ int RunStudyCommand(int argc, char** argv) {
       return kExitFailed;
     }
     std::vector<std::size_t> table1;
-    for (const char* name : {"e_q.table_norm", "e_u.table_norm", "tau.table_norm"}) {
+    for (const char* name :
+         {"e_q.table_norm", "e_u.table_norm", "tau.table_norm", "e_q.settling_time"}) {
       table1.push_back(*FindSampleMetric(name));
     }
     const auto report = StudyService::ComputeReport(store, record, table1);

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -72,15 +73,38 @@ ProgressBar::~ProgressBar() {
   if (drawn_) std::fputs("\r\033[K", stderr);
 }
 
+std::string SeeHelp(const std::string& command) {
+  return "see 'nonholo " + (command.empty() ? std::string() : command + " ") + "--help'\n";
+}
+
+std::string FormatEta(double from, double fraction, double elapsed) {
+  if (!(fraction > from) || !(elapsed > 0)) return {};
+  const double left = elapsed * (1.0 - fraction) / (fraction - from);
+  const auto s = static_cast<long long>(std::llround(left));
+  char text[48];
+  if (s < 60) {
+    std::snprintf(text, sizeof text, "ETA %lld s", s);
+  } else if (s < 3600) {
+    std::snprintf(text, sizeof text, "ETA %lld min %02lld s", s / 60, s % 60);
+  } else {
+    std::snprintf(text, sizeof text, "ETA %lld h %02lld min", s / 3600, s / 60 % 60);
+  }
+  return text;
+}
+
 void ProgressBar::Update(double fraction, const std::string& label) {
   if (!enabled_) return;
   const auto now = Clock::now();
+  if (!first_fraction_) first_fraction_ = fraction;
   if (!at_once_ && now - start_ < std::chrono::milliseconds(500)) return;
   if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100) && fraction < 1.0) return;
   constexpr int kWidth = 30;
   const int filled = static_cast<int>(fraction * kWidth + 0.5);
-  std::fprintf(stderr, "\r\033[K[%-*s] %3d%%  %s", kWidth, std::string(filled, '#').c_str(),
-               static_cast<int>(fraction * 100.0), (label.empty() ? label_ : label).c_str());
+  const std::string eta =
+      FormatEta(*first_fraction_, fraction, std::chrono::duration<double>(now - start_).count());
+  std::fprintf(stderr, "\r\033[K[%-*s] %3d%%  %s%s%s", kWidth, std::string(filled, '#').c_str(),
+               static_cast<int>(fraction * 100.0), (label.empty() ? label_ : label).c_str(),
+               eta.empty() ? "" : "  ", eta.c_str());
   std::fflush(stderr);
   drawn_ = true;
   last_draw_ = now;

@@ -18,6 +18,15 @@ std::optional<std::string> ReadInput(const std::string& file);
 /// returns nothing.
 std::optional<nlohmann::json> LoadJsonFile(const std::string& file, const std::string& command);
 
+/// The line a usage error ends with, as git prints it: "see 'nonholo COMMAND --help'" (no
+/// COMMAND: "see 'nonholo --help'"), with its newline.
+std::string SeeHelp(const std::string& command);
+
+/// The time left of work `fraction` done (in [0, 1]) after `elapsed` seconds, at the rate since
+/// it was `from` done: elapsed (1 - fraction) / (fraction - from), as "ETA 42 s", "ETA 3 min 05
+/// s" or "ETA 2 h 07 min"; empty before any progress since `from`.
+std::string FormatEta(double from, double fraction, double elapsed);
+
 /// Set by SIGINT while an InterruptScope lives.
 extern std::atomic<bool> g_interrupted;
 
@@ -34,7 +43,9 @@ class InterruptScope {
 };
 
 /// A progress bar on stderr, drawn only when stderr is a terminal, at most every 100 ms:
-/// from the first update when `at_once`, else once 0.5 s have passed (short work shows none).
+/// from the first update when `at_once`, else once 0.5 s have passed (short work shows none);
+/// with the time left (FormatEta, from the fraction at the first update: a resumed study's
+/// stored samples do not count as speed).
 class ProgressBar {
  public:
   ProgressBar(std::string label, bool at_once);
@@ -54,6 +65,7 @@ class ProgressBar {
   Clock::time_point start_;
   Clock::time_point last_draw_;
   bool drawn_ = false;
+  std::optional<double> first_fraction_;  ///< the fraction done at the first update
 };
 
 }  // namespace nonholo

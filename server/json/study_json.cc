@@ -450,6 +450,7 @@ json EncodeMetricSummary(const MetricSummary& m, const Ecdf& ecdf,
     return k ? json(*k) : json(nullptr);
   };
   return {{"n", m.n},
+          {"n_infinite", m.n_infinite},
           {"mean", OrNull(m.mean)},
           {"mean_lo", m.mean_interval ? json(m.mean_interval->low) : json(nullptr)},
           {"mean_hi", m.mean_interval ? json(m.mean_interval->high) : json(nullptr)},

@@ -28,6 +28,18 @@ check "stderr says how many samples ran" grep -q '30 samples run in' err.txt
 check "the CSV has a header and 60 rows" test "$(wc -l <whole.csv)" = 61
 check "the CSV header names the parameters" grep -q '^sample,controller,label,status,reason,t_reached,/plant/m,/plant/Ic,e_q.table_norm' whole.csv
 check "the database holds 60 rows" test "$(sqlite3 whole.db 'SELECT COUNT(*) FROM study_samples')" = 60
+check "the summary fits 80 columns" test "$(awk '{ if (length($0) > m) m = length($0) } END { print m }' summary.txt)" -le 80
+check "the summary shows the settling time" grep -q 'e_q.settling_time' summary.txt
+# Usage errors print the error and where the help is, as git does, not the whole help.
+code=0
+"$NONHOLO" study mc.json --bogus >usage.out 2>usage.err || code=$?
+check "a usage error exits 2" test "$code" = 2
+check "a usage error names the option" grep -q "unknown option '--bogus'" usage.err
+check "a usage error points to --help" grep -qx "see 'nonholo study --help'" usage.err
+check "a usage error does not print the help" bash -c "! grep -q '^usage:' usage.err"
+code=0
+"$NONHOLO" frobnicate 2>usage.err || code=$?
+check "an unknown command points to nonholo --help" grep -qx "see 'nonholo --help'" usage.err
 study_rows whole.db >whole.rows
 
 # Running it again resumes a finished study: nothing runs, the rows stay.
@@ -59,6 +71,8 @@ code=0
 wait "$pid" || code=$?
 check "Ctrl-C stops the study (exit 1)" test "$code" = 1
 check "Ctrl-C says how to resume" grep -q 'run the same command again to resume' long.err
+check "Ctrl-C says interrupted, not queued" grep -q 'interrupted (Ctrl-C) with [0-9]* of [0-9]* samples stored' long.err
+check "Ctrl-C does not say queued" bash -c "! grep -q 'is queued' long.err"
 stopped="$(sqlite3 long.db 'SELECT samples_done FROM studies')"
 check "some samples were stored before Ctrl-C ($stopped)" test "$stopped" -ge 10
 check "not all of them" test "$stopped" -lt 400
