@@ -2,6 +2,7 @@
 #include "engine/studies/sensitivity.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "engine/studies/random.h"
@@ -84,6 +85,29 @@ std::optional<SobolIndices> EstimateSobolIndices(std::span<const double> f_a,
     out.inputs[i].total_interval = {Quantile(totals[i], 0.025), Quantile(totals[i], 0.975)};
   }
   return out;
+}
+
+std::optional<SobolIndices> StudySobolIndices(const StudyExpansion& expansion,
+                                              std::span<const double> values,
+                                              std::size_t bootstrap) {
+  if (expansion.study().design.type != "sobol_indices") return std::nullopt;
+  if (values.size() != expansion.size()) {
+    throw std::invalid_argument("StudySobolIndices: a value per sample is needed");
+  }
+  const std::size_t inputs = expansion.random_parameters().size();
+  const std::size_t per_row = inputs + 2;
+  std::vector<double> f_a, f_b;
+  std::vector<std::vector<double>> f_ab(inputs);
+  for (std::size_t row = 0; (row + 1) * per_row <= values.size(); ++row) {
+    const std::span<const double> runs = values.subspan(row * per_row, per_row);
+    if (!std::all_of(runs.begin(), runs.end(), [](double v) { return std::isfinite(v); })) {
+      continue;
+    }
+    f_a.push_back(runs[0]);
+    f_b.push_back(runs[1]);
+    for (std::size_t i = 0; i < inputs; ++i) f_ab[i].push_back(runs[2 + i]);
+  }
+  return EstimateSobolIndices(f_a, f_b, f_ab, bootstrap, expansion.study().design.seed);
 }
 
 }  // namespace nonholo

@@ -15,6 +15,7 @@
 #include <span>
 #include <vector>
 
+#include "engine/studies/study.h"
 #include "engine/studies/study_statistics.h"
 
 namespace nonholo {
@@ -45,5 +46,14 @@ std::optional<SobolIndices> EstimateSobolIndices(std::span<const double> f_a,
                                                  const std::vector<std::vector<double>>& f_ab,
                                                  std::size_t bootstrap = kSobolBootstrap,
                                                  std::uint64_t seed = 0);
+
+/// The indices of a study of design "sobol_indices" (engine/study.h) on one metric of one
+/// controller: values[k] its value on sample k (NaN: the run failed or did not run), of size
+/// expansion.size(). The inputs are expansion.random_parameters(); a row enters when all of its
+/// P + 2 runs succeeded with a finite value (a failed run has no value to attribute). Seeded by
+/// the study's seed. nullopt for another design, or as EstimateSobolIndices.
+std::optional<SobolIndices> StudySobolIndices(const StudyExpansion& expansion,
+                                              std::span<const double> values,
+                                              std::size_t bootstrap = kSobolBootstrap);
 
 }  // namespace nonholo

@@ -25,7 +25,16 @@ std::string Join(const std::vector<std::string>& names) {
 }
 
 bool IsRandomDesign(const std::string& type) {
-  return type == "monte_carlo" || type == "latin_hypercube" || type == "sobol";
+  return type == "monte_carlo" || type == "latin_hypercube" || type == "sobol" ||
+         type == "sobol_indices";
+}
+bool IsSobolIndices(const Study& study) { return study.design.type == "sobol_indices"; }
+
+/// The distribution-valued parameters of a study: the inputs of its random design.
+std::size_t CountDistributions(const Study& study) {
+  return static_cast<std::size_t>(
+      std::count_if(study.parameters.begin(), study.parameters.end(),
+                    [](const Parameter& p) { return std::holds_alternative<Distribution>(p.values); }));
 }
 bool IsOptimize(const Study& study) { return study.design.type == "optimize"; }
 
@@ -336,7 +345,7 @@ void CheckOptimize(const Study& study, const StudyLimits& limits, Checker& c) {
     c.Fail("/design/aggregate",
            "unknown aggregate '" + o.aggregate + "'; allowed: " + Join(aggregates));
   }
-  if (!IsRandomDesign(o.inner)) {
+  if (!IsRandomDesign(o.inner) || o.inner == "sobol_indices") {
     c.Fail("/design/inner",
            "unknown inner design '" + o.inner + "'; allowed: monte_carlo, latin_hypercube, sobol");
   }
@@ -464,6 +473,11 @@ void CheckDefinition(const Study& study, const StudyLimits& limits, Checker& c) 
       }
       CheckDistribution(*d, At(i) + "/distribution", c);
     } else {
+      if (known && IsSobolIndices(study)) {
+        c.Fail(At(i),
+               "design 'sobol_indices' varies distributions only: its samples are the rows of "
+               "the matrices A, B and A_B^(i) of the inputs, which a grid would split");
+      }
       CheckList(params[i], At(i), limits, c);
     }
   }
@@ -481,6 +495,7 @@ std::uint64_t SampleCount(const Study& study, const StudyLimits& limits) {
   std::uint64_t n = IsRandomDesign(study.design.type)
                         ? std::min<std::uint64_t>(study.design.samples.value_or(1), cap + 1)
                         : 1;
+  if (IsSobolIndices(study)) n = SaturatingProduct(n, CountDistributions(study) + 2, cap);
   for (const Parameter& p : study.parameters) {
     if (const auto* values = std::get_if<std::vector<double>>(&p.values)) {
       n = SaturatingProduct(n, values->size(), cap);
@@ -600,7 +615,7 @@ void CheckSamples(const StudyExpansion& expansion, std::vector<StudyIssue>* issu
 }  // namespace
 
 std::vector<std::string> DesignTypes() {
-  return {"grid", "monte_carlo", "latin_hypercube", "sobol", "optimize"};
+  return {"grid", "monte_carlo", "latin_hypercube", "sobol", "sobol_indices", "optimize"};
 }
 
 std::vector<std::string> DistributionTypes() {
@@ -650,7 +665,7 @@ std::vector<StudyIssue> StudyWarnings(const Study& study) {
     }
   }
   const std::optional<std::int64_t> n = study.design.samples;
-  if (study.design.type == "sobol" && n && *n > 0 &&
+  if ((study.design.type == "sobol" || IsSobolIndices(study)) && n && *n > 0 &&
       !std::has_single_bit(static_cast<std::uint64_t>(*n))) {
     const std::uint64_t below = std::bit_floor(static_cast<std::uint64_t>(*n));
     out.push_back({"/design/samples", "Sobol points are balanced in powers of two; " +
@@ -731,6 +746,11 @@ StudyExpansion::StudyExpansion(Study study, const StudyLimits& limits) : study_(
   if (!IsRandomDesign(type)) return;
   samples_ = static_cast<std::uint64_t>(*study_.design.samples);
   RandomEngine design(StreamSeed(study_.design.seed, kDesignStream));
+  if (type == "sobol_indices") {
+    samples_ *= random_parameters_.size() + 2;  // per row: A, B and each A_B^(i)
+    sobol_.emplace(2 * random_parameters_.size(), design);
+    return;
+  }
   if (type == "latin_hypercube") {
     for (std::size_t p = 0; p < random_parameters_.size(); ++p) {
       strata_.push_back(RandomRanks(samples_, design));
@@ -743,7 +763,18 @@ StudyExpansion::StudyExpansion(Study study, const StudyLimits& limits) : study_(
 std::vector<double> StudyExpansion::Draws(std::uint64_t j) const {
   const std::size_t count = random_parameters_.size();
   std::vector<double> u(count);
-  if (sobol_) {
+  if (IsSobolIndices(study_)) {
+    // Row j / (P + 2) of A (the point's first P coordinates) and B (its last P); draw
+    // j mod (P + 2) is A, B, then A_B^(i): A with input i from B.
+    const std::uint64_t per_row = count + 2;
+    const std::uint64_t r = j % per_row;
+    std::vector<std::uint64_t> point(2 * count);
+    sobol_->Point(j / per_row, point);
+    for (std::size_t p = 0; p < count; ++p) {
+      const bool from_b = r == 1 || (r >= 2 && p == r - 2);
+      u[p] = ToUnitInterval(point[from_b ? count + p : p]);
+    }
+  } else if (sobol_) {
     std::vector<std::uint64_t> point(count);
     sobol_->Point(j, point);
     for (std::size_t p = 0; p < count; ++p) u[p] = ToUnitInterval(point[p]);

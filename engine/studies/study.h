@@ -6,7 +6,7 @@
 /// produced alone, by any thread, shard or restarted process.
 ///
 /// Expansion of sample k (G grid points x S inner samples, N = G S):
-/// - The list-valued parameters (`values`, `linspace`, `logspace`) form the grid, the first one
+/// - The list-valued parameters (`values`, `linspace`, `geomspace`) form the grid, the first one
 ///   varying slowest. A `grid` design has only those: S = 1, grid point g = k.
 /// - In the random designs (`monte_carlo`, `latin_hypercube`, `sobol`, S = `samples`), sample k
 ///   is grid point g = floor(k / S) with inner sample j = k mod S, and every grid point gets the
@@ -18,6 +18,12 @@
 ///     stratum [i/S, (i+1)/S) of each parameter,
 ///   - sobol: u_p = U(coordinate p of point j of Boost's Sobol sequence, scrambled by a linear
 ///     matrix scramble and digital shift drawn from the design stream),
+///   - sobol_indices (distributions only, no grid; `samples` is the n rows of the matrices, so
+///     S = n (P + 2)): the radial design of Saltelli et al. (2010) for Sobol indices
+///     (engine/sensitivity.h). Row b = floor(j / (P + 2)) is point b of the scrambled Sobol
+///     sequence of dimension 2P: A_b its first P coordinates, B_b its last P; draw r = j mod
+///     (P + 2) takes u = A_b (r = 0), B_b (r = 1) or A_b with coordinate i = r - 2 from B_b
+///     (A_B^(i), r >= 2),
 ///   where U is ToUnitInterval, stream j is RandomEngine seeded with StreamSeed(seed, j), and the
 ///   design stream is RandomEngine seeded with StreamSeed(seed, kDesignStream) (engine/random.h).
 /// - Inverse CDFs F^-1: uniform a + u (b - a); loguniform exp(ln a + u (ln b - ln a)); normal
@@ -118,7 +124,7 @@ struct Optimization {
 
 /// The design and its sample count and seed.
 struct Design {
-  /// "grid", "monte_carlo", "latin_hypercube", "sobol" or "optimize"
+  /// "grid", "monte_carlo", "latin_hypercube", "sobol", "sobol_indices" or "optimize"
   std::string type = "grid";
   /// Inner samples S per grid point: required (>= 1) by the random designs, absent for "grid"
   /// and "optimize".
@@ -230,6 +236,8 @@ class StudyExpansion {
   std::uint64_t samples_per_point() const { return samples_; }  ///< S (1 for a grid)
   /// Indices of the list-valued parameters, the first varying slowest.
   const std::vector<std::size_t>& grid_parameters() const { return grid_parameters_; }
+  /// The distribution-valued parameters (the inputs of a random design), in order.
+  const std::vector<std::size_t>& random_parameters() const { return random_parameters_; }
   /// The list of parameter i (empty for a distribution).
   const std::vector<double>& list(std::size_t i) const { return lists_[i]; }
 

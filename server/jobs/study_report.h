@@ -10,6 +10,7 @@
 #include <optional>
 #include <vector>
 
+#include "engine/studies/sensitivity.h"
 #include "engine/studies/study_statistics.h"
 
 namespace nonholo {
@@ -59,6 +60,9 @@ struct StudyReport {
   std::vector<std::array<double, 2>> tbar_boundary;
   /// Design "optimize": per controller, its tuning so far.
   std::vector<TuningSeries> tuning;
+  /// Design "sobol_indices": sobol[c][m], controller c, metric statistics.metrics[m]
+  /// (StudySobolIndices); empty for another design.
+  std::vector<std::vector<std::optional<SobolIndices>>> sobol;
 };
 
 }  // namespace nonholo

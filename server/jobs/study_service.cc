@@ -340,6 +340,11 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
 
   auto report = std::make_shared<StudyReport>();
   const bool optimize = e.study().design.type == "optimize";
+  // Design sobol_indices: [c][m][k] each run's value (NaN: failed or not run), 8 bytes a run.
+  const bool indices = e.study().design.type == "sobol_indices";
+  std::vector<std::vector<std::vector<double>>> by_sample(
+      indices ? controllers : 0,
+      std::vector<std::vector<double>>(metrics.size(), std::vector<double>(e.size(), NAN)));
   if (optimize) {
     Scenario probe = e.study().base;
     for (std::size_t c = 0; c < controllers; ++c) {
@@ -375,6 +380,7 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
         for (std::size_t i = 0; i < metrics.size(); ++i) {
           const double v = row.metrics[metrics[i]];
           if (std::isfinite(v)) values[row.controller][i].push_back(v);
+          if (indices) by_sample[row.controller][i][row.sample] = v;
         }
       }
       if (tbar_controller && row.controller == *tbar_controller) {
@@ -396,6 +402,10 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
   flush();
   for (TuningSeries& t : report->tuning) ThinConvergence(t);
   report->statistics = builder.Finish();
+  for (const std::vector<std::vector<double>>& per_metric : by_sample) {
+    std::vector<std::optional<SobolIndices>>& out = report->sobol.emplace_back();
+    for (const std::vector<double>& v : per_metric) out.push_back(StudySobolIndices(e, v));
+  }
   report->ecdf.resize(controllers);
   for (std::size_t c = 0; c < controllers; ++c) {
     for (std::vector<double>& v : values[c]) {

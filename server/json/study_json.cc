@@ -116,6 +116,7 @@ constexpr DesignShape kDesignShapes[] = {
     {"monte_carlo", ReadRandomDesign, WriteRandomDesign},
     {"latin_hypercube", ReadRandomDesign, WriteRandomDesign},
     {"sobol", ReadRandomDesign, WriteRandomDesign},
+    {"sobol_indices", ReadRandomDesign, WriteRandomDesign},
     {"optimize", ReadOptimizeDesign, WriteOptimizeDesign},
 };
 
@@ -467,6 +468,53 @@ json EncodeMetricSummary(const MetricSummary& m, const Ecdf& ecdf,
           {"spearman", std::move(rho)}};
 }
 
+/// Controller c's sensitivity to the varied parameters, as bar charts draw it: per metric a
+/// value per parameter, in the parameters' order.
+json EncodeSensitivity(const StudyReport& report, const Study& study, std::size_t c) {
+  const StudyStatistics& st = report.statistics;
+  const ControllerStatistics& cs = st.controllers.at(c);
+  json pointers = json::array();
+  json inputs = json::array();
+  for (const Parameter& p : study.parameters) {
+    pointers.push_back(p.pointer);
+    if (std::holds_alternative<Distribution>(p.values)) inputs.push_back(p.pointer);
+  }
+  json spearman = json::object();
+  for (std::size_t i = 0; i < st.metrics.size(); ++i) {
+    json rho = json::array();
+    for (const auto& per_parameter : cs.spearman) rho.push_back(OrNull(per_parameter.at(i)));
+    spearman[MetricName(st.metrics[i])] = std::move(rho);
+  }
+  json sobol = nullptr;
+  if (c < report.sobol.size()) {
+    json per_metric = json::object();
+    for (std::size_t i = 0; i < st.metrics.size(); ++i) {
+      const std::optional<SobolIndices>& s = report.sobol[c].at(i);
+      if (!s) {
+        per_metric[MetricName(st.metrics[i])] = nullptr;
+        continue;
+      }
+      json first = json::array(), first_lo = json::array(), first_hi = json::array();
+      json total = json::array(), total_lo = json::array(), total_hi = json::array();
+      for (const SobolIndex& x : s->inputs) {
+        first.push_back(x.first);
+        first_lo.push_back(x.first_interval.low);
+        first_hi.push_back(x.first_interval.high);
+        total.push_back(x.total);
+        total_lo.push_back(x.total_interval.low);
+        total_hi.push_back(x.total_interval.high);
+      }
+      per_metric[MetricName(st.metrics[i])] = {
+          {"n", s->n},         {"first", first}, {"first_lo", first_lo}, {"first_hi", first_hi},
+          {"total", total},    {"total_lo", total_lo}, {"total_hi", total_hi}};
+    }
+    sobol = {{"parameters", std::move(inputs)}, {"metrics", std::move(per_metric)}};
+  }
+  return {{"parameters", std::move(pointers)},
+          {"spearman", std::move(spearman)},
+          {"sobol", std::move(sobol)}};
+}
+
 json EncodePairedMetric(const PairedMetric& pm) {
   const json rate = EncodeProportion(pm.win_rate);
   return {{"n", pm.n},        {"wins", pm.wins},       {"losses", pm.losses},
@@ -591,7 +639,8 @@ json EncodeStudyStatistics(const StudyReport& report, const Study& study,
          {"failed_by_reason", std::move(by_reason)},
          {"failure_rate", EncodeProportion(cs.failure_rate)},
          {"assumption2_fraction", cs.assumption2 ? OrNull(cs.assumption2->rate) : json(nullptr)},
-         {"metrics", std::move(metrics)}});
+         {"metrics", std::move(metrics)},
+         {"sensitivity", EncodeSensitivity(report, study, c)}});
   }
   json paired = json::array();
   for (const PairStatistics& pair : st.pairs) {

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "engine/studies/random.h"
+#include "tests/engine/paper_scenario.h"
 
 namespace nonholo {
 namespace {
@@ -104,6 +105,62 @@ TEST(SobolIndices, UndefinedForAConstantOutputOrTooFewRows) {
                                     {std::vector<double>{3}})
                    .has_value());
   EXPECT_THROW(EstimateSobolIndices(one, one, {std::vector<double>{1}}), std::invalid_argument);
+}
+
+/// A sobol_indices study of the true mass and inertia (uniform) with n rows.
+Study IndicesStudy(std::int64_t rows) {
+  Study s;
+  s.base = PaperScenario();
+  s.design.type = "sobol_indices";
+  s.design.samples = rows;
+  s.design.seed = 5;
+  s.parameters = {{"/plant/m", Distribution{"uniform", 2.0, 4.0}, ""},
+                  {"/plant/Ic", Distribution{"uniform", 4.0, 7.0}, ""}};
+  return s;
+}
+
+TEST(SobolIndicesDesign, RowsOfAAndBAndEachABi) {
+  const Study study = IndicesStudy(8);
+  ASSERT_TRUE(ValidateStudy(study).empty());
+  const StudyExpansion e(study);
+  ASSERT_EQ(e.size(), 8u * 4);  // n (P + 2)
+  for (std::uint64_t row = 0; row < 8; ++row) {
+    const std::vector<double> a = e.Expand(4 * row).numbers;
+    const std::vector<double> b = e.Expand(4 * row + 1).numbers;
+    EXPECT_NE(a[0], b[0]);
+    EXPECT_NE(a[1], b[1]);
+    EXPECT_EQ(e.Expand(4 * row + 2).numbers, (std::vector<double>{b[0], a[1]})) << row;
+    EXPECT_EQ(e.Expand(4 * row + 3).numbers, (std::vector<double>{a[0], b[1]})) << row;
+    for (double x : a) EXPECT_TRUE(x > 2.0 && x < 7.0);
+  }
+  // A grid in it would split the rows: refused.
+  Study with_list = study;
+  with_list.parameters.push_back({"/plant/d", std::vector<double>{0.1, 0.2}, ""});
+  const std::vector<StudyIssue> issues = ValidateStudy(with_list);
+  ASSERT_FALSE(issues.empty());
+  EXPECT_EQ(issues[0].pointer, "/parameters/2");
+}
+
+TEST(SobolIndicesDesign, TheIndicesOfAStudysRowsAsAnalytic) {
+  // J = 3 m + Ic, m ~ U(2, 4), Ic ~ U(4, 7): V_m = 9 * 4/12 = 3, V_Ic = 9/12 = 0.75, so
+  // S_m = ST_m = 0.8 and S_Ic = ST_Ic = 0.2. A failed run (NaN) drops its row.
+  const StudyExpansion e(IndicesStudy(1024));
+  std::vector<double> j(e.size());
+  for (std::uint64_t k = 0; k < e.size(); ++k) {
+    const std::vector<double> x = e.Expand(k).numbers;
+    j[k] = 3 * x[0] + x[1];
+  }
+  j[5] = std::nan("");  // row 1
+  const std::optional<SobolIndices> s = StudySobolIndices(e, j);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->n, 1023u);
+  EXPECT_NEAR(s->inputs[0].first, 0.8, 0.02);
+  EXPECT_NEAR(s->inputs[0].total, 0.8, 0.02);
+  EXPECT_NEAR(s->inputs[1].first, 0.2, 0.02);
+  EXPECT_NEAR(s->inputs[1].total, 0.2, 0.02);
+  Study other = IndicesStudy(4);
+  other.design.type = "sobol";
+  EXPECT_FALSE(StudySobolIndices(StudyExpansion(other), std::vector<double>(4)).has_value());
 }
 
 }  // namespace
