@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace nonholo {
 
@@ -29,8 +30,9 @@ bool ValueReader::ReadText(const nlohmann::json& v, const std::string& pointer, 
                            std::size_t max_chars) const {
   if (!Read(v, pointer, out)) return false;
   // The parser accepts only valid UTF-8: every byte but a continuation byte starts a character.
-  const auto chars = static_cast<std::size_t>(std::count_if(
-      out->begin(), out->end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+  const auto chars = static_cast<std::size_t>(std::count_if(out->begin(), out->end(), [](char c) {
+    return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  }));
   if (chars <= max_chars) return true;
   Fail(pointer, "must be at most " + std::to_string(max_chars) + " characters (got " +
                     std::to_string(chars) + ")");
@@ -39,8 +41,11 @@ bool ValueReader::ReadText(const nlohmann::json& v, const std::string& pointer, 
 
 bool ValueReader::ReadInteger(const nlohmann::json& v, const std::string& pointer, std::int64_t min,
                               std::int64_t max, std::int64_t* out) const {
+  // No upper end named when there is none but the type's (the caller's checks bound it).
   const std::string range =
-      "a whole number from " + std::to_string(min) + " to " + std::to_string(max);
+      max == std::numeric_limits<std::int64_t>::max()
+          ? "a whole number >= " + std::to_string(min)
+          : "a whole number from " + std::to_string(min) + " to " + std::to_string(max);
   if (!v.is_number()) return WrongType(v, pointer, range);
   const double x = v.get<double>();
   bool ok = false;

@@ -33,8 +33,9 @@ class LimitedDomBuilder {
   bool number_float(json::number_float_t v, const json::string_t& literal) {
     // strtod gives 0 for a literal below the smallest subnormal double: refuse it rather than
     // let 1e-400 pass as 0. (A document that is a bare number is refused later, as no object.)
-    if (!stack_.empty() && v == 0 && std::any_of(literal.begin(), literal.begin() + MantissaEnd(literal),
-                              [](char c) { return c >= '1' && c <= '9'; })) {
+    if (!stack_.empty() && v == 0 &&
+        std::any_of(literal.begin(), literal.begin() + MantissaEnd(literal),
+                    [](char c) { return c >= '1' && c <= '9'; })) {
       return Fail(NextPointer(),
                   "number " + literal + " is below the smallest positive double (4.9e-324)");
     }
@@ -62,6 +63,13 @@ class LimitedDomBuilder {
     if (const auto end = what.find("] ");
         what.starts_with("[json.exception") && end != std::string::npos) {
       what.erase(0, end + 2);
+    }
+    // NaN, Infinity, -Infinity (nan, inf) as a value: what the lexer read of them.
+    const bool non_finite = last_token == "N" || last_token == "I" || last_token == "-I" ||
+                            last_token == "na" || last_token == "i" || last_token == "-i";
+    if (ex.id == 101 && non_finite) {
+      result_.pointer = NextPointer();
+      what += "; NaN and Infinity are not JSON numbers: give a finite number";
     }
     if (ex.id == 406) {  // a number out of double range, e.g. 1e999
       result_.pointer = NextPointer();
@@ -469,8 +477,7 @@ json EncodeMetrics(const Metrics& m) {
 json EncodeAssumptions(const AssumptionReport& a) {
   return {{"t_norm", a.t_norm},
           {"tbar", a.tbar ? json(*a.tbar) : json(nullptr)},
-          {"assumption2_holds",
-           a.assumption2_holds ? json(*a.assumption2_holds) : json(nullptr)},
+          {"assumption2_holds", a.assumption2_holds ? json(*a.assumption2_holds) : json(nullptr)},
           {"bbar_rank", a.bbar_rank},
           {"r", a.r},
           {"property3_residual", a.property3_residual},

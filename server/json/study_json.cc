@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <span>
 #include <string_view>
@@ -173,7 +174,9 @@ bool ReadSpacing(const json& v, const std::string& pointer, const ValueReader& v
   }
   const bool first = values.Read(v[0], pointer + "/0", &out->first);
   const bool last = values.Read(v[1], pointer + "/1", &out->last);
-  const bool count = values.ReadInteger(v[2], pointer + "/2", 0, kMaxStudySeed, &out->count);
+  // At least 1 here; the upper bound is the limit on samples, checked with the study's limits.
+  const bool count = values.ReadInteger(v[2], pointer + "/2", 1,
+                                        std::numeric_limits<std::int64_t>::max(), &out->count);
   return first && last && count;
 }
 
@@ -505,8 +508,8 @@ json EncodeSensitivity(const StudyReport& report, const Study& study, std::size_
         total_hi.push_back(x.total_interval.high);
       }
       per_metric[MetricName(st.metrics[i])] = {
-          {"n", s->n},         {"first", first}, {"first_lo", first_lo}, {"first_hi", first_hi},
-          {"total", total},    {"total_lo", total_lo}, {"total_hi", total_hi}};
+          {"n", s->n},      {"first", first},       {"first_lo", first_lo}, {"first_hi", first_hi},
+          {"total", total}, {"total_lo", total_lo}, {"total_hi", total_hi}};
     }
     sobol = {{"parameters", std::move(inputs)}, {"metrics", std::move(per_metric)}};
   }

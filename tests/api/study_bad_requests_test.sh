@@ -115,7 +115,7 @@ bad_doc 422 /parameters/0/logspace/0 "NumPy-style logspace exponents" '.paramete
 check "NumPy-style logspace: both readings and the geomspace to write" \
   jq -e '.errors[0].message | test("not NumPy.s logspace from 10\\^first to 10\\^last; for 10\\^-1 to 10\\^1 write geomspace \\[0.1, 10, 3\\]")' "$WORK/p.json" >/dev/null
 bad_doc 422 /parameters/0/geomspace/1 "geomspace to a negative end" '.parameters[0] = {"pointer": "/plant/m", "geomspace": [2, -4, 3]}'
-bad_doc 422 /parameters/0/linspace/2 "a read error and a validation error together" '.colour = "red" | .parameters[0] = {"pointer": "/plant/m", "linspace": [2, 4, 0]}'
+bad_doc 422 /parameters/0/linspace/2 "a read error and a validation error together" '.colour = "red" | .parameters[0] = {"pointer": "/plant/m", "linspace": [2, 4, 5000]}'
 check "both errors at once" jq -e '[.errors[].pointer] == ["/colour", "/parameters/0/linspace/2"]' "$WORK/p.json" >/dev/null
 bad_doc 422 /parameters/0/step "unknown parameter field" '.parameters[0].step = 1'
 bad_doc 422 /parameters/0/distribution "a distribution in a grid" '.parameters[0] = {"pointer": "/plant/m", "distribution": {"type": "uniform", "min": 2, "max": 4}}'

@@ -254,6 +254,20 @@ TEST(Numbers, OutOfDoubleRangeIsRejectedWithItsPointer) {
   EXPECT_EQ(r.pointer, "/initial/q/1");
 }
 
+TEST(Numbers, NaNAndInfinityLiteralsGetAPointerAsWellAsAColumn) {
+  for (const char* literal : {"NaN", "Infinity", "-Infinity", "nan", "inf"}) {
+    SCOPED_TRACE(literal);
+    const ParseResult r = ParseJsonLimited(std::string(R"({"plant": {"m": 3, "Ic": )") + literal +
+                                           R"(}, "initial": {}})");
+    EXPECT_FALSE(r.value);
+    EXPECT_EQ(r.pointer, "/plant/Ic");
+    EXPECT_THAT(r.error, HasSubstr("column"));
+    EXPECT_THAT(r.error, HasSubstr("NaN and Infinity are not JSON numbers"));
+  }
+  const ParseResult listed = ParseJsonLimited(R"({"initial": {"q": [1, NaN]}})");
+  EXPECT_EQ(listed.pointer, "/initial/q/1");
+}
+
 TEST(Numbers, ALiteralThatReadsAsZeroIsRejectedWithItsText) {
   // strtod gives 0 (or -0) for these: they must not pass as 0.
   for (const char* literal : {"1e-400", "-2.5E-999", "0.000001e-330"}) {

@@ -179,10 +179,10 @@ TEST(StudyJson, TheAlgorithmIsOptionalBobyqaAsTheReadmeSays) {
 
 TEST(StudyJson, EveryErrorOfADocumentAtOnce) {
   // A field that cannot be read (an unknown key) and one that reads but does not validate (a
-  // count of 0): both, where only the first was reported.
+  // count over the limit): both, where only the first was reported.
   const StudyDecodeResult r = Decode(Doc([](json& d) {
     d["colour"] = "red";
-    d["parameters"][0]["linspace"] = {0.7, 1.3, 0};
+    d["parameters"][0]["linspace"] = {0.7, 1.3, 200000};
   }));
   ASSERT_EQ(r.issues.size(), 2u);
   EXPECT_EQ(r.issues[0].pointer, "/colour");
@@ -192,6 +192,18 @@ TEST(StudyJson, EveryErrorOfADocumentAtOnce) {
               d["parameters"][0]["linspace"] = {0.7, "x", 3};
             }),
             "/parameters/0/linspace/1", "number");
+}
+
+TEST(StudyJson, ACountsRangeIsTheOneEnforced) {
+  // The reader said "from 0 to 9007199254740991", then validation "[1, 100000]".
+  OnlyIssue(Doc([](json& d) {
+              d["parameters"][0]["linspace"] = {0.7, 1.3, 0};
+            }),
+            "/parameters/0/linspace/2", "must be a whole number >= 1 (got 0)");
+  OnlyIssue(Doc([](json& d) {
+              d["parameters"][0]["linspace"] = {0.7, 1.3, 200000};
+            }),
+            "/parameters/0/linspace/2", "the count must be in [1, 100000] (got 200000)");
 }
 
 TEST(StudyJson, EachBadFieldIsNamedByItsPointer) {
