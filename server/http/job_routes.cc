@@ -15,7 +15,7 @@ json HttpServer::Impl::JobJson(const JobRecord& job) {
       runs.push_back(*std::move(run));
     }
   }
-  return EncodeJob(job, runs, summaries);
+  return EncodeJob(job, runs, summaries, StudyService::SampleOfJob(job));
 }
 
 void HttpServer::Impl::GetJob(Exchange& ex) {

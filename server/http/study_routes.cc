@@ -441,8 +441,11 @@ void HttpServer::Impl::RerunStudySample(Exchange& ex) {
   }
   scenario.description = "sample " + std::to_string(k) + " of study " + ex.captures[0] + " (" +
                          record.name + "): " + values;
-  const SubmitOutcome out = service.Submit(scenario, "");
-  CheckSubmitted(out, "");
+  // The same sample's runs again are the same runs (deterministic): asking again gets the job
+  // that has them instead of simulating again.
+  const std::string key = StudyService::SampleJobKey(record, static_cast<std::uint64_t>(k));
+  const SubmitOutcome out = service.Submit(scenario, key);
+  CheckSubmitted(out, key);
   const std::optional<JobRecord> job = store.GetJob(out.job_id);
   if (!job) throw Problem(ProblemKind::kNotFound, "the job was deleted meanwhile");
   ex.res.set_header("Location", "/api/jobs/" + std::to_string(out.job_id));

@@ -314,6 +314,26 @@ Study StudyService::StoredStudy(const StudyRecord& study) {
   return std::move(decoded.study);
 }
 
+std::string StudyService::SampleJobKey(const StudyRecord& study, std::uint64_t k) {
+  return "study-" + std::to_string(study.id) + "-" + std::to_string(study.created_ms) +
+         "-sample-" + std::to_string(k);
+}
+
+std::optional<std::pair<std::int64_t, std::uint64_t>> StudyService::SampleOfJob(
+    const JobRecord& job) {
+  long long id = 0, created = 0;
+  unsigned long long k = 0;
+  int end = 0;
+  const std::string& key = job.idempotency_key;
+  if (std::sscanf(key.c_str(), "study-%lld-%lld-sample-%llu%n", &id, &created, &k, &end) != 3 ||
+      static_cast<std::size_t>(end) != key.size() ||
+      key != "study-" + std::to_string(id) + "-" + std::to_string(created) + "-sample-" +
+                 std::to_string(k)) {
+    return std::nullopt;
+  }
+  return std::pair<std::int64_t, std::uint64_t>{id, k};
+}
+
 StudyExpansion StudyService::Expansion(const StudyRecord& study) {
   // Checked against the service's limits when it was submitted; bounding it again by its own N
   // refused what N does not bound (a tuning's validation draws, or its inner plants, may

@@ -126,6 +126,14 @@ class StudyService {
   /// service stops (kStopping: the study no longer runs here and resumes at the next start).
   WaitOutcome Wait(std::int64_t id, std::chrono::milliseconds timeout);
 
+  /// The idempotency key of the job that re-simulates sample k of `study`
+  /// ("study-<id>-<created_ms>-sample-<k>": a study deleted and another stored under its id
+  /// get other keys), so that asking again gets that job back instead of simulating again.
+  static std::string SampleJobKey(const StudyRecord& study, std::uint64_t k);
+  /// The study id and sample k a job re-simulates, from its idempotency key; nullopt for any
+  /// other job.
+  static std::optional<std::pair<std::int64_t, std::uint64_t>> SampleOfJob(const JobRecord& job);
+
   /// The study of a stored record (its resolved document). Throws std::runtime_error when the
   /// stored document cannot be read.
   static Study StoredStudy(const StudyRecord& study);

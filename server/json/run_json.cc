@@ -106,7 +106,8 @@ std::string CompareLink(const std::vector<std::int64_t>& run_ids) {
 }
 
 json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
-               const std::vector<json>& summaries) {
+               const std::vector<json>& summaries,
+               const std::optional<std::pair<std::int64_t, std::uint64_t>>& sample) {
   const bool any_running = std::any_of(
       runs.begin(), runs.end(), [](const RunRecord& r) { return r.state == RunState::kRunning; });
   const bool all_done =
@@ -119,7 +120,9 @@ json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
                                    : "queued"},
           {"run_ids", job.run_ids},
           {"compare", CompareLink(job.run_ids)},
-          {"runs", summaries}};
+          {"runs", summaries},
+          {"study", sample ? json({{"id", sample->first}, {"sample", sample->second}})
+                           : json(nullptr)}};
 }
 
 std::vector<std::pair<std::string, json>> RunParameters(const json& scenario,

@@ -33,9 +33,11 @@ nlohmann::json EncodeRun(const RunRecord& run, std::optional<double> live_progre
 std::string CompareLink(const std::vector<std::int64_t>& run_ids);
 
 /// A job object: {"id", "name", "created_at", "status" (queued | running | finished),
-/// "run_ids", "compare", "runs": [summaries]}.
+/// "run_ids", "compare", "runs": [summaries], "study": {"id", "sample"} (the study and sample a
+/// re-simulated sample's job comes from) | null}.
 nlohmann::json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
-                         const std::vector<nlohmann::json>& summaries);
+                         const std::vector<nlohmann::json>& summaries,
+                         const std::optional<std::pair<std::int64_t, std::uint64_t>>& sample);
 
 /// One run's resolved parameters for comparison: the scenario's shared fields at their own
 /// JSON pointers ("/plant/m", "/simulation/duration", ...) and the run's own controller under

@@ -314,13 +314,15 @@ std::optional<JobRecord> Store::GetJob(std::int64_t id) {
   ReadTransaction tx(*c);
   JobRecord job;
   {
-    Statement s = c->Prepare("SELECT id, name, scenario, created_ms FROM jobs WHERE id = ?");
+    Statement s = c->Prepare(
+        "SELECT id, name, scenario, created_ms, idempotency_key FROM jobs WHERE id = ?");
     s.Bind(1, id);
     if (!s.Step()) return std::nullopt;
     job.id = s.Int(0);
     job.name = s.Text(1);
     job.scenario_json = s.Text(2);
     job.created_ms = s.Int(3);
+    job.idempotency_key = s.Text(4);
   }
   Statement runs = c->Prepare("SELECT id FROM runs WHERE job_id = ? ORDER BY id");
   runs.Bind(1, id);

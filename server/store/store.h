@@ -75,6 +75,7 @@ struct JobRecord {
   std::string scenario_json;  ///< the resolved scenario document (all defaults applied)
   std::int64_t created_ms = 0;
   std::vector<std::int64_t> run_ids;  ///< ascending (controller order)
+  std::string idempotency_key;        ///< empty: none
 };
 
 /// One run to create with a job.

@@ -218,6 +218,16 @@ TEST_F(StudyApiTest, ReSimulatingASampleGivesAJobWithTheSameMetricsAndFullSeries
     EXPECT_EQ(run["metrics"]["e_q"]["table_norm"], row["metrics"]["e_q.table_norm"]);
     EXPECT_EQ(run["metrics"]["tau"]["max"], row["metrics"]["tau.max"]);
   }
+  // The job links back to its study and sample; asking again gets the same job (its runs are
+  // deterministic), not a new simulation on every click.
+  EXPECT_EQ(job["study"], json({{"id", id}, {"sample", 4}}));
+  const httplib::Result again = client_.Post((at + "/samples/4/runs").c_str());
+  ASSERT_EQ(again->status, 202) << again->body;
+  EXPECT_EQ(json::parse(again->body)["id"], job["id"]);
+  EXPECT_EQ(json::parse(again->body)["run_ids"], job["run_ids"]);
+  EXPECT_EQ(Get("/api/jobs/" + std::to_string(job["id"].get<int>()))["study"]["sample"], 4);
+  const httplib::Result other = client_.Post((at + "/samples/5/runs").c_str());
+  EXPECT_NE(json::parse(other->body)["id"], job["id"]);
   EXPECT_EQ(client_.Post((at + "/samples/6/runs").c_str())->status, 404);
   EXPECT_EQ(client_.Post("/api/studies/424242/samples/0/runs")->status, 404);
 }
