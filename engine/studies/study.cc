@@ -646,7 +646,9 @@ std::vector<StudyIssue> StudyWarnings(const Study& study) {
                      "read as geomspace: " + std::to_string(s->count) + " values from " +
                          FormatNumber(s->first) + " to " + FormatNumber(s->last) +
                          " geometrically, not NumPy's logspace from 10^" + FormatNumber(s->first) +
-                         " to 10^" + FormatNumber(s->last) + "; write geomspace to say so"});
+                         " to 10^" + FormatNumber(s->last) + "; write geomspace to say so",
+                     {},
+                     {}});
     }
     std::string ignored;
     if (p.pointer.starts_with("/disturbance/") && !study.base.disturbance.enabled) {
@@ -661,7 +663,9 @@ std::vector<StudyIssue> StudyWarnings(const Study& study) {
     }
     if (!ignored.empty()) {
       out.push_back({At(i) + "/pointer", "varies " + p.pointer + ", which no run reads: " +
-                                             ignored + "; every sample's runs are the same"});
+                                             ignored + "; every sample's runs are the same",
+                     {},
+                     {}});
     }
   }
   const std::optional<std::int64_t> n = study.design.samples;
@@ -671,7 +675,9 @@ std::vector<StudyIssue> StudyWarnings(const Study& study) {
     out.push_back({"/design/samples", "Sobol points are balanced in powers of two; " +
                                           std::to_string(*n) + " is not one (take " +
                                           std::to_string(below) + " or " +
-                                          std::to_string(2 * below) + ")"});
+                                          std::to_string(2 * below) + ")",
+                   {},
+                   {}});
   }
   return out;
 }

@@ -16,6 +16,7 @@
 #include "server/cli/commands.h"
 #include "server/cli/study_cluster.h"
 #include "server/cli/terminal.h"
+#include "server/jobs/executable.h"
 #include "server/jobs/run_service.h"
 #include "server/jobs/study_service.h"
 #include "server/json/preset_files.h"
@@ -47,8 +48,10 @@ constexpr const char* kUsage =
     "                         `nonholo import` merges shard databases\n"
     "  --csv FILE             write every row (header, one line per sample and controller)\n"
     "  --threads T            simulation threads (default: the number of cores)\n"
-    "  --presets DIR          scenario presets for a base {\"preset\": NAME} (default "
-    "data/presets)\n"
+    "  --presets DIR          scenario presets for a base {\"preset\": NAME} (default: "
+    "data/presets,\n"
+    "                         then presets beside the study file's folder, then data/presets\n"
+    "                         beside the executable's folder)\n"
     "  --max-study-samples N  most samples of the study (default 100000)\n"
     "  -h, --help             show this help\n"
     "\n"
@@ -88,11 +91,27 @@ struct Options {
   std::optional<std::string> out;
   std::optional<std::string> csv;
   int threads = 0;
-  std::string presets = "data/presets";
+  std::optional<std::string> presets;  ///< --presets; empty: PresetDirs' defaults
   std::uint64_t max_samples = 100000;
   bool threads_given = false;
   ClusterOptions cluster;
 };
+
+/// Where a base {"preset": NAME} is looked for, in order: --presets alone when given; else
+/// data/presets of the working directory, the presets folder beside the study file's folder
+/// (data/studies/x.json -> data/presets) and data/presets beside the executable's folder
+/// (build/nonholo -> data/presets), so that a study preset runs from any directory.
+std::vector<std::string> PresetDirs(const Options& o) {
+  if (o.presets) return {*o.presets};
+  namespace fs = std::filesystem;
+  std::vector<std::string> dirs = {"data/presets"};
+  if (o.file != "-") {
+    dirs.push_back((fs::absolute(o.file).parent_path().parent_path() / "presets").string());
+  }
+  const fs::path exe = fs::path(SiblingExecutable("nonholo")).parent_path();
+  if (!exe.empty()) dirs.push_back((exe.parent_path() / "data" / "presets").string());
+  return dirs;
+}
 
 /// The whole number `text` in [min, max], or nothing.
 std::optional<long long> Whole(const std::string& text, long long min, long long max) {
@@ -175,7 +194,7 @@ std::optional<Options> ParseArguments(int argc, char** argv, bool* help) {
       o.threads = static_cast<int>(*t);
       o.threads_given = true;
     } else if (arg == "--presets") {
-      o.presets = argv[++i];
+      o.presets = std::string(argv[++i]);
     } else if (arg == "--max-study-samples") {
       const std::optional<long long> n = Whole(argv[++i], 1, 1000000000);
       if (!n) return fail("--max-study-samples needs a whole number from 1 to 1000000000");
@@ -403,13 +422,23 @@ int RunStudyCommand(int argc, char** argv) {
   }
   const std::optional<nlohmann::json> doc = LoadJsonFile(options->file, "nonholo study");
   if (!doc) return kExitUsage;
-  const PresetFiles presets(options->presets);
+  const std::vector<std::string> preset_dirs = PresetDirs(*options);
   const StudyDecodeResult decoded = DecodeStudy(
-      *doc, [&](const std::string& name) { return presets.Find(name); },
+      *doc,
+      [&](const std::string& name) -> std::optional<nlohmann::json> {
+        for (const std::string& dir : preset_dirs) {
+          if (std::optional<nlohmann::json> found = PresetFiles(dir).Find(name)) return found;
+        }
+        return std::nullopt;
+      },
       StudyLimits{options->max_samples});
+  std::string looked;
+  for (const std::string& dir : preset_dirs) looked += (looked.empty() ? "" : ", ") + dir;
   for (const StudyIssue& issue : decoded.issues) {
-    std::fprintf(stderr, "%s: %s\n", issue.pointer.empty() ? "(document)" : issue.pointer.c_str(),
-                 issue.message.c_str());
+    std::fprintf(stderr, "nonholo study: %s: %s%s\n",
+                 issue.pointer.empty() ? "(document)" : issue.pointer.c_str(),
+                 issue.message.c_str(),
+                 issue.pointer == "/base/preset" ? ("; looked in " + looked).c_str() : "");
   }
   if (!decoded.issues.empty()) return kExitUsage;
   if (decoded.study.design.type == "optimize" &&

@@ -30,6 +30,20 @@ check "the CSV header names the parameters" grep -q '^sample,controller,label,st
 check "the database holds 60 rows" test "$(sqlite3 whole.db 'SELECT COUNT(*) FROM study_samples')" = 60
 check "the summary fits 80 columns" test "$(awk '{ if (length($0) > m) m = length($0) } END { print m }' summary.txt)" -le 80
 check "the summary shows the settling time" grep -q 'e_q.settling_time' summary.txt
+# A study whose base is a preset, run from another directory without --presets: found beside
+# the executable's folder; an unknown preset says where it was looked for.
+mkdir -p elsewhere/studies
+jq -n '{name: "preset-base", base: {preset: "paper-cdc2022"},
+  parameters: [{pointer: "/simulation/duration", values: [0.1, 0.2]}]}' >elsewhere/studies/tiny.json
+code=0
+(cd elsewhere && "$NONHOLO" study studies/tiny.json >tiny.out 2>tiny.err) || code=$?
+check "a preset base runs from another directory without --presets" test "$code" = 0
+jq '.base.preset = "no-such-preset"' elsewhere/studies/tiny.json >elsewhere/studies/bad.json
+code=0
+(cd elsewhere && "$NONHOLO" study studies/bad.json >bad.out 2>bad.err) || code=$?
+check "an unknown preset fails (exit 2)" test "$code" = 2
+check "an unknown preset says where it looked" \
+  grep -q "^nonholo study: /base/preset: no scenario preset named 'no-such-preset'; looked in data/presets, .*studies/../presets\|^nonholo study: /base/preset: no scenario preset named 'no-such-preset'; looked in data/presets, .*elsewhere/presets" elsewhere/bad.err
 # Usage errors print the error and where the help is, as git does, not the whole help.
 code=0
 "$NONHOLO" study mc.json --bogus >usage.out 2>usage.err || code=$?

@@ -114,8 +114,8 @@ Study IndicesStudy(std::int64_t rows) {
   s.design.type = "sobol_indices";
   s.design.samples = rows;
   s.design.seed = 5;
-  s.parameters = {{"/plant/m", Distribution{"uniform", 2.0, 4.0}, ""},
-                  {"/plant/Ic", Distribution{"uniform", 4.0, 7.0}, ""}};
+  s.parameters = {{"/plant/m", Distribution{"uniform", 2.0, 4.0, {}, {}, {}, {}}, ""},
+                  {"/plant/Ic", Distribution{"uniform", 4.0, 7.0, {}, {}, {}, {}}, ""}};
   return s;
 }
 

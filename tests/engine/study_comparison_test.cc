@@ -20,7 +20,7 @@ Study MassStudy(std::uint64_t seed, std::int64_t samples = 6) {
   s.design.type = "monte_carlo";
   s.design.samples = samples;
   s.design.seed = seed;
-  s.parameters = {{"/plant/m", Distribution{"uniform", 0.8, 1.2}, "/plant/m"}};
+  s.parameters = {{"/plant/m", Distribution{"uniform", 0.8, 1.2, {}, {}, {}, {}}, "/plant/m"}};
   return s;
 }
 

@@ -25,7 +25,7 @@ Parameter List(std::string pointer, std::vector<double> values, std::string rela
 }
 Parameter Spaced(std::string pointer, double first, double last, std::int64_t count,
                  bool geometric = false) {
-  return {std::move(pointer), Spacing{first, last, count, geometric}, {}};
+  return {std::move(pointer), Spacing{first, last, count, geometric, false}, {}};
 }
 Distribution Uniform(double min, double max) { return {"uniform", min, max, {}, {}, {}, {}}; }
 Distribution LogUniform(double min, double max) { return {"loguniform", min, max, {}, {}, {}, {}}; }
