@@ -121,21 +121,31 @@ TEST_F(StudyServiceTest, AStudyQueuedTwiceEndsItsWaitOnlyWhenItHasEnded) {
   }
 }
 
-TEST_F(StudyServiceTest, ATuningsConvergenceIsThinnedToTheExtremesOfEachRun) {
-  // 5,000 evaluations of each controller, stored as a tuning stores them: the report keeps at
-  // most kConvergencePoints of them (the lowest and highest J of each run of 5), the best so far
-  // exact at each, and the page's statistics stay far below 1 MB.
+/// The tune-paper preset with `evaluations` per controller.
+Study TunePaper(std::int64_t evaluations) {
   json doc = *kStudyPresets.Find("tune-paper");
-  doc["design"]["evaluations"] = 5000;
-  const Study study = Decode(doc);
-  Store store((dir_.path() / "t.db").string());
+  doc["design"]["evaluations"] = evaluations;
+  return Decode(doc);
+}
+
+/// Stores the record of a tuning (no rows) as the service would; returns its id.
+std::int64_t StoreTuning(Store& store, const Study& study) {
   NewStudy record;
   record.name = study.name;
   record.document = EncodeStudy(study).dump();
   record.design = "optimize";
-  record.samples = 5000;
-  record.controllers = 2;
-  const std::int64_t id = store.CreateStudy(record, 0);
+  record.samples = study.design.optimize.evaluations;
+  record.controllers = static_cast<std::int64_t>(study.base.controllers.size());
+  return store.CreateStudy(record, 0);
+}
+
+TEST_F(StudyServiceTest, ATuningsConvergenceIsThinnedToTheExtremesOfEachRun) {
+  // 5,000 evaluations of each controller, stored as a tuning stores them: the report keeps at
+  // most kConvergencePoints of them (the lowest and highest J of each run of 5), the best so far
+  // exact at each, and the page's statistics stay far below 1 MB.
+  const Study study = TunePaper(5000);
+  Store store((dir_.path() / "t.db").string());
+  const std::int64_t id = StoreTuning(store, study);
   const auto j = [](std::uint64_t e, std::size_t c) {  // a noisy descent, a failure in 97
     if (e % 97 == 3) return HUGE_VAL;
     return 300.0 - 0.01 * static_cast<double>(e) + static_cast<double>((e * 7919 + c) % 101);
@@ -191,18 +201,10 @@ TEST_F(StudyServiceTest, ASmallTuningReadsBackThoughItsValidationDrawsOutnumberI
   // tune-paper with 20 evaluations and its 100 validation draws: the stored study was read
   // against a bound of N = 20 and failed ("validation_samples must be in [1, 20]"), at setup
   // and in every report after.
-  json doc = *kStudyPresets.Find("tune-paper");
-  doc["design"]["evaluations"] = 20;
-  const Study study = Decode(doc);
+  const Study study = TunePaper(20);
   ASSERT_EQ(study.design.optimize.validation_samples, 100);
   Store store((dir_.path() / "small.db").string());
-  NewStudy record;
-  record.name = study.name;
-  record.document = EncodeStudy(study).dump();
-  record.design = "optimize";
-  record.samples = 20;
-  record.controllers = 2;
-  const std::int64_t id = store.CreateStudy(record, 0);
+  const std::int64_t id = StoreTuning(store, study);
   EXPECT_EQ(StudyService::Expansion(*store.GetStudy(id)).size(), 20u);
   const auto report = StudyService::ComputeReport(store, *store.GetStudy(id));
   EXPECT_EQ(report->tuning.size(), 2u);
