@@ -378,6 +378,8 @@ StudyDecodeResult DecodeStudy(const json& doc, const PresetLookup& presets,
       return result;
     }
     failed.push_back(scope(i.pointer));
+    // A parameter that could not be read also leaves the set of parameters in doubt.
+    if (i.pointer.starts_with("/parameters/")) failed.push_back("/parameters");
   }
   for (StudyIssue& issue : ValidateStudy(result.study, limits)) {
     if (std::find(failed.begin(), failed.end(), scope(issue.pointer)) == failed.end()) {

@@ -32,6 +32,10 @@ json Doc(const std::function<void(json&)>& edit = {}) {
   return doc;
 }
 
+/// A distribution-valued parameter: the true mass uniform in [2, 4].
+const json kUniformMass = {{"pointer", "/plant/m"},
+                           {"distribution", {{"type", "uniform"}, {"min", 2}, {"max", 4}}}};
+
 StudyDecodeResult Decode(const json& doc, std::uint64_t max_samples = 100000) {
   return DecodeStudy(doc, kLookup, StudyLimits{max_samples});
 }
@@ -120,8 +124,8 @@ TEST(StudyJson, EveryDesignOfTheEngineHasItsFields) {
       } else if (type != "grid") {
         d["design"]["samples"] = 4;
         d["design"]["seed"] = 7;
-        d["parameters"][1] = {{"pointer", "/plant/m"},
-                              {"distribution", {{"type", "uniform"}, {"min", 2}, {"max", 4}}}};
+        d["parameters"][1] = kUniformMass;
+        if (type == "sobol_indices") d["parameters"].erase(0);  // distributions only
       }
     });
     const StudyDecodeResult r = Decode(doc);
@@ -229,14 +233,17 @@ TEST(StudyJson, EachBadFieldIsNamedByItsPointer) {
             "unknown field 'samples' for design 'grid'");
   OnlyIssue(Doc([](json& d) {
               d["design"] = {{"type", "sobol"}};
+              d["parameters"][1] = kUniformMass;  // else a second error: no distribution
             }),
             "/design/samples", "required field is missing");
   OnlyIssue(Doc([](json& d) {
               d["design"] = {{"type", "sobol"}, {"samples", 2.5}};
+              d["parameters"][1] = kUniformMass;  // else a second error: no distribution
             }),
             "/design/samples", "must be a whole number");
   OnlyIssue(Doc([](json& d) {
               d["design"] = {{"type", "sobol"}, {"samples", 4}, {"seed", -1}};
+              d["parameters"][1] = kUniformMass;  // else a second error: no distribution
             }),
             "/design/seed", "must be a whole number from 0 to 9007199254740991");
   OnlyIssue(Doc([](json& d) { d.erase("parameters"); }), "/parameters",
@@ -274,7 +281,7 @@ TEST(StudyJson, EachBadFieldIsNamedByItsPointer) {
   OnlyIssue(Doc([](json& d) {
               d["parameters"][0]["linspace"] = {0.7, 1.3, 0};
             }),
-            "/parameters/0/linspace/2", "the count must be in [1, 100000]");
+            "/parameters/0/linspace/2", "must be a whole number >= 1 (got 0)");
   OnlyIssue(Doc([](json& d) {
               d["parameters"][1]["values"] = {3, "x"};
             }),
