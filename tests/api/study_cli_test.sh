@@ -111,7 +111,7 @@ echo '{"base": {"preset": "paper-cdc2022"}, "parameters": [{"pointer": "/plant",
 code=0
 "$NONHOLO" study bad.json "${presets[@]}" >/dev/null 2>bad.txt || code=$?
 check "an invalid study is refused with its pointer" test "$code" = 2
-check "the pointer is printed" grep -q '^/parameters/0/pointer: ' bad.txt
+check "the pointer is printed" grep -q '^nonholo study: /parameters/0/pointer: ' bad.txt
 
 # Import the shards into a database; again, nothing changes; another document is refused.
 "$NONHOLO" import shard0.db shard1.db shard2.db --db server.db >import.txt
