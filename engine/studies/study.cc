@@ -32,9 +32,9 @@ bool IsSobolIndices(const Study& study) { return study.design.type == "sobol_ind
 
 /// The distribution-valued parameters of a study: the inputs of its random design.
 std::size_t CountDistributions(const Study& study) {
-  return static_cast<std::size_t>(
-      std::count_if(study.parameters.begin(), study.parameters.end(),
-                    [](const Parameter& p) { return std::holds_alternative<Distribution>(p.values); }));
+  return static_cast<std::size_t>(std::count_if(
+      study.parameters.begin(), study.parameters.end(),
+      [](const Parameter& p) { return std::holds_alternative<Distribution>(p.values); }));
 }
 bool IsOptimize(const Study& study) { return study.design.type == "optimize"; }
 
@@ -662,8 +662,9 @@ std::vector<StudyIssue> StudyWarnings(const Study& study) {
                 "with rk4 (fixed step dt)";
     }
     if (!ignored.empty()) {
-      out.push_back({At(i) + "/pointer", "varies " + p.pointer + ", which no run reads: " +
-                                             ignored + "; every sample's runs are the same",
+      out.push_back({At(i) + "/pointer",
+                     "varies " + p.pointer + ", which no run reads: " + ignored +
+                         "; every sample's runs are the same",
                      {},
                      {}});
     }
@@ -672,10 +673,10 @@ std::vector<StudyIssue> StudyWarnings(const Study& study) {
   if ((study.design.type == "sobol" || IsSobolIndices(study)) && n && *n > 0 &&
       !std::has_single_bit(static_cast<std::uint64_t>(*n))) {
     const std::uint64_t below = std::bit_floor(static_cast<std::uint64_t>(*n));
-    out.push_back({"/design/samples", "Sobol points are balanced in powers of two; " +
-                                          std::to_string(*n) + " is not one (take " +
-                                          std::to_string(below) + " or " +
-                                          std::to_string(2 * below) + ")",
+    out.push_back({"/design/samples",
+                   "Sobol points are balanced in powers of two; " + std::to_string(*n) +
+                       " is not one (take " + std::to_string(below) + " or " +
+                       std::to_string(2 * below) + ")",
                    {},
                    {}});
   }

@@ -47,8 +47,9 @@ bool IsTuning(const StudyExpansion& e) { return e.study().design.type == "optimi
 
 std::optional<std::string> SampleMismatch(const StudyExpansion& a, const StudyExpansion& b) {
   if (IsTuning(a) || IsTuning(b)) {
-    return std::string("a tuning (design optimize) shares its samples with no study: its "
-                       "samples are the optimiser's evaluations, not draws");
+    return std::string(
+        "a tuning (design optimize) shares its samples with no study: its "
+        "samples are the optimiser's evaluations, not draws");
   }
   if (a.size() != b.size()) {
     return "the first has " + std::to_string(a.size()) + " samples, the second " +

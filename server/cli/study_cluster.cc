@@ -40,8 +40,7 @@ ShardedStudy Describe(const ClusterOptions& o, const Study& study, int threads) 
   s.shards = o.shards;
   s.threads = threads;
   // Already validated against the command's bound: N itself is all that is wanted here.
-  s.samples = static_cast<std::int64_t>(
-      StudyExpansion(study, kStoredStudyLimits).size());
+  s.samples = static_cast<std::int64_t>(StudyExpansion(study, kStoredStudyLimits).size());
   s.import_db = o.db.empty() ? s.dir + "/study.db" : fs::absolute(o.db).string();
   s.sbatch_args = o.sbatch_args;
   return s;

@@ -60,7 +60,8 @@ std::string SampleCursor(const std::string& sort, const std::optional<std::size_
   std::string value = "n";
   if (key.value) {
     char hex[17];
-    const auto end = std::to_chars(hex, hex + sizeof hex, std::bit_cast<std::uint64_t>(*key.value), 16);
+    const auto end =
+        std::to_chars(hex, hex + sizeof hex, std::bit_cast<std::uint64_t>(*key.value), 16);
     value.assign(hex, end.ptr);
   }
   return EncodeOpaque("s2:" + sort + ":" + std::to_string(static_cast<int>(key.rank)) + ":" +
@@ -264,7 +265,8 @@ void HttpServer::Impl::CompareStudies(Exchange& ex) {
     records.push_back(RequireStudy(id));
     Readable(records.back(), StudyService::Expansion);
   }
-  WriteJson(ex, 200, EncodeStudyComparison(nonholo::CompareStudies(studies, store, records, metric)));
+  WriteJson(ex, 200,
+            EncodeStudyComparison(nonholo::CompareStudies(studies, store, records, metric)));
 }
 
 void HttpServer::Impl::DeleteStudy(Exchange& ex) {
@@ -463,8 +465,7 @@ void HttpServer::Impl::CancelStudy(Exchange& ex) {
     throw Problem(ProblemKind::kStudyFinished,
                   "study " + ex.captures[0] + " has already ended as " + ToString(record.state));
   }
-  WriteJson(ex, outcome == CancelOutcome::kCancelled ? 200 : 202,
-            SummaryOf(record));
+  WriteJson(ex, outcome == CancelOutcome::kCancelled ? 200 : 202, SummaryOf(record));
 }
 
 void HttpServer::Impl::ResumeStudy(Exchange& ex) {

@@ -11,8 +11,7 @@ namespace {
 std::vector<std::vector<PairedOutcome>> Outcomes(Store& store, const ComparedStudy& s,
                                                  std::uint64_t samples, std::size_t metric) {
   const std::size_t controllers = s.study.base.controllers.size();
-  std::vector<std::vector<PairedOutcome>> out(controllers,
-                                              std::vector<PairedOutcome>(samples));
+  std::vector<std::vector<PairedOutcome>> out(controllers, std::vector<PairedOutcome>(samples));
   StudyRowQuery query;
   query.study_id = s.record.id;
   store.ForEachStudyRow(query, [&](const SampleRow& row) {
@@ -39,15 +38,16 @@ StudyComparison CompareStudies(StudyService& studies, Store& store,
   for (std::size_t i = 1; i < expansions.size() && !out.unpaired; ++i) {
     if (const std::optional<std::string> why = SampleMismatch(expansions[0], expansions[i])) {
       out.unpaired = "study " + std::to_string(records[0].id) + " (the first) and study " +
-                     std::to_string(records[i].id) + " (the second) do not share their samples: " +
-                     *why;
+                     std::to_string(records[i].id) +
+                     " (the second) do not share their samples: " + *why;
     }
   }
   if (out.unpaired) return out;
 
   const std::uint64_t samples = expansions[0].size();
   std::vector<std::vector<std::vector<PairedOutcome>>> outcomes;
-  for (const ComparedStudy& s : out.studies) outcomes.push_back(Outcomes(store, s, samples, metric));
+  for (const ComparedStudy& s : out.studies)
+    outcomes.push_back(Outcomes(store, s, samples, metric));
   for (std::size_t sa = 0; sa < outcomes.size(); ++sa) {
     for (std::size_t ca = 0; ca < outcomes[sa].size(); ++ca) {
       for (std::size_t sb = sa; sb < outcomes.size(); ++sb) {

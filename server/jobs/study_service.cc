@@ -315,8 +315,8 @@ Study StudyService::StoredStudy(const StudyRecord& study) {
 }
 
 std::string StudyService::SampleJobKey(const StudyRecord& study, std::uint64_t k) {
-  return "study-" + std::to_string(study.id) + "-" + std::to_string(study.created_ms) +
-         "-sample-" + std::to_string(k);
+  return "study-" + std::to_string(study.id) + "-" + std::to_string(study.created_ms) + "-sample-" +
+         std::to_string(k);
 }
 
 std::optional<std::pair<std::int64_t, std::uint64_t>> StudyService::SampleOfJob(

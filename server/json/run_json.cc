@@ -121,8 +121,8 @@ json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
           {"run_ids", job.run_ids},
           {"compare", CompareLink(job.run_ids)},
           {"runs", summaries},
-          {"study", sample ? json({{"id", sample->first}, {"sample", sample->second}})
-                           : json(nullptr)}};
+          {"study",
+           sample ? json({{"id", sample->first}, {"sample", sample->second}}) : json(nullptr)}};
 }
 
 std::vector<std::pair<std::string, json>> RunParameters(const json& scenario,

@@ -314,8 +314,8 @@ std::optional<JobRecord> Store::GetJob(std::int64_t id) {
   ReadTransaction tx(*c);
   JobRecord job;
   {
-    Statement s = c->Prepare(
-        "SELECT id, name, scenario, created_ms, idempotency_key FROM jobs WHERE id = ?");
+    Statement s =
+        c->Prepare("SELECT id, name, scenario, created_ms, idempotency_key FROM jobs WHERE id = ?");
     s.Bind(1, id);
     if (!s.Step()) return std::nullopt;
     job.id = s.Int(0);

@@ -487,13 +487,14 @@ void Store::ForEachStudyRow(const StudyRowQuery& q,
         "(CASE WHEN status = 'failed' THEN 2 WHEN " + m + " IS NULL THEN 1 ELSE 0 END)";
     const std::string further = q.descending ? " < ?" : " > ?";
     if (after_number) {
-      sql += " AND (" + rank + further + " OR (" + rank + " = 0 AND (" + m + further + " OR (" +
-             m + " = ? AND (sample, controller) > (?, ?)))))";
+      sql += " AND (" + rank + further + " OR (" + rank + " = 0 AND (" + m + further + " OR (" + m +
+             " = ? AND (sample, controller) > (?, ?)))))";
     } else if (q.after) {
-      sql += " AND (" + rank + further + " OR (" + rank + " = ? AND (sample, controller) > (?, ?)))";
+      sql +=
+          " AND (" + rank + further + " OR (" + rank + " = ? AND (sample, controller) > (?, ?)))";
     }
-    sql += " ORDER BY " + rank + " " + dir + ", CASE WHEN " + rank + " = 0 THEN " + m +
-           " END " + dir + ", sample, controller";
+    sql += " ORDER BY " + rank + " " + dir + ", CASE WHEN " + rank + " = 0 THEN " + m + " END " +
+           dir + ", sample, controller";
   } else {
     if (q.after) {
       sql += q.descending ? " AND (sample < ? OR (sample = ? AND controller > ?))"

@@ -60,8 +60,7 @@ TEST(SobolIndices, IshigamiAsAnalytic) {
     return std::sin(x[0]) + a * std::pow(std::sin(x[1]), 2) +
            b * std::pow(x[2], 4) * std::sin(x[0]);
   };
-  const Design d =
-      Evaluate(ishigami, 3, 1 << 14, [&](double u) { return -pi + 2 * pi * u; });
+  const Design d = Evaluate(ishigami, 3, 1 << 14, [&](double u) { return -pi + 2 * pi * u; });
   const std::optional<SobolIndices> s = EstimateSobolIndices(d.a, d.b, d.ab);
   ASSERT_TRUE(s.has_value());
   EXPECT_EQ(s->n, 16384u);
@@ -101,9 +100,9 @@ TEST(SobolIndices, ALinearModelsIndicesAreItsShareOfTheVariance) {
 TEST(SobolIndices, UndefinedForAConstantOutputOrTooFewRows) {
   const std::vector<double> one = {1, 1, 1};
   EXPECT_FALSE(EstimateSobolIndices(one, one, {one}).has_value());
-  EXPECT_FALSE(EstimateSobolIndices(std::vector<double>{1}, std::vector<double>{2},
-                                    {std::vector<double>{3}})
-                   .has_value());
+  EXPECT_FALSE(
+      EstimateSobolIndices(std::vector<double>{1}, std::vector<double>{2}, {std::vector<double>{3}})
+          .has_value());
   EXPECT_THROW(EstimateSobolIndices(one, one, {std::vector<double>{1}}), std::invalid_argument);
 }
 

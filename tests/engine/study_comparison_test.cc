@@ -26,7 +26,7 @@ Study MassStudy(std::uint64_t seed, std::int64_t samples = 6) {
 
 TEST(SampleMismatch, TheSameDrawsWithAnotherTreatmentShare) {
   Study without = MassStudy(3);
-  without.base.disturbance.enabled = false;                      // the treatment differs
+  without.base.disturbance.enabled = false;  // the treatment differs
   std::get<SingleStageConfig>(without.base.controllers[0].params).K = {20, 200};
   without.base.nominal.m = 2.5;
   without.base.simulation.integrator = "rk4";
@@ -75,11 +75,11 @@ TEST(ComparePaired, CountsAsThePairedStatisticsDo) {
   // k:      0    1    2     3     4     5      6
   // a:      1    4    fail  2     fail  inf    (did not run)
   // b:      2    2    3     fail  fail  inf    5
-  const std::vector<PairedOutcome> a = {{true, true, 1},  {true, true, 4},   {true, false, 0},
-                                        {true, true, 2},  {true, false, 0},  {true, true, kInf},
+  const std::vector<PairedOutcome> a = {{true, true, 1},  {true, true, 4},  {true, false, 0},
+                                        {true, true, 2},  {true, false, 0}, {true, true, kInf},
                                         {false, false, 0}};
-  const std::vector<PairedOutcome> b = {{true, true, 2},  {true, true, 2},    {true, true, 3},
-                                        {true, false, 0}, {true, false, 0},   {true, true, kInf},
+  const std::vector<PairedOutcome> b = {{true, true, 2},  {true, true, 2},  {true, true, 3},
+                                        {true, false, 0}, {true, false, 0}, {true, true, kInf},
                                         {true, true, 5}};
   const PairedMetric pm = ComparePaired(a, b);
   EXPECT_EQ(pm.n, 6u);       // k = 6 did not run for a

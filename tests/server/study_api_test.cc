@@ -282,9 +282,9 @@ TEST_F(StudyApiTest, AStoredStudyIsShownWhateverIsStoredNeverA500) {
   EXPECT_TRUE(shown["statistics"].is_null());
   EXPECT_TRUE(shown["controllers"].empty());
   EXPECT_EQ(Get("/api/studies")["studies"][0]["error"]["reason"], "unreadable");
-  for (const std::string path : {at + "/samples", at + "/scatter?x=/plant/m&y=effort",
-                                 "/api/studies/compare?ids=" + std::to_string(bad) + "," +
-                                     std::to_string(bad + 1)}) {
+  for (const std::string path :
+       {at + "/samples", at + "/scatter?x=/plant/m&y=effort",
+        "/api/studies/compare?ids=" + std::to_string(bad) + "," + std::to_string(bad + 1)}) {
     const httplib::Result r = client_.Get(path.c_str());
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 409) << path;
@@ -297,8 +297,8 @@ TEST_F(StudyApiTest, AStoredStudyIsShownWhateverIsStoredNeverA500) {
   // statistics_error saying why.
   json doc = *kStudyPresets.Find("tune-paper");
   doc["design"]["evaluations"] = 2;
-  const StudyDecodeResult decoded = DecodeStudy(
-      doc, [](const std::string& name) { return kPresets.Find(name); }, {});
+  const StudyDecodeResult decoded =
+      DecodeStudy(doc, [](const std::string& name) { return kPresets.Find(name); }, {});
   ASSERT_TRUE(decoded.issues.empty());
   NewStudy partial;
   partial.name = "partial";

@@ -313,10 +313,10 @@ TEST_F(StudyStoreTest, AFailedRunRanksWorseThanAnySuccessWhateverItsPartialMetri
   };
   using Order = std::vector<std::pair<std::uint64_t, std::size_t>>;
   // Values (k * 7) % 10 + 0.5 c: k 0 -> 0, 2 -> 4, 3 -> 1, 4 -> 8, 5 -> 5; 1 (c = 0) is NaN.
-  const Order best_first = {{0, 0}, {0, 1}, {3, 0}, {2, 0}, {2, 1}, {5, 0}, {4, 0}, {4, 1},
-                            {1, 0}, {1, 1}, {3, 1}, {5, 1}};
-  const Order worst_first = {{1, 1}, {3, 1}, {5, 1}, {1, 0}, {4, 1}, {4, 0}, {5, 0}, {2, 1},
-                             {2, 0}, {3, 0}, {0, 1}, {0, 0}};
+  const Order best_first = {{0, 0}, {0, 1}, {3, 0}, {2, 0}, {2, 1}, {5, 0},
+                            {4, 0}, {4, 1}, {1, 0}, {1, 1}, {3, 1}, {5, 1}};
+  const Order worst_first = {{1, 1}, {3, 1}, {5, 1}, {1, 0}, {4, 1}, {4, 0},
+                             {5, 0}, {2, 1}, {2, 0}, {3, 0}, {0, 1}, {0, 0}};
   for (const std::size_t limit : {100u, 1u, 5u}) {
     EXPECT_EQ(order(false, limit), best_first) << limit;
     EXPECT_EQ(order(true, limit), worst_first) << limit;
