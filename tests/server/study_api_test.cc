@@ -282,7 +282,7 @@ TEST_F(StudyApiTest, AStoredStudyIsShownWhateverIsStoredNeverA500) {
   EXPECT_TRUE(shown["statistics"].is_null());
   EXPECT_TRUE(shown["controllers"].empty());
   EXPECT_EQ(Get("/api/studies")["studies"][0]["error"]["reason"], "unreadable");
-  for (const std::string path :
+  for (const std::string& path :
        {at + "/samples", at + "/scatter?x=/plant/m&y=effort",
         "/api/studies/compare?ids=" + std::to_string(bad) + "," + std::to_string(bad + 1)}) {
     const httplib::Result r = client_.Get(path.c_str());
