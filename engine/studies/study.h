@@ -6,7 +6,7 @@
 /// produced alone, by any thread, shard or restarted process.
 ///
 /// Expansion of sample k (G grid points x S inner samples, N = G S):
-/// - The list-valued parameters (`values`, `linspace`, `logspace`) form the grid, the first one
+/// - The list-valued parameters (`values`, `linspace`, `geomspace`) form the grid, the first one
 ///   varying slowest. A `grid` design has only those: S = 1, grid point g = k.
 /// - In the random designs (`monte_carlo`, `latin_hypercube`, `sobol`, S = `samples`), sample k
 ///   is grid point g = floor(k / S) with inner sample j = k mod S, and every grid point gets the
@@ -18,6 +18,12 @@
 ///     stratum [i/S, (i+1)/S) of each parameter,
 ///   - sobol: u_p = U(coordinate p of point j of Boost's Sobol sequence, scrambled by a linear
 ///     matrix scramble and digital shift drawn from the design stream),
+///   - sobol_indices (distributions only, no grid; `samples` is the n rows of the matrices, so
+///     S = n (P + 2)): the radial design of Saltelli et al. (2010) for Sobol indices
+///     (engine/sensitivity.h). Row b = floor(j / (P + 2)) is point b of the scrambled Sobol
+///     sequence of dimension 2P: A_b its first P coordinates, B_b its last P; draw r = j mod
+///     (P + 2) takes u = A_b (r = 0), B_b (r = 1) or A_b with coordinate i = r - 2 from B_b
+///     (A_B^(i), r >= 2),
 ///   where U is ToUnitInterval, stream j is RandomEngine seeded with StreamSeed(seed, j), and the
 ///   design stream is RandomEngine seeded with StreamSeed(seed, kDesignStream) (engine/random.h).
 /// - Inverse CDFs F^-1: uniform a + u (b - a); loguniform exp(ln a + u (ln b - ln a)); normal
@@ -35,8 +41,8 @@
 #include <variant>
 #include <vector>
 
-#include "engine/studies/random.h"
 #include "engine/scenario/scenario.h"
+#include "engine/studies/random.h"
 
 namespace nonholo {
 
@@ -58,15 +64,20 @@ struct Distribution {
 };
 
 /// `linspace` [first, last, count] (x_i = first + i (last - first) / (count - 1), as NumPy's
-/// linspace) or, when geometric, `logspace` [first, last, count] from first to last
+/// linspace) or, when geometric, `geomspace` [first, last, count] from first to last
 /// geometrically (x_i = 10^(lg first + i (lg last - lg first) / (count - 1)), as NumPy's
-/// geomspace); the last entry is `last` exactly; count = 1 gives [first].
+/// geomspace); the last entry is `last` exactly; count = 1 gives [first]. `logspace` is an
+/// older name of geomspace (not NumPy's logspace, whose ends are exponents).
 struct Spacing {
   double first = 0.0;
   double last = 0.0;
   std::int64_t count = 0;  ///< >= 1
-  bool geometric = false;  ///< logspace (0 < first, last)
+  bool geometric = false;  ///< geomspace (0 < first, last)
+  bool logspace = false;   ///< geometric, written "logspace" (kept so a document reads back)
 };
+
+/// The name of a spacing in a study document: "linspace", "geomspace" or "logspace".
+std::string_view SpacingName(const Spacing& s);
 
 /// The search interval of a tuned controller field (design "optimize"): the optimiser searches
 /// x in [min, max], on a linear scale or, when `log`, in ln x (0 < min).
@@ -113,7 +124,7 @@ struct Optimization {
 
 /// The design and its sample count and seed.
 struct Design {
-  /// "grid", "monte_carlo", "latin_hypercube", "sobol" or "optimize"
+  /// "grid", "monte_carlo", "latin_hypercube", "sobol", "sobol_indices" or "optimize"
   std::string type = "grid";
   /// Inner samples S per grid point: required (>= 1) by the random designs, absent for "grid"
   /// and "optimize".
@@ -191,6 +202,13 @@ struct StudyIssue {
 /// Returns every issue found (empty: valid).
 std::vector<StudyIssue> ValidateStudy(const Study& study, const StudyLimits& limits = {});
 
+/// What a valid study does that its author may not mean (pointer and message; sample and field
+/// empty): a `logspace` (read as geomspace); a varied field the base ignores (a /disturbance/
+/// field with the disturbance disabled, /simulation/dt under dopri5, /simulation/rtol, atol or
+/// max_step under rk4); a Sobol design whose S is not a power of two (its balance properties
+/// hold for powers of two).
+std::vector<StudyIssue> StudyWarnings(const Study& study);
+
 /// One sample of a study.
 struct Sample {
   std::uint64_t index = 0;       ///< k
@@ -218,6 +236,8 @@ class StudyExpansion {
   std::uint64_t samples_per_point() const { return samples_; }  ///< S (1 for a grid)
   /// Indices of the list-valued parameters, the first varying slowest.
   const std::vector<std::size_t>& grid_parameters() const { return grid_parameters_; }
+  /// The distribution-valued parameters (the inputs of a random design), in order.
+  const std::vector<std::size_t>& random_parameters() const { return random_parameters_; }
   /// The list of parameter i (empty for a distribution).
   const std::vector<double>& list(std::size_t i) const { return lists_[i]; }
 

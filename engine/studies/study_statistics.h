@@ -89,7 +89,8 @@ struct Interval {
 
 /// Wilson's score interval of a proportion p = x / n (nullopt when n = 0):
 ///   centre = (p + z^2 / (2n)) / (1 + z^2 / n),
-///   half width = z / (1 + z^2 / n) sqrt(p (1 - p) / n + z^2 / (4 n^2)).
+///   half width = z / (1 + z^2 / n) sqrt(p (1 - p) / n + z^2 / (4 n^2)),
+/// clipped to [0, 1]; the low end is exactly 0 at x = 0 and the high end exactly 1 at x = n.
 std::optional<Interval> WilsonInterval(std::size_t x, std::size_t n, double z = kZ95);
 
 /// Student's t 95 % interval of the mean of `values`: mean -+ t s / sqrt(n), with s the sample
@@ -128,7 +129,10 @@ Proportion MakeProportion(std::size_t x, std::size_t n);
 
 /// One metric over the succeeded runs of one controller. Every optional is empty when n = 0.
 struct MetricSummary {
-  std::size_t n = 0;           ///< succeeded runs
+  std::size_t n = 0;  ///< succeeded runs
+  /// Of those, the runs whose value is +infinity: a settling time never reached within T (the
+  /// run did not settle; it is data, not a missing value).
+  std::size_t n_infinite = 0;
   std::optional<double> mean;  ///< +infinity when a value is (a settling time never reached)
   std::optional<Interval> mean_interval;                      ///< MeanInterval
   std::optional<double> min, p5, p25, median, p75, p95, max;  ///< Quantile at 0, .05, ..., 1
@@ -165,6 +169,17 @@ struct PairedMetric {
   std::size_t n_ratio = 0;  ///< samples where both succeeded and J_a / J_b is defined
   std::optional<double> median_ratio;  ///< median of J_a / J_b (0/0 and inf/inf left out)
 };
+
+/// Counts one sample into `pm`: run a (succeeded: `a_ok`, metric value `ja`) against run b, both
+/// of which ran. Both succeeded: a win when J_a < J_b, a loss when J_a > J_b, else a tie, and
+/// J_a / J_b goes into `ratios` unless it is NaN (0/0, inf/inf); one failed: it loses; both
+/// failed: a tie.
+void CountPair(bool a_ok, double ja, bool b_ok, double jb, PairedMetric& pm,
+               std::vector<double>& ratios);
+
+/// Completes the counts of CountPair: win_rate = wins of wins + losses with Wilson's interval,
+/// n_ratio and median_ratio of `ratios` (reordered).
+void FinishPair(PairedMetric& pm, std::vector<double>& ratios);
 
 /// Controllers a < b compared on every metric.
 struct PairStatistics {

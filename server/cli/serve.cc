@@ -14,7 +14,9 @@
 #include <thread>
 
 #include "server/cli/commands.h"
+#include "server/cli/terminal.h"
 #include "server/http/http_server.h"
+#include "server/http/static_files.h"
 #include "server/jobs/run_service.h"
 #include "server/jobs/slurm_executor.h"
 #include "server/jobs/study_service.h"
@@ -186,7 +188,7 @@ int RunServeCommand(int argc, char** argv) {
   try {
     if (!ParseFlags(argc, argv, config)) return 0;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "nonholo serve: %s\n\n%s", e.what(), kServeUsage);
+    std::fprintf(stderr, "nonholo serve: %s\n%s", e.what(), SeeHelp("serve").c_str());
     return 2;
   }
 
@@ -228,6 +230,9 @@ int RunServeCommand(int argc, char** argv) {
                 Url(config.http.host, port).c_str(), config.db.c_str(), service.workers(),
                 start.queued, slurm ? (", studies on Slurm in " + config.slurm.dir).c_str() : "");
     std::fflush(stdout);
+    if (std::optional<std::string> uplot = MissingUplot(config.http.web_dir)) {
+      std::fprintf(stderr, "nonholo serve: warning: %s\n", uplot->c_str());
+    }
 
     std::atomic<bool> listen_returned{false};
     std::thread waiter([&] {

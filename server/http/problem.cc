@@ -10,7 +10,7 @@ struct Entry {
   ProblemInfo info;
 };
 
-constexpr std::array<Entry, 22> kProblems = {{
+constexpr std::array<Entry, 23> kProblems = {{
     {ProblemKind::kBadRequest, {400, "bad-request", "Bad request"}},
     {ProblemKind::kMalformedJson, {400, "malformed-json", "Malformed JSON body"}},
     {ProblemKind::kInvalidParameter, {400, "invalid-parameter", "Invalid query parameter"}},
@@ -21,6 +21,7 @@ constexpr std::array<Entry, 22> kProblems = {{
     {ProblemKind::kConflict, {409, "run-finished", "Run already finished"}},
     {ProblemKind::kStudyFinished, {409, "study-finished", "Study already ended"}},
     {ProblemKind::kStudyNotResumable, {409, "study-not-resumable", "Study has nothing to resume"}},
+    {ProblemKind::kStudyUnreadable, {409, "study-unreadable", "Stored study cannot be read"}},
     {ProblemKind::kNotFinished, {409, "run-not-finished", "Run has not ended"}},
     {ProblemKind::kLengthRequired, {411, "length-required", "Content-Length required"}},
     {ProblemKind::kPayloadTooLarge, {413, "payload-too-large", "Request body too large"}},

@@ -18,12 +18,14 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/studies/study.h"
@@ -53,6 +55,10 @@ struct StudyServiceOptions {
   /// outlive the service); studies stored with another executor are followed by it.
   StudyExecutor* executor = nullptr;
 };
+
+/// The bounds a stored study is read against: none but its own definition's (it was checked
+/// against the service's limits when it was submitted).
+inline constexpr StudyLimits kStoredStudyLimits{std::numeric_limits<std::uint64_t>::max() - 1};
 
 /// The samples one study runs: k with k mod count = index (a shard of a study split N ways).
 struct StudyShard {
@@ -120,6 +126,14 @@ class StudyService {
   /// Waits until the study is neither queued nor running here, the timeout passes or the
   /// service stops (kStopping: the study no longer runs here and resumes at the next start).
   WaitOutcome Wait(std::int64_t id, std::chrono::milliseconds timeout);
+
+  /// The idempotency key of the job that re-simulates sample k of `study`
+  /// ("study-<id>-<created_ms>-sample-<k>": a study deleted and another stored under its id
+  /// get other keys), so that asking again gets that job back instead of simulating again.
+  static std::string SampleJobKey(const StudyRecord& study, std::uint64_t k);
+  /// The study id and sample k a job re-simulates, from its idempotency key; nullopt for any
+  /// other job.
+  static std::optional<std::pair<std::int64_t, std::uint64_t>> SampleOfJob(const JobRecord& job);
 
   /// The study of a stored record (its resolved document). Throws std::runtime_error when the
   /// stored document cannot be read.

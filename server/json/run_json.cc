@@ -106,7 +106,8 @@ std::string CompareLink(const std::vector<std::int64_t>& run_ids) {
 }
 
 json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
-               const std::vector<json>& summaries) {
+               const std::vector<json>& summaries,
+               const std::optional<std::pair<std::int64_t, std::uint64_t>>& sample) {
   const bool any_running = std::any_of(
       runs.begin(), runs.end(), [](const RunRecord& r) { return r.state == RunState::kRunning; });
   const bool all_done =
@@ -119,7 +120,9 @@ json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
                                    : "queued"},
           {"run_ids", job.run_ids},
           {"compare", CompareLink(job.run_ids)},
-          {"runs", summaries}};
+          {"runs", summaries},
+          {"study",
+           sample ? json({{"id", sample->first}, {"sample", sample->second}}) : json(nullptr)}};
 }
 
 std::vector<std::pair<std::string, json>> RunParameters(const json& scenario,
@@ -173,13 +176,15 @@ json EncodeRunList(const std::vector<json>& summaries,
   return {{"runs", summaries}, {"next_cursor", next_cursor ? json(*next_cursor) : json(nullptr)}};
 }
 
-json EncodeHealth(const std::string& database, int workers, const StateCounts& counts) {
+json EncodeHealth(const std::string& database, int workers, const StateCounts& counts,
+                  const std::vector<std::string>& warnings) {
   return {
       {"status", "ok"},
       {"version", NONHOLO_VERSION},
       {"database", database},
       {"workers", workers},
-      {"runs", {{"queued", counts.queued}, {"running", counts.running}, {"total", counts.total}}}};
+      {"runs", {{"queued", counts.queued}, {"running", counts.running}, {"total", counts.total}}},
+      {"warnings", warnings}};
 }
 
 json EncodePresetList(const std::vector<std::pair<std::string, json>>& presets) {

@@ -33,9 +33,11 @@ nlohmann::json EncodeRun(const RunRecord& run, std::optional<double> live_progre
 std::string CompareLink(const std::vector<std::int64_t>& run_ids);
 
 /// A job object: {"id", "name", "created_at", "status" (queued | running | finished),
-/// "run_ids", "compare", "runs": [summaries]}.
+/// "run_ids", "compare", "runs": [summaries], "study": {"id", "sample"} (the study and sample a
+/// re-simulated sample's job comes from) | null}.
 nlohmann::json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& runs,
-                         const std::vector<nlohmann::json>& summaries);
+                         const std::vector<nlohmann::json>& summaries,
+                         const std::optional<std::pair<std::int64_t, std::uint64_t>>& sample);
 
 /// One run's resolved parameters for comparison: the scenario's shared fields at their own
 /// JSON pointers ("/plant/m", "/simulation/duration", ...) and the run's own controller under
@@ -57,9 +59,10 @@ nlohmann::json EncodeComparison(
 nlohmann::json EncodeRunList(const std::vector<nlohmann::json>& summaries,
                              const std::optional<std::string>& next_cursor);
 
-/// GET /api/health: {"status": "ok", "version", "database", "workers", "runs": {"queued",
-/// "running", "total"}}.
-nlohmann::json EncodeHealth(const std::string& database, int workers, const StateCounts& counts);
+/// GET /api/health: {"status": "ok", "version", "database" (its file name), "workers", "runs":
+/// {"queued", "running", "total"}, "warnings": [text]}.
+nlohmann::json EncodeHealth(const std::string& database, int workers, const StateCounts& counts,
+                            const std::vector<std::string>& warnings);
 
 /// The preset list {"presets": [{"name", "title", "description"}]} of (name, scenario document)
 /// pairs; the title is the document's "name" (the preset's name without one).

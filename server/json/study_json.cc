@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <span>
 #include <string_view>
@@ -46,7 +47,7 @@ void ReadOptimizeDesign(ObjectReader& r, Design* d) {
   Optimization& o = d->optimize;
   const ValueReader& v = r.values();
   std::int64_t n = 0;
-  r.Read("algorithm", &o.algorithm, true, "one of " + Join(TuningAlgorithms()));
+  r.Read("algorithm", &o.algorithm);  // optional: bobyqa
   if (const json* e = r.Get("evaluations", true, "the budget of evaluations per controller, >= 1");
       e && v.ReadInteger(*e, r.Pointer("evaluations"), 0, kMaxStudySeed, &n)) {
     o.evaluations = n;
@@ -116,6 +117,7 @@ constexpr DesignShape kDesignShapes[] = {
     {"monte_carlo", ReadRandomDesign, WriteRandomDesign},
     {"latin_hypercube", ReadRandomDesign, WriteRandomDesign},
     {"sobol", ReadRandomDesign, WriteRandomDesign},
+    {"sobol_indices", ReadRandomDesign, WriteRandomDesign},
     {"optimize", ReadOptimizeDesign, WriteOptimizeDesign},
 };
 
@@ -161,7 +163,7 @@ void ReadDistribution(ObjectReader& r, Distribution* d) {
   }
 }
 
-/// [first, last, count] of a linspace or logspace.
+/// [first, last, count] of a linspace or geomspace (logspace).
 bool ReadSpacing(const json& v, const std::string& pointer, const ValueReader& values,
                  Spacing* out) {
   if (!v.is_array() || v.size() != 3) {
@@ -172,11 +174,14 @@ bool ReadSpacing(const json& v, const std::string& pointer, const ValueReader& v
   }
   const bool first = values.Read(v[0], pointer + "/0", &out->first);
   const bool last = values.Read(v[1], pointer + "/1", &out->last);
-  const bool count = values.ReadInteger(v[2], pointer + "/2", 0, kMaxStudySeed, &out->count);
+  // At least 1 here; the upper bound is the limit on samples, checked with the study's limits.
+  const bool count = values.ReadInteger(v[2], pointer + "/2", 1,
+                                        std::numeric_limits<std::int64_t>::max(), &out->count);
   return first && last && count;
 }
 
-constexpr std::string_view kNumberKinds[] = {"values", "linspace", "logspace", "distribution"};
+constexpr std::string_view kNumberKinds[] = {"values", "linspace", "geomspace", "logspace",
+                                             "distribution"};
 
 void ReadParameter(ObjectReader& r, Parameter* p) {
   r.Read("pointer", &p->pointer, true,
@@ -190,7 +195,7 @@ void ReadParameter(ObjectReader& r, Parameter* p) {
     const std::string at = r.Pointer(kind);
     if (present.size() > 1) {
       r.values().Fail(at,
-                      "a parameter takes one of values, linspace, logspace or distribution; "
+                      "a parameter takes one of values, linspace, geomspace or distribution; "
                       "this one has '" +
                           std::string(present[0]) + "' already");
       continue;
@@ -207,7 +212,8 @@ void ReadParameter(ObjectReader& r, Parameter* p) {
       p->values = std::move(d);
     } else {
       Spacing s;
-      s.geometric = kind == "logspace";
+      s.geometric = kind == "geomspace" || kind == "logspace";
+      s.logspace = kind == "logspace";
       if (ReadSpacing(*v, at, r.values(), &s)) p->values = s;
     }
   }
@@ -243,7 +249,7 @@ void ReadParameter(ObjectReader& r, Parameter* p) {
   if (present.empty()) {
     r.values().Fail(r.Pointer("values"),
                     "a parameter needs its numbers: one of values [x, ...], linspace [first, "
-                    "last, count], logspace [first, last, count], distribution {type, ...} or, "
+                    "last, count], geomspace [first, last, count], distribution {type, ...} or, "
                     "for a tuned field of design 'optimize', min and max");
   }
 }
@@ -276,7 +282,7 @@ json EncodeParameter(const Parameter& p) {
   if (const auto* list = std::get_if<std::vector<double>>(&p.values)) {
     out["values"] = *list;
   } else if (const auto* s = std::get_if<Spacing>(&p.values)) {
-    out[s->geometric ? "logspace" : "linspace"] = {s->first, s->last, s->count};
+    out[std::string(SpacingName(*s))] = {s->first, s->last, s->count};
   } else if (const auto* range = std::get_if<SearchRange>(&p.values)) {
     out["min"] = range->min;
     out["max"] = range->max;
@@ -353,7 +359,33 @@ StudyDecodeResult ReadStudy(const json& doc, const PresetLookup& presets) {
 StudyDecodeResult DecodeStudy(const json& doc, const PresetLookup& presets,
                               const StudyLimits& limits) {
   StudyDecodeResult result = ReadStudy(doc, presets);
-  if (result.issues.empty()) result.issues = ValidateStudy(result.study, limits);
+  // Every error at once: what was read is checked too, except where reading failed already:
+  // not at all when the base or the design's type could not be read (every check would be in
+  // doubt), and not the design or a parameter that had an error (a field that could not be
+  // read stands at its default and would be reported twice).
+  const auto under = [](const std::string& p, const std::string& root) {
+    return p.starts_with(root) && (p.size() == root.size() || p[root.size()] == '/');
+  };
+  const auto scope = [](const std::string& p) {  // "/design", "/parameters/3", "/name", ...
+    std::size_t end = p.find('/', 1);
+    if (p.starts_with("/parameters/")) end = p.find('/', end + 1);
+    return p.substr(0, end);
+  };
+  std::vector<std::string> failed;
+  for (const StudyIssue& i : result.issues) {
+    if (i.pointer.empty() || under(i.pointer, "/base") || under(i.pointer, "/design/type") ||
+        i.pointer == "/design" || i.pointer == "/parameters") {
+      return result;
+    }
+    failed.push_back(scope(i.pointer));
+    // A parameter that could not be read also leaves the set of parameters in doubt.
+    if (i.pointer.starts_with("/parameters/")) failed.push_back("/parameters");
+  }
+  for (StudyIssue& issue : ValidateStudy(result.study, limits)) {
+    if (std::find(failed.begin(), failed.end(), scope(issue.pointer)) == failed.end()) {
+      result.issues.push_back(std::move(issue));
+    }
+  }
   return result;
 }
 
@@ -424,6 +456,7 @@ json EncodeMetricSummary(const MetricSummary& m, const Ecdf& ecdf,
     return k ? json(*k) : json(nullptr);
   };
   return {{"n", m.n},
+          {"n_infinite", m.n_infinite},
           {"mean", OrNull(m.mean)},
           {"mean_lo", m.mean_interval ? json(m.mean_interval->low) : json(nullptr)},
           {"mean_hi", m.mean_interval ? json(m.mean_interval->high) : json(nullptr)},
@@ -438,6 +471,60 @@ json EncodeMetricSummary(const MetricSummary& m, const Ecdf& ecdf,
           {"argmax", sample(m.argmax)},
           {"ecdf", {{"x", ecdf.x}, {"p", ecdf.p}}},
           {"spearman", std::move(rho)}};
+}
+
+/// Controller c's sensitivity to the varied parameters, as bar charts draw it: per metric a
+/// value per parameter, in the parameters' order.
+json EncodeSensitivity(const StudyReport& report, const Study& study, std::size_t c) {
+  const StudyStatistics& st = report.statistics;
+  const ControllerStatistics& cs = st.controllers.at(c);
+  json pointers = json::array();
+  json inputs = json::array();
+  for (const Parameter& p : study.parameters) {
+    pointers.push_back(p.pointer);
+    if (std::holds_alternative<Distribution>(p.values)) inputs.push_back(p.pointer);
+  }
+  json spearman = json::object();
+  for (std::size_t i = 0; i < st.metrics.size(); ++i) {
+    json rho = json::array();
+    for (const auto& per_parameter : cs.spearman) rho.push_back(OrNull(per_parameter.at(i)));
+    spearman[MetricName(st.metrics[i])] = std::move(rho);
+  }
+  json sobol = nullptr;
+  if (c < report.sobol.size()) {
+    json per_metric = json::object();
+    for (std::size_t i = 0; i < st.metrics.size(); ++i) {
+      const std::optional<SobolIndices>& s = report.sobol[c].at(i);
+      if (!s) {
+        per_metric[MetricName(st.metrics[i])] = nullptr;
+        continue;
+      }
+      json first = json::array(), first_lo = json::array(), first_hi = json::array();
+      json total = json::array(), total_lo = json::array(), total_hi = json::array();
+      for (const SobolIndex& x : s->inputs) {
+        first.push_back(x.first);
+        first_lo.push_back(x.first_interval.low);
+        first_hi.push_back(x.first_interval.high);
+        total.push_back(x.total);
+        total_lo.push_back(x.total_interval.low);
+        total_hi.push_back(x.total_interval.high);
+      }
+      per_metric[MetricName(st.metrics[i])] = {
+          {"n", s->n},      {"first", first},       {"first_lo", first_lo}, {"first_hi", first_hi},
+          {"total", total}, {"total_lo", total_lo}, {"total_hi", total_hi}};
+    }
+    sobol = {{"parameters", std::move(inputs)}, {"metrics", std::move(per_metric)}};
+  }
+  return {{"parameters", std::move(pointers)},
+          {"spearman", std::move(spearman)},
+          {"sobol", std::move(sobol)}};
+}
+
+json EncodePairedMetric(const PairedMetric& pm) {
+  const json rate = EncodeProportion(pm.win_rate);
+  return {{"n", pm.n},        {"wins", pm.wins},       {"losses", pm.losses},
+          {"ties", pm.ties},  {"win_rate", rate["p"]}, {"lo", rate["lo"]},
+          {"hi", rate["hi"]}, {"n_ratio", pm.n_ratio}, {"median_ratio", OrNull(pm.median_ratio)}};
 }
 
 void AppendCsvText(std::string& out, const std::string& text) {
@@ -492,6 +579,10 @@ json EncodeStudySummary(const StudyRecord& record, const Study& study) {
     }
   }
   const std::int64_t runs = ShardSamples(record.samples, record.shard_index, record.shard_count);
+  json warnings = json::array();
+  for (const StudyIssue& w : StudyWarnings(study)) {
+    warnings.push_back({{"pointer", w.pointer}, {"message", w.message}});
+  }
   return {{"id", record.id},
           {"name", record.name},
           {"description", record.description},
@@ -515,7 +606,14 @@ json EncodeStudySummary(const StudyRecord& record, const Study& study) {
           {"shard", {{"index", record.shard_index}, {"count", record.shard_count}}},
           {"tuned_job_id", record.tuned_job_id ? json(*record.tuned_job_id) : json(nullptr)},
           {"validation_study_id",
-           record.validation_study_id ? json(*record.validation_study_id) : json(nullptr)}};
+           record.validation_study_id ? json(*record.validation_study_id) : json(nullptr)},
+          {"warnings", std::move(warnings)}};
+}
+
+json EncodeUnreadableStudySummary(const StudyRecord& record, const std::string& why) {
+  json summary = EncodeStudySummary(record, Study{});
+  summary["error"] = {{"reason", "unreadable"}, {"message", why}};
+  return summary;
 }
 
 json EncodeStudyStatistics(const StudyReport& report, const Study& study,
@@ -546,18 +644,14 @@ json EncodeStudyStatistics(const StudyReport& report, const Study& study,
          {"failed_by_reason", std::move(by_reason)},
          {"failure_rate", EncodeProportion(cs.failure_rate)},
          {"assumption2_fraction", cs.assumption2 ? OrNull(cs.assumption2->rate) : json(nullptr)},
-         {"metrics", std::move(metrics)}});
+         {"metrics", std::move(metrics)},
+         {"sensitivity", EncodeSensitivity(report, study, c)}});
   }
   json paired = json::array();
   for (const PairStatistics& pair : st.pairs) {
     json metrics = json::object();
     for (std::size_t i = 0; i < st.metrics.size(); ++i) {
-      const PairedMetric& pm = pair.metrics[i];
-      const json rate = EncodeProportion(pm.win_rate);
-      metrics[MetricName(st.metrics[i])] = {
-          {"n", pm.n},        {"wins", pm.wins},       {"losses", pm.losses},
-          {"ties", pm.ties},  {"win_rate", rate["p"]}, {"lo", rate["lo"]},
-          {"hi", rate["hi"]}, {"n_ratio", pm.n_ratio}, {"median_ratio", OrNull(pm.median_ratio)}};
+      metrics[MetricName(st.metrics[i])] = EncodePairedMetric(pair.metrics[i]);
     }
     paired.push_back({{"a", pair.a}, {"b", pair.b}, {"metrics", std::move(metrics)}});
   }
@@ -628,11 +722,63 @@ json EncodeStudyStatistics(const StudyReport& report, const Study& study,
           {"tuning", std::move(tuning)}};
 }
 
+json EncodeStudyComparison(const StudyComparison& comparison) {
+  const std::size_t m = comparison.metric;
+  json studies = json::array();
+  for (const ComparedStudy& s : comparison.studies) {
+    const StudyStatistics& st = s.report->statistics;
+    const auto at = static_cast<std::size_t>(std::find(st.metrics.begin(), st.metrics.end(), m) -
+                                             st.metrics.begin());
+    json controllers = json::array();
+    for (std::size_t c = 0; c < st.controllers.size(); ++c) {
+      const ControllerStatistics& cs = st.controllers[c];
+      const ControllerConfig& cfg = s.study.base.controllers.at(c);
+      const Ecdf& ecdf = s.report->ecdf.at(c).at(at);
+      controllers.push_back({{"index", c},
+                             {"label", cfg.label},
+                             {"type", ControllerType(cfg)},
+                             {"n", cs.n},
+                             {"n_succeeded", cs.n_succeeded},
+                             {"n_failed", cs.n_failed},
+                             {"median", OrNull(cs.metrics.at(at).median)},
+                             {"ecdf", {{"x", ecdf.x}, {"p", ecdf.p}}}});
+    }
+    studies.push_back({{"id", s.record.id},
+                       {"name", s.record.name},
+                       {"state", ToString(s.record.state)},
+                       {"design", s.record.design},
+                       {"samples", s.record.samples},
+                       {"samples_done", s.report->samples_done},
+                       {"controllers", std::move(controllers)}});
+  }
+  json paired = nullptr;
+  if (!comparison.unpaired) {
+    paired = json::array();
+    for (const StudyPairing& p : comparison.pairs) {
+      paired.push_back(
+          {{"a",
+            {{"study", comparison.studies[p.study_a].record.id}, {"controller", p.controller_a}}},
+           {"b",
+            {{"study", comparison.studies[p.study_b].record.id}, {"controller", p.controller_b}}},
+           {"statistics", EncodePairedMetric(p.metric)}});
+    }
+  }
+  return {{"metric", MetricName(m)},
+          {"unit", std::string(SampleMetrics()[m].unit)},
+          {"studies", std::move(studies)},
+          {"paired", std::move(paired)},
+          {"reason", comparison.unpaired ? json(*comparison.unpaired) : json(nullptr)}};
+}
+
 json EncodeSampleRow(const SampleRow& row, const Study& study) {
+  const bool failed = row.status == RunStatus::kFailed;
   json metrics = json::object();
+  json partial = failed ? json::object() : json(nullptr);
   for (std::size_t m = 0; m < kSampleMetricCount; ++m) {
     const double v = row.metrics[m];
-    metrics[MetricName(m)] = std::isfinite(v) ? json(v) : json(nullptr);
+    const json number = std::isfinite(v) ? json(v) : json(nullptr);
+    metrics[MetricName(m)] = failed ? json(nullptr) : number;
+    if (failed) partial[MetricName(m)] = number;
   }
   return {
       {"sample", row.sample},
@@ -644,6 +790,7 @@ json EncodeSampleRow(const SampleRow& row, const Study& study) {
       {"t_reached", row.t_reached},
       {"parameters", row.values},
       {"metrics", std::move(metrics)},
+      {"partial_metrics", std::move(partial)},
       {"t_norm", row.t_norm},
       {"assumption2_holds", row.assumption2 ? json(*row.assumption2) : json(nullptr)},
       {"rhs_evals", row.rhs_evals},
@@ -690,7 +837,8 @@ void AppendStudyCsvRow(std::string& out, const SampleRow& row, const Study& stud
   }
   for (double v : row.metrics) {
     out += ',';
-    AppendCsvNumber(out, v);
+    // A failed run's metrics cover only [0, t_reached]: empty cells, not numbers to average.
+    if (row.status != RunStatus::kFailed) AppendCsvNumber(out, v);
   }
   out += ',';
   AppendCsvNumber(out, row.t_norm);

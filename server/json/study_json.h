@@ -8,8 +8,9 @@
 ///      "design": {"type": "grid"} | {"type": "monte_carlo" | "latin_hypercube" | "sobol",
 ///                                    "samples": S, "seed": SEED},
 ///      "parameters": [{"pointer": "/plant/m", "relative_to": POINTER (optional),
-///                      one of "values": [x...], "linspace": [a, b, n], "logspace": [a, b, n],
-///                      "distribution": {"type", "min", "max", "mean", "sd", "mu", "sigma"}}]}
+///                      one of "values": [x...], "linspace": [a, b, n], "geomspace" (or
+///                      "logspace"): [a, b, n], "distribution": {"type", "min", "max", "mean",
+///                      "sd", "mu", "sigma"}}]}
 ///
 /// Each design type has its own table of fields (DesignShape), so a new design (an optimiser
 /// with its own fields) is one more entry.
@@ -24,6 +25,7 @@
 #include "engine/scenario/scenario_fields.h"
 #include "engine/studies/study.h"
 #include "engine/studies/study_statistics.h"
+#include "server/jobs/study_comparison.h"
 #include "server/jobs/study_executor.h"
 #include "server/jobs/study_report.h"
 #include "server/store/store.h"
@@ -77,14 +79,27 @@ nlohmann::json EncodeStudySummary(const StudyRecord& record, const Study& study)
 /// "job"}].
 nlohmann::json EncodeShards(const std::vector<ShardStatus>& shards);
 
+/// The summary of a stored study whose document cannot be read (`why`): no controllers, no
+/// parameters, error {"reason": "unreadable", "message": why}.
+nlohmann::json EncodeUnreadableStudySummary(const StudyRecord& record, const std::string& why);
+
 /// The statistics object of GET /api/studies/{id} (README, "Studies"); `grid_metrics` (indices
 /// into SampleMetrics()) are the metrics whose grid cells are included.
 nlohmann::json EncodeStudyStatistics(const StudyReport& report, const Study& study,
                                      const std::vector<std::size_t>& grid_metrics);
 
+/// GET /api/studies/compare: {"metric", "unit", "studies": [{"id", "name", "state", "design",
+/// "samples", "samples_done", "controllers": [{"index", "label", "type", "n", "n_succeeded",
+/// "n_failed", "median", "ecdf": {"x", "p"}}]}], "paired": [{"a": {"study", "controller"},
+/// "b": {...}, "statistics": {"n", "wins", "losses", "ties", "win_rate", "lo", "hi", "n_ratio",
+/// "median_ratio"}}] | null, "reason": why not paired | null}.
+nlohmann::json EncodeStudyComparison(const StudyComparison& comparison);
+
 /// One sample row: {"sample", "controller", "label", "status", "reason" (null unless failed),
 /// "message" (null when empty), "t_reached", "parameters": [values], "metrics": {name:
-/// value|null}, "t_norm", "assumption2_holds" (null without Tbar), "rhs_evals", "wall_time"}.
+/// value|null} (all null for a failed run), "partial_metrics" (a failed run: its metrics over
+/// [0, t_reached], else null), "t_norm", "assumption2_holds" (null without Tbar), "rhs_evals",
+/// "wall_time", "objective"}.
 nlohmann::json EncodeSampleRow(const SampleRow& row, const Study& study);
 
 /// A page of rows: {"parameters": [pointers], "metrics": [names], "samples": [rows],
@@ -95,7 +110,8 @@ nlohmann::json EncodeSamplePage(const std::vector<SampleRow>& rows, const Study&
 /// The CSV header: sample, controller, label, status, reason, t_reached, the parameters'
 /// pointers, every metric's name, t_norm, assumption2_holds, rhs_evals, wall_time.
 std::string StudyCsvHeader(const Study& study);
-/// Appends one CSV line of a row (non-finite numbers as nan, inf or -inf).
+/// Appends one CSV line of a row (non-finite numbers as nan, inf or -inf; a failed run's
+/// metric cells empty: its t_reached says how far it got).
 void AppendStudyCsvRow(std::string& out, const SampleRow& row, const Study& study);
 
 /// One controller's points of a scatter plot.
