@@ -1,5 +1,8 @@
 // uPlot wrappers: time charts that share a cursor and a zoom range, and an XY path chart with
 // equal axis scales and start/end markers. uPlot is loaded as a classic script (window.uPlot).
+// Each chart describes what it draws (`figure()`) for its PNG, SVG and CSV (figure-export.js).
+import { LAYER, seriesFigure } from './figure-export.js';
+
 const { uPlot } = window;
 
 const FONT = '12px system-ui, -apple-system, "Segoe UI", sans-serif';
@@ -91,6 +94,13 @@ function timeRange(span) {
 
 /** What both kinds of chart do with their uPlot instance `u` and their ResizeObserver. */
 class Chart {
+  /** The shown series [{label, color, dash, width}] with their index in the data. */
+  shownSeries() {
+    return this.series
+      .map((s, i) => ({ ...s, i: i + 1 }))
+      .filter((s) => this.u.series[s.i].show);
+  }
+
   /** Shows or hides series `i` (0-based, as in opts.series). */
   show(i, shown) {
     this.u.setSeries(i + 1, { show: shown });
@@ -106,13 +116,15 @@ class Chart {
 export class TimeChart extends Chart {
   /**
    * @param el container; the chart follows its width
-   * @param opts {width, height, group, label, unit, span, series: [{color, dash}], data: [t, ...ys],
+   * @param opts {width, height, group, label, unit, span, series: [{label, color, dash}],
+   *   data: [t, ...ys],
    *   onCursor}: `span` the shortest x range shown (s), `onCursor(u)` called when the cursor
    *   moves (here or on a synced chart; u.cursor.idx is null when it is off the chart)
    */
   constructor(el, { width, height, group, label, unit, span, series, data, onCursor }) {
     super();
     this.height = height;
+    this.series = series;
     const opts = {
       width,
       height,
@@ -169,6 +181,15 @@ export class TimeChart extends Chart {
   /** Width of the plotting area in CSS pixels. */
   get plotWidth() {
     return this.u.bbox.width / uPlot.pxRatio;
+  }
+
+  /** Each shown run's line over the time it was fetched for. */
+  figure() {
+    const [t] = this.u.data;
+    return seriesFigure(
+      this.u,
+      this.shownSeries().map((s) => ({ ...s, width: 1.5, x: t, y: this.u.data[s.i] })),
+    );
   }
 
   /** Shows `data` ([t, ...ys]); over `range` [t0, t1] when zoomed, over all of t otherwise. */
@@ -234,11 +255,12 @@ function diamond(ctx, x, y, r) {
  */
 export class PathChart extends Chart {
   /**
-   * @param opts {width, maxSize, series: [{color, dash, width, markers}]
+   * @param opts {width, maxSize, series: [{label, color, dash, width, markers}]
    *   data: [null, [xs, ys], ...] in the order of the series}
    */
   constructor(el, { width, maxSize, series, data }) {
     super();
+    this.series = series;
     this.maxSize = maxSize;
     this.markers = series.map((s) => (s.markers ? s.color : null));
     this.extent = extentOf(data);
@@ -320,6 +342,22 @@ export class PathChart extends Chart {
     ];
     u.setSelect({ left: 0, top: 0, width: 0, height: 0 }, false);
     this.fit();
+  }
+
+  /** The shown paths, with a star at the start and a diamond at the end of the marked ones. */
+  figure() {
+    const shown = this.shownSeries().map((s) => {
+      const [x, y] = this.u.data[s.i];
+      return { ...s, x, y };
+    });
+    const fig = seriesFigure(this.u, shown);
+    for (const s of shown.filter((p) => p.markers && p.x.length)) {
+      fig.layers.push(
+        { type: LAYER.marker, shape: 'star', x: s.x[0], y: s.y[0], color: s.color },
+        { type: LAYER.marker, shape: 'diamond', x: s.x.at(-1), y: s.y.at(-1), color: s.color },
+      );
+    }
+    return fig;
   }
 
   drawMarkers(u) {

@@ -7,6 +7,7 @@ import { api } from './api.js';
 import { PathChart, TimeChart, TimeGroup } from './charts.js';
 import { SHARED_COLOR, lighter } from './colors.js';
 import { h } from './dom.js';
+import { exportBar } from './figure-export.js';
 import { num } from './format.js';
 import { Legend } from './legend.js';
 import { runTitle } from './runs.js';
@@ -197,6 +198,7 @@ class TimeFigure extends Figure {
   constructor(parent, def, entries, group, signal) {
     super(entries, () => def.charts.map((c) => c.column), signal);
     this.group = group;
+    this.title = def.title;
     this.specs = def.charts.map((c) => ({
       ...c,
       runs: entries.filter((e) => hasColumn(e.run, c.column)),
@@ -254,9 +256,12 @@ class TimeFigure extends Figure {
         label: spec.label,
         unit: spec.unit,
         span: this.span,
-        series: spec.runs.map((e) => e.style),
+        series: spec.runs.map((e) => ({ ...e.style, label: runTitle(e.run) })),
         onCursor: (u) => this.cursorMoved(i, u),
       });
+      this.holders[i].append(
+        exportBar(() => ({ chart: this.charts[i], title: `${this.title}: ${spec.label}` })),
+      );
     });
   }
 
@@ -350,7 +355,12 @@ class PathFigure extends Figure {
       new PathChart(this.holders[0], {
         width: this.widths[0],
         maxSize: PATH_MAX_SIZE,
-        series: this.lines.map((l) => ({ ...l.style, width: l.width, markers: l.markers })),
+        series: this.lines.map((l) => ({
+          ...l.style,
+          label: l.label,
+          width: l.width,
+          markers: l.markers,
+        })),
         data: [
           null,
           ...this.groups.map((g) => pair(results.get(g[0].run.id), 'q_d.x', 'q_d.y')),
@@ -358,6 +368,9 @@ class PathFigure extends Figure {
         ],
       }),
     ];
+    this.holders[0].append(
+      exportBar(() => ({ chart: this.charts[0], title: 'Fig. 5 — path in the plane' })),
+    );
   }
 }
 

@@ -3,6 +3,7 @@
 // samples in a band of their own above the plot), and the heat map of a metric over a
 // two-parameter grid with the |T| = Tbar boundary. uPlot is loaded as a classic script.
 import { AXIS, axisSize, followWidth, tickValues } from './charts.js';
+import { LAYER, seriesFigure } from './figure-export.js';
 import { num } from './format.js';
 
 const { uPlot } = window;
@@ -101,9 +102,29 @@ export class EcdfChart extends StudyChart {
     return uPlot.join(tables);
   }
 
+  /** Each controller's stepped ECDF (the values shown on the scale). */
+  figure() {
+    const keep = usable(this.logX);
+    return seriesFigure(
+      this.u,
+      this.series.map((s) => {
+        const at = s.x.map((x, i) => i).filter((i) => keep(s.x[i]));
+        return {
+          label: s.label,
+          color: s.color,
+          width: 2,
+          step: true,
+          x: at.map((i) => s.x[i]),
+          y: at.map((i) => s.p[i]),
+        };
+      }),
+    );
+  }
+
   build(width, logX, series) {
     this.u?.destroy();
     this.logX = logX;
+    this.series = series;
     this.count = series.length;
     this.u = new uPlot(
       {
@@ -142,6 +163,7 @@ export class EcdfChart extends StudyChart {
     if (logX !== this.logX || series.length !== this.count) {
       this.build(Math.floor(this.el.clientWidth) || this.u.width, logX, series);
     } else {
+      this.series = series;
       this.u.setData(this.data(series));
       this.el.dataset.points = String(series.reduce((n, s) => n + s.x.length, 0));
     }
@@ -358,6 +380,44 @@ export class ScatterChart extends StudyChart {
     }
   }
 
+  /**
+   * A dot per succeeded sample and controller, a cross per failed one in the band above (in the
+   * order of the controllers, as drawn); the table has every point with its sample and status.
+   */
+  figure() {
+    const n = this.points.length;
+    const layers = [];
+    const rows = [];
+    this.points.forEach(({ s, ok, failed }, c) => {
+      layers.push({
+        type: LAYER.points,
+        color: s.color,
+        r: 3,
+        opacity: 0.7,
+        x: ok.map((i) => s.x[i]),
+        y: ok.map((i) => s.y[i]),
+      });
+      if (failed.length)
+        layers.push({
+          type: LAYER.crosses,
+          color: s.color,
+          dy: (c - (n - 1) / 2) * 7,
+          x: failed.map((i) => s.x[i]),
+          y: failed.map(() => this.band.mid),
+        });
+      for (const i of ok) rows.push([s.label, s.sample[i], s.x[i], s.y[i], 'succeeded']);
+      for (const i of failed) rows.push([s.label, s.sample[i], s.x[i], null, 'failed']);
+    });
+    return {
+      layers,
+      legend: this.points.map(({ s }) => ({ label: s.label, color: s.color })),
+      table: {
+        columns: ['controller', 'sample', this.opts.xLabel, this.opts.yLabel, 'status'],
+        rows,
+      },
+    };
+  }
+
   /** The point nearest to the cursor, within 8 px. */
   nearest() {
     const { left, top } = this.u.cursor;
@@ -434,6 +494,10 @@ const VIRIDIS = [
   '#bddf26',
   '#fde725',
 ];
+
+const NO_VALUE = '#d7dbe0';
+const FAILED = '#a52020';
+const BOUNDARY = '#111827';
 
 /** The colour of t in [0, 1]. */
 function colorAt(t) {
@@ -531,13 +595,19 @@ export class HeatMap extends StudyChart {
     this.u.redraw(false);
   }
 
+  /** The colour of value v on the scale, or null for a cell without one (grey). */
+  colorOf(v) {
+    const { scale } = this.opts;
+    if (v == null || !Number.isFinite(v) || (scale.log && v <= 0)) return null;
+    const f = scale.log ? Math.log10 : (x) => x;
+    const lo = f(scale.lo);
+    return colorAt((f(v) - lo) / (f(scale.hi) - lo || 1));
+  }
+
   drawCells(u) {
     const { ctx } = u;
     const px = uPlot.pxRatio;
-    const { x, y, value, failed, scale, boundary } = this.opts;
-    const f = scale.log ? Math.log10 : (v) => v;
-    const lo = f(scale.lo);
-    const span = f(scale.hi) - lo || 1;
+    const { x, y, value, failed, boundary } = this.opts;
     let drawn = 0;
     ctx.save();
     for (let i = 0; i < x.values.length; i++) {
@@ -546,18 +616,18 @@ export class HeatMap extends StudyChart {
       for (let j = 0; j < y.values.length; j++) {
         const y0 = u.valToPos(this.ey[j], 'y', true);
         const y1 = u.valToPos(this.ey[j + 1], 'y', true);
-        const v = value(i, j);
+        const color = this.colorOf(value(i, j));
         const nf = failed(i, j);
         // The cell, half a pixel larger on each side so that neighbours leave no hairline.
         const rx = Math.min(x0, x1) - 0.5;
         const ry = Math.min(y0, y1) - 0.5;
         const rw = Math.abs(x1 - x0) + 1;
         const rh = Math.abs(y1 - y0) + 1;
-        if (v == null || !Number.isFinite(v) || (scale.log && v <= 0)) {
-          ctx.fillStyle = '#d7dbe0';
+        if (!color) {
+          ctx.fillStyle = NO_VALUE;
           ctx.fillRect(rx, ry, rw, rh);
           if (nf > 0) {
-            ctx.strokeStyle = '#a52020';
+            ctx.strokeStyle = FAILED;
             ctx.lineWidth = 1.2 * px;
             ctx.beginPath();
             cross(ctx, rx + rw / 2, ry + rh / 2, Math.min(rw, rh) * 0.3);
@@ -566,7 +636,7 @@ export class HeatMap extends StudyChart {
           continue;
         }
         drawn++;
-        ctx.fillStyle = colorAt((f(v) - lo) / span);
+        ctx.fillStyle = color;
         ctx.fillRect(rx, ry, rw, rh);
         if (nf > 0) {
           ctx.fillStyle = '#ffffff';
@@ -590,12 +660,57 @@ export class HeatMap extends StudyChart {
       ctx.stroke(path);
       ctx.lineWidth = 2 * px;
       ctx.setLineDash([6 * px, 4 * px]);
-      ctx.strokeStyle = '#111827';
+      ctx.strokeStyle = BOUNDARY;
       ctx.stroke(path);
       ctx.setLineDash([]);
     }
     ctx.restore();
     this.el.dataset.cells = String(drawn);
+  }
+
+  /**
+   * The cells in their colours (grey, crossed where every run failed), the boundary dashed, the
+   * colour ramp in the legend with its ends; the table has every cell's value and failures.
+   */
+  figure() {
+    const { x, y, value, failed, boundary, scale, valueLabel } = this.opts;
+    const cells = [];
+    const crossed = { type: LAYER.crosses, color: FAILED, x: [], y: [] };
+    const rows = [];
+    x.values.forEach((xv, i) => {
+      y.values.forEach((yv, j) => {
+        const v = value(i, j);
+        const nf = failed(i, j);
+        const cell = { x0: this.ex[i], x1: this.ex[i + 1], y0: this.ey[j], y1: this.ey[j + 1] };
+        cells.push({ ...cell, fill: this.colorOf(v) ?? NO_VALUE });
+        if (!this.colorOf(v) && nf > 0) {
+          crossed.x.push(xv);
+          crossed.y.push(yv);
+        }
+        rows.push([xv, yv, v, nf]);
+      });
+    });
+    const lines = (boundary ?? []).map((line) => ({
+      type: LAYER.line,
+      color: BOUNDARY,
+      width: 2,
+      dash: [6, 4],
+      x: line.map((p) => p[0]),
+      y: line.map((p) => p[1]),
+    }));
+    const legend = [
+      {
+        label: `${valueLabel}: ${num(scale.lo, scale.digits)} to ${num(scale.hi, scale.digits)}` +
+          `${scale.log ? ' (log scale)' : ''}`,
+        ramp: VIRIDIS,
+      },
+    ];
+    if (lines.length) legend.push({ label: '|T| = T̄', color: BOUNDARY, dash: [6, 4] });
+    return {
+      layers: [{ type: LAYER.cells, cells }, crossed, ...lines],
+      legend,
+      table: { columns: [x.label, y.label, valueLabel, 'failed runs'], rows },
+    };
   }
 
   hover() {
@@ -703,6 +818,7 @@ export class ConvergenceChart extends StudyChart {
     };
     const data = [xs];
     const lines = [{}];
+    this.series = series;
     for (const s of series) {
       data.push(pad(s, s.objective), pad(s, s.best));
       lines.push(
@@ -733,5 +849,16 @@ export class ConvergenceChart extends StudyChart {
       el,
     );
     el.dataset.points = String(finite.length);
+  }
+
+  /** Each controller's J per evaluation (dots) and best J so far (stepped line). */
+  figure() {
+    return seriesFigure(
+      this.u,
+      this.series.flatMap((s) => [
+        { label: `${s.label}: J`, color: s.color, points: 2.5, x: s.evaluation, y: s.objective },
+        { label: `${s.label}: best so far`, color: s.color, width: 2, step: true, x: s.evaluation, y: s.best },
+      ]),
+    );
   }
 }

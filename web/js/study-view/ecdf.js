@@ -1,5 +1,6 @@
 // The ECDF of each Table I norm with the controllers overlaid.
 import { h } from '../dom.js';
+import { exportBar } from '../figure-export.js';
 import { EcdfChart } from '../study-charts.js';
 import { TABLE1_METRICS, controllerColor, controllerLabel, metricAxis } from '../study-metrics.js';
 import { ECDF_HEIGHT, controllerKey, metricNamesOf, panel, statisticsOf } from './widgets.js';
@@ -31,7 +32,15 @@ export function ecdfPanel(view, study) {
       style: `min-height:${ECDF_HEIGHT + 40}px`,
     });
     grid.append(holder);
-    return { metric, holder, chart: null };
+    const entry = { metric, holder, chart: null };
+    holder.append(
+      exportBar(() => ({
+        chart: entry.chart,
+        title: `Empirical CDF of ${metricAxis(metric)}, study #${view.id}`,
+        name: `study-${view.id}-ecdf-${metric}`,
+      })),
+    );
+    return entry;
   });
 
   function update(s) {

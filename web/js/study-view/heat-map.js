@@ -2,6 +2,7 @@
 // |T| = Tbar boundary where it applies; a click on a cell of a grid design re-simulates it.
 import { h } from '../dom.js';
 import { num } from '../format.js';
+import { exportBar } from '../figure-export.js';
 import { COLORMAP_CSS, HeatMap, boundarySegments } from '../study-charts.js';
 import {
   controllerColor,
@@ -113,7 +114,15 @@ export function heatMapPanel(view, study) {
             readout,
           ),
         );
-        return { holder, readout, bar, ci, chart: null };
+        const entry = { holder, readout, bar, ci, chart: null };
+        holder.after(
+          exportBar(() => ({
+            chart: entry.chart,
+            title: `Median ${metricAxis(heatMetric)} over the grid, ${controllerLabel(c)}, study #${current.id}`,
+            name: `study-${current.id}-heatmap-${heatMetric}-controller-${c.index}`,
+          })),
+        );
+        return entry;
       });
     }
     for (const entry of charts) {
@@ -126,6 +135,7 @@ export function heatMapPanel(view, study) {
         `median ${metricAxis(heatMetric)}${scale.log ? ', log scale' : ''}`;
       const opts = {
         scale,
+        valueLabel: `median ${metricAxis(heatMetric)}`,
         boundary,
         value: (i, j) => gridAt(matrix, i, j, ys.length),
         failed: (i, j) => gridAt(failed, i, j, ys.length) ?? 0,

@@ -3,6 +3,7 @@
 import { h, replace } from '../dom.js';
 import { isActive } from '../runs.js';
 import { num } from '../format.js';
+import { exportBar } from '../figure-export.js';
 import { studyApi } from '../study-api.js';
 import { ScatterChart } from '../study-charts.js';
 import {
@@ -135,7 +136,15 @@ export function scatterPanel(view, study) {
           style: `min-height:${SCATTER_HEIGHT}px`,
         });
         grid.append(holder);
-        return { metric, parameter: p, holder, chart: null, seq: 0, requested: false };
+        const entry = { metric, parameter: p, holder, chart: null, seq: 0, requested: false };
+        holder.append(
+          exportBar(() => ({
+            chart: entry.chart,
+            title: `${metricAxis(metric)} against ${parameterAxis(p)}, study #${id}`,
+            name: `study-${id}-scatter-${metric}-${p.pointer}`,
+          })),
+        );
+        return entry;
       });
     });
     // A chart is fetched when it comes near the window, so that the first requests are for

@@ -2,6 +2,7 @@
 // gains beside the starting ones, the tuned job and the validation study on fresh plants.
 import { h, replace } from '../dom.js';
 import { api } from '../api.js';
+import { exportBar } from '../figure-export.js';
 import { num } from '../format.js';
 import { editLink, isActive } from '../runs.js';
 import { studyApi } from '../study-api.js';
@@ -156,6 +157,11 @@ export function tuningPanel(view, study) {
       'evaluation (points) and the best so far (line); the best gains beside the starting ones.',
     controllerKey(study.controllers ?? []),
     tuningChart,
+    exportBar(() => ({
+      chart,
+      title: `Tuning of study #${view.id}: objective J per evaluation`,
+      name: `study-${view.id}-tuning`,
+    })),
     tuningGains,
     h('h3', {}, 'The tuned controllers'),
     comparisons,
