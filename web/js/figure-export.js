@@ -27,6 +27,8 @@ export const LAYER = {
   cells: 'cells',
   /** {type, shape: 'star' | 'diamond', x, y, color}: one marker. */
   marker: 'marker',
+  /** {type, x, y, text}: a label centred at (x, y), dark on a white halo. */
+  text: 'text',
 };
 
 /** A CSV field: quoted when it holds a comma, quote or line break; numbers in full precision. */
@@ -184,6 +186,12 @@ function layerSvg(layer, px, py) {
       const pts = shape.map(([a, b]) => `${f(X + 7 * a)},${f(Y + 7 * b)}`).join(' ');
       return `<polygon points="${pts}" fill="${layer.color}" stroke="#ffffff" stroke-width="1.5"/>`;
     }
+    case LAYER.text:
+      return (
+        `<text x="${f(px(layer.x))}" y="${f(py(layer.y) + 4)}" text-anchor="middle" ` +
+        `font-weight="600" font-size="11" fill="${TEXT}" stroke="#ffffff" stroke-width="3" ` +
+        `paint-order="stroke">${escape(layer.text)}</text>`
+      );
     default:
       return '';
   }

@@ -537,12 +537,14 @@ function edges(values, log) {
  * A metric over a two-parameter grid: cell (i, j) at x = xs[i], y = ys[j], coloured by its
  * value on the shared colour scale `scale` ({lo, hi, log}); a cell where every run failed is
  * grey and crossed, one where some failed gets a small cross. `boundary`: polylines
- * [[[x, y]...]...] of |T| = Tbar, drawn over the cells.
+ * [[[x, y]...]...] of |T| = Tbar, drawn over the cells; `sides`: [{i, j, text}] labels written
+ * at grid point (i, j) (which side of the boundary is which).
  */
 export class HeatMap extends StudyChart {
   /**
    * @param opts {width, height, x: {label, values}, y: {label, values}, value(i, j),
-   *   failed(i, j) -> runs that failed there, scale, boundary, onHover(cell|null), onPick(cell)}
+   *   failed(i, j) -> runs that failed there, scale, valueLabel, boundary, sides,
+   *   onHover(cell|null), onPick(cell)}
    */
   constructor(el, opts) {
     super(el, opts.width, opts.height);
@@ -551,6 +553,7 @@ export class HeatMap extends StudyChart {
     this.logY = geometric(opts.y.values);
     this.ex = edges(opts.x.values, this.logX);
     this.ey = edges(opts.y.values, this.logY);
+    this.lines = this.toEdges(opts.boundary);
     const xr = [this.ex[0], this.ex.at(-1)];
     const yr = [this.ey[0], this.ey.at(-1)];
     this.u = new uPlot(
@@ -592,7 +595,33 @@ export class HeatMap extends StudyChart {
   /** New values (a study that is still running) on a new colour scale. */
   update(opts) {
     Object.assign(this.opts, opts);
+    this.lines = this.toEdges(this.opts.boundary);
     this.u.redraw(false);
+  }
+
+  /**
+   * The boundary's polylines carried on to the map's edge: a line that ends on an outer grid
+   * line (the outermost grid values, the centres of the outer cells) continues straight across
+   * its half cell, so that it meets the edge instead of stopping short of it.
+   */
+  toEdges(lines) {
+    const xs = this.opts.x.values;
+    const ys = this.opts.y.values;
+    const near = (a, b) => Math.abs(a - b) <= 1e-9 * Math.max(1, Math.abs(a), Math.abs(b));
+    const out = (p) => {
+      if (near(p[0], xs[0])) return [this.ex[0], p[1]];
+      if (near(p[0], xs.at(-1))) return [this.ex.at(-1), p[1]];
+      if (near(p[1], ys[0])) return [p[0], this.ey[0]];
+      if (near(p[1], ys.at(-1))) return [p[0], this.ey.at(-1)];
+      return null;
+    };
+    return (lines ?? []).map((line) => {
+      const closed = line.length > 2 && line[0] === line.at(-1);
+      if (closed) return line;
+      const head = out(line[0]);
+      const tail = out(line.at(-1));
+      return [...(head ? [head] : []), ...line, ...(tail ? [tail] : [])];
+    });
   }
 
   /** The colour of value v on the scale, or null for a cell without one (grey). */
@@ -607,7 +636,7 @@ export class HeatMap extends StudyChart {
   drawCells(u) {
     const { ctx } = u;
     const px = uPlot.pxRatio;
-    const { x, y, value, failed, boundary } = this.opts;
+    const { x, y, value, failed, sides } = this.opts;
     let drawn = 0;
     ctx.save();
     for (let i = 0; i < x.values.length; i++) {
@@ -646,7 +675,7 @@ export class HeatMap extends StudyChart {
         }
       }
     }
-    for (const line of boundary ?? []) {
+    for (const line of this.lines) {
       if (line.length < 2) continue;
       const path = new Path2D();
       line.forEach(([bx, by], k) => {
@@ -664,8 +693,23 @@ export class HeatMap extends StudyChart {
       ctx.stroke(path);
       ctx.setLineDash([]);
     }
+    // Which side of the boundary is which, written in the cells where it was found.
+    ctx.font = `600 ${11 * px}px system-ui, sans-serif`;
+    ctx.textAlign = 'center';
+    ctx.textBaseline = 'middle';
+    ctx.lineJoin = 'round';
+    for (const side of sides ?? []) {
+      const cx = u.valToPos(x.values[side.i], 'x', true);
+      const cy = u.valToPos(y.values[side.j], 'y', true);
+      ctx.lineWidth = 3 * px;
+      ctx.strokeStyle = 'rgba(255, 255, 255, 0.9)';
+      ctx.strokeText(side.text, cx, cy);
+      ctx.fillStyle = BOUNDARY;
+      ctx.fillText(side.text, cx, cy);
+    }
     ctx.restore();
     this.el.dataset.cells = String(drawn);
+    this.el.dataset.sides = (sides ?? []).map((t) => `${t.i},${t.j}:${t.text}`).join(';');
   }
 
   /**
@@ -673,7 +717,7 @@ export class HeatMap extends StudyChart {
    * colour ramp in the legend with its ends; the table has every cell's value and failures.
    */
   figure() {
-    const { x, y, value, failed, boundary, scale, valueLabel } = this.opts;
+    const { x, y, value, failed, sides, scale, valueLabel } = this.opts;
     const cells = [];
     const crossed = { type: LAYER.crosses, color: FAILED, x: [], y: [] };
     const rows = [];
@@ -690,7 +734,7 @@ export class HeatMap extends StudyChart {
         rows.push([xv, yv, v, nf]);
       });
     });
-    const lines = (boundary ?? []).map((line) => ({
+    const lines = this.lines.map((line) => ({
       type: LAYER.line,
       color: BOUNDARY,
       width: 2,
@@ -707,7 +751,17 @@ export class HeatMap extends StudyChart {
     ];
     if (lines.length) legend.push({ label: '|T| = T̄', color: BOUNDARY, dash: [6, 4] });
     return {
-      layers: [{ type: LAYER.cells, cells }, crossed, ...lines],
+      layers: [
+        { type: LAYER.cells, cells },
+        crossed,
+        ...lines,
+        ...(sides ?? []).map((t) => ({
+          type: LAYER.text,
+          x: x.values[t.i],
+          y: y.values[t.j],
+          text: t.text,
+        })),
+      ],
       legend,
       table: { columns: [x.label, y.label, valueLabel, 'failed runs'], rows },
     };
@@ -781,6 +835,49 @@ export function boundarySegments(points, xs, ys) {
     else for (let k = 0; k + 1 < list.length; k += 2) segments.push([list[k].p, list[k + 1].p]);
   }
   return segments;
+}
+
+/**
+ * Segments [[p, q]...] joined into polylines where they share an end point (each polyline is
+ * then one dashed line, not dashes restarting at every grid square); closed curves end where
+ * they start.
+ */
+export function chainSegments(segments) {
+  const key = (p) => `${p[0]},${p[1]}`;
+  const ends = new Map();
+  segments.forEach((seg, k) => {
+    for (const p of seg) {
+      if (!ends.has(key(p))) ends.set(key(p), []);
+      ends.get(key(p)).push(k);
+    }
+  });
+  const used = new Set();
+  const next = (p) => (ends.get(key(p)) ?? []).find((k) => !used.has(k));
+  const grow = (line) => {
+    for (let k = next(line.at(-1)); k !== undefined; k = next(line.at(-1))) {
+      used.add(k);
+      const [a, b] = segments[k];
+      line.push(key(a) === key(line.at(-1)) ? b : a);
+    }
+  };
+  const lines = [];
+  // Open curves first, from an end point that only one segment touches.
+  const order = [...segments.keys()].sort(
+    (a, b) =>
+      Math.min(...segments[a].map((p) => ends.get(key(p)).length)) -
+      Math.min(...segments[b].map((p) => ends.get(key(p)).length)),
+  );
+  for (const k of order) {
+    if (used.has(k)) continue;
+    used.add(k);
+    const [a, b] = segments[k];
+    const line = [a, b];
+    grow(line);
+    line.reverse();
+    grow(line);
+    lines.push(line);
+  }
+  return lines;
 }
 
 /** Ticks at every k-th grid value, k such that labels are at least `spacing` px apart. */

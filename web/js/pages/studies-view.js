@@ -128,6 +128,7 @@ export async function studyPage(ctx) {
         await Promise.all([figures.worst.load(), figures.tuning?.load()]);
         root.dataset.ready = 'true';
         performance.mark('nonholo:study-ready');
+        figures.heat?.load();
         figures.scatter.prefetch();
       } else if (changed) {
         summary.update(study);

@@ -3,7 +3,8 @@
 import { h } from '../dom.js';
 import { num } from '../format.js';
 import { exportBar } from '../figure-export.js';
-import { COLORMAP_CSS, HeatMap, boundarySegments } from '../study-charts.js';
+import { studyApi } from '../study-api.js';
+import { COLORMAP_CSS, HeatMap, boundarySegments, chainSegments } from '../study-charts.js';
 import {
   controllerColor,
   controllerLabel,
@@ -11,6 +12,7 @@ import {
   metricInfo,
   numberAxis,
 } from '../study-metrics.js';
+import { errorBox } from '../ui.js';
 import { metricOptionsOf, panel, select, statisticsOf, toggle } from './widgets.js';
 
 /** Entry (i, j) of a grid table: a matrix [i][j], or a flat list in grid order. */
@@ -19,15 +21,36 @@ function gridAt(table, i, j, ny) {
   return Array.isArray(table[0]) ? table[i]?.[j] : table[i * ny + j];
 }
 
-/** The colour scale {lo, hi, log} of `values` (finite ones; positive ones on a log scale). */
-function colorScale(values, logMetric) {
+/** Below this relative spread (hi - lo) / max(|lo|, |hi|) the colours exaggerate: a warning. */
+const TINY_SPREAD = 0.01;
+
+/** The fewest significant digits (at least 4) that tell lo and hi apart. */
+export function distinctDigits(lo, hi) {
+  for (let d = 4; d < 15; d++) if (num(lo, d) !== num(hi, d)) return d;
+  return 4;
+}
+
+/**
+ * The colour scale {lo, hi, log, digits, spread} of `values` (finite ones; positive ones on a
+ * log scale); `fromZero`: a linear scale starts at 0 (values against their size, not only
+ * against each other). `spread` is (hi - lo) / max(|lo|, |hi|) of the values themselves.
+ */
+export function colorScale(values, logMetric, fromZero = false) {
   const finite = values.filter((v) => v != null && Number.isFinite(v));
   const positive = finite.filter((v) => v > 0);
   const log = logMetric && positive.length > 0;
   const used = log ? positive : finite;
-  if (!used.length) return { lo: 0, hi: 1, log };
-  return { lo: Math.min(...used), hi: Math.max(...used), log };
+  if (!used.length) return { lo: 0, hi: 1, log, digits: 4, spread: null };
+  const lo = Math.min(...used);
+  const hi = Math.max(...used);
+  const size = Math.max(Math.abs(lo), Math.abs(hi));
+  const spread = size > 0 ? (hi - lo) / size : 0;
+  const shownLo = fromZero && !log ? Math.min(0, lo) : lo;
+  return { lo: shownLo, hi, log, digits: distinctDigits(shownLo, hi), spread, min: lo };
 }
+
+/** "0.013 %": a relative spread with two significant digits. */
+const spreadText = (r) => `${num(100 * r, 2)} %`;
 
 /**
  * The heat map panel, or null for a study without a two-parameter grid. `view`: {pick(k),
@@ -39,7 +62,10 @@ export function heatMapPanel(view, study) {
   let current = study;
   let heatMetric = 'e_q.table_norm';
   let sharedScale = false;
+  let fromZero = false;
   let charts = [];
+  /** [{controller, i, j, text}]: where the reader is told which side of |T| = T̄ is which. */
+  let sides = [];
   /** The metrics the grid table has cells for (the server may keep to a few). */
   const heatOptions = () =>
     metricOptionsOf(current).filter(([m]) => statisticsOf(current).grid?.cells?.[m] !== undefined);
@@ -54,6 +80,10 @@ export function heatMapPanel(view, study) {
     [
       toggle('shared-scale', 'one colour scale for all controllers', sharedScale, (on) => {
         sharedScale = on;
+        draw();
+      }),
+      toggle('from-zero', 'colour scale from 0', fromZero, (on) => {
+        fromZero = on;
         draw();
       }),
       select('metric', heatOptions(), heatMetric, (v) => {
@@ -75,14 +105,14 @@ export function heatMapPanel(view, study) {
       numberAxis(parameters.find((p) => p.pointer === ptr) ?? { pointer: ptr });
     const cells = grid.cells?.[heatMetric] ?? [];
     const flat = (m) => (Array.isArray(m) ? m.flat() : []);
-    const all = colorScale(cells.flatMap(flat), view.logMetric);
+    const all = colorScale(cells.flatMap(flat), view.logMetric, fromZero);
     const pickable = current.document?.design?.type === 'grid';
-    const boundary = boundarySegments(grid.tbar_boundary ?? [], xs, ys);
+    const boundary = chainSegments(boundarySegments(grid.tbar_boundary ?? [], xs, ys));
     note.textContent =
       'Median of the metric at each grid point (darker is lower). Grey crossed cells: every ' +
       'run there failed; a white dot: some did. ' +
       (boundary.length
-        ? 'Dashed: where |T| = T̄ (Assumption 2 holds on the side of the smaller |T|). '
+        ? 'Dashed: where |T| = T̄ (Assumption 2, |T| ≤ T̄, holds on the side so labelled). '
         : '') +
       (pickable ? 'Click a cell to re-simulate that sample.' : '');
     if (rebuild || !charts.length) {
@@ -98,7 +128,9 @@ export function heatMapPanel(view, study) {
           h('span', { class: 'ramp', style: `background:${COLORMAP_CSS}` }),
           h('span', { class: 'end hi' }),
           h('span', { class: 'what' }),
+          h('span', { class: 'spread', 'data-spread': '' }),
         );
+        const warning = h('p', { class: 'spread-warning', 'data-spread-warning': '', hidden: true });
         body.append(
           h(
             'div',
@@ -111,10 +143,11 @@ export function heatMapPanel(view, study) {
             ),
             holder,
             bar,
+            warning,
             readout,
           ),
         );
-        const entry = { holder, readout, bar, ci, chart: null };
+        const entry = { holder, readout, bar, warning, ci, controller: c.index, chart: null };
         holder.after(
           exportBar(() => ({
             chart: entry.chart,
@@ -128,15 +161,26 @@ export function heatMapPanel(view, study) {
     for (const entry of charts) {
       const matrix = cells[entry.ci];
       const failed = grid.failed?.[entry.ci];
-      const scale = sharedScale ? all : colorScale(flat(matrix), view.logMetric);
-      entry.bar.querySelector('.lo').textContent = num(scale.lo);
-      entry.bar.querySelector('.hi').textContent = num(scale.hi);
+      const own = colorScale(flat(matrix), view.logMetric, fromZero);
+      const scale = sharedScale ? all : own;
+      entry.bar.querySelector('.lo').textContent = num(scale.lo, scale.digits);
+      entry.bar.querySelector('.hi').textContent = num(scale.hi, scale.digits);
       entry.bar.querySelector('.what').textContent =
         `median ${metricAxis(heatMetric)}${scale.log ? ', log scale' : ''}`;
+      entry.bar.querySelector('.spread').textContent =
+        own.spread == null ? '' : `values spread over ${spreadText(own.spread)} of their size`;
+      const tiny = own.spread != null && own.spread < TINY_SPREAD && !(fromZero && !scale.log);
+      entry.warning.hidden = !tiny;
+      entry.warning.textContent = tiny
+        ? `The values differ by only ${spreadText(own.spread)} (${num(own.min, own.digits)} to ` +
+          `${num(own.hi, own.digits)}), yet they span every colour: small differences look ` +
+          'large here. Tick “colour scale from 0” to see them against their size.'
+        : '';
       const opts = {
         scale,
         valueLabel: `median ${metricAxis(heatMetric)}`,
         boundary,
+        sides: sides.filter((t) => t.controller === entry.controller),
         value: (i, j) => gridAt(matrix, i, j, ys.length),
         failed: (i, j) => gridAt(failed, i, j, ys.length) ?? 0,
       };
@@ -171,8 +215,59 @@ export function heatMapPanel(view, study) {
     }
   }
 
+  /**
+   * Finds which side of |T| = T̄ is which from the samples of a grid design (sample k at grid
+   * point (k div ny, k mod ny)): the grid point farthest from the boundary among those where
+   * Assumption 2 holds is labelled "Assumption 2 holds", and likewise one where it does not.
+   */
+  async function findSides() {
+    const grid = statisticsOf(current).grid;
+    if (!grid?.tbar_boundary?.length || current.document?.design?.type !== 'grid') return;
+    const [xs, ys] = grid.values;
+    const page = await studyApi.samples(
+      current.id,
+      { status: 'succeeded', limit: 500 },
+      { signal: view.ctx.signal },
+    );
+    const rows = page.samples.filter((r) => r.assumption2_holds != null);
+    const points = grid.tbar_boundary;
+    // Distance in grid steps, so that both axes weigh alike whatever their units.
+    const step = (vs, v) => {
+      const k = vs.findIndex((w, n) => n === vs.length - 1 || v <= vs[n + 1]);
+      const next = vs[Math.min(k + 1, vs.length - 1)];
+      return k + (next === vs[k] ? 0 : (v - vs[k]) / (next - vs[k]));
+    };
+    const far = (i, j) =>
+      Math.min(...points.map(([x, y]) => Math.hypot(step(xs, x) - i, step(ys, y) - j)));
+    const best = new Map();
+    for (const r of rows) {
+      const i = Math.floor(r.sample / ys.length);
+      const j = r.sample % ys.length;
+      if (i >= xs.length) continue;
+      const key = `${r.controller}:${r.assumption2_holds}`;
+      const d = far(i, j);
+      if (!best.has(key) || d > best.get(key).d)
+        best.set(key, {
+          controller: r.controller,
+          i,
+          j,
+          d,
+          text: r.assumption2_holds ? 'Assumption 2 holds' : '|T| > T̄',
+        });
+    }
+    // Each controller's map shows the sides of the controller whose |T| the boundary follows.
+    const source = [...best.values()].map((b) => b.controller)[0];
+    const found = [...best.values()].filter((b) => b.controller === source);
+    sides = statisticsOf(current).controllers.flatMap((c) =>
+      found.map((b) => ({ ...b, controller: c.index })),
+    );
+    draw();
+  }
+
   return {
     node,
+    /** Labels the sides of the boundary (once the page is ready). */
+    load: () => findSides().catch((err) => err.name !== 'AbortError' && view.notify(errorBox(err))),
     update(s) {
       current = s;
       draw();
