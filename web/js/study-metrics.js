@@ -66,19 +66,40 @@ export function numberAxis(p) {
   return { name, label: name };
 }
 
-/** "0.31 [0.22, 0.41]": a value with its 95 % interval. */
-export function withInterval(value, lo, hi, format = num) {
-  if (value == null) return '—';
-  return lo == null || hi == null
-    ? format(value)
-    : `${format(value)} [${format(lo)}, ${format(hi)}]`;
+/**
+ * Decimals that write the interval [lo, hi] around `value` to two significant digits of its
+ * width (of the value itself for a zero width), 0 to 6.
+ */
+function intervalDecimals(value, lo, hi) {
+  const width = Math.abs(hi - lo) || Math.abs(value);
+  if (!(width > 0)) return 1;
+  return Math.min(6, Math.max(0, 1 - Math.floor(Math.log10(width))));
 }
+
+/**
+ * "0.31 [0.22, 0.41]": a value with its 95 % interval, all three with one precision (that of
+ * the interval's width), `scale`d and followed by `suffix`; exponent form beyond 1e6 or under
+ * 1e-3 when the width asks for more than 6 decimals.
+ */
+export function withInterval(value, lo, hi, { scale = 1, suffix = '' } = {}) {
+  if (value == null) return '—';
+  if (lo == null || hi == null) return `${num(scale * value)}${suffix}`;
+  const [v, a, b] = [value, lo, hi].map((x) => scale * x);
+  const d = intervalDecimals(v, a, b);
+  const big = Math.max(Math.abs(a), Math.abs(b));
+  const tiny = Math.abs(b - a) > 0 && Math.abs(b - a) < 1e-5;
+  const f = big >= 1e6 || tiny ? (x) => x.toExponential(2) : (x) => x.toFixed(d);
+  return `${f(v)}${suffix} [${f(a)}${suffix}, ${f(b)}${suffix}]`;
+}
+
+/** The options of withInterval for a proportion written as a percentage. */
+export const PERCENT = { scale: 100, suffix: ' %' };
 
 /** A proportion as a percentage: "31.0 %". */
 export function percent(p) {
   if (p == null) return '—';
   const v = 100 * p;
-  // Small ones keep two significant digits (an interval [0 %, 0.038 %] is not [0 %, 0 %]).
+  // Small ones keep two significant digits (0.038 % is not 0 %).
   return `${v > 0 && v < 1 ? v.toPrecision(2) : v.toFixed(1)} %`;
 }
 
@@ -99,8 +120,10 @@ export function describeParameter(p) {
   if (p.values) text = `values ${list(p.values)}`;
   else if (p.linspace)
     text = `linspace ${short(p.linspace[0])} → ${short(p.linspace[1])}, ${p.linspace[2]} points`;
-  else if (p.logspace)
-    text = `logspace ${short(p.logspace[0])} → ${short(p.logspace[1])}, ${p.logspace[2]} points`;
+  else if (p.geomspace || p.logspace) {
+    const [a, b, n] = p.geomspace ?? p.logspace;
+    text = `${p.geomspace ? 'geomspace' : 'logspace'} ${short(a)} → ${short(b)}, ${n} points`;
+  }
   else if (d?.type === 'normal')
     text = `normal(mean ${short(d.mean)}, sd ${short(d.sd)}) on [${short(d.min)}, ${short(d.max)}]`;
   else if (d?.type === 'lognormal')
@@ -108,6 +131,17 @@ export function describeParameter(p) {
   else if (d) text = `${d.type} on [${short(d.min)}, ${short(d.max)}]`;
   else text = '—';
   return p.relative_to ? `${text}, times ${p.relative_to}` : text;
+}
+
+/**
+ * Whether a parameter of a study document is best read on a log axis: a geometric grid
+ * (geomspace, or logspace, which the engine spaces geometrically from a to b) or a log-uniform
+ * or lognormal distribution.
+ */
+export function logScaled(p) {
+  return Boolean(
+    p?.geomspace || p?.logspace || ['loguniform', 'lognormal'].includes(p?.distribution?.type),
+  );
 }
 
 /** The metric sets a reader can choose to show in tables and charts. */

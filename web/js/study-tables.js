@@ -7,6 +7,7 @@ import {
   controllerColor,
   controllerLabel,
   metricInfo,
+  PERCENT,
   percent,
   withInterval,
 } from './study-metrics.js';
@@ -79,8 +80,22 @@ export function statisticsTable(statistics, metrics, parameters, pick) {
   const metricRows = (name) => {
     const m = metricInfo(name);
     const s = (c) => c.metrics?.[name] ?? {};
+    const settling = name.endsWith('.settling_time');
+    // Succeeded runs without a settling time never settled within the horizon T.
+    const unsettled = (c) => (settling ? Math.max(0, (c.n_succeeded ?? 0) - (s(c).n ?? 0)) : 0);
+    const none = (c) =>
+      unsettled(c) > 0
+        ? h(
+            'span',
+            { class: 'muted', 'data-unsettled': '' },
+            `not settled within T (${unsettled(c)} of ${c.n_succeeded})`,
+          )
+        : '—';
+    const value = (c, text) => (s(c).median == null ? none(c) : text);
     const extreme = (c, key, arg) =>
-      s(c)[key] == null ? '—' : h('span', {}, num(s(c)[key]), ' ', sampleButton(s(c)[arg], pick));
+      s(c)[key] == null
+        ? none(c)
+        : h('span', {}, num(s(c)[key]), ' ', sampleButton(s(c)[arg], pick));
     return [
       sectionRow(
         h(
@@ -93,12 +108,22 @@ export function statisticsTable(statistics, metrics, parameters, pick) {
         cs.length,
         { 'data-metric': name },
       ),
-      row('mean [95 % t interval]', (c) => withInterval(s(c).mean, s(c).mean_lo, s(c).mean_hi), {
-        'data-stat': 'mean',
+      settling &&
+        row(
+          'not settled within T',
+          (c) => `${unsettled(c)} of ${c.n_succeeded ?? 0} succeeded runs`,
+          { 'data-stat': 'unsettled', 'data-metric': name },
+        ),
+      row(
+        'mean [95 % t interval]',
+        (c) => value(c, withInterval(s(c).mean, s(c).mean_lo, s(c).mean_hi)),
+        { 'data-stat': 'mean', 'data-metric': name },
+      ),
+      row('median', (c) => value(c, num(s(c).median)), {
+        'data-stat': 'median',
         'data-metric': name,
       }),
-      row('median', (c) => num(s(c).median), { 'data-stat': 'median', 'data-metric': name }),
-      row('p5 – p95', (c) => (s(c).p5 == null ? '—' : `${num(s(c).p5)} – ${num(s(c).p95)}`), {
+      row('p5 – p95', (c) => value(c, `${num(s(c).p5)} – ${num(s(c).p95)}`), {
         'data-stat': 'p5-p95',
         'data-metric': name,
       }),
@@ -110,13 +135,17 @@ export function statisticsTable(statistics, metrics, parameters, pick) {
         'data-stat': 'max',
         'data-metric': name,
       }),
-      ...parameters.map((p) =>
-        row(
-          h('span', {}, 'Spearman ρ with ', h('code', {}, p.pointer)),
-          (c) => num(s(c).spearman?.[p.pointer], 2),
-          { 'data-stat': 'spearman', 'data-metric': name },
+      // Only the parameters with a rank correlation for some controller (none for a constant
+      // parameter, a tuning's gains, or too few runs).
+      ...parameters
+        .filter((p) => cs.some((c) => s(c).spearman?.[p.pointer] != null))
+        .map((p) =>
+          row(
+            h('span', {}, 'Spearman ρ with ', h('code', {}, p.pointer)),
+            (c) => num(s(c).spearman?.[p.pointer], 2),
+            { 'data-stat': 'spearman', 'data-metric': name },
+          ),
         ),
-      ),
     ];
   };
   return framed(
@@ -135,7 +164,7 @@ export function statisticsTable(statistics, metrics, parameters, pick) {
             'span',
             { class: c.n_failed ? 'bad' : null },
             `${c.n_failed ?? 0} · `,
-            withInterval(c.failure_rate?.p, c.failure_rate?.lo, c.failure_rate?.hi, percent),
+            withInterval(c.failure_rate?.p, c.failure_rate?.lo, c.failure_rate?.hi, PERCENT),
             reasons(c.failed_by_reason) &&
               h('span', { class: 'muted' }, ` (${reasons(c.failed_by_reason)})`),
           ),
@@ -210,7 +239,7 @@ export function pairedTable(statistics, metrics) {
             h(
               'td',
               { class: 'num', 'data-stat': 'win_rate' },
-              withInterval(m.win_rate, m.lo, m.hi, percent),
+              withInterval(m.win_rate, m.lo, m.hi, PERCENT),
             ),
             h('td', { class: 'bar' }, intervalBar(m.win_rate, m.lo, m.hi)),
             h(
@@ -228,6 +257,32 @@ export function pairedTable(statistics, metrics) {
       ),
     ),
   );
+}
+
+/**
+ * A sample's value of metric m: a failed run's metrics cover only [0, t_reached], so it reads
+ * "failed" (the partial value in its title); a run that never settled says so.
+ */
+function metricCell(s, m) {
+  if (s.status !== 'succeeded') {
+    const partial = s.partial_metrics?.[m];
+    return h(
+      'span',
+      {
+        class: 'bad',
+        'data-failed': '',
+        title:
+          partial == null
+            ? 'failed: no value'
+            : `failed: ${num(partial)} over [0, ${num(s.t_reached, 3)} s] only`,
+      },
+      'failed',
+    );
+  }
+  const v = s.metrics?.[m];
+  if (v == null && m.endsWith('.settling_time'))
+    return h('span', { class: 'muted' }, 'not settled within T');
+  return num(v);
 }
 
 /**
@@ -280,7 +335,7 @@ export function samplesTable(page, metrics, controllers, pick) {
             h(
               'td',
               { class: 'num', 'data-metric': m, 'data-label': metricInfo(m).label },
-              num(s.metrics?.[m]),
+              metricCell(s, m),
             ),
           ),
           h('td', { class: 'num', 'data-label': '|T|' }, num(s.t_norm, 3)),

@@ -82,6 +82,22 @@ function missingNote(gone, extra) {
   ];
 }
 
+/**
+ * The study and sample the runs re-simulate ("?study=3&sample=17", set by the study view), as a
+ * link back to the study, or null.
+ */
+function studyLink(query) {
+  const [study, sample] = ['study', 'sample'].map((k) => Number(query.get(k) ?? NaN));
+  if (!Number.isInteger(study) || study < 1 || !Number.isInteger(sample) || sample < 0) return null;
+  return h(
+    'p',
+    { class: 'study-link', 'data-study-link': study },
+    `Sample #${sample} of `,
+    h('a', { href: `/studies/${study}` }, `study #${study}`),
+    ', re-simulated with full series.',
+  );
+}
+
 export async function comparePage(ctx) {
   const named = parseIds(ctx.query.get('runs'));
   const ids = named.slice(0, MAX_COMPARE);
@@ -145,6 +161,7 @@ export async function comparePage(ctx) {
         { class: 'page-head' },
         h('h1', {}, entries.length === 1 ? 'One run' : `Compare ${entries.length} runs`),
       ),
+      studyLink(ctx.query),
       runList(entries, present),
       done.length < entries.length &&
         h('p', { class: 'card muted' }, 'The figures and metrics fill in as the runs finish.'),

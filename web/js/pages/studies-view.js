@@ -49,7 +49,8 @@ export async function studyPage(ctx) {
       );
       try {
         const job = await studyApi.resimulate(id, k, { signal: ctx.signal });
-        ctx.navigate(job.compare ?? `/compare?runs=${job.run_ids.join(',')}`);
+        const compare = job.compare ?? `/compare?runs=${job.run_ids.join(',')}`;
+        ctx.navigate(`${compare}&study=${id}&sample=${k}`);
       } catch (err) {
         busy = false;
         if (err.name !== 'AbortError') view.notify(errorBox(err));

@@ -9,6 +9,7 @@ import { ScatterChart } from '../study-charts.js';
 import {
   controllerColor,
   controllerLabel,
+  logScaled,
   metricAxis,
   metricInfo,
   parameterAxis,
@@ -83,7 +84,9 @@ export function scatterPanel(view, study) {
         height: SCATTER_HEIGHT,
         xLabel: parameterAxis(entry.parameter),
         yLabel: metricAxis(entry.metric),
-        logX: false,
+        logX: logScaled(
+          (current.document?.parameters ?? []).find((d) => d.pointer === entry.parameter.pointer),
+        ),
         logY: view.logMetric,
         series,
         onPick: ({ sample }) => view.pick(sample),

@@ -54,7 +54,8 @@ export function statisticsPanel(view, study, tuned) {
           'Paired comparison',
           null,
           'On the same samples: how often controller a has the lower value (a failed run ' +
-            'loses to a succeeded one; both failed or equal values are ties and left out).',
+            'loses to a succeeded one; both failed, both not settled within T, or equal values ' +
+            'are ties and left out).',
           pairedBody,
         ),
   );

@@ -5,6 +5,13 @@ import { dateTime, duration, secondsBetween } from '../format.js';
 import { describeParameter } from '../study-metrics.js';
 import { card, controllerKey, facts, unitOf } from './widgets.js';
 
+/** What ended the study in words: "This study was cancelled.", "This study failed: diverged". */
+function errorTitle(status, reason) {
+  const how = { cancelled: 'was cancelled', interrupted: 'was interrupted' }[status] ?? status;
+  const same = !reason || reason === status;
+  return same ? `This study ${how}.` : `This study ${how}: ${reason.replaceAll('_', ' ')}`;
+}
+
 export function summaryPanel() {
   const node = h('div');
 
@@ -20,7 +27,7 @@ export function summaryPanel() {
         h(
           'div',
           { class: 'error-box', role: 'alert' },
-          h('strong', {}, `This study ${study.status}: ${error.reason ?? ''}`),
+          h('strong', {}, errorTitle(study.status, error.reason)),
           error.message && h('p', {}, error.message),
         ),
       h(
@@ -49,7 +56,7 @@ export function summaryPanel() {
                 h('code', {}, p.pointer),
                 unitOf(parameters[i]) &&
                   h('span', { class: 'muted' }, ` (${unitOf(parameters[i])})`),
-                p.values || p.linspace || p.logspace || p.distribution
+                p.values || p.linspace || p.logspace || p.geomspace || p.distribution
                   ? `: ${describeParameter(p)}`
                   : '',
               ),
