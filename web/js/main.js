@@ -14,6 +14,10 @@ const onDemand = (load, name) => async (ctx) => (await load())[name](ctx);
 const studiesListPage = onDemand(() => import('./pages/studies-list.js'), 'studiesListPage');
 const newStudyPage = onDemand(() => import('./pages/studies-new.js'), 'newStudyPage');
 const studyPage = onDemand(() => import('./pages/studies-view.js'), 'studyPage');
+const studiesComparePage = onDemand(
+  () => import('./pages/studies-compare.js'),
+  'studiesComparePage',
+);
 
 async function notFound(ctx) {
   ctx.outlet.append(
@@ -29,6 +33,12 @@ const routes = [
   { pattern: /^\/compare$/, page: comparePage, nav: 'runs', title: 'Compare' },
   { pattern: /^\/studies$/, page: studiesListPage, nav: 'studies', title: 'Studies' },
   { pattern: /^\/studies\/new$/, page: newStudyPage, nav: 'new-study', title: 'New study' },
+  {
+    pattern: /^\/studies\/compare$/,
+    page: studiesComparePage,
+    nav: 'studies',
+    title: 'Compare studies',
+  },
   { pattern: /^\/studies\/(\d+)$/, page: studyPage, nav: 'studies', title: 'Study' },
   { pattern: /^/, page: notFound, title: 'Not found' },
 ];

@@ -27,6 +27,9 @@ export const studyApi = {
     request('GET', `/api/studies/${id}/scatter${search({ x, y, max_points: maxPoints })}`, opts),
   /** Re-simulates sample k with full series: the job of its runs. */
   resimulate: (id, k, opts) => request('POST', `/api/studies/${id}/samples/${k}/runs`, opts),
+  /** Studies side by side on one metric: {metric, unit, studies, paired, reason}. */
+  compare: (ids, metric, opts) =>
+    request('GET', `/api/studies/compare${search({ ids: ids.join(','), metric })}`, opts),
   presets: (opts) => request('GET', '/api/study-presets', opts),
   preset: (name, opts) => request('GET', `/api/study-presets/${encodeURIComponent(name)}`, opts),
   /** The numeric fields of a preset's scenario (by name) or of a scenario document. */

@@ -57,7 +57,8 @@ class StudyChart {
 export class EcdfChart extends StudyChart {
   /**
    * @param opts {width, height, label (the x axis title), logX,
-   *   series: [{label, color, x: [...ascending], p: [...]}]} with p the fraction of all samples
+   *   series: [{label, color, dash, x: [...ascending], p: [...]}]} with p the fraction of all
+   *   samples (dash: a canvas dash array, empty or missing for a solid line)
    */
   constructor(el, { width, height, label, logX, series }) {
     super(el, width, height);
@@ -112,6 +113,7 @@ export class EcdfChart extends StudyChart {
         return {
           label: s.label,
           color: s.color,
+          dash: s.dash,
           width: 2,
           step: true,
           x: at.map((i) => s.x[i]),
@@ -135,6 +137,7 @@ export class EcdfChart extends StudyChart {
           {},
           ...series.map((s) => ({
             stroke: s.color,
+            dash: s.dash,
             width: 2,
             spanGaps: true,
             paths: uPlot.paths.stepped({ align: 1 }),

@@ -22,6 +22,12 @@ const KINDS = {
   ultimate_bound: { label: (s) => `ub(${s})`, what: 'ultimate bound', unit: (s) => s.unit },
 };
 
+/** Every metric of a sample row, in the engine's order (signal by signal, then the effort). */
+export const ALL_METRICS = [
+  ...Object.keys(SIGNALS).flatMap((signal) => Object.keys(KINDS).map((k) => `${signal}.${k}`)),
+  'effort',
+];
+
 /** The Table I norms, the metrics every study view shows first. */
 export const TABLE1_METRICS = ['e_q.table_norm', 'e_u.table_norm', 'tau.table_norm'];
 

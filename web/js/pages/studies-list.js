@@ -9,6 +9,8 @@ import { confirmDialog, errorBox, poll } from '../ui.js';
 
 const PAGE_SIZE = 20;
 const POLL_MS = 1000;
+/** The most studies GET /api/studies/compare takes. */
+const MAX_COMPARE = 8;
 const STATUSES = [
   'queued',
   'running',
@@ -58,8 +60,29 @@ export async function studiesListPage(ctx) {
   let cursor = ctx.query.get('cursor') || '';
   let nextCursor = null;
   let studies = [];
+  const selected = new Set();
 
   const message = h('div');
+  const compareButton = h(
+    'button',
+    {
+      type: 'button',
+      disabled: true,
+      'data-action': 'compare-studies',
+      onclick: () => ctx.navigate(`/studies/compare?ids=${[...selected].join(',')}`),
+    },
+    'Compare selected',
+  );
+  function updateCompare() {
+    compareButton.disabled = selected.size < 2;
+    compareButton.textContent =
+      selected.size < 2
+        ? 'Compare selected (pick 2 to 8)'
+        : `Compare selected (${selected.size})`;
+    for (const box of tbody.querySelectorAll('input[type="checkbox"]')) {
+      box.disabled = selected.size >= MAX_COMPARE && !box.checked;
+    }
+  }
   const tbody = h('tbody');
   const pager = h('div', { class: 'pager' });
   const form = h(
@@ -101,6 +124,7 @@ export async function studiesListPage(ctx) {
         h(
           'tr',
           {},
+          h('th', { scope: 'col' }, h('span', { class: 'sr-only' }, 'select')),
           ['study', 'design', 'status', 'samples done', 'runs', 'controllers', 'created'].map((t) =>
             h('th', { scope: 'col' }, t),
           ),
@@ -119,6 +143,7 @@ export async function studiesListPage(ctx) {
       h(
         'div',
         { class: 'actions' },
+        compareButton,
         h('a', { class: 'button primary', href: '/studies/new' }, 'New study'),
       ),
     ),
@@ -132,6 +157,21 @@ export async function studiesListPage(ctx) {
     return h(
       'tr',
       { 'data-study': s.id, 'data-status': s.status },
+      h(
+        'td',
+        { class: 'select' },
+        h('input', {
+          type: 'checkbox',
+          checked: selected.has(s.id),
+          disabled: selected.size >= MAX_COMPARE && !selected.has(s.id),
+          'aria-label': `select study ${s.id}`,
+          onchange: (e) => {
+            if (e.target.checked) selected.add(s.id);
+            else selected.delete(s.id);
+            updateCompare();
+          },
+        }),
+      ),
       h('td', { class: 'name' }, h('a', { href: `/studies/${s.id}` }, `#${s.id} ${s.name}`)),
       h('td', { class: 'design' }, s.design ?? '—'),
       h('td', { class: 'status' }, statusCell(s)),
@@ -175,6 +215,7 @@ export async function studiesListPage(ctx) {
       message.replaceChildren();
       tbody.replaceChildren(...studies.map(row));
     }
+    updateCompare();
     replace(
       pager,
       h(
