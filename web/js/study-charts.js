@@ -962,3 +962,125 @@ export class ConvergenceChart extends StudyChart {
     );
   }
 }
+
+/**
+ * Bars by category: for each category (a varied parameter) one bar per series (Spearman's rho,
+ * or Sobol's first-order and total indices), with its interval as a whisker where given, on a
+ * fixed value range (rho in [-1, 1], an index in [0, 1]).
+ */
+export class BarChart extends StudyChart {
+  /**
+   * @param opts {width, height, categories: [names], yLabel, range: [lo, hi],
+   *   series: [{label, color, values: [...], lo: [...] | null, hi: [...] | null}]}
+   */
+  constructor(el, opts) {
+    super(el, opts.width, opts.height);
+    this.opts = opts;
+    const n = opts.categories.length;
+    const xr = [-0.5, n - 0.5];
+    this.u = new uPlot(
+      {
+        width: opts.width,
+        height: opts.height,
+        scales: {
+          x: { time: false, auto: false, range: () => xr },
+          y: { auto: false, range: () => opts.range },
+        },
+        series: [{}, { paths: () => null, points: { show: false } }],
+        axes: [
+          {
+            ...axis('varied parameter', false),
+            size: 34,
+            splits: () => opts.categories.map((_, i) => i),
+            values: (u, splits) => splits.map((i) => opts.categories[i] ?? ''),
+            grid: { show: false },
+          },
+          { ...axis(opts.yLabel, false), size: axisSize },
+        ],
+        legend: { show: false },
+        cursor: { show: false },
+        hooks: { draw: [(u) => this.drawBars(u)] },
+      },
+      [xr, opts.range],
+      el,
+    );
+  }
+
+  /** New values of the same series (a study that is still running). */
+  update(series) {
+    this.opts.series = series;
+    this.u.redraw(false);
+  }
+
+  /** The bars as [{x0, x1, y0, y1, fill}] and whiskers [{x, lo, hi}], in data coordinates. */
+  bars() {
+    const { series, categories } = this.opts;
+    const width = 0.8 / series.length;
+    const rects = [];
+    const whiskers = [];
+    categories.forEach((_, i) => {
+      series.forEach((s, k) => {
+        const v = s.values[i];
+        if (v == null || !Number.isFinite(v)) return;
+        const x0 = i - 0.4 + k * width;
+        rects.push({ x0, x1: x0 + width * 0.9, y0: 0, y1: v, fill: s.color });
+        if (s.lo?.[i] != null && s.hi?.[i] != null)
+          whiskers.push({ x: x0 + width * 0.45, lo: s.lo[i], hi: s.hi[i] });
+      });
+    });
+    return { rects, whiskers };
+  }
+
+  drawBars(u) {
+    const { ctx } = u;
+    const px = uPlot.pxRatio;
+    const { rects, whiskers } = this.bars();
+    const X = (v) => u.valToPos(v, 'x', true);
+    const Y = (v) => u.valToPos(v, 'y', true);
+    ctx.save();
+    for (const r of rects) {
+      ctx.fillStyle = r.fill;
+      ctx.fillRect(X(r.x0), Math.min(Y(r.y0), Y(r.y1)), X(r.x1) - X(r.x0), Math.abs(Y(r.y1) - Y(r.y0)));
+    }
+    ctx.strokeStyle = '#111827';
+    ctx.lineWidth = 1.2 * px;
+    ctx.beginPath();
+    for (const w of whiskers) {
+      ctx.moveTo(X(w.x), Y(w.lo));
+      ctx.lineTo(X(w.x), Y(w.hi));
+      ctx.moveTo(X(w.x) - 3 * px, Y(w.lo));
+      ctx.lineTo(X(w.x) + 3 * px, Y(w.lo));
+      ctx.moveTo(X(w.x) - 3 * px, Y(w.hi));
+      ctx.lineTo(X(w.x) + 3 * px, Y(w.hi));
+    }
+    // The zero line.
+    ctx.moveTo(u.bbox.left, Y(0));
+    ctx.lineTo(u.bbox.left + u.bbox.width, Y(0));
+    ctx.stroke();
+    ctx.restore();
+    this.el.dataset.bars = String(rects.length);
+  }
+
+  /** The bars, whiskers and zero line; the table has every bar with its interval. */
+  figure() {
+    const { series, categories, yLabel } = this.opts;
+    const { rects, whiskers } = this.bars();
+    const rows = [];
+    categories.forEach((name, i) => {
+      for (const s of series) rows.push([name, s.label, s.values[i], s.lo?.[i], s.hi?.[i]]);
+    });
+    const tick = (x, y) => ({ type: LAYER.line, color: '#111827', width: 1.2, x, y });
+    return {
+      layers: [
+        { type: LAYER.cells, cells: rects },
+        ...whiskers.map((w) => tick([w.x, w.x], [w.lo, w.hi])),
+        tick([-0.5, categories.length - 0.5], [0, 0]),
+      ],
+      legend: series.map((s) => ({ label: s.label, color: s.color })),
+      table: {
+        columns: ['parameter', 'series', yLabel, '95 % interval low', '95 % interval high'],
+        rows,
+      },
+    };
+  }
+}

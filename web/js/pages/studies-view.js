@@ -13,6 +13,7 @@ import { ecdfPanel } from '../study-view/ecdf.js';
 import { headPanel } from '../study-view/head.js';
 import { heatMapPanel } from '../study-view/heat-map.js';
 import { scatterPanel } from '../study-view/scatter.js';
+import { sensitivityPanel } from '../study-view/sensitivity.js';
 import { statisticsPanel } from '../study-view/statistics.js';
 import { summaryPanel } from '../study-view/summary.js';
 import { tuningPanel } from '../study-view/tuning.js';
@@ -81,11 +82,12 @@ export async function studyPage(ctx) {
     const tuning = tuned ? tuningPanel(view, study) : null;
     const ecdf = ecdfPanel(view, study);
     const heat = heatMapPanel(view, study);
+    const sensitivity = tuned ? null : sensitivityPanel(view, study);
     const scatter = scatterPanel(view, study);
     const worst = worstPanel(view, study);
     const statistics = statisticsPanel(view, study, tuned);
     figures = { tuning, ecdf, heat, scatter, worst };
-    panels = [tuning, statistics, ecdf, heat, scatter, worst].filter(Boolean);
+    panels = [tuning, statistics, ecdf, heat, sensitivity, scatter, worst].filter(Boolean);
     root.append(
       ...(tuning ? [tuning.node] : []),
       statistics.node,
@@ -101,11 +103,12 @@ export async function studyPage(ctx) {
         },
         'toggle log-toggle',
       ),
-      h('div', { class: 'study-figures' }, ecdf.node, heat?.node, scatter.node),
+      h('div', { class: 'study-figures' }, ecdf.node, heat?.node, sensitivity?.node, scatter.node),
       worst.node,
     );
     ecdf.update(study);
     heat?.update(study);
+    sensitivity?.update(study);
     tuning?.update(study);
   }
 
