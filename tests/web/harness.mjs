@@ -4,7 +4,7 @@
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import { once } from 'node:events';
-import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { after, afterEach, before, beforeEach } from 'node:test';
@@ -310,4 +310,93 @@ export async function assertNoHorizontalOverflow(page) {
     width: window.innerWidth,
   }));
   assert.ok(scroll <= width, `page is ${scroll} px wide in a ${width} px window`);
+}
+
+/**
+ * Presses `button` (a locator) and resolves to the file it downloads: {name, body} with body a
+ * Buffer.
+ */
+export async function downloadOf(page, button) {
+  const [download] = await Promise.all([page.waitForEvent('download'), button.click()]);
+  const chunks = [];
+  for await (const chunk of await download.createReadStream()) chunks.push(chunk);
+  return { name: download.suggestedFilename(), body: Buffer.concat(chunks) };
+}
+
+/** Saves `body` as tests/web/screenshots/NAME (an exported figure, to be looked at). */
+export function saveFile(name, body) {
+  mkdirSync(SCREENSHOTS, { recursive: true });
+  writeFileSync(path.join(SCREENSHOTS, name), body);
+}
+
+/**
+ * Checks the PNG, SVG and CSV a chart (`chart`, a locator of its holder) exports: each named
+ * `${name}.ext`, the PNG a picture with its title drawn dark above the chart and coloured data,
+ * the SVG vector paths and text (no picture inside) with the title and both axis labels, the
+ * CSV a header row of `columns` and at least `minRows` rows. Returns {png, svg, csv} (the CSV
+ * as text) and saves the PNG and SVG under tests/web/screenshots/.
+ */
+export async function assertExports(page, chart, { name, title, xLabel, yLabel, columns, minRows = 1 }) {
+  const files = {};
+  for (const kind of ['png', 'svg', 'csv']) {
+    files[kind] = await downloadOf(page, chart.locator(`[data-export="${kind}"]`));
+    assert.equal(files[kind].name, `${name}.${kind}`);
+  }
+  const png = files.png.body;
+  assert.equal(png.subarray(1, 4).toString(), 'PNG', 'a PNG file');
+  const look = await page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width;
+    c.height = img.height;
+    const ctx = c.getContext('2d');
+    ctx.drawImage(img, 0, 0);
+    const count = (y0, y1, test) => {
+      const { data } = ctx.getImageData(0, y0, c.width, y1 - y0);
+      let n = 0;
+      for (let i = 0; i < data.length; i += 4) if (test(data[i], data[i + 1], data[i + 2])) n++;
+      return n;
+    };
+    // The title's band: the top 24 CSS pixels, at the page's pixel ratio.
+    const titleRows = Math.round(24 * (window.devicePixelRatio || 1));
+    return {
+      width: img.width,
+      height: img.height,
+      titleInk: count(0, titleRows, (r, g, b) => r + g + b < 300),
+      colour: count(0, c.height, (r, g, b) => Math.max(r, g, b) - Math.min(r, g, b) > 60),
+    };
+  }, png.toString('base64'));
+  assert.ok(look.width > 200 && look.height > 150, `PNG ${look.width} x ${look.height}`);
+  assert.ok(look.titleInk > 100, `the title is drawn in the PNG (${look.titleInk} dark pixels)`);
+  assert.ok(look.colour > 100, `the PNG has coloured data (${look.colour} pixels)`);
+  const svg = files.svg.body.toString();
+  const read = await page.evaluate((text) => {
+    const doc = new DOMParser().parseFromString(text, 'image/svg+xml');
+    const all = (sel) => [...doc.querySelectorAll(sel)];
+    return {
+      error: all('parsererror').length,
+      root: doc.documentElement.localName,
+      texts: all('text').map((t) => t.textContent),
+      xLabel: doc.querySelector('text.x-label')?.textContent,
+      yLabel: doc.querySelector('text.y-label')?.textContent,
+      shapes: all('path, circle, rect, polygon, line').length,
+      images: all('image').length,
+    };
+  }, svg);
+  assert.equal(read.error, 0, 'the SVG parses');
+  assert.equal(read.root, 'svg');
+  assert.equal(read.images, 0, 'vector output, no picture inside');
+  assert.ok(read.shapes > 10, `${read.shapes} vector shapes`);
+  assert.ok(read.texts.includes(title), `the SVG's title: ${read.texts[0]}`);
+  assert.equal(read.xLabel, xLabel);
+  assert.equal(read.yLabel, yLabel);
+  const csv = files.csv.body.toString();
+  const lines = csv.trim().split(/\r?\n/);
+  assert.equal(lines[0], columns.map((c) => (/[",]/.test(c) ? `"${c}"` : c)).join(','));
+  assert.ok(lines.length - 1 >= minRows, `${lines.length - 1} CSV rows`);
+  saveFile(`export-${name}.png`, png);
+  saveFile(`export-${name}.svg`, files.svg.body);
+  return { png, svg, csv };
 }

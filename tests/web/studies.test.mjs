@@ -324,8 +324,12 @@ describe('study pages', () => {
     const row = page.locator('table.samples tbody tr').first();
     const k = Number(await row.getAttribute('data-sample'));
     await row.click();
-    await page.waitForURL(/\/compare\?runs=\d+,\d+$/);
+    await page.waitForURL(new RegExp(`/compare\\?runs=\\d+,\\d+&study=${studies.grid}&sample=${k}$`));
     await page.waitForSelector('.figures[data-ready="true"]', { timeout: 60000 });
+    // The compare view says which sample of which study it shows, with a link back.
+    const back = page.locator('[data-study-link] a');
+    assert.equal(await back.getAttribute('href'), `/studies/${studies.grid}`);
+    assert.match(await page.locator('[data-study-link]').innerText(), new RegExp(`^Sample #${k} of study #${studies.grid}`));
     const runs = new URL(page.url()).searchParams.get('runs').split(',').map(Number);
     assert.equal(runs.length, 2);
     const run = await server.get(`/api/runs/${runs[0]}`);
@@ -371,7 +375,7 @@ describe('study pages', () => {
     );
     await page.mouse.click(px, py);
     await posted;
-    await page.waitForURL(/\/compare\?runs=\d+,\d+$/);
+    await page.waitForURL(new RegExp(`/compare\\?runs=\\d+,\\d+&study=${studies.grid}&sample=${picked}$`));
   });
 
   test('a 10,000-sample study: live while it runs, then interactive with no response over 1 MB', async () => {

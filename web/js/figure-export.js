@@ -329,26 +329,26 @@ function download(blob, filename) {
   setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
 
-/** A file name from a title: "Fig. 2 — e_x" -> "fig-2-e_x". */
+/** A file name of letters, digits, '_', '.' and '-': "Fig. 2 — e_x" -> "fig-2-e_x". */
 export const slug = (text) =>
   String(text)
     .toLowerCase()
-    .normalize('NFKD')
-    .replace(/[^a-z0-9_]+/g, '-')
-    .replace(/^-+|-+$/g, '')
-    .slice(0, 80) || 'figure';
+    .replace(/[^\p{L}\p{N}_.]+/gu, '-')
+    .replace(/^[-.]+|[-.]+$/g, '')
+    .replace(/\.(?=-)/g, '')
+    .slice(0, 100) || 'figure';
 
 /**
  * The PNG, SVG and CSV buttons of a chart. `source()` -> {chart, title, name}: `chart` has `u`
  * (its uPlot instance) and `figure()` -> {layers, legend, table}; `name` the file name without
- * its extension (the title's slug when missing).
+ * its extension (the title when missing), made safe by `slug`.
  */
 export function exportBar(source) {
   const save = (kind) => async () => {
     const { chart, title, name } = source();
     if (!chart?.u) return;
     const figure = chart.figure();
-    const base = name ?? slug(title);
+    const base = slug(name ?? title);
     if (kind === 'png') download(await pngBlob(chart.u, title, figure), `${base}.png`);
     else if (kind === 'svg')
       download(

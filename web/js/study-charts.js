@@ -286,6 +286,7 @@ export class ScatterChart extends StudyChart {
     });
     this.el.dataset.points = String(this.points.reduce((n, p) => n + p.ok.length, 0));
     this.el.dataset.failed = String(this.points.reduce((n, p) => n + p.failed.length, 0));
+    this.el.dataset.logX = String(Boolean(logX));
   }
 
   /** The y ticks leave the failed band unlabelled but for its name. */

@@ -84,14 +84,14 @@ function intervalDecimals(value, lo, hi) {
 
 /**
  * "0.31 [0.22, 0.41]": a value with its 95 % interval, all three with one precision (that of
- * the interval's width), `scale`d and followed by `suffix`; exponent form beyond 1e6 or under
- * 1e-3 when the width asks for more than 6 decimals.
+ * the interval's width, at least `minDecimals`), `scale`d and followed by `suffix`; exponent
+ * form beyond 1e6, or for a width under 1e-5.
  */
-export function withInterval(value, lo, hi, { scale = 1, suffix = '' } = {}) {
+export function withInterval(value, lo, hi, { scale = 1, suffix = '', minDecimals = 0 } = {}) {
   if (value == null) return '—';
   if (lo == null || hi == null) return `${num(scale * value)}${suffix}`;
   const [v, a, b] = [value, lo, hi].map((x) => scale * x);
-  const d = intervalDecimals(v, a, b);
+  const d = Math.max(minDecimals, intervalDecimals(v, a, b));
   const big = Math.max(Math.abs(a), Math.abs(b));
   const tiny = Math.abs(b - a) > 0 && Math.abs(b - a) < 1e-5;
   const f = big >= 1e6 || tiny ? (x) => x.toExponential(2) : (x) => x.toFixed(d);
@@ -99,7 +99,7 @@ export function withInterval(value, lo, hi, { scale = 1, suffix = '' } = {}) {
 }
 
 /** The options of withInterval for a proportion written as a percentage. */
-export const PERCENT = { scale: 100, suffix: ' %' };
+export const PERCENT = { scale: 100, suffix: ' %', minDecimals: 1 };
 
 /** A proportion as a percentage: "31.0 %". */
 export function percent(p) {

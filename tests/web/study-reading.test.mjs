@@ -1,0 +1,210 @@
+// Reading a study's results without being misled, in a real browser against a real `nonholo
+// serve`: the heat map of a tiny spread says how tiny it is (ends that differ, the relative
+// spread, a warning, a scale from 0), the |T| = Tbar boundary says on which side Assumption 2
+// holds, failed samples are never ranked as the best, settling times that were never reached
+// say so, a log-uniform parameter gets a log axis, and the tuning page fits a phone.
+import assert from 'node:assert/strict';
+import { describe, test } from 'node:test';
+import { PHONE, browserSuite, screenshot, screenshotOf, waitForStudy } from './harness.mjs';
+
+describe('reading a study', () => {
+  let page;
+  const suite = browserSuite({}, (p) => {
+    page = p;
+  });
+  async function base(duration = 1) {
+    const preset = await suite.server.get('/api/presets/paper-cdc2022');
+    return {
+      ...preset,
+      simulation: { ...preset.simulation, duration, metrics_rate: 1000, record_rate: 200 },
+    };
+  }
+  async function run(doc) {
+    const res = await suite.server.api('/api/studies', { method: 'POST', body: doc });
+    assert.equal(res.status, 202, JSON.stringify(res.body));
+    const study = await waitForStudy(suite.server, res.body.id);
+    assert.equal(study.status, 'succeeded', JSON.stringify(study.error));
+    return study;
+  }
+  async function open(id) {
+    await page.setViewportSize({ width: 1400, height: 900 });
+    await page.goto(`${suite.server.base}/studies/${id}`);
+    await page.waitForSelector('.study-view[data-ready="true"]');
+  }
+
+  test('a heat map of a tiny spread labels its ends apart, prints the spread and warns', async () => {
+    // The true mass and inertia within 0.1 %: the norms hardly move.
+    const study = await run({
+      name: 'tiny-spread',
+      base: await base(),
+      design: { type: 'grid' },
+      parameters: [
+        { pointer: '/plant/m', linspace: [3.0, 3.003, 3] },
+        { pointer: '/plant/Ic', linspace: [5.625, 5.63, 3] },
+      ],
+    });
+    const medians = study.statistics.grid.cells['e_q.table_norm'][0].flat();
+    const lo = Math.min(...medians);
+    const hi = Math.max(...medians);
+    const spread = (hi - lo) / hi;
+    assert.ok(spread > 0 && spread < 0.01, `the study's spread is tiny: ${spread}`);
+    await open(study.id);
+    const cell = page.locator('[data-figure="heatmap"] .heat-cell').first();
+    const ends = await cell.locator('.colorbar .end').allInnerTexts();
+    assert.notEqual(ends[0], ends[1], `the ends differ: ${ends}`);
+    assert.ok(Math.abs(Number(ends[0]) - lo) <= 0.5 * (hi - lo), `lo ${ends[0]} is ${lo}`);
+    assert.ok(Math.abs(Number(ends[1]) - hi) <= 0.5 * (hi - lo), `hi ${ends[1]} is ${hi}`);
+    const spreadText = await cell.locator('[data-spread]').innerText();
+    const printed = Number(spreadText.match(/([\d.e+-]+) %/)[1]) / 100;
+    assert.ok(Math.abs(printed - spread) <= 0.05 * spread, `${spreadText} for ${spread}`);
+    const warning = cell.locator('[data-spread-warning]');
+    assert.ok(await warning.isVisible(), 'a warning on the tiny spread');
+    assert.match(await warning.innerText(), /differ by only/);
+    await screenshotOf(page.locator('[data-figure="heatmap"]'), 'heatmap-tiny-spread');
+    // From 0 the colours show the values against their size: no warning then.
+    await page.locator('[data-figure="heatmap"] input[name="from-zero"]').check();
+    assert.equal(await cell.locator('.colorbar .end.lo').innerText(), '0');
+    assert.ok(!(await warning.isVisible()));
+    await screenshotOf(page.locator('[data-figure="heatmap"]'), 'heatmap-tiny-spread-from-zero');
+  });
+
+  test('the |T| = Tbar boundary says on which side Assumption 2 holds', async () => {
+    const preset = await suite.server.get('/api/study-presets/mismatch-grid');
+    const study = await run({
+      ...preset,
+      name: 'boundary',
+      base: await base(),
+      parameters: preset.parameters.map((p) => ({ ...p, linspace: [0.5, 1.5, 7] })),
+    });
+    assert.ok(study.statistics.grid.tbar_boundary?.length, 'the grid crosses |T| = Tbar');
+    await open(study.id);
+    const heat = page.locator('[data-figure="heatmap"] .chart.heat').first();
+    await page.waitForFunction(() =>
+      document.querySelector('[data-figure="heatmap"] .chart.heat')?.dataset.sides,
+    );
+    const sides = (await heat.getAttribute('data-sides')).split(';').map((t) => {
+      const [at, text] = t.split(':');
+      const [i, j] = at.split(',').map(Number);
+      return { i, j, text };
+    });
+    const holds = sides.find((t) => t.text === 'Assumption 2 holds');
+    assert.ok(holds, JSON.stringify(sides));
+    // The label sits on a grid point where the API says Assumption 2 holds, and the other
+    // label where it does not.
+    const ny = study.statistics.grid.values[1].length;
+    const rows = (await suite.server.get(`/api/studies/${study.id}/samples?controller=0&limit=500`))
+      .samples;
+    const at = (t) => rows.find((r) => r.sample === t.i * ny + t.j);
+    assert.equal(at(holds).assumption2_holds, true);
+    const fails = sides.find((t) => t.text !== 'Assumption 2 holds');
+    if (fails) assert.equal(at(fails).assumption2_holds, false);
+    await screenshotOf(page.locator('[data-figure="heatmap"]'), 'heatmap-boundary');
+  });
+
+  test('failed samples rank as the worst, never the best, and read as failed', async () => {
+    const study = await run({
+      name: 'budget',
+      base: await base(),
+      design: { type: 'monte_carlo', samples: 12, seed: 3 },
+      parameters: [
+        { pointer: '/simulation/max_rhs_evals', values: [50, 10000000] },
+        { pointer: '/plant/m', distribution: { type: 'uniform', min: 2.1, max: 3.9 } },
+      ],
+    });
+    assert.ok(study.statistics.controllers.every((c) => c.n_failed > 0 && c.n_succeeded > 0));
+    await open(study.id);
+    const rows = page.locator('[data-section="worst"] table.samples tbody tr');
+    await rows.first().waitFor();
+    const statuses = await rows.evaluateAll((rs) => rs.map((r) => r.dataset.status));
+    const firstSucceeded = statuses.indexOf('succeeded');
+    assert.ok(statuses[0] === 'failed', statuses.join(' '));
+    assert.ok(
+      firstSucceeded < 0 || statuses.slice(firstSucceeded).every((s) => s === 'succeeded'),
+      `failures first: ${statuses.join(' ')}`,
+    );
+    // A failed row has no metric value to mistake for a small error.
+    const cells = await page
+      .locator('[data-section="worst"] tr[data-status="failed"] td[data-metric]')
+      .allInnerTexts();
+    assert.ok(cells.length > 0 && cells.every((t) => t === 'failed'), cells.join(' '));
+    await screenshotOf(page.locator('[data-section="worst"]'), 'worst-samples-failed');
+  });
+
+  test('settling never reached reads "not settled within T (n of N)"; a log-uniform parameter has a log axis', async () => {
+    const study = await run({
+      name: 'short-horizon',
+      base: await base(0.3),
+      design: { type: 'monte_carlo', samples: 6, seed: 5 },
+      parameters: [{ pointer: '/plant/m', distribution: { type: 'loguniform', min: 1, max: 10 } }],
+    });
+    const c0 = study.statistics.controllers[0];
+    const settled = c0.metrics['e_q.settling_time'].n;
+    assert.ok(settled < c0.n_succeeded, 'some runs never settle within 0.3 s');
+    await open(study.id);
+    await page.selectOption('label:has-text("metrics") select >> nth=0', 'e_q');
+    const cell = page.locator(
+      'tr[data-stat="median"][data-metric="e_q.settling_time"] td[data-controller="0"]',
+    );
+    if (settled === 0)
+      assert.equal(
+        await cell.innerText(),
+        `not settled within T (${c0.n_succeeded} of ${c0.n_succeeded})`,
+      );
+    assert.equal(
+      await page
+        .locator('tr[data-stat="unsettled"][data-metric="e_q.settling_time"] td[data-controller="0"]')
+        .innerText(),
+      `${c0.n_succeeded - settled} of ${c0.n_succeeded} succeeded runs`,
+    );
+    const scatter = page.locator('.chart.scatter[data-parameter="/plant/m"]').first();
+    await scatter.scrollIntoViewIfNeeded();
+    await page.waitForSelector('.chart.scatter[data-parameter="/plant/m"][data-loaded="true"]');
+    assert.equal(await scatter.getAttribute('data-log-x'), 'true');
+    await screenshotOf(scatter, 'scatter-log-parameter');
+  });
+
+  test('the tuning page shows only meaningful rows and fits a phone', async () => {
+    const study = await run({
+      name: 'phone-tuning',
+      base: await base(),
+      design: {
+        type: 'optimize',
+        algorithm: 'sbplx',
+        evaluations: 12,
+        seed: 2,
+        objective: [{ metric: 'e_q.table_norm' }],
+        inner_samples: 1,
+        validation_samples: 3,
+      },
+      parameters: [
+        { pointer: '/controllers/0/K/0', min: 1, max: 200, scale: 'log' },
+        { pointer: '/controllers/1/k/0', min: 0.04, max: 10, scale: 'log' },
+      ],
+    });
+    await waitForStudy(suite.server, study.validation_study_id);
+    await open(study.id);
+    await page.waitForSelector('[data-table="gains"] tbody tr');
+    // No Spearman row where no controller has a rho.
+    const rhos = await page
+      .locator('tr[data-stat="spearman"]')
+      .evaluateAll((rs) => rs.map((r) => [...r.querySelectorAll('td')].map((td) => td.innerText)));
+    assert.ok(rhos.every((cells) => cells.some((t) => t !== '—')), JSON.stringify(rhos));
+    await page.setViewportSize(PHONE);
+    await page.waitForFunction(() => {
+      const t = document.querySelector('[data-table="gains"]');
+      return t && t.parentElement.clientWidth <= 390;
+    });
+    const fit = await page.evaluate(() =>
+      ['[data-table="gains"]', '[data-figure="tuning"]'].map((sel) => {
+        const el = document.querySelector(sel);
+        const box = el.parentElement;
+        return { sel, scroll: el.scrollWidth, width: el.clientWidth, box: box.clientWidth, right: el.getBoundingClientRect().right };
+      }),
+    );
+    for (const f of fit) {
+      assert.ok(f.scroll <= f.box, `${f.sel}: ${f.scroll} px of content in ${f.box} px`);
+      assert.ok(f.right <= 390, `${f.sel} ends at ${f.right} px`);
+    }
+    await screenshot(page, 'tuning-phone');
+  });
+});
