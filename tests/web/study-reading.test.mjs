@@ -5,7 +5,14 @@
 // say so, a log-uniform parameter gets a log axis, and the tuning page fits a phone.
 import assert from 'node:assert/strict';
 import { describe, test } from 'node:test';
-import { PHONE, browserSuite, screenshot, screenshotOf, waitForStudy } from './harness.mjs';
+import {
+  PHONE,
+  browserSuite,
+  downloadOf,
+  screenshot,
+  screenshotOf,
+  waitForStudy,
+} from './harness.mjs';
 
 describe('reading a study', () => {
   let page;
@@ -161,6 +168,23 @@ describe('reading a study', () => {
     await page.waitForSelector('.chart.scatter[data-parameter="/plant/m"][data-loaded="true"]');
     assert.equal(await scatter.getAttribute('data-log-x'), 'true');
     await screenshotOf(scatter, 'scatter-log-parameter');
+    // Divided by each controller's median: the median of each controller's points is 1.
+    await page.locator('[data-figure="scatter"] input[name="normalise"]').check();
+    const normalised = page.locator('.chart.scatter[data-metric="e_q.table_norm"][data-parameter="/plant/m"]');
+    await page.waitForSelector('.chart.scatter[data-metric="e_q.table_norm"][data-parameter="/plant/m"][data-loaded="true"]');
+    const { body } = await downloadOf(page, normalised.locator('[data-export="csv"]'));
+    const lines = body.toString().trim().split('\r\n');
+    assert.equal(lines[0], "controller,sample,/plant/m (kg),‖e_q‖ ÷ the controller's median,status");
+    for (const c of study.statistics.controllers) {
+      const ys = lines
+        .slice(1)
+        .map((l) => l.split(','))
+        .filter((f) => f[0] === c.label && f[4] === 'succeeded')
+        .map((f) => Number(f[3]))
+        .sort((x, y) => x - y);
+      const mid = ys.length % 2 ? ys[(ys.length - 1) / 2] : (ys[ys.length / 2 - 1] + ys[ys.length / 2]) / 2;
+      assert.ok(Math.abs(mid - 1) < 1e-12, `${c.label}: median ${mid}`);
+    }
   });
 
   test('the tuning page shows only meaningful rows and fits a phone', async () => {

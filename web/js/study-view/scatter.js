@@ -23,6 +23,7 @@ import {
   setMetricsOf,
   setsOf,
   statisticsOf,
+  toggle,
 } from './widgets.js';
 
 const SCATTER_HEIGHT = 240;
@@ -32,6 +33,8 @@ export function scatterPanel(view, study) {
   const { id, ctx } = view;
   let current = study;
   let scatterSet = 'table1';
+  /** Each controller's values divided by its median: one y scale for controllers far apart. */
+  let normalised = false;
   let charts = [];
   let observer = null;
   let lastFetch = Date.now();
@@ -39,22 +42,33 @@ export function scatterPanel(view, study) {
   const node = panel(
     { class: 'figure card', 'data-figure': 'scatter' },
     'Each metric against each varied parameter',
-    select(
-      'metrics',
-      setsOf(study).map((x) => [x.key, x.label]),
-      scatterSet,
-      (v) => {
-        scatterSet = v;
+    [
+      toggle('normalise', 'each controller ÷ its median', normalised, (on) => {
+        normalised = on;
         build();
         prefetch();
-      },
-    ),
+      }),
+      select(
+        'metrics',
+        setsOf(study).map((x) => [x.key, x.label]),
+        scatterSet,
+        (v) => {
+          scatterSet = v;
+          build();
+          prefetch();
+        },
+      ),
+    ],
     'One point per sample and controller; failed samples are crosses in the band at the top. ' +
+      'Divided by each controller’s median, controllers far apart share one y scale. ' +
       'Hover a point for its sample, click it to re-simulate that sample; drag to zoom, ' +
       'double-click to reset.',
     controllerKey(statisticsOf(study).controllers),
     body,
   );
+
+  const yLabelOf = (metric) =>
+    normalised ? `${metricInfo(metric).label} ÷ the controller's median` : metricAxis(metric);
 
   async function load(entry) {
     const seq = ++entry.seq;
@@ -69,21 +83,24 @@ export function scatterPanel(view, study) {
       { signal: ctx.signal },
     );
     if (seq !== entry.seq) return;
-    const series = res.controllers.map((c) => ({
-      ...c,
-      controller: c.index,
-      label:
-        c.label ||
-        controllerLabel(statisticsOf(current).controllers.find((s) => s.index === c.index) ?? c),
-      color: controllerColor(c.index),
-    }));
+    const series = res.controllers.map((c) => {
+      const stats = statisticsOf(current).controllers.find((s) => s.index === c.index);
+      const median = stats?.metrics?.[entry.metric]?.median;
+      return {
+        ...c,
+        y: normalised ? c.y.map((v) => (v == null || !median ? null : v / median)) : c.y,
+        controller: c.index,
+        label: c.label || controllerLabel(stats ?? c),
+        color: controllerColor(c.index),
+      };
+    });
     if (entry.chart) entry.chart.update(series, view.logMetric);
     else
       entry.chart = new ScatterChart(entry.holder, {
         width,
         height: SCATTER_HEIGHT,
         xLabel: parameterAxis(entry.parameter),
-        yLabel: metricAxis(entry.metric),
+        yLabel: yLabelOf(entry.metric),
         logX: logScaled(
           (current.document?.parameters ?? []).find((d) => d.pointer === entry.parameter.pointer),
         ),
@@ -92,7 +109,9 @@ export function scatterPanel(view, study) {
         onPick: ({ sample }) => view.pick(sample),
         format: (pt) =>
           `sample #${pt.sample} · ${pt.label}: ${entry.parameter.pointer} = ${num(pt.x)}, ` +
-          (pt.failed ? 'failed' : `${metricInfo(entry.metric).label} = ${num(pt.y)}`),
+          (pt.failed
+            ? 'failed'
+            : `${metricInfo(entry.metric).label}${normalised ? ' ÷ median' : ''} = ${num(pt.y)}`),
       });
     entry.holder.dataset.loaded = 'true';
   }
@@ -143,7 +162,7 @@ export function scatterPanel(view, study) {
         holder.append(
           exportBar(() => ({
             chart: entry.chart,
-            title: `${metricAxis(metric)} against ${parameterAxis(p)}, study #${id}`,
+            title: `${yLabelOf(metric)} against ${parameterAxis(p)}, study #${id}`,
             name: `study-${id}-scatter-${metric}-${p.pointer}`,
           })),
         );
