@@ -66,7 +66,7 @@ describe('reading a study', () => {
     assert.ok(Math.abs(printed - spread) <= 0.05 * spread, `${spreadText} for ${spread}`);
     const warning = cell.locator('[data-spread-warning]');
     assert.ok(await warning.isVisible(), 'a warning on the tiny spread');
-    assert.match(await warning.innerText(), /differ by only/);
+    assert.match(await warning.innerText(), /differ by only [\d.e+-]+ %/);
     await screenshotOf(page.locator('[data-figure="heatmap"]'), 'heatmap-tiny-spread');
     // From 0 the colours show the values against their size: no warning then.
     await page.locator('[data-figure="heatmap"] input[name="from-zero"]').check();

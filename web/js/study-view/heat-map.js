@@ -169,12 +169,14 @@ export function heatMapPanel(view, study) {
         `median ${metricAxis(heatMetric)}${scale.log ? ', log scale' : ''}`;
       entry.bar.querySelector('.spread').textContent =
         own.spread == null ? '' : `values spread over ${spreadText(own.spread)} of their size`;
-      const tiny = own.spread != null && own.spread < TINY_SPREAD && !(fromZero && !scale.log);
+      // The colours exaggerate when the scale they span is tiny against the values.
+      const tiny = scale.spread != null && scale.spread < TINY_SPREAD && !(fromZero && !scale.log);
       entry.warning.hidden = !tiny;
       entry.warning.textContent = tiny
-        ? `The values differ by only ${spreadText(own.spread)} (${num(own.min, own.digits)} to ` +
-          `${num(own.hi, own.digits)}), yet they span every colour: small differences look ` +
-          'large here. Tick “colour scale from 0” to see them against their size.'
+        ? `The colours span values that differ by only ${spreadText(scale.spread)} ` +
+          `(${num(scale.min, scale.digits)} to ${num(scale.hi, scale.digits)}): small ` +
+          'differences look large here. Tick “colour scale from 0” to see them against their ' +
+          'size.'
         : '';
       const opts = {
         scale,
@@ -216,13 +218,15 @@ export function heatMapPanel(view, study) {
   }
 
   /**
-   * Finds which side of |T| = T̄ is which from the samples of a grid design (sample k at grid
-   * point (k div ny, k mod ny)): the grid point farthest from the boundary among those where
+   * Finds which side of |T| = T̄ is which from the samples of a grid design of one sample per
+   * grid point (sample k at grid point (k div ny, k mod ny)): the grid point farthest from the boundary among those where
    * Assumption 2 holds is labelled "Assumption 2 holds", and likewise one where it does not.
    */
   async function findSides() {
     const grid = statisticsOf(current).grid;
-    if (!grid?.tbar_boundary?.length || current.document?.design?.type !== 'grid') return;
+    const design = current.document?.design;
+    if (!grid?.tbar_boundary?.length || design?.type !== 'grid' || (design.samples ?? 1) !== 1)
+      return;
     const [xs, ys] = grid.values;
     const page = await studyApi.samples(
       current.id,
