@@ -187,6 +187,30 @@ describe('reading a study', () => {
     }
   });
 
+  test('a cancelled study says so in words', async () => {
+    const res = await suite.server.api('/api/studies', {
+      method: 'POST',
+      body: {
+        name: 'to-cancel',
+        base: await base(4),
+        design: { type: 'monte_carlo', samples: 5000, seed: 1 },
+        parameters: [{ pointer: '/plant/m', distribution: { type: 'uniform', min: 2, max: 4 } }],
+      },
+    });
+    assert.equal(res.status, 202, JSON.stringify(res.body));
+    const cancel = await suite.server.api(`/api/studies/${res.body.id}/cancel`, { method: 'POST' });
+    assert.ok(cancel.status < 300, JSON.stringify(cancel.body));
+    const study = await waitForStudy(suite.server, res.body.id);
+    assert.equal(study.status, 'cancelled');
+    await open(study.id);
+    assert.equal(
+      await page.locator('.study-view .error-box strong').first().innerText(),
+      study.error?.reason && study.error.reason !== 'cancelled'
+        ? `This study was cancelled: ${study.error.reason.replaceAll('_', ' ')}`
+        : 'This study was cancelled.',
+    );
+  });
+
   test('the tuning page shows only meaningful rows and fits a phone', async () => {
     const study = await run({
       name: 'phone-tuning',

@@ -30,6 +30,13 @@ export function summaryPanel() {
           h('strong', {}, errorTitle(study.status, error.reason)),
           error.message && h('p', {}, error.message),
         ),
+      study.statistics_error &&
+        h(
+          'div',
+          { class: 'error-box', role: 'alert', 'data-statistics-error': '' },
+          h('strong', {}, 'Its statistics cannot be computed from what is stored: '),
+          study.statistics_error,
+        ),
       h(
         'div',
         { class: 'columns' },
