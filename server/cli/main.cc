@@ -47,6 +47,6 @@ int main(int argc, char** argv) {
   if (std::strcmp(argv[1], "simulate") == 0) return nonholo::RunSimulateCommand(argc - 1, argv + 1);
   if (std::strcmp(argv[1], "study") == 0) return nonholo::RunStudyCommand(argc - 1, argv + 1);
   if (std::strcmp(argv[1], "import") == 0) return nonholo::RunImportCommand(argc - 1, argv + 1);
-  std::fprintf(stderr, "nonholo: unknown command '%s'\n%s", argv[1], SeeHelp("").c_str());
+  std::fprintf(stderr, "nonholo: unknown command '%s'\n%s", argv[1], nonholo::SeeHelp("").c_str());
   return 2;
 }
