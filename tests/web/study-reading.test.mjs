@@ -59,8 +59,9 @@ describe('reading a study', () => {
     const cell = page.locator('[data-figure="heatmap"] .heat-cell').first();
     const ends = await cell.locator('.colorbar .end').allInnerTexts();
     assert.notEqual(ends[0], ends[1], `the ends differ: ${ends}`);
-    assert.ok(Math.abs(Number(ends[0]) - lo) <= 0.5 * (hi - lo), `lo ${ends[0]} is ${lo}`);
-    assert.ok(Math.abs(Number(ends[1]) - hi) <= 0.5 * (hi - lo), `hi ${ends[1]} is ${hi}`);
+    // Each end within a twentieth of the spread of its value.
+    assert.ok(Math.abs(Number(ends[0]) - lo) <= 0.05 * (hi - lo), `lo ${ends[0]} is ${lo}`);
+    assert.ok(Math.abs(Number(ends[1]) - hi) <= 0.05 * (hi - lo), `hi ${ends[1]} is ${hi}`);
     const spreadText = await cell.locator('[data-spread]').innerText();
     const printed = Number(spreadText.match(/([\d.e+-]+) %/)[1]) / 100;
     assert.ok(Math.abs(printed - spread) <= 0.05 * spread, `${spreadText} for ${spread}`);
@@ -139,29 +140,27 @@ describe('reading a study', () => {
 
   test('settling never reached reads "not settled within T (n of N)"; a log-uniform parameter has a log axis', async () => {
     const study = await run({
-      name: 'short-horizon',
-      base: await base(0.3),
+      name: 'never-settles',
+      // A settling tolerance no run reaches.
+      base: { ...(await base(0.3)), simulation: { ...(await base(0.3)).simulation, settling_tol: 1e-12 } },
       design: { type: 'monte_carlo', samples: 6, seed: 5 },
       parameters: [{ pointer: '/plant/m', distribution: { type: 'loguniform', min: 1, max: 10 } }],
     });
     const c0 = study.statistics.controllers[0];
-    const settled = c0.metrics['e_q.settling_time'].n;
-    assert.ok(settled < c0.n_succeeded, 'some runs never settle within 0.3 s');
+    const never = c0.metrics['e_q.settling_time'].n_infinite;
+    assert.ok(never > 0, 'some runs never settle');
     await open(study.id);
     await page.selectOption('label:has-text("metrics") select >> nth=0', 'e_q');
     const cell = page.locator(
       'tr[data-stat="median"][data-metric="e_q.settling_time"] td[data-controller="0"]',
     );
-    if (settled === 0)
-      assert.equal(
-        await cell.innerText(),
-        `not settled within T (${c0.n_succeeded} of ${c0.n_succeeded})`,
-      );
+    if (c0.metrics['e_q.settling_time'].median === null)
+      assert.equal(await cell.innerText(), `not settled within T (${never} of ${c0.n_succeeded})`);
     assert.equal(
       await page
         .locator('tr[data-stat="unsettled"][data-metric="e_q.settling_time"] td[data-controller="0"]')
         .innerText(),
-      `${c0.n_succeeded - settled} of ${c0.n_succeeded} succeeded runs`,
+      `${never} of ${c0.n_succeeded} succeeded runs`,
     );
     const scatter = page.locator('.chart.scatter[data-parameter="/plant/m"]').first();
     await scatter.scrollIntoViewIfNeeded();
@@ -227,6 +226,11 @@ describe('reading a study', () => {
       parameters: [
         { pointer: '/controllers/0/K/0', min: 1, max: 200, scale: 'log' },
         { pointer: '/controllers/1/k/0', min: 0.04, max: 10, scale: 'log' },
+        {
+          pointer: '/plant/m',
+          relative_to: '/plant/m',
+          distribution: { type: 'uniform', min: 0.8, max: 1.2 },
+        },
       ],
     });
     await waitForStudy(suite.server, study.validation_study_id);

@@ -71,6 +71,15 @@ function plotBox(u) {
   return { left: left / r, top: top / r, width: width / r, height: height / r };
 }
 
+const TITLE_FONT = `600 14px ${FONT_FAMILY}`;
+
+/** The width of a figure: the chart's, or the title's when that is wider (it is not cut). */
+function figureWidth(u, title) {
+  const ctx = document.createElement('canvas').getContext('2d');
+  ctx.font = TITLE_FONT;
+  return Math.max(u.width, Math.ceil(ctx.measureText(title).width) + 24);
+}
+
 /** A legend item's swatch: a line of its colour, or a colour ramp ({ramp: [colours]}). */
 const swatchWidth = (item) => (item.ramp ? 64 : 20);
 
@@ -202,7 +211,7 @@ function layerSvg(layer, px, py) {
  * `title`: the chart's plotting area, grid and ticks, its axis labels, the title and the legend.
  */
 export function svgText(u, title, figure) {
-  const width = u.width;
+  const width = figureWidth(u, title);
   const box = plotBox(u);
   const { placed, rows } = legendLayout(figure.legend ?? [], width);
   const top = TITLE_HEIGHT;
@@ -277,20 +286,21 @@ export function svgText(u, title, figure) {
 /** A PNG of chart `u`: its canvas with `title` above and the legend of `figure` below. */
 export function pngBlob(u, title, figure) {
   const r = uPlot.pxRatio;
-  const { placed, rows } = legendLayout(figure.legend ?? [], u.width);
+  const width = figureWidth(u, title);
+  const { placed, rows } = legendLayout(figure.legend ?? [], width);
   const height = TITLE_HEIGHT + u.height + rows * LEGEND_ROW + (rows ? 6 : 0);
   const canvas = document.createElement('canvas');
-  canvas.width = Math.round(u.width * r);
+  canvas.width = Math.round(width * r);
   canvas.height = Math.round(height * r);
   const ctx = canvas.getContext('2d');
   ctx.scale(r, r);
   ctx.fillStyle = '#ffffff';
-  ctx.fillRect(0, 0, u.width, height);
+  ctx.fillRect(0, 0, width, height);
   ctx.drawImage(u.ctx.canvas, 0, TITLE_HEIGHT, u.width, u.height);
   ctx.fillStyle = TEXT;
   ctx.textAlign = 'center';
-  ctx.font = `600 14px ${FONT_FAMILY}`;
-  ctx.fillText(title, u.width / 2, 18);
+  ctx.font = TITLE_FONT;
+  ctx.fillText(title, width / 2, 18);
   ctx.textAlign = 'left';
   ctx.font = `12px ${FONT_FAMILY}`;
   const legendTop = TITLE_HEIGHT + u.height + 4;

@@ -81,8 +81,8 @@ export function statisticsTable(statistics, metrics, parameters, pick) {
     const m = metricInfo(name);
     const s = (c) => c.metrics?.[name] ?? {};
     const settling = name.endsWith('.settling_time');
-    // Succeeded runs without a settling time never settled within the horizon T.
-    const unsettled = (c) => (settling ? Math.max(0, (c.n_succeeded ?? 0) - (s(c).n ?? 0)) : 0);
+    // Succeeded runs whose settling time is +infinity never settled within the horizon T.
+    const unsettled = (c) => (settling ? (s(c).n_infinite ?? 0) : 0);
     const none = (c) =>
       unsettled(c) > 0
         ? h(

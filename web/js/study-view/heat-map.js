@@ -24,10 +24,17 @@ function gridAt(table, i, j, ny) {
 /** Below this relative spread (hi - lo) / max(|lo|, |hi|) the colours exaggerate: a warning. */
 const TINY_SPREAD = 0.01;
 
-/** The fewest significant digits (at least 4) that tell lo and hi apart. */
+/**
+ * The fewest significant digits (at least 4) that write lo and hi apart and each within a
+ * twentieth of hi - lo of its value.
+ */
 export function distinctDigits(lo, hi) {
-  for (let d = 4; d < 15; d++) if (num(lo, d) !== num(hi, d)) return d;
-  return 4;
+  const top = Math.max(Math.abs(lo), Math.abs(hi));
+  for (let d = 4; d < 15; d++) {
+    const error = top > 0 ? 0.5 * 10 ** (Math.floor(Math.log10(top)) - d + 1) : 0;
+    if (num(lo, d) !== num(hi, d) && error <= (hi - lo) / 20) return d;
+  }
+  return 15;
 }
 
 /**
