@@ -68,6 +68,12 @@ describe('reading a study', () => {
     const warning = cell.locator('[data-spread-warning]');
     assert.ok(await warning.isVisible(), 'a warning on the tiny spread');
     assert.match(await warning.innerText(), /differ by only [\d.e+-]+ %/);
+    // The grid's tick labels differ too (3, 3.0015, 3.003 kg, not 3, 3, 3): read in the SVG,
+    // which writes the ticks the chart draws.
+    const svg = (await downloadOf(page, cell.locator('[data-export="svg"]'))).body.toString();
+    const texts = [...svg.matchAll(/<text[^>]*>([^<]*)<\/text>/g)].map((m) => m[1]);
+    for (const tick of ['3', '3.0015', '3.003', '5.625', '5.63'])
+      assert.ok(texts.includes(tick), `tick ${tick} in ${texts.join(' | ')}`);
     await screenshotOf(page.locator('[data-figure="heatmap"]'), 'heatmap-tiny-spread');
     // From 0 the colours show the values against their size: no warning then.
     await page.locator('[data-figure="heatmap"] input[name="from-zero"]').check();

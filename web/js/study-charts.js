@@ -893,9 +893,13 @@ function thinned(values, side, spacing) {
   };
 }
 
-/** Tick labels at the grid values themselves. */
+/** Tick labels at the grid values themselves, with the digits that tell them apart (3 or more). */
 function valuesOf(u, splits) {
-  return splits.map((v) => num(v, 3));
+  for (let d = 3; d < 15; d++) {
+    const labels = splits.map((v) => num(v, d));
+    if (new Set(labels).size === labels.length) return labels;
+  }
+  return splits.map((v) => num(v, 15));
 }
 
 /**

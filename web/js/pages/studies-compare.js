@@ -128,7 +128,9 @@ function pairedSection(comparison, lines) {
             h(
               'td',
               { class: 'num', 'data-stat': 'win_rate' },
-              withInterval(p.statistics.win_rate, p.statistics.lo, p.statistics.hi, PERCENT),
+              p.statistics.win_rate == null && p.statistics.ties > 0
+                ? 'all ties'
+                : withInterval(p.statistics.win_rate, p.statistics.lo, p.statistics.hi, PERCENT),
             ),
             h(
               'td',
