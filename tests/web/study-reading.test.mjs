@@ -264,5 +264,6 @@ describe('reading a study', () => {
       assert.ok(f.right <= 390, `${f.sel} ends at ${f.right} px`);
     }
     await screenshot(page, 'tuning-phone');
+    await screenshotOf(page.locator('[data-figure="tuning"]'), 'tuning-phone-gains');
   });
 });

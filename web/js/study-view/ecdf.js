@@ -33,13 +33,11 @@ export function ecdfPanel(view, study) {
     });
     grid.append(holder);
     const entry = { metric, holder, chart: null };
-    holder.append(
-      exportBar(() => ({
-        chart: entry.chart,
-        title: `Empirical CDF of ${metricAxis(metric)}, study #${view.id}`,
-        name: `study-${view.id}-ecdf-${metric}`,
-      })),
-    );
+    entry.bar = exportBar(() => ({
+      chart: entry.chart,
+      title: `Empirical CDF of ${metricAxis(metric)}, study #${view.id}`,
+      name: `study-${view.id}-ecdf-${metric}`,
+    }));
     return entry;
   });
 
@@ -55,6 +53,8 @@ export function ecdfPanel(view, study) {
           logX: view.logMetric,
           series,
         });
+      // Under the chart, which a change of scale draws again at the end of its holder.
+      entry.holder.append(entry.bar);
     }
   }
 

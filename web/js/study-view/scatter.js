@@ -113,6 +113,8 @@ export function scatterPanel(view, study) {
             ? 'failed'
             : `${metricInfo(entry.metric).label}${normalised ? ' ÷ median' : ''} = ${num(pt.y)}`),
       });
+    // Under the chart, which a change of scale draws again at the end of its holder.
+    entry.holder.append(entry.bar);
     entry.holder.dataset.loaded = 'true';
   }
 
@@ -159,13 +161,11 @@ export function scatterPanel(view, study) {
         });
         grid.append(holder);
         const entry = { metric, parameter: p, holder, chart: null, seq: 0, requested: false };
-        holder.append(
-          exportBar(() => ({
-            chart: entry.chart,
-            title: `${yLabelOf(metric)} against ${parameterAxis(p)}, study #${id}`,
-            name: `study-${id}-scatter-${metric}-${p.pointer}`,
-          })),
-        );
+        entry.bar = exportBar(() => ({
+          chart: entry.chart,
+          title: `${yLabelOf(metric)} against ${parameterAxis(p)}, study #${id}`,
+          name: `study-${id}-scatter-${metric}-${p.pointer}`,
+        }));
         return entry;
       });
     });
