@@ -314,6 +314,26 @@ Study StudyService::StoredStudy(const StudyRecord& study) {
   return std::move(decoded.study);
 }
 
+std::string StudyService::SampleJobKey(const StudyRecord& study, std::uint64_t k) {
+  return "study-" + std::to_string(study.id) + "-" + std::to_string(study.created_ms) +
+         "-sample-" + std::to_string(k);
+}
+
+std::optional<std::pair<std::int64_t, std::uint64_t>> StudyService::SampleOfJob(
+    const JobRecord& job) {
+  long long id = 0, created = 0;
+  unsigned long long k = 0;
+  int end = 0;
+  const std::string& key = job.idempotency_key;
+  if (std::sscanf(key.c_str(), "study-%lld-%lld-sample-%llu%n", &id, &created, &k, &end) != 3 ||
+      static_cast<std::size_t>(end) != key.size() ||
+      key != "study-" + std::to_string(id) + "-" + std::to_string(created) + "-sample-" +
+                 std::to_string(k)) {
+    return std::nullopt;
+  }
+  return std::pair<std::int64_t, std::uint64_t>{id, k};
+}
+
 StudyExpansion StudyService::Expansion(const StudyRecord& study) {
   // Checked against the service's limits when it was submitted; bounding it again by its own N
   // refused what N does not bound (a tuning's validation draws, or its inner plants, may
@@ -340,6 +360,11 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
 
   auto report = std::make_shared<StudyReport>();
   const bool optimize = e.study().design.type == "optimize";
+  // Design sobol_indices: [c][m][k] each run's value (NaN: failed or not run), 8 bytes a run.
+  const bool indices = e.study().design.type == "sobol_indices";
+  std::vector<std::vector<std::vector<double>>> by_sample(
+      indices ? controllers : 0,
+      std::vector<std::vector<double>>(metrics.size(), std::vector<double>(e.size(), NAN)));
   if (optimize) {
     Scenario probe = e.study().base;
     for (std::size_t c = 0; c < controllers; ++c) {
@@ -375,6 +400,7 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
         for (std::size_t i = 0; i < metrics.size(); ++i) {
           const double v = row.metrics[metrics[i]];
           if (std::isfinite(v)) values[row.controller][i].push_back(v);
+          if (indices) by_sample[row.controller][i][row.sample] = v;
         }
       }
       if (tbar_controller && row.controller == *tbar_controller) {
@@ -396,6 +422,10 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
   flush();
   for (TuningSeries& t : report->tuning) ThinConvergence(t);
   report->statistics = builder.Finish();
+  for (const std::vector<std::vector<double>>& per_metric : by_sample) {
+    std::vector<std::optional<SobolIndices>>& out = report->sobol.emplace_back();
+    for (const std::vector<double>& v : per_metric) out.push_back(StudySobolIndices(e, v));
+  }
   report->ecdf.resize(controllers);
   for (std::size_t c = 0; c < controllers; ++c) {
     for (std::vector<double>& v : values[c]) {
