@@ -192,6 +192,35 @@ describe('reading a study', () => {
     }
   });
 
+  test('a sobol_indices study draws each controller’s first-order and total indices', async () => {
+    const study = await run({
+      name: 'sobol-indices',
+      base: await base(),
+      design: { type: 'sobol_indices', samples: 16, seed: 1 },
+      parameters: [
+        { pointer: '/plant/m', distribution: { type: 'uniform', min: 2.4, max: 3.6 } },
+        { pointer: '/plant/Ic', distribution: { type: 'uniform', min: 4.5, max: 6.7 } },
+      ],
+    });
+    await open(study.id);
+    const c0 = study.statistics.controllers[0];
+    const indices = c0.sensitivity.sobol.metrics['e_q.table_norm'];
+    assert.ok(indices, 'the API has the indices');
+    const chart = page.locator('[data-figure="sensitivity"] .chart[data-sobol="0"]');
+    await chart.waitFor();
+    assert.equal(await chart.getAttribute('data-bars'), String(2 * indices.first.length));
+    // The bars are the API's indices, with their intervals.
+    const { body } = await downloadOf(page, chart.locator('[data-export="csv"]'));
+    const rows = body.toString().trim().split('\r\n').slice(1).map((l) => l.split(','));
+    c0.sensitivity.sobol.parameters.forEach((p, i) => {
+      const first = rows.find((r) => r[0] === p && r[1] === 'first order S_i').map(Number);
+      const total = rows.find((r) => r[0] === p && r[1] === 'total ST_i').map(Number);
+      assert.deepEqual(first.slice(2), [indices.first[i], indices.first_lo[i], indices.first_hi[i]]);
+      assert.deepEqual(total.slice(2), [indices.total[i], indices.total_lo[i], indices.total_hi[i]]);
+    });
+    await screenshotOf(page.locator('[data-figure="sensitivity"]'), 'sensitivity-sobol');
+  });
+
   test('a cancelled study says so in words', async () => {
     const res = await suite.server.api('/api/studies', {
       method: 'POST',
