@@ -10,6 +10,24 @@ export function num(x, digits = 4) {
   return String(Number(x.toPrecision(digits)));
 }
 
+/**
+ * The fewest significant digits (at least `least`) with which num writes every one of `values`
+ * apart from the others and within a twentieth of the smallest gap between them of its value.
+ */
+export function digitsApart(values, least = 4) {
+  const sorted = [...values].filter(Number.isFinite).sort((a, b) => a - b);
+  const gaps = sorted.slice(1).map((v, i) => v - sorted[i]).filter((g) => g > 0);
+  if (!gaps.length) return least;
+  const gap = Math.min(...gaps);
+  const top = Math.max(0, ...sorted.map(Math.abs));
+  for (let d = least; d < 15; d++) {
+    const error = top > 0 ? 0.5 * 10 ** (Math.floor(Math.log10(top)) - d + 1) : 0;
+    const labels = sorted.map((v) => num(v, d));
+    if (new Set(labels).size === new Set(sorted).size && error <= gap / 20) return d;
+  }
+  return 15;
+}
+
 /** A number with a fixed count of decimals (Table I norms use 2, like the paper). */
 export function fixed(x, decimals = 2) {
   return x == null || !Number.isFinite(x) ? '—' : x.toFixed(decimals);

@@ -4,7 +4,7 @@
 // two-parameter grid with the |T| = Tbar boundary. uPlot is loaded as a classic script.
 import { AXIS, axisSize, followWidth, tickValues } from './charts.js';
 import { LAYER, seriesFigure } from './figure-export.js';
-import { num } from './format.js';
+import { digitsApart, num } from './format.js';
 
 const { uPlot } = window;
 
@@ -895,11 +895,8 @@ function thinned(values, side, spacing) {
 
 /** Tick labels at the grid values themselves, with the digits that tell them apart (3 or more). */
 function valuesOf(u, splits) {
-  for (let d = 3; d < 15; d++) {
-    const labels = splits.map((v) => num(v, d));
-    if (new Set(labels).size === labels.length) return labels;
-  }
-  return splits.map((v) => num(v, 15));
+  const d = digitsApart(splits, 3);
+  return splits.map((v) => num(v, d));
 }
 
 /**

@@ -1,7 +1,7 @@
 // The heat map of a metric over a two-parameter grid, one map per controller, with the
 // |T| = Tbar boundary where it applies; a click on a cell of a grid design re-simulates it.
 import { h } from '../dom.js';
-import { num } from '../format.js';
+import { digitsApart, num } from '../format.js';
 import { exportBar } from '../figure-export.js';
 import { studyApi } from '../study-api.js';
 import { COLORMAP_CSS, HeatMap, boundarySegments, chainSegments } from '../study-charts.js';
@@ -25,19 +25,6 @@ function gridAt(table, i, j, ny) {
 const TINY_SPREAD = 0.01;
 
 /**
- * The fewest significant digits (at least 4) that write lo and hi apart and each within a
- * twentieth of hi - lo of its value.
- */
-export function distinctDigits(lo, hi) {
-  const top = Math.max(Math.abs(lo), Math.abs(hi));
-  for (let d = 4; d < 15; d++) {
-    const error = top > 0 ? 0.5 * 10 ** (Math.floor(Math.log10(top)) - d + 1) : 0;
-    if (num(lo, d) !== num(hi, d) && error <= (hi - lo) / 20) return d;
-  }
-  return 15;
-}
-
-/**
  * The colour scale {lo, hi, log, digits, spread} of `values` (finite ones; positive ones on a
  * log scale); `fromZero`: a linear scale starts at 0 (values against their size, not only
  * against each other). `spread` is (hi - lo) / max(|lo|, |hi|) of the values themselves.
@@ -53,7 +40,7 @@ export function colorScale(values, logMetric, fromZero = false) {
   const size = Math.max(Math.abs(lo), Math.abs(hi));
   const spread = size > 0 ? (hi - lo) / size : 0;
   const shownLo = fromZero && !log ? Math.min(0, lo) : lo;
-  return { lo: shownLo, hi, log, digits: distinctDigits(shownLo, hi), spread, min: lo };
+  return { lo: shownLo, hi, log, digits: digitsApart([shownLo, hi]), spread, min: lo };
 }
 
 /** "0.013 %": a relative spread with two significant digits. */
