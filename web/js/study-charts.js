@@ -3,7 +3,8 @@
 // samples in a band of their own above the plot), and the heat map of a metric over a
 // two-parameter grid with the |T| = Tbar boundary. uPlot is loaded as a classic script.
 import { AXIS, axisSize, followWidth, tickValues } from './charts.js';
-import { num } from './format.js';
+import { LAYER, seriesFigure } from './figure-export.js';
+import { digitsApart, num } from './format.js';
 
 const { uPlot } = window;
 
@@ -56,7 +57,8 @@ class StudyChart {
 export class EcdfChart extends StudyChart {
   /**
    * @param opts {width, height, label (the x axis title), logX,
-   *   series: [{label, color, x: [...ascending], p: [...]}]} with p the fraction of all samples
+   *   series: [{label, color, dash, x: [...ascending], p: [...]}]} with p the fraction of all
+   *   samples (dash: a canvas dash array, empty or missing for a solid line)
    */
   constructor(el, { width, height, label, logX, series }) {
     super(el, width, height);
@@ -101,9 +103,30 @@ export class EcdfChart extends StudyChart {
     return uPlot.join(tables);
   }
 
+  /** Each controller's stepped ECDF (the values shown on the scale). */
+  figure() {
+    const keep = usable(this.logX);
+    return seriesFigure(
+      this.u,
+      this.series.map((s) => {
+        const at = s.x.map((x, i) => i).filter((i) => keep(s.x[i]));
+        return {
+          label: s.label,
+          color: s.color,
+          dash: s.dash,
+          width: 2,
+          step: true,
+          x: at.map((i) => s.x[i]),
+          y: at.map((i) => s.p[i]),
+        };
+      }),
+    );
+  }
+
   build(width, logX, series) {
     this.u?.destroy();
     this.logX = logX;
+    this.series = series;
     this.count = series.length;
     this.u = new uPlot(
       {
@@ -114,6 +137,7 @@ export class EcdfChart extends StudyChart {
           {},
           ...series.map((s) => ({
             stroke: s.color,
+            dash: s.dash,
             width: 2,
             spanGaps: true,
             paths: uPlot.paths.stepped({ align: 1 }),
@@ -142,6 +166,7 @@ export class EcdfChart extends StudyChart {
     if (logX !== this.logX || series.length !== this.count) {
       this.build(Math.floor(this.el.clientWidth) || this.u.width, logX, series);
     } else {
+      this.series = series;
       this.u.setData(this.data(series));
       this.el.dataset.points = String(series.reduce((n, s) => n + s.x.length, 0));
     }
@@ -261,6 +286,7 @@ export class ScatterChart extends StudyChart {
     });
     this.el.dataset.points = String(this.points.reduce((n, p) => n + p.ok.length, 0));
     this.el.dataset.failed = String(this.points.reduce((n, p) => n + p.failed.length, 0));
+    this.el.dataset.logX = String(Boolean(logX));
   }
 
   /** The y ticks leave the failed band unlabelled but for its name. */
@@ -358,6 +384,44 @@ export class ScatterChart extends StudyChart {
     }
   }
 
+  /**
+   * A dot per succeeded sample and controller, a cross per failed one in the band above (in the
+   * order of the controllers, as drawn); the table has every point with its sample and status.
+   */
+  figure() {
+    const n = this.points.length;
+    const layers = [];
+    const rows = [];
+    this.points.forEach(({ s, ok, failed }, c) => {
+      layers.push({
+        type: LAYER.points,
+        color: s.color,
+        r: 3,
+        opacity: 0.7,
+        x: ok.map((i) => s.x[i]),
+        y: ok.map((i) => s.y[i]),
+      });
+      if (failed.length)
+        layers.push({
+          type: LAYER.crosses,
+          color: s.color,
+          dy: (c - (n - 1) / 2) * 7,
+          x: failed.map((i) => s.x[i]),
+          y: failed.map(() => this.band.mid),
+        });
+      for (const i of ok) rows.push([s.label, s.sample[i], s.x[i], s.y[i], 'succeeded']);
+      for (const i of failed) rows.push([s.label, s.sample[i], s.x[i], null, 'failed']);
+    });
+    return {
+      layers,
+      legend: this.points.map(({ s }) => ({ label: s.label, color: s.color })),
+      table: {
+        columns: ['controller', 'sample', this.opts.xLabel, this.opts.yLabel, 'status'],
+        rows,
+      },
+    };
+  }
+
   /** The point nearest to the cursor, within 8 px. */
   nearest() {
     const { left, top } = this.u.cursor;
@@ -435,6 +499,10 @@ const VIRIDIS = [
   '#fde725',
 ];
 
+const NO_VALUE = '#d7dbe0';
+const FAILED = '#a52020';
+const BOUNDARY = '#111827';
+
 /** The colour of t in [0, 1]. */
 function colorAt(t) {
   const x = Math.min(1, Math.max(0, t)) * (VIRIDIS.length - 1);
@@ -473,12 +541,14 @@ function edges(values, log) {
  * A metric over a two-parameter grid: cell (i, j) at x = xs[i], y = ys[j], coloured by its
  * value on the shared colour scale `scale` ({lo, hi, log}); a cell where every run failed is
  * grey and crossed, one where some failed gets a small cross. `boundary`: polylines
- * [[[x, y]...]...] of |T| = Tbar, drawn over the cells.
+ * [[[x, y]...]...] of |T| = Tbar, drawn over the cells; `sides`: [{i, j, text}] labels written
+ * at grid point (i, j) (which side of the boundary is which).
  */
 export class HeatMap extends StudyChart {
   /**
    * @param opts {width, height, x: {label, values}, y: {label, values}, value(i, j),
-   *   failed(i, j) -> runs that failed there, scale, boundary, onHover(cell|null), onPick(cell)}
+   *   failed(i, j) -> runs that failed there, scale, valueLabel, boundary, sides,
+   *   onHover(cell|null), onPick(cell)}
    */
   constructor(el, opts) {
     super(el, opts.width, opts.height);
@@ -487,6 +557,7 @@ export class HeatMap extends StudyChart {
     this.logY = geometric(opts.y.values);
     this.ex = edges(opts.x.values, this.logX);
     this.ey = edges(opts.y.values, this.logY);
+    this.lines = this.toEdges(opts.boundary);
     const xr = [this.ex[0], this.ex.at(-1)];
     const yr = [this.ey[0], this.ey.at(-1)];
     this.u = new uPlot(
@@ -528,16 +599,48 @@ export class HeatMap extends StudyChart {
   /** New values (a study that is still running) on a new colour scale. */
   update(opts) {
     Object.assign(this.opts, opts);
+    this.lines = this.toEdges(this.opts.boundary);
     this.u.redraw(false);
+  }
+
+  /**
+   * The boundary's polylines carried on to the map's edge: a line that ends on an outer grid
+   * line (the outermost grid values, the centres of the outer cells) continues straight across
+   * its half cell, so that it meets the edge instead of stopping short of it.
+   */
+  toEdges(lines) {
+    const xs = this.opts.x.values;
+    const ys = this.opts.y.values;
+    const near = (a, b) => Math.abs(a - b) <= 1e-9 * Math.max(1, Math.abs(a), Math.abs(b));
+    const out = (p) => {
+      if (near(p[0], xs[0])) return [this.ex[0], p[1]];
+      if (near(p[0], xs.at(-1))) return [this.ex.at(-1), p[1]];
+      if (near(p[1], ys[0])) return [p[0], this.ey[0]];
+      if (near(p[1], ys.at(-1))) return [p[0], this.ey.at(-1)];
+      return null;
+    };
+    return (lines ?? []).map((line) => {
+      const closed = line.length > 2 && line[0] === line.at(-1);
+      if (closed) return line;
+      const head = out(line[0]);
+      const tail = out(line.at(-1));
+      return [...(head ? [head] : []), ...line, ...(tail ? [tail] : [])];
+    });
+  }
+
+  /** The colour of value v on the scale, or null for a cell without one (grey). */
+  colorOf(v) {
+    const { scale } = this.opts;
+    if (v == null || !Number.isFinite(v) || (scale.log && v <= 0)) return null;
+    const f = scale.log ? Math.log10 : (x) => x;
+    const lo = f(scale.lo);
+    return colorAt((f(v) - lo) / (f(scale.hi) - lo || 1));
   }
 
   drawCells(u) {
     const { ctx } = u;
     const px = uPlot.pxRatio;
-    const { x, y, value, failed, scale, boundary } = this.opts;
-    const f = scale.log ? Math.log10 : (v) => v;
-    const lo = f(scale.lo);
-    const span = f(scale.hi) - lo || 1;
+    const { x, y, value, failed, sides } = this.opts;
     let drawn = 0;
     ctx.save();
     for (let i = 0; i < x.values.length; i++) {
@@ -546,18 +649,18 @@ export class HeatMap extends StudyChart {
       for (let j = 0; j < y.values.length; j++) {
         const y0 = u.valToPos(this.ey[j], 'y', true);
         const y1 = u.valToPos(this.ey[j + 1], 'y', true);
-        const v = value(i, j);
+        const color = this.colorOf(value(i, j));
         const nf = failed(i, j);
         // The cell, half a pixel larger on each side so that neighbours leave no hairline.
         const rx = Math.min(x0, x1) - 0.5;
         const ry = Math.min(y0, y1) - 0.5;
         const rw = Math.abs(x1 - x0) + 1;
         const rh = Math.abs(y1 - y0) + 1;
-        if (v == null || !Number.isFinite(v) || (scale.log && v <= 0)) {
-          ctx.fillStyle = '#d7dbe0';
+        if (!color) {
+          ctx.fillStyle = NO_VALUE;
           ctx.fillRect(rx, ry, rw, rh);
           if (nf > 0) {
-            ctx.strokeStyle = '#a52020';
+            ctx.strokeStyle = FAILED;
             ctx.lineWidth = 1.2 * px;
             ctx.beginPath();
             cross(ctx, rx + rw / 2, ry + rh / 2, Math.min(rw, rh) * 0.3);
@@ -566,7 +669,7 @@ export class HeatMap extends StudyChart {
           continue;
         }
         drawn++;
-        ctx.fillStyle = colorAt((f(v) - lo) / span);
+        ctx.fillStyle = color;
         ctx.fillRect(rx, ry, rw, rh);
         if (nf > 0) {
           ctx.fillStyle = '#ffffff';
@@ -576,7 +679,7 @@ export class HeatMap extends StudyChart {
         }
       }
     }
-    for (const line of boundary ?? []) {
+    for (const line of this.lines) {
       if (line.length < 2) continue;
       const path = new Path2D();
       line.forEach(([bx, by], k) => {
@@ -590,12 +693,82 @@ export class HeatMap extends StudyChart {
       ctx.stroke(path);
       ctx.lineWidth = 2 * px;
       ctx.setLineDash([6 * px, 4 * px]);
-      ctx.strokeStyle = '#111827';
+      ctx.strokeStyle = BOUNDARY;
       ctx.stroke(path);
       ctx.setLineDash([]);
     }
+    // Which side of the boundary is which, written in the cells where it was found.
+    ctx.font = `600 ${11 * px}px system-ui, sans-serif`;
+    ctx.textAlign = 'center';
+    ctx.textBaseline = 'middle';
+    ctx.lineJoin = 'round';
+    for (const side of sides ?? []) {
+      const cx = u.valToPos(x.values[side.i], 'x', true);
+      const cy = u.valToPos(y.values[side.j], 'y', true);
+      ctx.lineWidth = 3 * px;
+      ctx.strokeStyle = 'rgba(255, 255, 255, 0.9)';
+      ctx.strokeText(side.text, cx, cy);
+      ctx.fillStyle = BOUNDARY;
+      ctx.fillText(side.text, cx, cy);
+    }
     ctx.restore();
     this.el.dataset.cells = String(drawn);
+    this.el.dataset.sides = (sides ?? []).map((t) => `${t.i},${t.j}:${t.text}`).join(';');
+  }
+
+  /**
+   * The cells in their colours (grey, crossed where every run failed), the boundary dashed, the
+   * colour ramp in the legend with its ends; the table has every cell's value and failures.
+   */
+  figure() {
+    const { x, y, value, failed, sides, scale, valueLabel } = this.opts;
+    const cells = [];
+    const crossed = { type: LAYER.crosses, color: FAILED, x: [], y: [] };
+    const rows = [];
+    x.values.forEach((xv, i) => {
+      y.values.forEach((yv, j) => {
+        const v = value(i, j);
+        const nf = failed(i, j);
+        const cell = { x0: this.ex[i], x1: this.ex[i + 1], y0: this.ey[j], y1: this.ey[j + 1] };
+        cells.push({ ...cell, fill: this.colorOf(v) ?? NO_VALUE });
+        if (!this.colorOf(v) && nf > 0) {
+          crossed.x.push(xv);
+          crossed.y.push(yv);
+        }
+        rows.push([xv, yv, v, nf]);
+      });
+    });
+    const lines = this.lines.map((line) => ({
+      type: LAYER.line,
+      color: BOUNDARY,
+      width: 2,
+      dash: [6, 4],
+      x: line.map((p) => p[0]),
+      y: line.map((p) => p[1]),
+    }));
+    const legend = [
+      {
+        label: `${valueLabel}: ${num(scale.lo, scale.digits)} to ${num(scale.hi, scale.digits)}` +
+          `${scale.log ? ' (log scale)' : ''}`,
+        ramp: VIRIDIS,
+      },
+    ];
+    if (lines.length) legend.push({ label: '|T| = T̄', color: BOUNDARY, dash: [6, 4] });
+    return {
+      layers: [
+        { type: LAYER.cells, cells },
+        crossed,
+        ...lines,
+        ...(sides ?? []).map((t) => ({
+          type: LAYER.text,
+          x: x.values[t.i],
+          y: y.values[t.j],
+          text: t.text,
+        })),
+      ],
+      legend,
+      table: { columns: [x.label, y.label, valueLabel, 'failed runs'], rows },
+    };
   }
 
   hover() {
@@ -668,6 +841,49 @@ export function boundarySegments(points, xs, ys) {
   return segments;
 }
 
+/**
+ * Segments [[p, q]...] joined into polylines where they share an end point (each polyline is
+ * then one dashed line, not dashes restarting at every grid square); closed curves end where
+ * they start.
+ */
+export function chainSegments(segments) {
+  const key = (p) => `${p[0]},${p[1]}`;
+  const ends = new Map();
+  segments.forEach((seg, k) => {
+    for (const p of seg) {
+      if (!ends.has(key(p))) ends.set(key(p), []);
+      ends.get(key(p)).push(k);
+    }
+  });
+  const used = new Set();
+  const next = (p) => (ends.get(key(p)) ?? []).find((k) => !used.has(k));
+  const grow = (line) => {
+    for (let k = next(line.at(-1)); k !== undefined; k = next(line.at(-1))) {
+      used.add(k);
+      const [a, b] = segments[k];
+      line.push(key(a) === key(line.at(-1)) ? b : a);
+    }
+  };
+  const lines = [];
+  // Open curves first, from an end point that only one segment touches.
+  const order = [...segments.keys()].sort(
+    (a, b) =>
+      Math.min(...segments[a].map((p) => ends.get(key(p)).length)) -
+      Math.min(...segments[b].map((p) => ends.get(key(p)).length)),
+  );
+  for (const k of order) {
+    if (used.has(k)) continue;
+    used.add(k);
+    const [a, b] = segments[k];
+    const line = [a, b];
+    grow(line);
+    line.reverse();
+    grow(line);
+    lines.push(line);
+  }
+  return lines;
+}
+
 /** Ticks at every k-th grid value, k such that labels are at least `spacing` px apart. */
 function thinned(values, side, spacing) {
   return (u) => {
@@ -677,9 +893,10 @@ function thinned(values, side, spacing) {
   };
 }
 
-/** Tick labels at the grid values themselves. */
+/** Tick labels at the grid values themselves, with the digits that tell them apart (3 or more). */
 function valuesOf(u, splits) {
-  return splits.map((v) => num(v, 3));
+  const d = digitsApart(splits, 3);
+  return splits.map((v) => num(v, d));
 }
 
 /**
@@ -703,6 +920,7 @@ export class ConvergenceChart extends StudyChart {
     };
     const data = [xs];
     const lines = [{}];
+    this.series = series;
     for (const s of series) {
       data.push(pad(s, s.objective), pad(s, s.best));
       lines.push(
@@ -733,5 +951,138 @@ export class ConvergenceChart extends StudyChart {
       el,
     );
     el.dataset.points = String(finite.length);
+  }
+
+  /** Each controller's J per evaluation (dots) and best J so far (stepped line). */
+  figure() {
+    return seriesFigure(
+      this.u,
+      this.series.flatMap((s) => [
+        { label: `${s.label}: J`, color: s.color, points: 2.5, x: s.evaluation, y: s.objective },
+        { label: `${s.label}: best so far`, color: s.color, width: 2, step: true, x: s.evaluation, y: s.best },
+      ]),
+    );
+  }
+}
+
+/**
+ * Bars by category: for each category (a varied parameter) one bar per series (Spearman's rho,
+ * or Sobol's first-order and total indices), with its interval as a whisker where given, on a
+ * fixed value range (rho in [-1, 1], an index in [0, 1]).
+ */
+export class BarChart extends StudyChart {
+  /**
+   * @param opts {width, height, categories: [names], yLabel, range: [lo, hi],
+   *   series: [{label, color, values: [...], lo: [...] | null, hi: [...] | null}]}
+   */
+  constructor(el, opts) {
+    super(el, opts.width, opts.height);
+    this.opts = opts;
+    const n = opts.categories.length;
+    const xr = [-0.5, n - 0.5];
+    this.u = new uPlot(
+      {
+        width: opts.width,
+        height: opts.height,
+        scales: {
+          x: { time: false, auto: false, range: () => xr },
+          y: { auto: false, range: () => opts.range },
+        },
+        series: [{}, { paths: () => null, points: { show: false } }],
+        axes: [
+          {
+            ...axis('varied parameter', false),
+            size: 34,
+            splits: () => opts.categories.map((_, i) => i),
+            values: (u, splits) => splits.map((i) => opts.categories[i] ?? ''),
+            grid: { show: false },
+          },
+          { ...axis(opts.yLabel, false), size: axisSize },
+        ],
+        legend: { show: false },
+        cursor: { show: false },
+        hooks: { draw: [(u) => this.drawBars(u)] },
+      },
+      [xr, opts.range],
+      el,
+    );
+  }
+
+  /** New values of the same series (a study that is still running). */
+  update(series) {
+    this.opts.series = series;
+    this.u.redraw(false);
+  }
+
+  /** The bars as [{x0, x1, y0, y1, fill}] and whiskers [{x, lo, hi}], in data coordinates. */
+  bars() {
+    const { series, categories } = this.opts;
+    const width = 0.8 / series.length;
+    const rects = [];
+    const whiskers = [];
+    categories.forEach((_, i) => {
+      series.forEach((s, k) => {
+        const v = s.values[i];
+        if (v == null || !Number.isFinite(v)) return;
+        const x0 = i - 0.4 + k * width;
+        rects.push({ x0, x1: x0 + width * 0.9, y0: 0, y1: v, fill: s.color });
+        if (s.lo?.[i] != null && s.hi?.[i] != null)
+          whiskers.push({ x: x0 + width * 0.45, lo: s.lo[i], hi: s.hi[i] });
+      });
+    });
+    return { rects, whiskers };
+  }
+
+  drawBars(u) {
+    const { ctx } = u;
+    const px = uPlot.pxRatio;
+    const { rects, whiskers } = this.bars();
+    const X = (v) => u.valToPos(v, 'x', true);
+    const Y = (v) => u.valToPos(v, 'y', true);
+    ctx.save();
+    for (const r of rects) {
+      ctx.fillStyle = r.fill;
+      ctx.fillRect(X(r.x0), Math.min(Y(r.y0), Y(r.y1)), X(r.x1) - X(r.x0), Math.abs(Y(r.y1) - Y(r.y0)));
+    }
+    ctx.strokeStyle = '#111827';
+    ctx.lineWidth = 1.2 * px;
+    ctx.beginPath();
+    for (const w of whiskers) {
+      ctx.moveTo(X(w.x), Y(w.lo));
+      ctx.lineTo(X(w.x), Y(w.hi));
+      ctx.moveTo(X(w.x) - 3 * px, Y(w.lo));
+      ctx.lineTo(X(w.x) + 3 * px, Y(w.lo));
+      ctx.moveTo(X(w.x) - 3 * px, Y(w.hi));
+      ctx.lineTo(X(w.x) + 3 * px, Y(w.hi));
+    }
+    // The zero line.
+    ctx.moveTo(u.bbox.left, Y(0));
+    ctx.lineTo(u.bbox.left + u.bbox.width, Y(0));
+    ctx.stroke();
+    ctx.restore();
+    this.el.dataset.bars = String(rects.length);
+  }
+
+  /** The bars, whiskers and zero line; the table has every bar with its interval. */
+  figure() {
+    const { series, categories, yLabel } = this.opts;
+    const { rects, whiskers } = this.bars();
+    const rows = [];
+    categories.forEach((name, i) => {
+      for (const s of series) rows.push([name, s.label, s.values[i], s.lo?.[i], s.hi?.[i]]);
+    });
+    const tick = (x, y) => ({ type: LAYER.line, color: '#111827', width: 1.2, x, y });
+    return {
+      layers: [
+        { type: LAYER.cells, cells: rects },
+        ...whiskers.map((w) => tick([w.x, w.x], [w.lo, w.hi])),
+        tick([-0.5, categories.length - 0.5], [0, 0]),
+      ],
+      legend: series.map((s) => ({ label: s.label, color: s.color })),
+      table: {
+        columns: ['parameter', 'series', yLabel, '95 % interval low', '95 % interval high'],
+        rows,
+      },
+    };
   }
 }
