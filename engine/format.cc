@@ -14,4 +14,18 @@ std::string FormatNumber(double v) {
   return std::string(buf, res.ptr);
 }
 
+std::string EscapeToken(std::string_view key) {
+  std::string out;
+  for (char ch : key) {
+    if (ch == '~') {
+      out += "~0";
+    } else if (ch == '/') {
+      out += "~1";
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 }  // namespace nonholo

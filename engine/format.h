@@ -1,8 +1,10 @@
 #pragma once
 /// @file format.h
-/// The one number formatter of messages (validation issues, run failures, service limits).
+/// The one number formatter of messages (validation issues, run failures, service limits), and
+/// the escaping of a name into a JSON pointer of a message.
 
 #include <string>
+#include <string_view>
 
 namespace nonholo {
 
@@ -10,5 +12,8 @@ namespace nonholo {
 /// "500000000"), any other number in the shortest %g style that round-trips ("0.0001",
 /// "1e-10", "2.5e+300"), and "nan", "inf", "-inf".
 std::string FormatNumber(double v);
+
+/// One reference token of a JSON pointer (RFC 6901): "~" -> "~0", "/" -> "~1".
+std::string EscapeToken(std::string_view key);
 
 }  // namespace nonholo

@@ -64,11 +64,11 @@ class Controller {
 /// The Controller interface of a control law written once as a template on its model's type.
 /// `Law` is the law instantiated for the general Plant interface; it has the same member
 /// functions as Controller (not virtual), and the compiled closed loop instantiates the same
-/// template for a fixed-size model instead. The controller owns the model it is told about.
+/// template for a fixed-size model instead. The controller shares the model it is told about.
 template <class Law>
 class LawController final : public Controller {
  public:
-  LawController(const typename Law::Config& config, std::unique_ptr<Plant> model)
+  LawController(const typename Law::Config& config, std::shared_ptr<const Plant> model)
       : model_(std::move(model)), law_(config, *model_) {}
 
   std::string type() const override { return law_.type(); }
@@ -87,7 +87,7 @@ class LawController final : public Controller {
   }
 
  private:
-  std::unique_ptr<Plant> model_;
+  std::shared_ptr<const Plant> model_;
   Law law_;
 };
 

@@ -59,7 +59,7 @@ class WmrModel {
   static std::vector<std::string> velocity_units() { return {"m/s", "rad/s"}; }
   static std::vector<std::string> input_units() { return {"N m", "N m"}; }
   /// The robot is its own pose: x, y, phi; nu, omega.
-  static std::optional<PoseIndices> pose() { return PoseIndices{0, 1, 2, 0, 1}; }
+  static constexpr std::optional<PoseIndices> pose() { return PoseIndices{0, 1, 2, 0, 1}; }
   /// No joints.
   static std::vector<Joint> joints() { return {}; }
 

@@ -112,6 +112,7 @@ class Checker {
 struct Dimensions {
   int n = -1;
   int r = -1;
+  int joints = -1;
 };
 
 void CheckPlant(const Scenario& s, Checker& c) {
@@ -157,8 +158,67 @@ void CheckInitial(const Scenario& s, const Plant* plant, Checker& c) {
   }
 }
 
-void CheckReference(const ReferenceConfig& ref, Checker& c) {
+/// The index of `name` in `names`, or -1.
+int IndexOf(const std::vector<std::string>& names, const std::string& name) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+/// reference.initial and reference.velocities against the plant: known names, none of the pose
+/// with a shape, every one for a kinematic reference, finite values, expressions that parse.
+void CheckReferenceNames(const ReferenceConfig& ref, const Plant& plant, Checker& c) {
+  const bool shape = IsPlanarShape(ref.type);
+  const std::optional<PoseIndices> pose = plant.pose();
+  if (shape && !pose) {
+    c.Fail("/reference/type", "the planar shape '" + ref.type + "' drives a plant's pose (x, y, " +
+                                  "heading; speed, turn_rate), and plant '" + plant.type() +
+                                  "' declares none; use type 'kinematic'");
+    return;
+  }
+  const std::vector<std::string> coordinates = plant.coordinate_names();
+  const std::vector<std::string> velocities = plant.velocity_names();
+  for (const auto& [name, value] : ref.initial) {
+    const std::string at = "/reference/initial/" + EscapeToken(name);
+    const int j = IndexOf(coordinates, name);
+    if (j < 0) {
+      c.Fail(at, "unknown coordinate '" + name + "'; allowed: " + Join(coordinates));
+    } else if (shape && (j == pose->x || j == pose->y || j == pose->heading)) {
+      c.Fail(at, "coordinate '" + name + "' is the pose's; the shape '" + ref.type + "' gives it");
+    } else {
+      c.Finite(at, value);
+    }
+  }
+  for (const auto& [name, text] : ref.velocities) {
+    const std::string at = "/reference/velocities/" + EscapeToken(name);
+    const int i = IndexOf(velocities, name);
+    if (i < 0) {
+      c.Fail(at, "unknown velocity '" + name + "'; allowed: " + Join(velocities));
+    } else if (shape && (i == pose->speed || i == pose->turn_rate)) {
+      c.Fail(at, "velocity '" + name + "' is the pose's; the shape '" + ref.type + "' gives it");
+    } else if (const std::optional<std::string> error = VelocityExpressionError(text)) {
+      c.Fail(at, *error);
+    }
+  }
+  if (shape) return;
+  for (const std::string& name : coordinates) {
+    if (!ref.initial.contains(name)) {
+      c.Fail("/reference/initial", "a kinematic reference needs q_d(0) of every coordinate (" +
+                                       Join(coordinates) + "); '" + name + "' is missing");
+    }
+  }
+  for (const std::string& name : velocities) {
+    if (!ref.velocities.contains(name)) {
+      c.Fail("/reference/velocities", "a kinematic reference needs u_d(t) of every velocity (" +
+                                          Join(velocities) + "); '" + name + "' is missing");
+    }
+  }
+}
+
+void CheckReference(const ReferenceConfig& ref, const Plant* plant, Checker& c) {
   if (!c.Name("/reference/type", ref.type, ReferenceTypes())) return;
+  if (plant) CheckReferenceNames(ref, *plant, c);
   if (ref.type == "circle") {
     c.FiniteVector("/reference/center", ref.center, 2, "x, y");
     c.Positive("/reference/radius", ref.radius);
@@ -201,9 +261,12 @@ void CheckController(const std::string& at, const DoubleStageConfig& g, Dimensio
                      Checker& c) {
   c.PositiveVector(at + "/k", g.k, 3, "k1, k2, k3");
   c.PositiveVector(at + "/K4", g.K4, dim.r, "diagonal of K4, one per input");
+  if (!g.kj.empty()) {
+    c.PositiveVector(at + "/kj", g.kj, dim.joints, "one gain per joint of the plant");
+  }
 }
 
-void CheckControllers(const Scenario& s, Dimensions dim, Checker& c) {
+void CheckControllers(const Scenario& s, const Plant* plant, Dimensions dim, Checker& c) {
   if (s.controllers.empty()) {
     c.Fail("/controllers",
            "at least one controller is required; allowed types: " + Join(ControllerTypes()));
@@ -219,9 +282,8 @@ void CheckControllers(const Scenario& s, Dimensions dim, Checker& c) {
     const std::string at = "/controllers/" + std::to_string(i);
     const std::string type = ControllerType(ctl);
     if (!c.Name(at + "/type", type, ControllerTypes())) continue;
-    if (dim.n >= 0 && !ControllerAcceptsPlant(type, s.plant.type)) {
-      c.Fail(at + "/type", "controller '" + type + "' cannot drive plant '" + s.plant.type + "'");
-    }
+    if (plant && !ControllerAcceptsPlant(type, *plant))
+      c.Fail(at + "/type", RefusalOf(type, *plant));
     std::visit([&](const auto& params) { CheckController(at, params, dim, c); }, ctl.params);
   }
 }
@@ -311,6 +373,18 @@ void CheckSimulation(const SimulationConfig& sim, Checker& c) {
   if (c.count() == before) CheckStepBudget(sim, c);
 }
 
+/// Everything but the plant section, against the plant's sizes and names (null: unknown plant).
+void CheckForPlant(const Scenario& s, const Plant* plant, Checker& c) {
+  const Dimensions dim =
+      plant ? Dimensions{plant->n(), plant->r(), static_cast<int>(plant->joints().size())}
+            : Dimensions{};
+  CheckInitial(s, plant, c);
+  CheckReference(s.reference, plant, c);
+  CheckDisturbance(s.disturbance, dim.n, c);
+  CheckControllers(s, plant, dim, c);
+  CheckSimulation(s.simulation, c);
+}
+
 }  // namespace
 
 std::string ControllerType(const ControllerConfig& c) {
@@ -329,13 +403,14 @@ std::vector<ScenarioIssue> Validate(const Scenario& s) {
     probe.type = s.plant.type;
     plant = MakePlant(probe);
   }
-  const Dimensions dim = plant ? Dimensions{plant->n(), plant->r()} : Dimensions{};
+  CheckForPlant(s, plant.get(), c);
+  return issues;
+}
 
-  CheckInitial(s, plant.get(), c);
-  CheckReference(s.reference, c);
-  CheckDisturbance(s.disturbance, dim.n, c);
-  CheckControllers(s, dim, c);
-  CheckSimulation(s.simulation, c);
+std::vector<ScenarioIssue> Validate(const Scenario& s, const Plant& plant) {
+  std::vector<ScenarioIssue> issues;
+  Checker c(&issues);
+  CheckForPlant(s, &plant, c);
   return issues;
 }
 

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstddef>
+#include <map>
 #include <string>
 #include <variant>
 #include <vector>
@@ -45,6 +46,11 @@ struct InitialConfig {
 /// - "line": start, heading, speed: p_d = start + speed t [cos heading, sin heading].
 /// - "figure_eight": centre, size, period: p_d = c + [a sin(w t), (a/2) sin(2 w t)], w = 2 pi/T.
 /// - "sinusoid": amplitude, wavelength, speed: p_d = [v t, A sin(2 pi v t / lambda)].
+/// - "kinematic": any plant; q_d from q_d' = S(q_d) u_d(t), q_d(0) from `initial`, u_d(t) from
+///   `velocities`.
+/// A shape (the first four) drives the plant's pose; the plant's other coordinates are integrated
+/// from q_d' = S(q_d) u_d starting at `initial` (default: initial.q), its other velocities follow
+/// `velocities` (default "0").
 struct ReferenceConfig {
   std::string type = "circle";              ///< reference type; required in the document
   std::vector<double> center = {0.0, 0.0};  ///< circle / figure-eight centre (m)
@@ -57,6 +63,11 @@ struct ReferenceConfig {
   double period = 20.0;                     ///< figure-eight period T (s)
   double amplitude = 1.0;                   ///< sinusoid amplitude A (m)
   double wavelength = 10.0;                 ///< sinusoid wavelength lambda (m)
+  /// q_d,j(0) by coordinate name, for the coordinates the shape does not give (unit of q_j).
+  std::map<std::string, double> initial;
+  /// u_d,i(t) by velocity name, as an expression of t (s), for the velocities the shape does
+  /// not give (unit of u_i).
+  std::map<std::string, std::string> velocities;
 };
 
 /// External disturbance on the right-hand side of (1): tau_d,i = a_i sin(w t + p_i) (N, N, N m).
@@ -87,6 +98,8 @@ enum class ModelKnowledge { kNominal, kExact };
 struct DoubleStageConfig {
   std::vector<double> k = {0.4, 0.2, 2.0};  ///< kinematic gains k1 (1/s), k2 (1/m^2), k3 (1/m)
   std::vector<double> K4 = {20.0, 20.0};    ///< diagonal of the velocity gain K4 (1/s)
+  /// Joint gains kj (1/s), one per joint of the plant, in the plant's joint order; empty: 2 each.
+  std::vector<double> kj;
   ModelKnowledge knowledge = ModelKnowledge::kNominal;  ///< "nominal" or "exact"
 };
 
@@ -139,5 +152,10 @@ struct ScenarioIssue {
 
 /// Checks ranges, sizes and pairings (SPEC section 7). Returns every issue found (empty: valid).
 std::vector<ScenarioIssue> Validate(const Scenario& s);
+
+class Plant;
+/// The same checks for a run on `plant`, without the plant and nominal sections (the plant
+/// replaces them): sizes, names and pairings against plant's.
+std::vector<ScenarioIssue> Validate(const Scenario& s, const Plant& plant);
 
 }  // namespace nonholo

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,6 +55,12 @@ struct AssumptionReport {
   int r = 0;                         ///< number of inputs r
   double property3_residual = 0.0;   ///< max |x^T (Mbar' - 2 Cbar) x| / |x|^2 along the run
   double constraint_residual = 0.0;  ///< max |A(q) q'| along the run
+  /// Smallest and largest eigenvalue of the true plant's Mbar(q) = S^T M S seen along the run
+  /// (SPEC 9.3; kg, kg m^2 or mixed, as the velocities' units make it), and the largest
+  /// condition number lambda_max / lambda_min seen (the same samples as |T|).
+  double mbar_min_eigenvalue = std::numeric_limits<double>::infinity();
+  double mbar_max_eigenvalue = 0.0;
+  double mbar_condition = 0.0;
   /// Human-readable warnings about the run: assumptions that do not hold, an initial velocity
   /// projected onto the constraint.
   std::vector<std::string> warnings;
@@ -61,6 +68,8 @@ struct AssumptionReport {
 
 /// max(a, b) that keeps a NaN: NaN if either is NaN (std::max would drop a NaN in b).
 inline double NanMax(double a, double b) { return a > b || std::isnan(a) ? a : b; }
+/// min(a, b) that keeps a NaN.
+inline double NanMin(double a, double b) { return a < b || std::isnan(a) ? a : b; }
 
 /// Accumulates the metrics of one vector signal e on the uniform grid t_k = k dt, k = 0, 1, ...,
 /// in constant memory, sample by sample:

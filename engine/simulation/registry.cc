@@ -6,17 +6,39 @@
 namespace nonholo {
 
 std::vector<std::string> PlantTypes() { return {"wmr"}; }
-std::vector<std::string> ReferenceTypes() { return {"circle", "line", "figure_eight", "sinusoid"}; }
+std::vector<std::string> ReferenceTypes() {
+  return {"circle", "line", "figure_eight", "sinusoid", "kinematic"};
+}
 std::vector<std::string> ControllerTypes() { return {"single_stage", "double_stage"}; }
 std::vector<std::string> Integrators() { return {"dopri5", "rk4"}; }
+
+bool IsPlanarShape(const std::string& reference_type) {
+  return reference_type == "circle" || reference_type == "line" ||
+         reference_type == "figure_eight" || reference_type == "sinusoid";
+}
+
+bool ControllerAcceptsPlant(const std::string& controller_type, const Plant& plant) {
+  if (controller_type == "single_stage") return true;
+  // Kanayama's kinematic law acts on the planar pose (x, y, heading; speed, turn_rate).
+  if (controller_type == "double_stage") return plant.pose().has_value();
+  return false;
+}
 
 bool ControllerAcceptsPlant(const std::string& controller_type, const std::string& plant_type) {
   const auto plants = PlantTypes();
   if (std::find(plants.begin(), plants.end(), plant_type) == plants.end()) return false;
-  if (controller_type == "single_stage") return true;
-  // Kanayama's kinematic law is written for unicycle kinematics q = [x, y, phi].
-  if (controller_type == "double_stage") return plant_type == "wmr";
-  return false;
+  PlantConfig probe;
+  probe.type = plant_type;
+  return ControllerAcceptsPlant(controller_type, *MakePlant(probe));
+}
+
+std::string RefusalOf(const std::string& controller_type, const Plant& plant) {
+  if (controller_type == "double_stage") {
+    return "controller 'double_stage' (Fierro-Lewis on the pose) needs a plant with a pose (x, "
+           "y, heading; speed, turn_rate), and plant '" +
+           plant.type() + "' declares none; single_stage drives any plant";
+  }
+  return "controller '" + controller_type + "' cannot drive plant '" + plant.type() + "'";
 }
 
 namespace {
@@ -58,6 +80,10 @@ std::unique_ptr<Plant> MakeNominalPlant(const std::string& plant_type,
   return std::make_unique<WheeledMobileRobot>(NominalWmrParameters(nominal));
 }
 
+PlantModels MakePlantModels(const Scenario& scenario) {
+  return {MakePlant(scenario.plant), MakeNominalPlant(scenario.plant.type, scenario.nominal)};
+}
+
 std::unique_ptr<Reference> MakeReference(const ReferenceConfig& c) {
   if (c.type == "circle") {
     return std::make_unique<CircleReference>(c.center.at(0), c.center.at(1), c.radius, c.rate);
@@ -71,25 +97,64 @@ std::unique_ptr<Reference> MakeReference(const ReferenceConfig& c) {
   if (c.type == "sinusoid") {
     return std::make_unique<SinusoidReference>(c.amplitude, c.wavelength, c.speed);
   }
-  throw std::invalid_argument("unknown reference type '" + c.type + "'");
+  throw std::invalid_argument("reference type '" + c.type + "' is no planar shape");
 }
 
-std::unique_ptr<Controller> MakeController(const Scenario& scenario, std::size_t index) {
+std::unique_ptr<PlantReference> MakePlantReference(
+    const Scenario& scenario, const Plant& plant,
+    std::vector<std::unique_ptr<VelocityProfile>> profiles) {
+  const ReferenceConfig& c = scenario.reference;
+  std::unique_ptr<Reference> shape = IsPlanarShape(c.type) ? MakeReference(c) : nullptr;
+  Vec initial = ToVec(scenario.initial.q);
+  const std::vector<std::string> names = plant.coordinate_names();
+  for (const auto& [name, value] : c.initial) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) {
+      throw std::invalid_argument("reference.initial: plant '" + plant.type() +
+                                  "' has no coordinate '" + name + "'");
+    }
+    initial(it - names.begin()) = value;
+  }
+  return std::make_unique<PlantReference>(plant, std::move(shape), initial, std::move(profiles));
+}
+
+std::vector<std::unique_ptr<VelocityProfile>> MakeVelocityProfiles(const ReferenceConfig& config,
+                                                                   const Plant& plant) {
+  const std::vector<std::string> names = plant.velocity_names();
+  std::vector<std::unique_ptr<VelocityProfile>> profiles(names.size());
+  for (const auto& [name, text] : config.velocities) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) {
+      throw std::invalid_argument("reference.velocities: plant '" + plant.type() +
+                                  "' has no velocity '" + name + "'");
+    }
+    profiles[static_cast<std::size_t>(it - names.begin())] =
+        std::make_unique<ExpressionVelocity>(text);
+  }
+  return profiles;
+}
+
+std::unique_ptr<Controller> MakeController(const Scenario& scenario, std::size_t index,
+                                           const PlantModels& models) {
   const ControllerConfig& c = scenario.controllers.at(index);
   const std::string type = ControllerType(c);
-  if (!ControllerAcceptsPlant(type, scenario.plant.type)) {
-    throw std::invalid_argument("controller '" + type + "' does not accept plant '" +
-                                scenario.plant.type + "'");
+  if (!ControllerAcceptsPlant(type, *models.plant)) {
+    throw std::invalid_argument(RefusalOf(type, *models.plant));
   }
   if (const auto* single = std::get_if<SingleStageConfig>(&c.params)) {
-    return std::make_unique<SingleStageController>(
-        *single, MakeNominalPlant(scenario.plant.type, scenario.nominal));
+    return std::make_unique<SingleStageController>(*single, models.nominal);
   }
   const auto& dbl = std::get<DoubleStageConfig>(c.params);
   return std::make_unique<DoubleStageController>(
-      dbl, dbl.knowledge == ModelKnowledge::kExact
-               ? MakePlant(scenario.plant)
-               : MakeNominalPlant(scenario.plant.type, scenario.nominal));
+      dbl, dbl.knowledge == ModelKnowledge::kExact ? models.plant : models.nominal);
+}
+
+std::unique_ptr<Controller> MakeController(const Scenario& scenario, std::size_t index) {
+  const auto plants = PlantTypes();
+  if (std::find(plants.begin(), plants.end(), scenario.plant.type) == plants.end()) {
+    throw std::invalid_argument("unknown plant type '" + scenario.plant.type + "'");
+  }
+  return MakeController(scenario, index, MakePlantModels(scenario));
 }
 
 }  // namespace nonholo

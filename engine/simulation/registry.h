@@ -7,26 +7,45 @@
 #include <variant>
 #include <vector>
 
-#include "engine/simulation/closed_loop.h"
 #include "engine/control/controller.h"
 #include "engine/control/double_stage.h"
-#include "engine/plants/plant.h"
-#include "engine/simulation/reference.h"
-#include "engine/scenario/scenario.h"
 #include "engine/control/single_stage.h"
+#include "engine/plants/plant.h"
 #include "engine/plants/wmr.h"
+#include "engine/scenario/scenario.h"
+#include "engine/simulation/closed_loop.h"
+#include "engine/simulation/plant_reference.h"
+#include "engine/simulation/reference.h"
 
 namespace nonholo {
 
 /// Names accepted for the type fields (for validation messages and the API description).
-std::vector<std::string> PlantTypes();       ///< {"wmr"}
-std::vector<std::string> ReferenceTypes();   ///< {"circle", "line", "figure_eight", "sinusoid"}
+std::vector<std::string> PlantTypes();  ///< {"wmr"}
+/// {"circle", "line", "figure_eight", "sinusoid", "kinematic"}: the planar shapes, then the
+/// reference of any plant.
+std::vector<std::string> ReferenceTypes();
 std::vector<std::string> ControllerTypes();  ///< {"single_stage", "double_stage"}
 std::vector<std::string> Integrators();      ///< {"dopri5", "rk4"}
 
-/// Whether a controller type can drive a plant type (the double-stage law needs unicycle
-/// kinematics; the single-stage law accepts any plant).
+/// Whether a reference type is a planar shape, which drives the plant's pose.
+bool IsPlanarShape(const std::string& reference_type);
+
+/// Whether a controller type can drive a plant: the single-stage law any plant, the double-stage
+/// law one with a pose (Kanayama's kinematic law acts on it).
+bool ControllerAcceptsPlant(const std::string& controller_type, const Plant& plant);
+/// The same for a registered plant type (false for an unknown one).
 bool ControllerAcceptsPlant(const std::string& controller_type, const std::string& plant_type);
+/// Why ControllerAcceptsPlant is false, for a validation message.
+std::string RefusalOf(const std::string& controller_type, const Plant& plant);
+
+/// The plant models of one run: the true plant, simulated, and the model the controllers are
+/// told about (nominal values, no friction).
+struct PlantModels {
+  std::shared_ptr<const Plant> plant;
+  std::shared_ptr<const Plant> nominal;
+};
+/// The plant models of a scenario's registered plant type.
+PlantModels MakePlantModels(const Scenario& scenario);
 
 /// The true plant of a scenario. Throws std::invalid_argument for an unknown type.
 std::unique_ptr<Plant> MakePlant(const PlantConfig& config);
@@ -35,11 +54,30 @@ std::unique_ptr<Plant> MakePlant(const PlantConfig& config);
 std::unique_ptr<Plant> MakeNominalPlant(const std::string& plant_type,
                                         const NominalConfig& nominal);
 
-/// The reference trajectory. Throws std::invalid_argument for an unknown type.
+/// The planar shape of a reference config. Throws std::invalid_argument for a type that is no
+/// shape.
 std::unique_ptr<Reference> MakeReference(const ReferenceConfig& config);
 
-/// Controller `index` of the scenario, given only what it may know (nominal values, or the true
-/// plant for double-stage "exact" knowledge). Throws std::invalid_argument on a bad pairing.
+/// The reference of a scenario on `plant` (which must outlive it): the shape, if any, on the
+/// pose; q_d(0) of the other coordinates from reference.initial, else initial.q; u_d from
+/// `profiles` (r entries, null: 0; see MakeVelocityProfiles). Throws std::invalid_argument when
+/// the plant does not fit the reference.
+std::unique_ptr<PlantReference> MakePlantReference(
+    const Scenario& scenario, const Plant& plant,
+    std::vector<std::unique_ptr<VelocityProfile>> profiles);
+
+/// The reference velocities of `config` on `plant`: r entries, at the index of velocity NAME the
+/// expression reference.velocities.NAME of t, compiled, with its derivative in t by automatic
+/// differentiation; null for a velocity without one (0). Throws std::invalid_argument for an
+/// unknown name or an expression that does not parse.
+std::vector<std::unique_ptr<VelocityProfile>> MakeVelocityProfiles(const ReferenceConfig& config,
+                                                                   const Plant& plant);
+
+/// Controller `index` of the scenario, given only what it may know (the nominal model, or the
+/// true plant for double-stage "exact" knowledge). Throws std::invalid_argument on a bad pairing.
+std::unique_ptr<Controller> MakeController(const Scenario& scenario, std::size_t index,
+                                           const PlantModels& models);
+/// The same with the models of the scenario's registered plant type.
 std::unique_ptr<Controller> MakeController(const Scenario& scenario, std::size_t index);
 
 /// The robot's parameters: the true plant's, or the nominal ones (no friction) the controllers
@@ -53,12 +91,25 @@ WmrParameters NominalWmrParameters(const NominalConfig& nominal);
 /// state, no virtual call on the hot path); otherwise, and for any pair without one, the loop
 /// runs through the general Plant and Controller interfaces. Both share the physics and the
 /// control laws and give the same numbers up to round-off.
+/// Builds the general closed loop of controller `index` of a scenario that is valid for
+/// models.plant (see Validate(scenario, plant)), with the reference velocities `profiles` (see
+/// MakePlantReference), and returns visit(loop).
+template <class Visitor>
+decltype(auto) VisitGeneralLoop(const Scenario& s, std::size_t index, const PlantModels& models,
+                                std::vector<std::unique_ptr<VelocityProfile>> profiles,
+                                Visitor&& visit) {
+  const std::unique_ptr<PlantReference> reference =
+      MakePlantReference(s, *models.plant, std::move(profiles));
+  const std::unique_ptr<Controller> controller = MakeController(s, index, models);
+  return visit(ClosedLoop(*models.plant, *reference, *controller, s.disturbance));
+}
+
 template <class Visitor>
 decltype(auto) VisitClosedLoop(const Scenario& s, std::size_t index, bool compiled,
                                Visitor&& visit) {
-  const std::unique_ptr<Reference> reference = MakeReference(s.reference);
   const ControllerConfig& c = s.controllers.at(index);
-  if (compiled && s.plant.type == WmrModel::type()) {
+  if (compiled && s.plant.type == WmrModel::type() && IsPlanarShape(s.reference.type)) {
+    const std::unique_ptr<Reference> reference = MakeReference(s.reference);
     const WmrModel plant(WmrParametersOf(s.plant));
     const WmrModel nominal(NominalWmrParameters(s.nominal));
     if (const auto* single = std::get_if<SingleStageConfig>(&c.params)) {
@@ -72,9 +123,9 @@ decltype(auto) VisitClosedLoop(const Scenario& s, std::size_t index, bool compil
     return visit(
         ClosedLoopT<WmrModel, DoubleStageLaw<WmrModel>>(plant, *reference, law, s.disturbance));
   }
-  const std::unique_ptr<Plant> plant = MakePlant(s.plant);
-  const std::unique_ptr<Controller> controller = MakeController(s, index);
-  return visit(ClosedLoop(*plant, *reference, *controller, s.disturbance));
+  const PlantModels models = MakePlantModels(s);
+  return VisitGeneralLoop(s, index, models, MakeVelocityProfiles(s.reference, *models.plant),
+                          std::forward<Visitor>(visit));
 }
 
 }  // namespace nonholo

@@ -9,8 +9,8 @@
 #include <string_view>
 #include <type_traits>
 
-#include "engine/simulation/closed_loop.h"
 #include "engine/format.h"
+#include "engine/simulation/closed_loop.h"
 #include "engine/simulation/integrator.h"
 #include "engine/simulation/registry.h"
 
@@ -40,6 +40,8 @@ std::string ToString(FailureReason r) {
       return "wall_time";
     case FailureReason::kStepSize:
       return "step_size";
+    case FailureReason::kDomain:
+      return "domain";
   }
   return "unknown";
 }
@@ -79,6 +81,7 @@ std::string ForceUnit(const std::string& coordinate_unit) {
 struct ChannelNames {
   std::vector<std::string> q, q_units, u, u_units, tau, tau_units, force_units;
   std::vector<std::string> z, z_units, diag, diag_units;  ///< the controller's (no units)
+  std::vector<std::string> points, point_units;           ///< "<point>.x", "<point>.y" (m)
 };
 
 template <class P, class C>
@@ -95,11 +98,18 @@ ChannelNames MakeChannelNames(const P& plant, const C& controller) {
   c.z_units.assign(c.z.size(), "");
   c.diag = controller.diagnostic_names();
   c.diag_units.assign(c.diag.size(), "");
+  if constexpr (std::is_same_v<P, Plant>) {
+    for (const std::string& point : plant.point_names()) {
+      c.points.push_back(point + ".x");
+      c.points.push_back(point + ".y");
+    }
+    c.point_units.assign(c.points.size(), "m");
+  }
   return c;
 }
 
 /// The recorded series, in column order: t; q, q_d, e_q; u, u_d, e_u; tau; tau_d; xi_norm;
-/// constraint; the controller's state z and its diagnostics. Calls
+/// constraint; the controller's state z and its diagnostics; the plant's declared points. Calls
 /// group(prefix, names, units, values) once per group, values an Eigen vector; a column is named
 /// "<prefix>.<name>", or "<name>" without a prefix. The one place that fixes the columns.
 template <class Sample, class Group>
@@ -120,6 +130,9 @@ void VisitChannels(const ChannelNames& c, const Sample& s, Group&& group) {
   group("", kConstraint, kSpeed, VecT<1>(s.constraint));
   group("", c.z, c.z_units, s.z);
   group("", c.diag, c.diag_units, s.control.diag);
+  group("point", c.points, c.point_units,
+        Eigen::Map<const Eigen::VectorXd>(s.points.data(),
+                                          static_cast<Eigen::Index>(s.points.size())));
 }
 
 /// Largest singular value and numerical rank of a small matrix.
@@ -149,6 +162,8 @@ class Run {
   using State = typename Loop::State;
   static constexpr int kN = Loop::kN;
   static constexpr int kR = Loop::kR;
+  /// Whether the loop runs through the general interfaces (a plant that may declare domains).
+  static constexpr bool kGeneral = std::is_same_v<typename Loop::ReferenceT, PlantReference>;
 
   Run(const SimulationConfig& sim, const InitialConfig& initial, const Loop& loop,
       const RunOptions& options)
@@ -168,8 +183,12 @@ class Run {
         e_q_(loop.plant().n(), grid_dt_, sim.settling_tol, TailFrom()),
         e_u_(loop.plant().r(), grid_dt_, sim.settling_tol, TailFrom()),
         tau_(loop.plant().r(), grid_dt_, sim.settling_tol, TailFrom()),
-        reference_(loop.reference(), grid_dt_),
+        reference_(loop, grid_dt_),
         x0_(loop.InitialState(initial)) {
+    if constexpr (kGeneral) {
+      domains_ = loop_.plant().domains();
+      domain_values_.resize(domains_.size());
+    }
     if (options_.record_series) {
       names_ = MakeChannelNames(loop_.plant(), loop_.controller());
       Series& series = result_.series;
@@ -279,7 +298,8 @@ class Run {
     }
   }
 
-  /// After each accepted step: a non-finite or unbounded state ends the run as diverged.
+  /// After each accepted step: a non-finite or unbounded state ends the run as diverged, a
+  /// declared domain left as failed with reason kDomain.
   void CheckState(double t, const State& x) {
     ++result_.stats.steps;
     last_step_time_ = t;
@@ -295,6 +315,34 @@ class Run {
         throw StopRun{RunStatus::kFailed, FailureReason::kDiverged, msg.str(), t};
       }
     }
+    if constexpr (kGeneral) {
+      if (!domains_.empty()) CheckDomains(t, x);
+    }
+  }
+
+  /// The plant's declared domains at the state x at time t (s). No heap allocation.
+  void CheckDomains(double t, const State& x) {
+    const auto& plant = loop_.plant();
+    const int n = plant.n(), r = plant.r();
+    const Vec q = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
+    const Vec u = Eigen::Map<const Eigen::VectorXd>(x.data() + n, r);
+    const Vec qdot = plant.S(q) * u;
+    plant.DomainValues(q, qdot, domain_values_);
+    for (std::size_t i = 0; i < domains_.size(); ++i) {
+      const PlantDomain& d = domains_[i];
+      const double v = domain_values_[i];
+      const bool below = d.min && !(v >= *d.min), above = d.max && !(v <= *d.max);
+      if (!below && !above) continue;
+      std::ostringstream msg;
+      msg << "left the domain '" << d.name << "': its value " << FormatNumber(v);
+      if (below) {
+        msg << " is below the min " << FormatNumber(*d.min);
+      } else {
+        msg << " exceeds the max " << FormatNumber(*d.max);
+      }
+      msg << " at t = " << FormatTime(t);
+      throw StopRun{RunStatus::kFailed, FailureReason::kDomain, msg.str(), t};
+    }
   }
 
   /// Grid point k at t = k / f_s (s): metrics at every point, the series and the assumption
@@ -303,7 +351,7 @@ class Run {
     CheckCancel(t);
     const bool record = until_record_ == 0;
     until_record_ = record ? stride_ - 1 : until_record_ - 1;
-    const UnicycleSample ref = reference_.At(k);
+    const typename Loop::RefSample ref = reference_.At(k, x.data());
     if (record) {
       loop_.template Observe<true>(t, x.data(), ref, &sample_);
     } else {
@@ -357,6 +405,11 @@ class Run {
     a.bbar_rank = std::min(a.bbar_rank, Summarize(red.Bbar).rank);
     a.property3_residual =
         NanMax(a.property3_residual, Property3Residual(plant, sample_.q, sample_.qdot));
+    const Eigen::SelfAdjointEigenSolver<MatT<kR, kR>> eig(red.Mbar, Eigen::EigenvaluesOnly);
+    const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
+    a.mbar_min_eigenvalue = NanMin(a.mbar_min_eigenvalue, lo);
+    a.mbar_max_eigenvalue = NanMax(a.mbar_max_eigenvalue, hi);
+    a.mbar_condition = NanMax(a.mbar_condition, hi / lo);
   }
 
   /// A q'(0) off the constraint (within Validate's tolerance) starts the run from its projection
@@ -418,7 +471,9 @@ class Run {
   std::size_t assumption_stride_;  ///< record samples between assumption checks
   long max_rhs_evals_;
   SignalRecorder e_q_, e_u_, tau_;
-  GridReference reference_;  ///< the reference on the metric grid
+  LoopGridReference<Loop> reference_;  ///< the reference on the metric grid
+  std::vector<PlantDomain> domains_;   ///< the plant's declared domains (general loop)
+  std::vector<double> domain_values_;  ///< their values at the last accepted step
   State x0_;
   ChannelNames names_;
   typename Loop::Sample sample_;
@@ -433,19 +488,42 @@ class Run {
 
 }  // namespace
 
-RunResult Simulate(const Scenario& scenario, std::size_t controller_index,
-                   const RunOptions& options) {
-  const std::vector<ScenarioIssue> issues = Validate(scenario);
+namespace {
+
+/// Throws std::invalid_argument for the first issue, or for a controller index out of range.
+void Require(const std::vector<ScenarioIssue>& issues, const Scenario& scenario,
+             std::size_t controller_index) {
   if (!issues.empty()) {
     throw std::invalid_argument(issues.front().pointer + ": " + issues.front().message);
   }
   if (controller_index >= scenario.controllers.size()) {
     throw std::invalid_argument("no controller with index " + std::to_string(controller_index));
   }
-  return VisitClosedLoop(scenario, controller_index, options.compiled, [&](const auto& loop) {
+}
+
+/// Runs a closed loop of the scenario.
+auto Runner(const Scenario& scenario, const RunOptions& options) {
+  return [&scenario, &options](const auto& loop) {
     return Run<std::decay_t<decltype(loop)>>(scenario.simulation, scenario.initial, loop, options)
         .Execute();
-  });
+  };
+}
+
+}  // namespace
+
+RunResult Simulate(const Scenario& scenario, std::size_t controller_index,
+                   const RunOptions& options) {
+  Require(Validate(scenario), scenario, controller_index);
+  return VisitClosedLoop(scenario, controller_index, options.compiled, Runner(scenario, options));
+}
+
+RunResult Simulate(const Scenario& scenario, std::size_t controller_index,
+                   const PlantModels& models,
+                   std::vector<std::unique_ptr<VelocityProfile>> profiles,
+                   const RunOptions& options) {
+  Require(Validate(scenario, *models.plant), scenario, controller_index);
+  return VisitGeneralLoop(scenario, controller_index, models, std::move(profiles),
+                          Runner(scenario, options));
 }
 
 }  // namespace nonholo

@@ -6,12 +6,14 @@
 #include <atomic>
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "engine/simulation/metrics.h"
 #include "engine/scenario/scenario.h"
+#include "engine/simulation/metrics.h"
+#include "engine/simulation/registry.h"
 
 namespace nonholo {
 
@@ -22,11 +24,11 @@ enum class RunStatus { kSucceeded, kFailed, kCancelled };
 /// kDiverged: the state became non-finite or left the state bound; kStepBudget: more
 /// right-hand-side evaluations than allowed; kWallTime: the wall-clock budget ran out;
 /// kStepSize: the adaptive step-size control found no acceptable step, or a step no longer
-/// advances the time.
-enum class FailureReason { kNone, kDiverged, kStepBudget, kWallTime, kStepSize };
+/// advances the time; kDomain: a value the plant declares as a domain left its [min, max].
+enum class FailureReason { kNone, kDiverged, kStepBudget, kWallTime, kStepSize, kDomain };
 
 /// Stable machine names: "succeeded", "failed", "cancelled"; "", "diverged", "step_budget",
-/// "wall_time", "step_size".
+/// "wall_time", "step_size", "domain".
 std::string ToString(RunStatus s);
 std::string ToString(FailureReason r);
 
@@ -84,6 +86,16 @@ struct RunOptions {
 /// simulation.duration. Throws std::invalid_argument for an invalid scenario; numerical failure
 /// is reported in the result, never thrown.
 RunResult Simulate(const Scenario& scenario, std::size_t controller_index,
+                   const RunOptions& options = {});
+
+/// Simulates controller `controller_index` of a scenario on the given plant models, through the
+/// general interfaces: the scenario's plant and nominal sections are not read, everything else
+/// must be valid for models.plant (see Validate(scenario, plant)); the reference velocities are
+/// `profiles` (r entries, null: 0) instead of reference.velocities. Throws std::invalid_argument
+/// for an invalid scenario; numerical failure is reported in the result, never thrown.
+RunResult Simulate(const Scenario& scenario, std::size_t controller_index,
+                   const PlantModels& models,
+                   std::vector<std::unique_ptr<VelocityProfile>> profiles,
                    const RunOptions& options = {});
 
 }  // namespace nonholo

@@ -11,26 +11,13 @@ std::string Join(const std::vector<std::string>& names) {
   return out;
 }
 
-std::string EscapeToken(std::string_view key) {
-  std::string out;
-  for (char ch : key) {
-    if (ch == '~') {
-      out += "~0";
-    } else if (ch == '/') {
-      out += "~1";
-    } else {
-      out += ch;
-    }
-  }
-  return out;
-}
-
 bool ValueReader::ReadText(const nlohmann::json& v, const std::string& pointer, std::string* out,
                            std::size_t max_chars) const {
   if (!Read(v, pointer, out)) return false;
   // The parser accepts only valid UTF-8: every byte but a continuation byte starts a character.
-  const auto chars = static_cast<std::size_t>(std::count_if(
-      out->begin(), out->end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+  const auto chars = static_cast<std::size_t>(std::count_if(out->begin(), out->end(), [](char c) {
+    return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  }));
   if (chars <= max_chars) return true;
   Fail(pointer, "must be at most " + std::to_string(max_chars) + " characters (got " +
                     std::to_string(chars) + ")");

@@ -13,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include "engine/format.h"
 #include "engine/scenario/scenario.h"
 
 namespace nonholo {
@@ -21,9 +22,6 @@ using Issues = std::vector<ScenarioIssue>;
 
 /// "a, b, c".
 std::string Join(const std::vector<std::string>& names);
-
-/// One reference token of a JSON pointer (RFC 6901): "~" -> "~0", "/" -> "~1".
-std::string EscapeToken(std::string_view key);
 
 /// Reads one JSON value into a field of the matching C++ type, reporting type errors.
 class ValueReader {

@@ -91,13 +91,13 @@ void BM_MetricSample(benchmark::State& state) {
       return;
     }
     typename Loop::Sample sample;
-    GridReference grid(loop.reference(), dt);
+    LoopGridReference grid(loop, dt);
     SignalRecorder e_q(3, dt, 0.05, 0), e_u(2, dt, 0.05, 0), tau(2, dt, 0.05, 0);
     std::size_t k = k0;
     for (auto _ : state) {
       const double t = static_cast<double>(k) * dt;
       interpolant.Evaluate(t, x);
-      loop.template Observe<false>(t, x.data(), grid.At(k), &sample);
+      loop.template Observe<false>(t, x.data(), grid.At(k, x.data()), &sample);
       e_q.Add(sample.e_q);
       e_u.Add(sample.e_u);
       tau.Add(sample.control.tau);

@@ -58,12 +58,12 @@ TEST(Observer, AllocatesNothing) {
     const auto x = loop.InitialState(s.initial);
     typename std::decay_t<decltype(loop)>::Sample sample;
     SignalRecorder e_q(3, 1e-4, 0.05, 0), e_u(2, 1e-4, 0.05, 0), tau(2, 1e-4, 0.05, 0);
-    GridReference grid(loop.reference(), 1e-4);
+    LoopGridReference grid(loop, 1e-4);
     // Sizes the general loop's vectors.
-    loop.template Observe<true>(0.0, x.data(), grid.At(0), &sample);
+    loop.template Observe<true>(0.0, x.data(), grid.At(0, x.data()), &sample);
     const long before = g_allocations.load();
     for (std::size_t k = 0; k < 1000; ++k) {
-      const UnicycleSample ref = grid.At(k);
+      const auto ref = grid.At(k, x.data());
       if (k % 10 == 0) {
         loop.template Observe<true>(1e-4 * k, x.data(), ref, &sample);
       } else {

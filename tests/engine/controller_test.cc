@@ -103,11 +103,11 @@ TEST_P(EveryController, MetricObservationIsTheFullOnesErrorsAndTorque) {
     VisitClosedLoop(s, GetParam(), compiled, [&](const auto& loop) {
       auto x = loop.InitialState(s.initial);
       typename std::decay_t<decltype(loop)>::Sample full, metrics_only;
-      GridReference grid(loop.reference(), 1e-3);
+      LoopGridReference grid(loop, 1e-3);
       for (std::size_t k = 0; k < 50; ++k) {
         const double t = 1e-3 * static_cast<double>(k);
         for (std::size_t i = 0; i < x.size(); ++i) x[i] += 1e-3 * std::sin(t + i);
-        const UnicycleSample ref = grid.At(k);
+        const auto ref = grid.At(k, x.data());
         loop.template Observe<true>(t, x.data(), ref, &full);
         loop.template Observe<false>(t, x.data(), ref, &metrics_only);
         EXPECT_EQ(metrics_only.e_q, full.e_q) << "k = " << k;
