@@ -159,7 +159,10 @@ class ClosedLoopT {
       s->e_qdot = qdot - ref.qdot;
       s->xi_norm = std::sqrt(s->e_u.squaredNorm() + s->e_q.squaredNorm() + s->e_qdot.squaredNorm());
       s->tau_d = Disturbance(t);
-      s->constraint = (plant_.A(q) * qdot).norm();
+      // Evaluated first: a lazy product of a run-time size under norm() trips GCC 12's
+      // -Wmaybe-uninitialized inside Eigen's vectorized reduction.
+      const auto residual = (plant_.A(q) * qdot).eval();
+      s->constraint = residual.norm();
       if constexpr (!kFixed) {
         s->points.resize(point_coordinates_);  // allocates at the first sample only
         plant_.PointPositions(q, s->points);

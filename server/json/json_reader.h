@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "engine/format.h"
+#include "engine/plants/expression.h"
 #include "engine/scenario/scenario.h"
 
 namespace nonholo {
@@ -68,6 +70,35 @@ class ValueReader {
     if (!v.is_boolean()) return WrongType(v, pointer, "true or false");
     *out = v.get<bool>();
     return true;
+  }
+
+  /// Reads an object of numbers by name ({"th1": -0.25}).
+  bool Read(const nlohmann::json& v, const std::string& pointer,
+            std::map<std::string, double>* out) const {
+    if (!v.is_object()) return WrongType(v, pointer, "an object of numbers by name");
+    std::map<std::string, double> values;
+    bool ok = true;
+    for (const auto& [key, item] : v.items()) {
+      ok = Read(item, pointer + "/" + EscapeToken(key), &values[key]) && ok;
+    }
+    if (ok) *out = std::move(values);
+    return ok;
+  }
+
+  /// Reads an object of expressions by name ({"w1": "0.3*cos(t)"}), each a string of at most
+  /// kMaxExpressionLength characters.
+  bool Read(const nlohmann::json& v, const std::string& pointer,
+            std::map<std::string, std::string>* out) const {
+    if (!v.is_object()) return WrongType(v, pointer, "an object of expressions by name");
+    std::map<std::string, std::string> values;
+    bool ok = true;
+    for (const auto& [key, item] : v.items()) {
+      ok = ReadText(item, pointer + "/" + EscapeToken(key), &values[key],
+                    static_cast<std::size_t>(kMaxExpressionLength)) &&
+           ok;
+    }
+    if (ok) *out = std::move(values);
+    return ok;
   }
 
   /// Reads a name of ModelKnowledge ("nominal", "exact"); defined with the scenario codec.

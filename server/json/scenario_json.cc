@@ -154,7 +154,8 @@ class LimitedDomBuilder {
 
 template <class T>
 using Member = std::variant<double T::*, std::vector<double> T::*, std::string T::*, bool T::*,
-                            ModelKnowledge T::*>;
+                            ModelKnowledge T::*, std::map<std::string, double> T::*,
+                            std::map<std::string, std::string> T::*>;
 
 template <class T>
 struct Field {
@@ -204,18 +205,32 @@ constexpr Field<SimulationConfig> kSimulationFields[] = {
     {"max_rhs_evals", &SimulationConfig::max_rhs_evals},
     {"wall_time_limit", &SimulationConfig::wall_time_limit}};
 
+// Every reference type ends with `initial` and `velocities`: the coordinates and velocities of
+// the plant that a shape does not give (all of them for "kinematic").
 constexpr Field<ReferenceConfig> kCircleFields[] = {{"center", &ReferenceConfig::center},
                                                     {"radius", &ReferenceConfig::radius},
-                                                    {"rate", &ReferenceConfig::rate}};
+                                                    {"rate", &ReferenceConfig::rate},
+                                                    {"initial", &ReferenceConfig::initial},
+                                                    {"velocities", &ReferenceConfig::velocities}};
 constexpr Field<ReferenceConfig> kLineFields[] = {{"start", &ReferenceConfig::start},
                                                   {"heading", &ReferenceConfig::heading},
-                                                  {"speed", &ReferenceConfig::speed}};
-constexpr Field<ReferenceConfig> kFigureEightFields[] = {{"center", &ReferenceConfig::center},
-                                                         {"size", &ReferenceConfig::size},
-                                                         {"period", &ReferenceConfig::period}};
-constexpr Field<ReferenceConfig> kSinusoidFields[] = {{"amplitude", &ReferenceConfig::amplitude},
-                                                      {"wavelength", &ReferenceConfig::wavelength},
-                                                      {"speed", &ReferenceConfig::speed}};
+                                                  {"speed", &ReferenceConfig::speed},
+                                                  {"initial", &ReferenceConfig::initial},
+                                                  {"velocities", &ReferenceConfig::velocities}};
+constexpr Field<ReferenceConfig> kFigureEightFields[] = {
+    {"center", &ReferenceConfig::center},
+    {"size", &ReferenceConfig::size},
+    {"period", &ReferenceConfig::period},
+    {"initial", &ReferenceConfig::initial},
+    {"velocities", &ReferenceConfig::velocities}};
+constexpr Field<ReferenceConfig> kSinusoidFields[] = {
+    {"amplitude", &ReferenceConfig::amplitude},
+    {"wavelength", &ReferenceConfig::wavelength},
+    {"speed", &ReferenceConfig::speed},
+    {"initial", &ReferenceConfig::initial},
+    {"velocities", &ReferenceConfig::velocities}};
+constexpr Field<ReferenceConfig> kKinematicFields[] = {
+    {"initial", &ReferenceConfig::initial}, {"velocities", &ReferenceConfig::velocities}};
 
 /// The fields of each reference type (besides "type").
 struct ReferenceShape {
@@ -225,7 +240,8 @@ struct ReferenceShape {
 constexpr ReferenceShape kReferenceShapes[] = {{"circle", kCircleFields},
                                                {"line", kLineFields},
                                                {"figure_eight", kFigureEightFields},
-                                               {"sinusoid", kSinusoidFields}};
+                                               {"sinusoid", kSinusoidFields},
+                                               {"kinematic", kKinematicFields}};
 
 const ReferenceShape* FindReferenceShape(std::string_view type) {
   for (const auto& shape : kReferenceShapes) {
@@ -244,6 +260,7 @@ constexpr Field<SingleStageConfig> kSingleStageFields[] = {
 constexpr Field<DoubleStageConfig> kDoubleStageFields[] = {
     {"k", &DoubleStageConfig::k},
     {"K4", &DoubleStageConfig::K4},
+    {"kj", &DoubleStageConfig::kj},
     {"knowledge", &DoubleStageConfig::knowledge}};
 
 Fields<SingleStageConfig> FieldsOf(const SingleStageConfig&) { return kSingleStageFields; }
@@ -330,6 +347,8 @@ json ToJson(double v) { return v; }
 json ToJson(const std::vector<double>& v) { return v; }
 json ToJson(const std::string& v) { return v; }
 json ToJson(bool v) { return v; }
+json ToJson(const std::map<std::string, double>& v) { return json(v); }
+json ToJson(const std::map<std::string, std::string>& v) { return json(v); }
 json ToJson(ModelKnowledge v) {
   for (const auto& [value, name] : kKnowledgeNames) {
     if (value == v) return std::string(name);
@@ -340,7 +359,15 @@ json ToJson(ModelKnowledge v) {
 template <class T>
 void WriteFields(FieldsArg<T> fields, const T& in, json* out) {
   for (const auto& f : fields) {
-    std::visit([&](auto member) { (*out)[std::string(f.name)] = ToJson(in.*member); }, f.member);
+    std::visit(
+        [&](auto member) {
+          json value = ToJson(in.*member);
+          // An empty list or map is a default of an optional field (kj, reference.initial,
+          // reference.velocities): left out, as the document leaves it out.
+          if ((value.is_array() || value.is_object()) && value.empty()) return;
+          (*out)[std::string(f.name)] = std::move(value);
+        },
+        f.member);
   }
 }
 
@@ -474,6 +501,9 @@ json EncodeAssumptions(const AssumptionReport& a) {
           {"bbar_rank", a.bbar_rank},
           {"r", a.r},
           {"property3_residual", a.property3_residual},
+          {"mbar_min_eigenvalue", a.mbar_min_eigenvalue},
+          {"mbar_max_eigenvalue", a.mbar_max_eigenvalue},
+          {"mbar_condition", a.mbar_condition},
           {"constraint_residual", a.constraint_residual},
           {"warnings", a.warnings}};
 }

@@ -10,6 +10,7 @@
 #include "engine/simulation/closed_loop.h"
 #include "engine/simulation/metrics.h"
 #include "engine/simulation/registry.h"
+#include "tests/engine/carrier_plant.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace {
@@ -30,7 +31,8 @@ namespace nonholo {
 namespace {
 
 /// Runs check(loop, label) on the closed loop of every controller of the paper scenario, compiled
-/// and through the general interfaces.
+/// and through the general interfaces, and on the general loops of the carrier test plant (with
+/// a reference coordinate integrated in the state and a velocity expression of t).
 template <class Check>
 void ForEveryLoop(Check&& check) {
   const Scenario s = PaperScenario();
@@ -41,6 +43,15 @@ void ForEveryLoop(Check&& check) {
         return 0;
       });
     }
+  }
+  const Scenario carrier = testing::CarrierScenario();
+  const PlantModels models = testing::CarrierModels();
+  for (std::size_t i = 0; i < carrier.controllers.size(); ++i) {
+    VisitGeneralLoop(carrier, i, models, MakeVelocityProfiles(carrier.reference, *models.plant),
+                     [&](const auto& loop) {
+                       check(loop, carrier, ControllerType(carrier.controllers[i]) + " carrier");
+                       return 0;
+                     });
   }
 }
 
@@ -57,7 +68,8 @@ TEST(Observer, AllocatesNothing) {
   ForEveryLoop([](const auto& loop, const Scenario& s, const std::string& label) {
     const auto x = loop.InitialState(s.initial);
     typename std::decay_t<decltype(loop)>::Sample sample;
-    SignalRecorder e_q(3, 1e-4, 0.05, 0), e_u(2, 1e-4, 0.05, 0), tau(2, 1e-4, 0.05, 0);
+    const int n = loop.plant().n(), r = loop.plant().r();
+    SignalRecorder e_q(n, 1e-4, 0.05, 0), e_u(r, 1e-4, 0.05, 0), tau(r, 1e-4, 0.05, 0);
     LoopGridReference grid(loop, 1e-4);
     // Sizes the general loop's vectors.
     loop.template Observe<true>(0.0, x.data(), grid.At(0, x.data()), &sample);
