@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "engine/format.h"
+
 namespace nonholo {
 
 namespace {
@@ -22,7 +24,8 @@ std::string Join(const std::vector<std::string_view>& names) {
 template <class T>
 bool IsNumeric(const Field<T>& f) {
   return std::holds_alternative<double T::*>(f.member) ||
-         std::holds_alternative<std::vector<double> T::*>(f.member);
+         std::holds_alternative<std::vector<double> T::*>(f.member) ||
+         std::holds_alternative<std::map<std::string, double> T::*>(f.member);
 }
 
 template <class T>
@@ -220,6 +223,17 @@ NumericLeaf ResolveIn(const Section<T>& sec, const Tokens& t, std::size_t first)
           }
           if (rest > 1) return Fail(t, "goes past the number " + t.Prefix(first + 1));
           return {&value[*index], &field->info, std::string(UnitOf(field->info, *index)), {}};
+        } else if constexpr (std::is_same_v<M, std::map<std::string, double>>) {
+          const std::string prefix = t.Prefix(first);
+          std::vector<std::string_view> names;
+          for (const auto& entry : value) names.push_back(entry.first);
+          const std::string entries =
+              names.empty() ? std::string("it has no entries") : "its entries: " + Join(names);
+          if (rest == 0) return Fail(t, "is an object of numbers by name; " + entries);
+          const auto entry = value.find(t.names[first + 1]);
+          if (entry == value.end()) return Fail(t, "names no entry of " + prefix + "; " + entries);
+          if (rest > 1) return Fail(t, "goes past the number " + t.Prefix(first + 1));
+          return {&entry->second, &field->info, std::string(UnitOf(field->info, 0)), {}};
         } else if constexpr (std::is_same_v<M, bool>) {
           return Fail(t, "is a flag (true or false), not a number");
         } else {
@@ -350,6 +364,10 @@ std::vector<NumericField> NumericFields(const Scenario& s) {
             } else if constexpr (std::is_same_v<M, std::vector<double>>) {
               for (std::size_t i = 0; i < value.size(); ++i) {
                 out.push_back(Offer(at + "/" + std::to_string(i), field.info, i, value[i]));
+              }
+            } else if constexpr (std::is_same_v<M, std::map<std::string, double>>) {
+              for (const auto& [name, v] : value) {
+                out.push_back(Offer(at + "/" + EscapeToken(name), field.info, 0, v));
               }
             }
           },

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <limits>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -44,7 +45,8 @@ struct FieldInfo {
 /// The member a field maps to.
 template <class T>
 using FieldMember = std::variant<double T::*, std::vector<double> T::*, std::string T::*, bool T::*,
-                                 ModelKnowledge T::*>;
+                                 ModelKnowledge T::*, std::map<std::string, double> T::*,
+                                 std::map<std::string, std::string> T::*>;
 
 /// One field of a struct: its name in the document, its member and what it means.
 template <class T>
@@ -136,30 +138,51 @@ inline constexpr Field<SimulationConfig> kSimulation[] = {
       std::numeric_limits<double>::infinity(), true}},
     {"wall_time_limit", &SimulationConfig::wall_time_limit, Linear("wall-clock budget", kS)}};
 
+/// reference.initial (q_d(0) by coordinate, /reference/initial/NAME, in the coordinate's unit)
+/// and reference.velocities (expressions of t), the same for every reference type.
+inline constexpr Field<ReferenceConfig> kReferenceInitial = {
+    "initial", &ReferenceConfig::initial,
+    Offset("reference initial coordinate q_d(0)", kMixed, 1.0)};
+inline constexpr Field<ReferenceConfig> kReferenceVelocities = {"velocities",
+                                                                &ReferenceConfig::velocities};
+inline constexpr Field<ReferenceConfig> kKinematicReference[] = {kReferenceInitial,
+                                                                 kReferenceVelocities};
+
 inline constexpr Field<ReferenceConfig> kCircle[] = {
     {"center", &ReferenceConfig::center, Offset("circle centre", kM, 1.0)},
     {"radius", &ReferenceConfig::radius, Linear("circle radius rho", kM)},
-    {"rate", &ReferenceConfig::rate, Linear("circle angular rate w", kRadPerS)}};
+    {"rate", &ReferenceConfig::rate, Linear("circle angular rate w", kRadPerS)},
+    kReferenceInitial,
+    kReferenceVelocities};
 inline constexpr Field<ReferenceConfig> kLine[] = {
     {"start", &ReferenceConfig::start, Offset("line start point", kM, 1.0)},
     {"heading", &ReferenceConfig::heading, Offset("line heading", kRad, 3.14159)},
-    {"speed", &ReferenceConfig::speed, Linear("line speed", kMPerS)}};
+    {"speed", &ReferenceConfig::speed, Linear("line speed", kMPerS)},
+    kReferenceInitial,
+    kReferenceVelocities};
 inline constexpr Field<ReferenceConfig> kFigureEight[] = {
     {"center", &ReferenceConfig::center, Offset("figure-eight centre", kM, 1.0)},
     {"size", &ReferenceConfig::size, Linear("figure-eight half width a", kM)},
-    {"period", &ReferenceConfig::period, Linear("figure-eight period T", kS)}};
+    {"period", &ReferenceConfig::period, Linear("figure-eight period T", kS)},
+    kReferenceInitial,
+    kReferenceVelocities};
 inline constexpr Field<ReferenceConfig> kSinusoid[] = {
     {"amplitude", &ReferenceConfig::amplitude, Linear("sinusoid amplitude A", kM)},
     {"wavelength", &ReferenceConfig::wavelength, Linear("sinusoid wavelength lambda", kM)},
-    {"speed", &ReferenceConfig::speed, Linear("sinusoid forward speed", kMPerS)}};
+    {"speed", &ReferenceConfig::speed, Linear("sinusoid forward speed", kMPerS)},
+    kReferenceInitial,
+    kReferenceVelocities};
 
 /// The fields of one reference type (besides "type").
 struct ReferenceShape {
   std::string_view type;
   std::span<const Field<ReferenceConfig>> fields;
 };
-inline constexpr ReferenceShape kReferenceShapes[] = {
-    {"circle", kCircle}, {"line", kLine}, {"figure_eight", kFigureEight}, {"sinusoid", kSinusoid}};
+inline constexpr ReferenceShape kReferenceShapes[] = {{"circle", kCircle},
+                                                      {"line", kLine},
+                                                      {"figure_eight", kFigureEight},
+                                                      {"sinusoid", kSinusoid},
+                                                      {"kinematic", kKinematicReference}};
 
 inline constexpr Field<SingleStageConfig> kSingleStage[] = {
     {"K", &SingleStageConfig::K, Log("gain K (diagonal)", kGainK)},

@@ -230,6 +230,8 @@ void PrintDetails(const Scenario& s, const Run& run) {
   std::printf("\n  rank(Bbar) = %d (r = %d)\n", a.bbar_rank, a.r);
   std::printf("  Property 3' residual max |x^T (Mbar' - 2 Cbar) x| / |x|^2 = %.3g\n",
               a.property3_residual);
+  std::printf("  Mbar eigenvalues in [%.4g, %.4g], condition number at most %.4g\n",
+              a.mbar_min_eigenvalue, a.mbar_max_eigenvalue, a.mbar_condition);
   std::printf("  constraint residual max |A(q) q'| = %.3g m/s\n", a.constraint_residual);
   for (const std::string& w : a.warnings) std::printf("  warning: %s\n", w.c_str());
   std::printf("  %ld rhs evaluations, %ld steps (%ld rejected), %.3f s wall time\n",

@@ -33,8 +33,9 @@ class LimitedDomBuilder {
   bool number_float(json::number_float_t v, const json::string_t& literal) {
     // strtod gives 0 for a literal below the smallest subnormal double: refuse it rather than
     // let 1e-400 pass as 0. (A document that is a bare number is refused later, as no object.)
-    if (!stack_.empty() && v == 0 && std::any_of(literal.begin(), literal.begin() + MantissaEnd(literal),
-                              [](char c) { return c >= '1' && c <= '9'; })) {
+    if (!stack_.empty() && v == 0 &&
+        std::any_of(literal.begin(), literal.begin() + MantissaEnd(literal),
+                    [](char c) { return c >= '1' && c <= '9'; })) {
       return Fail(NextPointer(),
                   "number " + literal + " is below the smallest positive double (4.9e-324)");
     }
@@ -223,12 +224,11 @@ constexpr Field<ReferenceConfig> kFigureEightFields[] = {
     {"period", &ReferenceConfig::period},
     {"initial", &ReferenceConfig::initial},
     {"velocities", &ReferenceConfig::velocities}};
-constexpr Field<ReferenceConfig> kSinusoidFields[] = {
-    {"amplitude", &ReferenceConfig::amplitude},
-    {"wavelength", &ReferenceConfig::wavelength},
-    {"speed", &ReferenceConfig::speed},
-    {"initial", &ReferenceConfig::initial},
-    {"velocities", &ReferenceConfig::velocities}};
+constexpr Field<ReferenceConfig> kSinusoidFields[] = {{"amplitude", &ReferenceConfig::amplitude},
+                                                      {"wavelength", &ReferenceConfig::wavelength},
+                                                      {"speed", &ReferenceConfig::speed},
+                                                      {"initial", &ReferenceConfig::initial},
+                                                      {"velocities", &ReferenceConfig::velocities}};
 constexpr Field<ReferenceConfig> kKinematicFields[] = {
     {"initial", &ReferenceConfig::initial}, {"velocities", &ReferenceConfig::velocities}};
 
@@ -496,8 +496,7 @@ json EncodeMetrics(const Metrics& m) {
 json EncodeAssumptions(const AssumptionReport& a) {
   return {{"t_norm", a.t_norm},
           {"tbar", a.tbar ? json(*a.tbar) : json(nullptr)},
-          {"assumption2_holds",
-           a.assumption2_holds ? json(*a.assumption2_holds) : json(nullptr)},
+          {"assumption2_holds", a.assumption2_holds ? json(*a.assumption2_holds) : json(nullptr)},
           {"bbar_rank", a.bbar_rank},
           {"r", a.r},
           {"property3_residual", a.property3_residual},

@@ -144,7 +144,7 @@ const std::string& InsertRowSql() {
 std::optional<FailureReason> ParseReason(const std::string& name) {
   for (FailureReason r :
        {FailureReason::kNone, FailureReason::kDiverged, FailureReason::kStepBudget,
-        FailureReason::kWallTime, FailureReason::kStepSize}) {
+        FailureReason::kWallTime, FailureReason::kStepSize, FailureReason::kDomain}) {
     if (ToString(r) == name) return r;
   }
   return std::nullopt;

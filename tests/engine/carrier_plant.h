@@ -29,7 +29,8 @@ class CarrierPlant final : public Plant {
     double l = 0.4;       // m, arm length
     double th_max = 2.0;  // rad, the domain's bound
   };
-  explicit CarrierPlant(const Parameters& p, bool with_pose = true) : p_(p), with_pose_(with_pose) {}
+  explicit CarrierPlant(const Parameters& p, bool with_pose = true)
+      : p_(p), with_pose_(with_pose) {}
 
   int n() const override { return 4; }
   int m() const override { return 1; }
@@ -57,8 +58,8 @@ class CarrierPlant final : public Plant {
   Mat B(const Vec& q) const override {
     const double c = std::cos(q(2)), s = std::sin(q(2));
     Mat B(4, 3);
-    B << c / p_.R, c / p_.R, 0.0, s / p_.R, s / p_.R, 0.0, p_.L / p_.R, -p_.L / p_.R, 0.0, 0.0,
-        0.0, 1.0;
+    B << c / p_.R, c / p_.R, 0.0, s / p_.R, s / p_.R, 0.0, p_.L / p_.R, -p_.L / p_.R, 0.0, 0.0, 0.0,
+        1.0;
     return B;
   }
   Mat A(const Vec& q) const override {

@@ -100,8 +100,8 @@ TEST(PlantReference, KinematicReferenceInTheStateEqualsASeparateIntegration) {
     ASSERT_EQ(run.status, RunStatus::kSucceeded) << run.message;
     const auto& t = Column(run.series, "t");
     const std::array<const std::vector<double>*, 4> q_d = {
-        &Column(run.series, "q_d.x"), &Column(run.series, "q_d.y"),
-        &Column(run.series, "q_d.phi"), &Column(run.series, "q_d.th")};
+        &Column(run.series, "q_d.x"), &Column(run.series, "q_d.y"), &Column(run.series, "q_d.phi"),
+        &Column(run.series, "q_d.th")};
     std::array<double, 4> q = {2.0, -1.0, 0.4, 0.1};
     double at = 0.0;
     namespace odeint = boost::numeric::odeint;
@@ -153,9 +153,10 @@ TEST(DoubleStage, RefusesAPlantWithoutAPose) {
   const PlantModels models = CarrierModels(/*with_pose=*/false);
   Scenario s = KinematicScenario();
   const auto issues = Validate(s, *models.plant);
-  EXPECT_TRUE(HasIssue(issues, "/controllers/1/type",
-                       "controller 'double_stage' (Fierro-Lewis on the pose) needs a plant with a "
-                       "pose (x, y, heading; speed, turn_rate), and plant 'carrier' declares none"));
+  EXPECT_TRUE(
+      HasIssue(issues, "/controllers/1/type",
+               "controller 'double_stage' (Fierro-Lewis on the pose) needs a plant with a "
+               "pose (x, y, heading; speed, turn_rate), and plant 'carrier' declares none"));
   EXPECT_FALSE(HasIssue(issues, "/controllers/0/type", ""));
   EXPECT_THROW(MakeController(s, 1, models), std::invalid_argument);
   // The single-stage law drives it.
@@ -204,7 +205,7 @@ TEST(Assumptions, MbarEigenvaluesAreThePlants) {
 
 TEST(Assumptions, MbarEigenvaluesOfTheRobot) {
   const RunResult run = Simulate(PaperScenario(), 0);
-  EXPECT_NEAR(run.assumptions.mbar_min_eigenvalue, 3.0, 1e-14);  // m
+  EXPECT_NEAR(run.assumptions.mbar_min_eigenvalue, 3.0, 1e-14);    // m
   EXPECT_NEAR(run.assumptions.mbar_max_eigenvalue, 5.625, 1e-14);  // Ic
   EXPECT_NEAR(run.assumptions.mbar_condition, 1.875, 1e-14);
 }
@@ -242,8 +243,8 @@ TEST(Validation, ReferenceNamesAgainstThePlant) {
                        "unknown coordinate 'nope'; allowed: x, y, phi, th"));
   EXPECT_TRUE(HasIssue(issues, "/reference/velocities/v", "the pose's"));
   EXPECT_TRUE(HasIssue(issues, "/reference/velocities/w1", "at column"));
-  EXPECT_TRUE(HasIssue(issues, "/reference/velocities/zz",
-                       "unknown velocity 'zz'; allowed: v, w, w1"));
+  EXPECT_TRUE(
+      HasIssue(issues, "/reference/velocities/zz", "unknown velocity 'zz'; allowed: v, w, w1"));
 
   Scenario k = KinematicScenario();
   k.reference.initial.erase("th");

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <stdexcept>
 
@@ -108,6 +109,26 @@ TEST(ScenarioFields, ReferenceFieldsFollowTheType) {
   EXPECT_THAT(ErrorOf(s, "/reference/radius"), HasSubstr("('radius' is a field of reference "
                                                          "type circle)"));
   EXPECT_TRUE(ReferenceFields("spiral").empty());
+}
+
+// /reference/initial/NAME is a numeric leaf, for studies and tuning (SPEC 9.5).
+TEST(ScenarioFields, ReferenceInitialEntriesAreLeaves) {
+  Scenario s = PaperScenario();
+  s.reference.initial = {{"th1", -0.25}};
+  s.reference.velocities = {{"w1", "0.3*cos(t)"}};
+  EXPECT_EQ(GetNumericField(s, "/reference/initial/th1"), -0.25);
+  SetNumericField(s, "/reference/initial/th1", 0.5);
+  EXPECT_EQ(s.reference.initial.at("th1"), 0.5);
+  EXPECT_THAT(ErrorOf(s, "/reference/initial/th2"),
+              HasSubstr("names no entry of /reference/initial; its entries: th1"));
+  EXPECT_THAT(ErrorOf(s, "/reference/initial"), HasSubstr("is an object of numbers by name"));
+  EXPECT_THAT(ErrorOf(s, "/reference/velocities/w1"), HasSubstr("not a number"));
+  const std::vector<NumericField> fields = NumericFields(s);
+  EXPECT_EQ(std::count_if(fields.begin(), fields.end(),
+                          [](const NumericField& f) {
+                            return f.pointer == "/reference/initial/th1" && f.value == 0.5;
+                          }),
+            1);
 }
 
 TEST(ScenarioFields, ListsEveryNumericLeafOnce) {

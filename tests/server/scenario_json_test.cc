@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "engine/simulation/registry.h"
+#include "engine/simulation/simulation.h"
 
 namespace nonholo {
 namespace {
@@ -361,6 +362,54 @@ TEST(Reference, ParametersMustBeInRange) {
 TEST(Reference, UnknownReferenceType) {
   ExpectRejected("/reference/type", "spiral",
                  "unknown type 'spiral'; allowed: circle, line, figure_eight, sinusoid");
+}
+
+// On the robot every coordinate and velocity is the pose's: a circle takes none of them, and a
+// kinematic reference needs them all; each issue names its entry.
+TEST(Reference, InitialAndVelocitiesByName) {
+  const auto with = [](const json& initial, const json& velocities) {
+    return IssuesAfter([&](json& doc) {
+      doc["reference"]["initial"] = initial;
+      doc["reference"]["velocities"] = velocities;
+    });
+  };
+  ExpectOnlyIssue(with({{"x", 1.0}}, json::object()), "/reference/initial/x",
+                  "coordinate 'x' is the pose's; the shape 'circle' gives it");
+  ExpectOnlyIssue(with(json::object(), {{"om/ega", "1"}}), "/reference/velocities/om~1ega",
+                  "unknown velocity 'om/ega'; allowed: nu, omega");
+  ExpectOnlyIssue(with({{"x", "1"}}, json::object()), "/reference/initial/x", "must be a number");
+  ExpectOnlyIssue(with(json::object(), {{"nu", 1}}), "/reference/velocities/nu",
+                  "must be a string");
+  ExpectOnlyIssue(with(json::array(), json::object()), "/reference/initial",
+                  "must be an object of numbers by name");
+
+  const auto kinematic = IssuesAfter([](json& doc) {
+    doc["reference"] = {{"type", "kinematic"},
+                        {"initial", {{"x", 0.0}, {"y", 0.0}, {"phi", 0.0}}},
+                        {"velocities", {{"nu", "1"}, {"omega", "0.5*sin(2*t"}}}};
+  });
+  ExpectOnlyIssue(kinematic, "/reference/velocities/omega", "at column");
+}
+
+// A kinematic reference on the robot decodes, runs and encodes back to the same document.
+TEST(Reference, KinematicRoundTrips) {
+  json doc = Paper();
+  doc["reference"] = {{"type", "kinematic"},
+                      {"initial", {{"x", 0.0}, {"y", -2.0}, {"phi", 0.0}}},
+                      {"velocities", {{"nu", "2"}, {"omega", "1"}}}};
+  const auto decoded = DecodeScenario(doc);
+  ASSERT_TRUE(decoded.issues.empty()) << Describe(decoded.issues);
+  const json encoded = EncodeScenario(decoded.scenario);
+  EXPECT_EQ(encoded["reference"], doc["reference"]);
+  // The paper's circle, integrated: q_d.x(4) = 2 sin 4 to the integrator's tolerance.
+  RunOptions options;
+  const RunResult run = Simulate(decoded.scenario, 0, options);
+  ASSERT_EQ(run.status, RunStatus::kSucceeded) << run.message;
+  const auto& names = run.series.names;
+  const auto col = std::find(names.begin(), names.end(), "q_d.x") - names.begin();
+  EXPECT_NEAR(run.series.columns[static_cast<std::size_t>(col)].back(), 2.0 * std::sin(4.0), 1e-6);
+  // The circle itself leaves initial and velocities out.
+  EXPECT_FALSE(EncodeScenario(DecodeScenario(Paper()).scenario)["reference"].contains("initial"));
 }
 
 TEST(Reference, FieldsOfAnotherTypeAreUnknown) {

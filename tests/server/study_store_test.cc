@@ -237,6 +237,25 @@ TEST_F(StudyStoreTest, RowsReadBackAsTheyWereStored) {
   }
 }
 
+// Every failure reason reads back as itself, the plant's domain guard included.
+TEST_F(StudyStoreTest, EveryFailureReasonReadsBack) {
+  const std::int64_t id = store_.CreateStudy(MakeNewStudy(), 0);
+  const FailureReason reasons[] = {FailureReason::kDiverged, FailureReason::kStepBudget,
+                                   FailureReason::kWallTime, FailureReason::kStepSize,
+                                   FailureReason::kDomain};
+  for (std::size_t k = 0; k < std::size(reasons); ++k) {
+    std::vector<SampleRow> rows = Rows(2 * k);
+    rows[1].status = RunStatus::kFailed;
+    rows[1].reason = reasons[k];
+    store_.AddStudyRows(id, rows);
+  }
+  const std::vector<SampleRow> rows = store_.ReadStudyRows(All(id));
+  ASSERT_EQ(rows.size(), 2 * std::size(reasons));
+  for (std::size_t k = 0; k < std::size(reasons); ++k) {
+    EXPECT_EQ(rows[2 * k + 1].reason, reasons[k]) << ToString(reasons[k]);
+  }
+}
+
 TEST_F(StudyStoreTest, PagesSortByAnyMetricWithKeysetCursors) {
   const std::int64_t id = store_.CreateStudy(MakeNewStudy(20), 0);
   store_.AddStudyRows(id, Batch(0, 20));
