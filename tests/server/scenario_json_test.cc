@@ -158,11 +158,16 @@ TEST(RoundTrip, ReferenceCarriesOnlyTheFieldsOfItsType) {
       {"circle", {"type", "center", "radius", "rate"}},
       {"line", {"type", "start", "heading", "speed"}},
       {"figure_eight", {"type", "center", "size", "period"}},
-      {"sinusoid", {"type", "amplitude", "wavelength", "speed"}}};
+      {"sinusoid", {"type", "amplitude", "wavelength", "speed"}},
+      {"kinematic", {"type", "initial", "velocities"}}};
   for (const std::string& type : ReferenceTypes()) {
     SCOPED_TRACE(type);
     json doc = Paper();
     doc["reference"] = {{"type", type}};
+    if (type == "kinematic") {  // it needs every coordinate and velocity
+      doc["reference"]["initial"] = {{"x", 0.0}, {"y", -2.0}, {"phi", 0.0}};
+      doc["reference"]["velocities"] = {{"nu", "2"}, {"omega", "1"}};
+    }
     DecodeResult d = DecodeScenario(doc);
     EXPECT_TRUE(d.issues.empty()) << Describe(d.issues);
     const json reference = EncodeScenario(d.scenario)["reference"];
@@ -609,7 +614,7 @@ TEST(Encode, AssumptionsShape) {
   EXPECT_EQ(j["warnings"].size(), 1u);
   a.tbar = 0.3;
   EXPECT_EQ(EncodeAssumptions(a)["tbar"], 0.3);
-  EXPECT_EQ(EncodeAssumptions(a).size(), 8u);
+  EXPECT_EQ(EncodeAssumptions(a).size(), 11u);
 }
 
 TEST(Encode, IssuesShape) {
