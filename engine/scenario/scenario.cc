@@ -113,6 +113,7 @@ class Checker {
 struct Dimensions {
   int n = -1;
   int r = -1;
+  int joints = -1;
 };
 
 /// The parameter values of a described plant: one per parameter of the description, each
@@ -151,23 +152,6 @@ void CheckDescribedPlant(const Scenario& s, Checker& c) {
   const PlantDescription& d = s.plant.model->description();
   CheckParameterValues("/plant", d, s.plant.parameters, c);
   CheckParameterValues("/nominal", d, s.nominal.parameters, c);
-}
-
-/// The references and both control laws of this engine drive q = [x, y, heading] with
-/// u = [speed, turn_rate]; a described plant must have that layout.
-void CheckUnicycleLayout(const Plant& plant, Checker& c) {
-  const std::optional<PoseIndices> pose = plant.pose();
-  const PoseIndices unicycle;
-  if (plant.n() == 3 && plant.r() == 2 && pose && pose->x == unicycle.x && pose->y == unicycle.y &&
-      pose->heading == unicycle.heading && pose->speed == unicycle.speed &&
-      pose->turn_rate == unicycle.turn_rate) {
-    return;
-  }
-  c.Fail("/plant/model",
-         "the references and controllers drive q = [x, y, heading] and u = [speed, turn_rate]: "
-         "a described plant needs n = 3, r = 2 and its pose at those places (got n = " +
-             std::to_string(plant.n()) + ", r = " + std::to_string(plant.r()) +
-             (pose ? "" : ", no pose") + ")");
 }
 
 void CheckPlant(const Scenario& s, Checker& c) {
@@ -217,8 +201,67 @@ void CheckInitial(const Scenario& s, const Plant* plant, Checker& c) {
   }
 }
 
-void CheckReference(const ReferenceConfig& ref, Checker& c) {
+/// The index of `name` in `names`, or -1.
+int IndexOf(const std::vector<std::string>& names, const std::string& name) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+/// reference.initial and reference.velocities against the plant: known names, none of the pose
+/// with a shape, every one for a kinematic reference, finite values, expressions that parse.
+void CheckReferenceNames(const ReferenceConfig& ref, const Plant& plant, Checker& c) {
+  const bool shape = IsPlanarShape(ref.type);
+  const std::optional<PoseIndices> pose = plant.pose();
+  if (shape && !pose) {
+    c.Fail("/reference/type", "the planar shape '" + ref.type + "' drives a plant's pose (x, y, " +
+                                  "heading; speed, turn_rate), and plant '" + plant.type() +
+                                  "' declares none; use type 'kinematic'");
+    return;
+  }
+  const std::vector<std::string> coordinates = plant.coordinate_names();
+  const std::vector<std::string> velocities = plant.velocity_names();
+  for (const auto& [name, value] : ref.initial) {
+    const std::string at = "/reference/initial/" + EscapeToken(name);
+    const int j = IndexOf(coordinates, name);
+    if (j < 0) {
+      c.Fail(at, "unknown coordinate '" + name + "'; allowed: " + Join(coordinates));
+    } else if (shape && (j == pose->x || j == pose->y || j == pose->heading)) {
+      c.Fail(at, "coordinate '" + name + "' is the pose's; the shape '" + ref.type + "' gives it");
+    } else {
+      c.Finite(at, value);
+    }
+  }
+  for (const auto& [name, text] : ref.velocities) {
+    const std::string at = "/reference/velocities/" + EscapeToken(name);
+    const int i = IndexOf(velocities, name);
+    if (i < 0) {
+      c.Fail(at, "unknown velocity '" + name + "'; allowed: " + Join(velocities));
+    } else if (shape && (i == pose->speed || i == pose->turn_rate)) {
+      c.Fail(at, "velocity '" + name + "' is the pose's; the shape '" + ref.type + "' gives it");
+    } else if (const std::optional<std::string> error = VelocityExpressionError(text)) {
+      c.Fail(at, *error);
+    }
+  }
+  if (shape) return;
+  for (const std::string& name : coordinates) {
+    if (!ref.initial.contains(name)) {
+      c.Fail("/reference/initial", "a kinematic reference needs q_d(0) of every coordinate (" +
+                                       Join(coordinates) + "); '" + name + "' is missing");
+    }
+  }
+  for (const std::string& name : velocities) {
+    if (!ref.velocities.contains(name)) {
+      c.Fail("/reference/velocities", "a kinematic reference needs u_d(t) of every velocity (" +
+                                          Join(velocities) + "); '" + name + "' is missing");
+    }
+  }
+}
+
+void CheckReference(const ReferenceConfig& ref, const Plant* plant, Checker& c) {
   if (!c.Name("/reference/type", ref.type, ReferenceTypes())) return;
+  if (plant) CheckReferenceNames(ref, *plant, c);
   if (ref.type == "circle") {
     c.FiniteVector("/reference/center", ref.center, 2, "x, y");
     c.Positive("/reference/radius", ref.radius);
@@ -261,9 +304,12 @@ void CheckController(const std::string& at, const DoubleStageConfig& g, Dimensio
                      Checker& c) {
   c.PositiveVector(at + "/k", g.k, 3, "k1, k2, k3");
   c.PositiveVector(at + "/K4", g.K4, dim.r, "diagonal of K4, one per input");
+  if (!g.kj.empty()) {
+    c.PositiveVector(at + "/kj", g.kj, dim.joints, "one gain per joint of the plant");
+  }
 }
 
-void CheckControllers(const Scenario& s, Dimensions dim, Checker& c) {
+void CheckControllers(const Scenario& s, const Plant* plant, Dimensions dim, Checker& c) {
   if (s.controllers.empty()) {
     c.Fail("/controllers",
            "at least one controller is required; allowed types: " + Join(ControllerTypes()));
@@ -279,9 +325,8 @@ void CheckControllers(const Scenario& s, Dimensions dim, Checker& c) {
     const std::string at = "/controllers/" + std::to_string(i);
     const std::string type = ControllerType(ctl);
     if (!c.Name(at + "/type", type, ControllerTypes())) continue;
-    if (dim.n >= 0 && !ControllerAcceptsPlant(type, s.plant.type)) {
-      c.Fail(at + "/type", "controller '" + type + "' cannot drive plant '" + s.plant.type + "'");
-    }
+    if (plant && !ControllerAcceptsPlant(type, *plant))
+      c.Fail(at + "/type", RefusalOf(type, *plant));
     std::visit([&](const auto& params) { CheckController(at, params, dim, c); }, ctl.params);
   }
 }
@@ -371,6 +416,18 @@ void CheckSimulation(const SimulationConfig& sim, Checker& c) {
   if (c.count() == before) CheckStepBudget(sim, c);
 }
 
+/// Everything but the plant section, against the plant's sizes and names (null: unknown plant).
+void CheckForPlant(const Scenario& s, const Plant* plant, Checker& c) {
+  const Dimensions dim =
+      plant ? Dimensions{plant->n(), plant->r(), static_cast<int>(plant->joints().size())}
+            : Dimensions{};
+  CheckInitial(s, plant, c);
+  CheckReference(s.reference, plant, c);
+  CheckDisturbance(s.disturbance, dim.n, c);
+  CheckControllers(s, plant, dim, c);
+  CheckSimulation(s.simulation, c);
+}
+
 }  // namespace
 
 std::string ControllerType(const ControllerConfig& c) {
@@ -392,14 +449,14 @@ std::vector<ScenarioIssue> Validate(const Scenario& s) {
     probe.type = s.plant.type;
     plant = MakePlant(probe);
   }
-  if (plant && s.plant.type == kDescribedPlantType) CheckUnicycleLayout(*plant, c);
-  const Dimensions dim = plant ? Dimensions{plant->n(), plant->r()} : Dimensions{};
+  CheckForPlant(s, plant.get(), c);
+  return issues;
+}
 
-  CheckInitial(s, plant.get(), c);
-  CheckReference(s.reference, c);
-  CheckDisturbance(s.disturbance, dim.n, c);
-  CheckControllers(s, dim, c);
-  CheckSimulation(s.simulation, c);
+std::vector<ScenarioIssue> Validate(const Scenario& s, const Plant& plant) {
+  std::vector<ScenarioIssue> issues;
+  Checker c(&issues);
+  CheckForPlant(s, &plant, c);
   return issues;
 }
 

@@ -12,20 +12,6 @@ std::string Join(const std::vector<std::string>& names) {
   return out;
 }
 
-std::string EscapeToken(std::string_view key) {
-  std::string out;
-  for (char ch : key) {
-    if (ch == '~') {
-      out += "~0";
-    } else if (ch == '/') {
-      out += "~1";
-    } else {
-      out += ch;
-    }
-  }
-  return out;
-}
-
 bool ValueReader::ReadText(const nlohmann::json& v, const std::string& pointer, std::string* out,
                            std::size_t max_chars) const {
   if (!Read(v, pointer, out)) return false;
