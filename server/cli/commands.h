@@ -17,4 +17,7 @@ int RunStudyCommand(int argc, char** argv);
 /// `nonholo import FILE.db... [--db DB] [--study ID]`: merges study databases.
 int RunImportCommand(int argc, char** argv);
 
+/// `nonholo plant list|check FILE [--plants DIR] [--json]`: the plant descriptions.
+int RunPlantCommand(int argc, char** argv);
+
 }  // namespace nonholo

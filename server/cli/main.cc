@@ -20,6 +20,7 @@ constexpr const char* kUsage =
     "  simulate   run a scenario file headless and print the Table I comparison\n"
     "  study      run a study file (many samples, every controller on each) headless\n"
     "  import     merge study databases (shards) into the server's database\n"
+    "  plant      list the plant descriptions (data/plants/*.json) or check one\n"
     "\n"
     "`nonholo <command> --help` describes a command's options.\n";
 
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   if (std::strcmp(argv[1], "simulate") == 0) return nonholo::RunSimulateCommand(argc - 1, argv + 1);
   if (std::strcmp(argv[1], "study") == 0) return nonholo::RunStudyCommand(argc - 1, argv + 1);
   if (std::strcmp(argv[1], "import") == 0) return nonholo::RunImportCommand(argc - 1, argv + 1);
+  if (std::strcmp(argv[1], "plant") == 0) return nonholo::RunPlantCommand(argc - 1, argv + 1);
   std::fprintf(stderr, "nonholo: unknown command '%s'\n\n%s", argv[1], kUsage);
   return 2;
 }

@@ -38,6 +38,7 @@ constexpr const char* kServeUsage =
     "  --web DIR             dashboard files (default web)\n"
     "  --presets DIR         scenario presets (default data/presets)\n"
     "  --study-presets DIR   study presets (default data/studies)\n"
+    "  --plants DIR          plant descriptions, NAME.json each (default data/plants)\n"
     "  --token TOKEN         bearer token for POST and DELETE (default $NONHOLO_TOKEN)\n"
     "  --quiet               no request log on stderr\n"
     "  --max-duration S      longest simulated duration accepted (default 600 s)\n"
@@ -127,6 +128,8 @@ bool ParseFlags(int argc, char** argv, ServeConfig& config) {
       config.http.presets_dir = value();
     } else if (flag == "--study-presets") {
       config.http.study_presets_dir = value();
+    } else if (flag == "--plants") {
+      config.http.plants_dir = value();
     } else if (flag == "--max-study-samples") {
       config.studies.max_samples = static_cast<std::uint64_t>(Integer(flag, value(), 1, 1e9));
     } else if (flag == "--token") {

@@ -10,7 +10,7 @@ struct Entry {
   ProblemInfo info;
 };
 
-constexpr std::array<Entry, 22> kProblems = {{
+constexpr std::array<Entry, 23> kProblems = {{
     {ProblemKind::kBadRequest, {400, "bad-request", "Bad request"}},
     {ProblemKind::kMalformedJson, {400, "malformed-json", "Malformed JSON body"}},
     {ProblemKind::kInvalidParameter, {400, "invalid-parameter", "Invalid query parameter"}},
@@ -28,6 +28,7 @@ constexpr std::array<Entry, 22> kProblems = {{
     {ProblemKind::kUnsupportedMediaType, {415, "unsupported-media-type", "Unsupported media type"}},
     {ProblemKind::kInvalidScenario, {422, "invalid-scenario", "Invalid scenario"}},
     {ProblemKind::kInvalidStudy, {422, "invalid-study", "Invalid study"}},
+    {ProblemKind::kInvalidPlant, {422, "invalid-plant", "Invalid plant description"}},
     {ProblemKind::kLimitExceeded, {422, "limit-exceeded", "Scenario exceeds a service limit"}},
     {ProblemKind::kIdempotencyConflict,
      {422, "idempotency-key-reused", "Idempotency-Key reused with a different body"}},
@@ -84,6 +85,7 @@ nlohmann::json Problem::ToJson() const {
       item["message"] = e.message;
       if (e.sample) item["sample"] = *e.sample;
       if (!e.field.empty()) item["field"] = e.field;
+      if (e.column) item["column"] = *e.column;
       list.push_back(std::move(item));
     }
     body["errors"] = std::move(list);

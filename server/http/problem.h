@@ -32,6 +32,7 @@ enum class ProblemKind {
   kUnsupportedMediaType,  ///< 415 not application/json, or a content coding
   kInvalidScenario,       ///< 422 the scenario does not validate
   kInvalidStudy,          ///< 422 the study document does not validate
+  kInvalidPlant,          ///< 422 the plant description does not read, parse or compile
   kLimitExceeded,         ///< 422 the scenario asks for more work than the configured limits
   kIdempotencyConflict,   ///< 422 an Idempotency-Key reused with another body
   kQueueFull,             ///< 429 too many queued runs
@@ -63,6 +64,8 @@ struct FieldError {
   /// A study: the expanded sample that is invalid, and the field of its scenario at fault.
   std::optional<std::uint64_t> sample = std::nullopt;
   std::string field = {};
+  /// An expression that does not parse: the 1-based column of the offending character.
+  std::optional<int> column = std::nullopt;
 };
 
 /// A problem to answer with; thrown by handlers and turned into a response by the router.
@@ -82,7 +85,7 @@ class Problem : public std::runtime_error {
 
   /// The application/problem+json body: type, title, status, detail and, when there are field
   /// errors, "errors": [{"pointer" | "parameter", "message"}], with "sample" and "field" when
-  /// an error is about one sample of a study.
+  /// an error is about one sample of a study, "column" when it is at a column of an expression.
   nlohmann::json ToJson() const;
 
  private:

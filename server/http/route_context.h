@@ -35,6 +35,10 @@ inline constexpr const char* kProblemJson = "application/problem+json";
 /// U+FFFD instead of throwing.
 std::string Dump(const nlohmann::json& value);
 
+/// Issues of a document (a scenario, a plant description) as the field errors of a problem
+/// (run_routes.cc).
+std::vector<FieldError> IssueErrors(const std::vector<ScenarioIssue>& issues);
+
 /// One request in flight.
 struct Exchange {
   const httplib::Request& req;
@@ -150,6 +154,9 @@ struct HttpServer::Impl {
   void GetStudyPreset(Exchange& ex);      // study_routes.cc
   void GetScenarioFields(Exchange& ex);   // study_routes.cc
   void PostScenarioFields(Exchange& ex);  // study_routes.cc
+  void ListPlants(Exchange& ex);          // plant_routes.cc
+  void GetPlant(Exchange& ex);            // plant_routes.cc
+  void CheckPlant(Exchange& ex);          // plant_routes.cc
   void OpenApi(Exchange& ex);             // openapi_routes.cc
 };
 

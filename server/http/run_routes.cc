@@ -6,8 +6,8 @@
 #include <memory>
 
 #include "server/http/cursor.h"
-#include "server/http/list_query.h"
 #include "server/http/etag.h"
+#include "server/http/list_query.h"
 #include "server/http/query.h"
 #include "server/http/route_context.h"
 #include "server/http/text.h"
@@ -25,13 +25,13 @@ constexpr std::size_t kMaxPoints = 200000;
 constexpr std::size_t kMaxIdempotencyKey = 200;
 constexpr std::size_t kCsvRowsPerWrite = 256;
 
+}  // namespace
+
 std::vector<FieldError> IssueErrors(const std::vector<ScenarioIssue>& issues) {
   std::vector<FieldError> errors;
   for (const ScenarioIssue& i : issues) errors.push_back({i.pointer, "", i.message});
   return errors;
 }
-
-}  // namespace
 
 RunRecord HttpServer::Impl::RequireRun(std::int64_t id) {
   std::optional<RunRecord> run = store.GetRun(id);

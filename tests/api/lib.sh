@@ -27,7 +27,7 @@ start_server() {
   shift
   : >"$WORK/serve.out"
   "$NONHOLO" serve --port 0 --db "$db" --web "$TOP/web" --presets "$TOP/data/presets" \
-    --study-presets "$TOP/data/studies" "$@" \
+    --study-presets "$TOP/data/studies" --plants "$TOP/data/plants" "$@" \
     >"$WORK/serve.out" 2>>"$WORK/serve.err" &
   SERVER_PID=$!
   for _ in $(seq 1 200); do

@@ -69,21 +69,26 @@ export class OpenApi {
     return validate(value) ? [] : errorPointers(validate.errors);
   }
 
-  /** The operation of METHOD and a concrete path (no query), or null: {template, operation}. */
+  /**
+   * The operation of METHOD and a concrete path (no query), or null: {template, operation}. As
+   * OpenAPI says, a concrete path matches before a templated one (POST /api/plants/check is not
+   * /api/plants/{name}); of the templates that match, the first with an operation for METHOD.
+   */
   operation(method, path) {
     const have = path.split('/');
-    for (const [template, item] of Object.entries(this.doc.paths)) {
-      const want = template.split('/');
-      if (want.length !== have.length) continue;
-      const matches = want.every((w, i) =>
-        w === '{name}' ? /^[A-Za-z0-9_-]+$/.test(have[i])
-          : /^\{.+\}$/.test(w) ? /^[0-9]{1,18}$/.test(have[i]) // {id}, {k}: as the server matches them
-          : w === have[i]);
-      if (!matches) continue;
-      const operation = item[method.toLowerCase()];
-      return operation ? { template, operation } : { template, operation: null };
-    }
-    return null;
+    const templated = (template) => template.split('/').filter((w) => /^\{.+\}$/.test(w)).length;
+    const found = Object.entries(this.doc.paths)
+      .filter(([template]) => {
+        const want = template.split('/');
+        return want.length === have.length && want.every((w, i) =>
+          w === '{name}' ? /^[A-Za-z0-9_-]+$/.test(have[i])
+            : /^\{.+\}$/.test(w) ? /^[0-9]{1,18}$/.test(have[i]) // {id}, {k}: as the server matches them
+            : w === have[i]);
+      })
+      .sort(([a], [b]) => templated(a) - templated(b))
+      .map(([template, item]) => ({ template, operation: item[method.toLowerCase()] ?? null }));
+    if (found.length === 0) return null;
+    return found.find((f) => f.operation) ?? found[0];
   }
 
   /**

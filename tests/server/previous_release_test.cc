@@ -109,8 +109,8 @@ TEST_F(PreviousReleaseTest, StoredRunsReRunToTheSameMetrics) {
     if (before.at("status") != "succeeded" && before.at("status") != "failed") continue;
     // The stored scenario, submitted again: the run of the same controller ends the same way.
     httplib::Client client = server_->Client();
-    const httplib::Result res = client.Post("/api/runs", before.at("scenario").dump(),
-                                            "application/json");
+    const httplib::Result res =
+        client.Post("/api/runs", before.at("scenario").dump(), "application/json");
     ASSERT_TRUE(res);
     ASSERT_EQ(res->status, 202) << res->body;
     const json job = FinishedJob(*server_, json::parse(res->body).at("id").get<std::int64_t>());
@@ -145,13 +145,16 @@ TEST_F(PreviousReleaseTest, StoredStudySamplesReRunToTheSameMetrics) {
       ASSERT_FALSE(job.is_null());
       for (const json& other : before.at("samples")) {
         if (other.at("sample") != row.at("sample")) continue;
-        const json run = Get(*server_, "/api/runs/" + job.at("run_ids").at(other.at("controller").get<int>()).dump());
+        const json run =
+            Get(*server_,
+                "/api/runs/" + job.at("run_ids").at(other.at("controller").get<int>()).dump());
         EXPECT_EQ(run.at("status"), other.at("status")) << study << " sample " << sample;
         for (const auto& [name, value] : other.at("metrics").items()) {
           const std::size_t dot = name.find('.');
-          const json& stored = dot == std::string::npos
-                                   ? run.at("metrics").at(name)
-                                   : run.at("metrics").at(name.substr(0, dot)).at(name.substr(dot + 1));
+          const json& stored =
+              dot == std::string::npos
+                  ? run.at("metrics").at(name)
+                  : run.at("metrics").at(name.substr(0, dot)).at(name.substr(dot + 1));
           EXPECT_EQ(stored, value) << study << " sample " << sample << " " << name;
         }
         ++compared;

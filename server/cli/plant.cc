@@ -1,0 +1,155 @@
+// `nonholo plant list` and `nonholo plant check FILE`: the plant descriptions of data/plants
+// (SPEC 9.1) and the load-time report of one description, as GET /api/plants and
+// POST /api/plants/check give them.
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "engine/plants/description_terms.h"
+#include "server/cli/commands.h"
+#include "server/cli/terminal.h"
+#include "server/json/plant_json.h"
+#include "server/json/plant_report_json.h"
+#include "server/json/preset_files.h"
+
+namespace nonholo {
+namespace {
+
+constexpr const char* kPlantUsage =
+    "usage: nonholo plant list [--plants DIR]\n"
+    "       nonholo plant check FILE|NAME [--plants DIR] [--json]\n"
+    "\n"
+    "A plant is described as data: one JSON document with its coordinates, velocities, inputs,\n"
+    "parameters and the expressions of T (or M), V, F, B, A and S (README \"Your own plant\").\n"
+    "The built-ins are data/plants/wmr.json, data/plants/tractor-trailer.json and\n"
+    "data/plants/mobile-manipulator.json; a scenario names one with\n"
+    "\"plant\": {\"type\": \"described\", \"model\": NAME}.\n"
+    "\n"
+    "  list                  the descriptions of DIR: name, sizes, coordinates with units\n"
+    "  check FILE|NAME       reads a description (a file, \"-\" for standard input, or the NAME\n"
+    "                        of one in DIR), parses and compiles every expression and prints\n"
+    "                        the report; exit 1 with every error, each at its JSON pointer\n"
+    "                        (and the column of an expression that does not parse)\n"
+    "\n"
+    "options:\n"
+    "  --plants DIR          plant descriptions, NAME.json each (default data/plants)\n"
+    "  --json                the report as JSON (as POST /api/plants/check answers it)\n";
+
+int UsageError(const std::string& message) {
+  std::fprintf(stderr, "nonholo plant: %s\nsee 'nonholo plant --help'\n", message.c_str());
+  return 2;
+}
+
+std::string Names(const std::vector<DescribedVariable>& vars) {
+  std::string out;
+  for (const DescribedVariable& v : vars) {
+    out += (out.empty() ? "" : ", ") + v.name + " [" + v.unit + "]";
+  }
+  return out;
+}
+
+int List(const std::string& dir) {
+  const PresetFiles files(dir);
+  const auto all = files.All();
+  if (all.empty()) {
+    std::fprintf(stderr, "nonholo plant list: no descriptions in '%s'\n", dir.c_str());
+    return 1;
+  }
+  int status = 0;
+  for (const auto& [name, doc] : all) {
+    const PlantDecodeResult decoded = DecodePlantDescription(doc, "");
+    if (!decoded.issues.empty()) {
+      std::fprintf(stderr, "%s/%s.json%s: %s\n", dir.c_str(), name.c_str(),
+                   decoded.issues[0].pointer.c_str(), decoded.issues[0].message.c_str());
+      status = 1;
+      continue;
+    }
+    const PlantDescription& d = decoded.description;
+    std::printf("%s  (n = %d, m = %d, r = %d)\n  %s\n  q = %s\n  u = %s\n  tau = %s\n",
+                name.c_str(), d.n(), d.m(), d.r(), d.description.c_str(),
+                Names(d.coordinates).c_str(), Names(d.velocities).c_str(), Names(d.inputs).c_str());
+  }
+  return status;
+}
+
+int Check(const std::string& what, const std::string& dir, bool as_json) {
+  // A NAME of DIR unless it is a file (or "-").
+  std::string file = what;
+  if (what != "-" && !std::filesystem::exists(what) && IsPresetName(what)) {
+    file = (std::filesystem::path(dir) / (what + ".json")).string();
+  }
+  const std::optional<nlohmann::json> doc = LoadJsonFile(file, "nonholo plant check");
+  if (!doc) return 1;
+  const PlantDecodeResult decoded = DecodePlantDescription(*doc, "");
+  for (const ScenarioIssue& i : decoded.issues) {
+    std::fprintf(stderr, "%s: %s: %s\n", file.c_str(), i.pointer.empty() ? "/" : i.pointer.c_str(),
+                 i.message.c_str());
+  }
+  if (!decoded.issues.empty()) return 1;
+  const TermsReport terms = CompileDescriptionTerms(decoded.description);
+  for (const TermIssue& i : terms.issues) {
+    const std::string pointer = DescriptionPointer("", i.where);
+    std::fprintf(stderr, "%s: %s: %s\n", file.c_str(), pointer.empty() ? "/" : pointer.c_str(),
+                 i.message.c_str());
+  }
+  if (!terms.issues.empty()) return 1;
+  const PlantDescription& d = decoded.description;
+  if (as_json) {
+    std::printf("%s\n", EncodePlantCheck(d, terms).dump(2).c_str());
+    return 0;
+  }
+  std::printf(
+      "%s: n = %d coordinates, r = %d velocities and inputs, m = %d constraints\n"
+      "  q = %s\n  u = %s\n  tau = %s\n"
+      "  %d expressions over %d variables (q, q' and %zu parameters): %d graph nodes\n"
+      "  tape: %d operations (%d arithmetic, %d transcendental)\n",
+      d.name.c_str(), d.n(), d.r(), d.m(), Names(d.coordinates).c_str(),
+      Names(d.velocities).c_str(), Names(d.inputs).c_str(), terms.expressions, terms.variables,
+      d.parameters.size(), terms.graph_nodes, terms.operations, terms.cost.arithmetic,
+      terms.cost.transcendental);
+  return 0;
+}
+
+}  // namespace
+
+int RunPlantCommand(int argc, char** argv) {
+  std::string dir = "data/plants";
+  std::string sub;
+  std::string what;
+  bool as_json = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kPlantUsage, stdout);
+      return 0;
+    }
+    if (arg == "--plants") {
+      if (i + 1 >= argc) return UsageError("--plants needs a directory");
+      dir = argv[++i];
+    } else if (arg == "--json") {
+      as_json = true;
+    } else if (arg.starts_with("--")) {
+      return UsageError("unknown option '" + arg + "'");
+    } else if (sub.empty()) {
+      sub = arg;
+    } else if (what.empty()) {
+      what = arg;
+    } else {
+      return UsageError("unexpected argument '" + arg + "'");
+    }
+  }
+  if (sub == "list") {
+    if (!what.empty()) return UsageError("list takes no argument (got '" + what + "')");
+    if (as_json) return UsageError("--json goes with check");
+    return List(dir);
+  }
+  if (sub == "check") {
+    if (what.empty()) return UsageError("check needs a FILE or a NAME");
+    return Check(what, dir, as_json);
+  }
+  return UsageError(sub.empty() ? "a command is needed: list or check"
+                                : "unknown command '" + sub + "' (list or check)");
+}
+
+}  // namespace nonholo

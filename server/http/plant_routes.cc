@@ -1,0 +1,64 @@
+// GET /api/plants, GET /api/plants/{name}, POST /api/plants/check.
+#include "server/http/route_context.h"
+#include "server/json/plant_json.h"
+#include "server/json/plant_report_json.h"
+#include "server/json/preset_files.h"
+
+namespace nonholo {
+
+using nlohmann::json;
+
+void HttpServer::Impl::ListPlants(Exchange& ex) {
+  json plants = json::array();
+  json unreadable = json::array();
+  for (const auto& [name, doc] : PresetFiles(options.plants_dir).All()) {
+    const PlantDecodeResult decoded = DecodePlantDescription(doc, "");
+    if (decoded.issues.empty()) {
+      plants.push_back(EncodePlantSummary(name, decoded.description));
+    } else {
+      const ScenarioIssue& first = decoded.issues.front();
+      unreadable.push_back(
+          {{"name", name}, {"pointer", first.pointer}, {"message", first.message}});
+    }
+  }
+  WriteJson(ex, 200, {{"plants", std::move(plants)}, {"unreadable", std::move(unreadable)}});
+}
+
+void HttpServer::Impl::GetPlant(Exchange& ex) {
+  const std::string& name = ex.captures.at(0);
+  const std::optional<json> doc = PresetFiles(options.plants_dir).Find(name);
+  if (!doc) throw Problem(ProblemKind::kNotFound, "no plant description named '" + name + "'");
+  const PlantDecodeResult decoded = DecodePlantDescription(*doc, "");
+  if (!decoded.issues.empty()) {
+    throw Problem(ProblemKind::kInternal, "plant description '" + name +
+                                              "' does not read: " + decoded.issues[0].pointer +
+                                              ": " + decoded.issues[0].message);
+  }
+  WriteJson(ex, 200, EncodePlantDescription(decoded.description));
+}
+
+void HttpServer::Impl::CheckPlant(Exchange& ex) {
+  const PlantDecodeResult decoded = DecodePlantDescription(ParseBody(ex), "");
+  if (!decoded.issues.empty()) {
+    throw Problem(
+        ProblemKind::kInvalidPlant,
+        std::to_string(decoded.issues.size()) + " field(s) of the description are invalid",
+        IssueErrors(decoded.issues));
+  }
+  const TermsReport terms = CompileDescriptionTerms(decoded.description);
+  if (!terms.issues.empty()) {
+    std::vector<FieldError> errors;
+    for (const TermIssue& i : terms.issues) {
+      FieldError e{DescriptionPointer("", i.where), "", i.message};
+      if (i.column > 0) e.column = i.column;
+      errors.push_back(std::move(e));
+    }
+    throw Problem(
+        ProblemKind::kInvalidPlant,
+        std::to_string(errors.size()) + " expression(s) of the description do not compile",
+        std::move(errors));
+  }
+  WriteJson(ex, 200, EncodePlantCheck(decoded.description, terms));
+}
+
+}  // namespace nonholo
