@@ -174,7 +174,9 @@ TEST_F(ApiTest, OpenApiDescribesExactlyTheRoutesTheServerAnswers) {
     };
     substitute("{id}", "1");
     substitute("{k}", "1");
-    substitute("{name}", path.starts_with("/api/study-") ? "mismatch-grid" : "paper-cdc2022");
+    substitute("{name}", path.starts_with("/api/study-")    ? "mismatch-grid"
+                         : path.starts_with("/api/plants/") ? "tractor-trailer"
+                                                            : "paper-cdc2022");
     const std::string answer =
         RawRequest(server_->port(), method + " " + concrete +
                                         " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n"

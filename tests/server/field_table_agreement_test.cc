@@ -1,10 +1,10 @@
 // The engine's field table (engine/scenario/scenario_fields.h) and the OpenAPI document
 // (server/http/openapi.json) agree field by field: every schema of a scenario part has exactly
 // the table's fields (besides "type" and "label"), and every numeric field's description names
-// the table's unit: "(kg)", or one per entry "(m, m, rad)". The defaults, bounds and enums of the
-// schema are held to the codec and the validation by tests/api/openapi_test.sh (the resolved
-// scenario has the schema's defaults; every bound just inside and just outside gets the same
-// verdict from the schema and from the server).
+// the table's unit: "(kg)", or one per entry "(m, m, rad)" or "k1 (1/s), k2 (1/m^2), ...". The
+// defaults, bounds and enums of the schema are held to the codec and the validation by
+// tests/api/openapi_test.sh (the resolved scenario has the schema's defaults; every bound just
+// inside and just outside gets the same verdict from the schema and from the server).
 
 #include <gtest/gtest.h>
 
@@ -30,15 +30,23 @@ const json& Schemas() {
   return doc.at("components").at("schemas");
 }
 
-/// "(u)" for one unit, "(u0, u1, ...)" for one per entry; empty when the field has none to name
-/// (dimensionless "1" or mixed "").
-std::string UnitText(const FieldInfo& info) {
-  std::string out;
+/// Whether `description` names the units of `info`: "(u)" for one unit; for one per entry, all
+/// at once "(u0, u1, ...)" or each in order "k1 (u0), k2 (u1), ...". True when the field has
+/// none to name (dimensionless "1" or mixed "").
+bool NamesUnits(const std::string& description, const FieldInfo& info) {
+  std::string all;
   for (const std::string_view u : info.units) {
-    if (u == "1" || u.empty()) return {};
-    out += (out.empty() ? "(" : ", ") + std::string(u);
+    if (u == "1" || u.empty()) return true;
+    all += (all.empty() ? "(" : ", ") + std::string(u);
   }
-  return out + ")";
+  if (description.find(all + ")") != std::string::npos) return true;
+  std::size_t at = 0;
+  for (const std::string_view u : info.units) {
+    at = description.find("(" + std::string(u) + ")", at);
+    if (at == std::string::npos) return false;
+    ++at;
+  }
+  return true;
 }
 
 template <class T>
@@ -54,11 +62,14 @@ void ExpectAgreement(const std::string& schema, std::span<const Field<T>> table)
   EXPECT_EQ(in_schema, in_table);
   for (const Field<T>& f : table) {
     if (f.info.scale == FieldScale::kNotNumeric || !properties.contains(f.name)) continue;
-    const std::string unit = UnitText(f.info);
-    if (unit.empty()) continue;
     const std::string description = properties.at(f.name).value("description", "");
-    EXPECT_NE(description.find(unit), std::string::npos)
-        << "/" << f.name << ": the table's unit " << unit << " is not in \"" << description << "\"";
+    std::string units;
+    for (const std::string_view u : f.info.units) {
+      units += (units.empty() ? "" : ", ") + std::string(u);
+    }
+    EXPECT_TRUE(NamesUnits(description, f.info))
+        << "/" << f.name << ": the table's units (" << units << ") are not in \"" << description
+        << "\"";
   }
 }
 

@@ -69,6 +69,9 @@ class TestServer {
     if (http.study_presets_dir == "data/studies") {
       http.study_presets_dir = std::string(NONHOLO_SOURCE_DIR) + "/data/studies";
     }
+    if (http.plants_dir == "data/plants") {
+      http.plants_dir = std::string(NONHOLO_SOURCE_DIR) + "/data/plants";
+    }
     store_ = std::make_unique<Store>(db.string());
     service_ = std::make_unique<RunService>(*store_, service);
     studies_ = std::make_unique<StudyService>(*store_, *service_, studies);
