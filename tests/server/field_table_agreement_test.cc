@@ -37,12 +37,16 @@ bool NamesUnits(const std::string& description, const FieldInfo& info) {
   std::string all;
   for (const std::string_view u : info.units) {
     if (u == "1" || u.empty()) return true;
-    all += (all.empty() ? "(" : ", ") + std::string(u);
+    all += all.empty() ? "(" : ", ";
+    all += u;
   }
   if (description.find(all + ")") != std::string::npos) return true;
   std::size_t at = 0;
   for (const std::string_view u : info.units) {
-    at = description.find("(" + std::string(u) + ")", at);
+    std::string one = "(";
+    one += u;
+    one += ')';
+    at = description.find(one, at);
     if (at == std::string::npos) return false;
     ++at;
   }
@@ -65,7 +69,8 @@ void ExpectAgreement(const std::string& schema, std::span<const Field<T>> table)
     const std::string description = properties.at(f.name).value("description", "");
     std::string units;
     for (const std::string_view u : f.info.units) {
-      units += (units.empty() ? "" : ", ") + std::string(u);
+      units += units.empty() ? "" : ", ";
+      units += u;
     }
     EXPECT_TRUE(NamesUnits(description, f.info))
         << "/" << f.name << ": the table's units (" << units << ") are not in \"" << description
