@@ -12,15 +12,27 @@ namespace nonholo {
 
 namespace {
 
-/// S_i and ST_i over the rows `rows` (indices into the n rows, repeats allowed).
+/// Mean of f(A) and f(B) over `rows`.
+double Mean(std::span<const double> f_a, std::span<const double> f_b,
+            std::span<const std::size_t> rows) {
+  double sum = 0.0;
+  for (const std::size_t j : rows) sum += f_a[j] + f_b[j];
+  return sum / (2.0 * static_cast<double>(rows.size()));
+}
+
+/// S_i and ST_i over the rows `rows` (indices into the n rows, repeats allowed). f(B) enters the
+/// first-order sum centred by the mean of f(A) and f(B): the estimator's expectation is the same
+/// (the mean of f(A_B) - f(A) is zero), but an offset of the output no longer multiplies every
+/// term, which on few rows made indices far outside [0, 1] (SALib centres its outputs too).
 std::pair<double, double> Indices(std::span<const double> f_a, std::span<const double> f_b,
                                   const std::vector<double>& f_abi, double variance,
                                   std::span<const std::size_t> rows) {
+  const double mean = Mean(f_a, f_b, rows);
   double first = 0.0;
   double total = 0.0;
   for (const std::size_t j : rows) {
     const double d = f_abi[j] - f_a[j];
-    first += f_b[j] * d;
+    first += (f_b[j] - mean) * d;
     total += d * d;
   }
   const auto n = static_cast<double>(rows.size());
@@ -30,9 +42,7 @@ std::pair<double, double> Indices(std::span<const double> f_a, std::span<const d
 /// V from f(A) and f(B) over `rows` (denominator 2n).
 double Variance(std::span<const double> f_a, std::span<const double> f_b,
                 std::span<const std::size_t> rows) {
-  double sum = 0.0;
-  for (const std::size_t j : rows) sum += f_a[j] + f_b[j];
-  const double mean = sum / (2.0 * static_cast<double>(rows.size()));
+  const double mean = Mean(f_a, f_b, rows);
   double squares = 0.0;
   for (const std::size_t j : rows) {
     squares += (f_a[j] - mean) * (f_a[j] - mean) + (f_b[j] - mean) * (f_b[j] - mean);

@@ -3,8 +3,8 @@
 /// Variance-based (Sobol) sensitivity indices of one output Y = f(X_1, ..., X_P) of independent
 /// inputs, from the radial design of Saltelli et al. (2010): two independent sample matrices A
 /// and B (n rows each) and, per input i, A_B^(i) = A with column i taken from B. With
-/// V = Var(Y) estimated from the 2n values f(A) and f(B) (denominator 2n),
-///   first order (Saltelli 2010):  S_i  = (1/n) sum_j f(B)_j (f(A_B^(i))_j - f(A)_j) / V,
+/// V = Var(Y) and fbar = E[Y] estimated from the 2n values f(A) and f(B) (denominator 2n),
+///   first order (Saltelli 2010):  S_i  = (1/n) sum_j (f(B)_j - fbar) (f(A_B^(i))_j - f(A)_j) / V,
 ///   total (Jansen 1999):          ST_i = (1/(2n)) sum_j (f(A)_j - f(A_B^(i))_j)^2 / V,
 /// each with a bootstrap 95 % percentile interval over the n rows (resampled with replacement,
 /// the same resamples for every index; mt19937_64 with a fixed seed: reproducible).

@@ -97,6 +97,31 @@ TEST(SobolIndices, ALinearModelsIndicesAreItsShareOfTheVariance) {
   EXPECT_EQ(again->inputs[1].first_interval, s->inputs[1].first_interval);
 }
 
+TEST(SobolIndices, AnOffsetLeavesTheIndicesAsTheyAre) {
+  // A metric such as |e_q| of about 55 with a spread of about 1: the indices of f + 1000 are
+  // those of f. Saltelli's f(B) (f(A_B) - f(A)) on uncentred values carries the offset into
+  // every product, and on 16 rows gave first-order indices far outside [0, 1]; centred by the
+  // mean of f(A) and f(B) (as SALib does) the estimate does not depend on the offset.
+  const double c[] = {1, 2, 3, 0};
+  const auto model = [&](double offset) -> Model {
+    return [&c, offset](const std::vector<double>& x) {
+      return offset + c[0] * x[0] + c[1] * x[1] + c[2] * x[2] + c[3] * x[3];
+    };
+  };
+  const Design plain = Evaluate(model(0.0), 4, 16, [](double u) { return u; });
+  const Design offset = Evaluate(model(1000.0), 4, 16, [](double u) { return u; });
+  const std::optional<SobolIndices> s = EstimateSobolIndices(plain.a, plain.b, plain.ab, 100, 3);
+  const std::optional<SobolIndices> t =
+      EstimateSobolIndices(offset.a, offset.b, offset.ab, 100, 3);
+  ASSERT_TRUE(s.has_value());
+  ASSERT_TRUE(t.has_value());
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(t->inputs[i].first, s->inputs[i].first, 1e-9) << i;
+    EXPECT_NEAR(t->inputs[i].total, s->inputs[i].total, 1e-9) << i;
+    EXPECT_NEAR(t->inputs[i].first, c[i] * c[i] / 14, 0.15) << i;
+  }
+}
+
 TEST(SobolIndices, UndefinedForAConstantOutputOrTooFewRows) {
   const std::vector<double> one = {1, 1, 1};
   EXPECT_FALSE(EstimateSobolIndices(one, one, {one}).has_value());
