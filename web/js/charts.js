@@ -256,11 +256,14 @@ function diamond(ctx, x, y, r) {
 export class PathChart extends Chart {
   /**
    * @param opts {width, maxSize, series: [{label, color, dash, width, markers}]
-   *   data: [null, [xs, ys], ...] in the order of the series}
+   *   data: [null, [xs, ys], ...] in the order of the series, xLabel, yLabel (with units),
+   *   overlay: {draw(u), layers()} what is marked over the paths (drawn after them, and
+   *   exported as figure layers), or undefined}
    */
-  constructor(el, { width, maxSize, series, data }) {
+  constructor(el, { width, maxSize, series, data, xLabel = 'x (m)', yLabel = 'y (m)', overlay }) {
     super();
     this.series = series;
+    this.overlay = overlay;
     this.maxSize = maxSize;
     this.markers = series.map((s) => (s.markers ? s.color : null));
     this.extent = extentOf(data);
@@ -281,8 +284,8 @@ export class PathChart extends Chart {
         })),
       ],
       axes: [
-        { ...AXIS, label: 'x (m)', size: 32, values: tickValues },
-        { ...AXIS, label: 'y (m)', size: axisSize, values: tickValues },
+        { ...AXIS, label: xLabel, size: 32, values: tickValues },
+        { ...AXIS, label: yLabel, size: axisSize, values: tickValues },
       ],
       legend: { show: false },
       cursor: {
@@ -299,7 +302,7 @@ export class PathChart extends Chart {
         setSelect: [(u) => this.zoomToSelection(u)],
         // The plotting area changes with the window and with the width of the tick labels.
         setSize: [() => this.fit(true)],
-        draw: [(u) => this.drawMarkers(u)],
+        draw: [(u) => this.drawMarkers(u), (u) => this.overlay?.draw(u)],
       },
     };
     this.u = new uPlot(opts, data, el);
@@ -357,7 +360,13 @@ export class PathChart extends Chart {
         { type: LAYER.marker, shape: 'diamond', x: s.x.at(-1), y: s.y.at(-1), color: s.color },
       );
     }
+    fig.layers.push(...(this.overlay?.layers() ?? []));
     return fig;
+  }
+
+  /** Draws the overlay again (after what it marks has changed). */
+  redraw() {
+    this.u.redraw(false);
   }
 
   drawMarkers(u) {

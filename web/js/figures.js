@@ -1,62 +1,23 @@
-// The paper's figures for one or more runs: Fig. 2 (position errors), Fig. 3 (velocity errors),
-// Fig. 4 (wheel torques), Fig. 5 (the path in the plane), the adaptive gains and |xi|.
+// The paper's figures for one or more runs of any plant: Fig. 2 (position errors), Fig. 3
+// (velocity errors), Fig. 4 (the inputs: the robot's wheel torques), Fig. 5 (the path in the
+// plane, with the plant's declared points and a time slider), the adaptive gains and |xi|; the
+// charts, names and units come from the runs' recorded channels (channels.js).
 // Every run is one series in its own style (colour and dash, colors.js); each figure has one
 // legend with the values under the cursor. Data is fetched decimated to about twice the chart's
 // pixel width, and again for the visible range when the time charts are zoomed.
 import { api } from './api.js';
+import { planarChannels, planarColumns, pretty, timeFigures } from './channels.js';
 import { PathChart, TimeChart, TimeGroup } from './charts.js';
 import { SHARED_COLOR, lighter } from './colors.js';
 import { h } from './dom.js';
 import { exportBar } from './figure-export.js';
 import { num } from './format.js';
 import { Legend } from './legend.js';
+import { PoseMarks, nearestIndex, timeSlider } from './pose-marks.js';
 import { runTitle } from './runs.js';
 
 const { uPlot } = window;
 
-const TIME_FIGURES = [
-  {
-    id: 'fig2',
-    title: 'Fig. 2 — position errors e_q',
-    charts: [
-      { column: 'e_q.x', label: 'e_x', unit: 'm' },
-      { column: 'e_q.y', label: 'e_y', unit: 'm' },
-      { column: 'e_q.phi', label: 'e_φ', unit: 'rad' },
-    ],
-  },
-  {
-    id: 'fig3',
-    title: 'Fig. 3 — velocity errors e_u',
-    charts: [
-      { column: 'e_u.nu', label: 'e_ν', unit: 'm/s' },
-      { column: 'e_u.omega', label: 'e_ω', unit: 'rad/s' },
-    ],
-  },
-  {
-    id: 'fig4',
-    title: 'Fig. 4 — wheel torques τ',
-    charts: [
-      { column: 'tau.r', label: 'τ_r', unit: 'N m' },
-      { column: 'tau.l', label: 'τ_l', unit: 'N m' },
-    ],
-  },
-  {
-    id: 'gains',
-    title: 'Adaptive gains of the single-stage controller',
-    charts: [
-      { column: 'th0', label: 'θ̂_0' },
-      { column: 'th1', label: 'θ̂_1' },
-      { column: 'gamma', label: 'γ' },
-      { column: 'rho', label: 'ρ' },
-    ],
-  },
-  {
-    id: 'xi',
-    title: '|ξ|, the norm of ξ = [e_u; e_q; ė_q]',
-    charts: [{ column: 'xi_norm', label: '|ξ|' }],
-  },
-];
-const PATH_COLUMNS = ['q.x', 'q.y', 'q_d.x', 'q_d.y'];
 const CHART_HEIGHT = 210;
 const PATH_MAX_SIZE = 560;
 
@@ -295,15 +256,21 @@ function byReference(entries) {
 /**
  * Fig. 5: the desired path drawn wide and light (grey when all runs follow the same one; else
  * each in the colour of the first run that follows it), each run's actual path in the run's
- * style, a star where each run starts and a diamond where it ends; one legend naming every line.
+ * style and the path of each of its plant's declared points (a trailer's axle) dotted, a star
+ * where each starts and a diamond where it ends; one legend naming every line. A time slider
+ * marks at one instant each run's pose (an arrow at its heading) joined to its points, and the
+ * reference pose.
  */
 class PathFigure extends Figure {
   constructor(parent, entries, signal) {
-    const groups = byReference(entries);
-    const leaders = groups.map((g) => g[0]);
-    super(entries, (e) => (leaders.includes(e) ? PATH_COLUMNS : PATH_COLUMNS.slice(0, 2)), signal);
+    const planar = new Map(entries.map((e) => [e.run.id, planarChannels(e.run)]));
+    super(entries, (e) => planarColumns(planar.get(e.run.id)), signal);
+    this.planar = planar;
+    const groups = byReference(entries).filter((g) => planar.get(g[0].run.id).xd);
     this.groups = groups;
     const common = groups.length === 1;
+    this.common = common;
+    const single = entries.length === 1;
     this.lines = [
       ...groups.map((g) => ({
         label: common
@@ -320,21 +287,39 @@ class PathFigure extends Figure {
         width: 1.75,
         markers: true,
       })),
+      ...entries.flatMap((e) =>
+        planar.get(e.run.id).points.map((p) => ({
+          label: single ? p.name : `${p.name} of #${e.run.id}`,
+          title: `${p.name} of ${runTitle(e.run)}`,
+          style: { color: e.style.color, dash: [2, 3] },
+          width: 1.5,
+          markers: true,
+        })),
+      ),
     ];
     this.legend = new Legend({
       rows: this.lines,
-      onToggle: (row, shown) => this.charts[0]?.show(row, shown),
+      onToggle: (row, shown) => {
+        this.charts[0]?.show(row, shown);
+        this.charts[0]?.redraw();
+      },
     });
+    const points = entries.some((e) => planar.get(e.run.id).points.length);
     const section = figureSection(
       'fig5',
       'Fig. 5 — path in the plane',
       'Desired paths wide and light (in the colour of their first run when the runs follow ' +
-        'different ones), actual paths in the style of their run; ★ start, ◆ end. Equal scales ' +
-        'on both axes; drag to zoom a box.',
+        'different ones), actual paths in the style of their run' +
+        (points ? ', the plant’s declared points dotted' : '') +
+        '; ★ start, ◆ end. The slider marks, at one instant, each pose (an arrow at its ' +
+        'heading)' +
+        (points ? ' joined to its points' : '') +
+        ' and the reference pose (hollow). Equal scales on both axes; drag to zoom a box.',
     );
     this.holders = [chartHolder('path')];
     this.holders[0].classList.add('path-chart');
-    section.append(this.legend.el, this.holders[0]);
+    this.sliderHolder = h('div', { class: 'path-slider' });
+    section.append(this.legend.el, this.holders[0], this.sliderHolder);
     parent.append(section);
     this.charts = [];
   }
@@ -348,13 +333,55 @@ class PathFigure extends Figure {
     return pointsFor(Math.min(this.widths[0], PATH_MAX_SIZE) - Y_AXIS_ALLOWANCE);
   }
 
+  /** The marks of the time slider, sampled from `results` (run id -> series). */
+  marks(results) {
+    const shown = (row) => () => this.legend.shown[row];
+    const sampler = (res, x, y, heading, points) => (t) => {
+      const i = nearestIndex(res.data[0], t);
+      const at = (c) => column(res, c)?.[i];
+      if (i < 0 || at(x) == null || at(y) == null) return null;
+      return {
+        x: at(x),
+        y: at(y),
+        heading: heading ? at(heading) : null,
+        points: points
+          .map((p) => ({ x: at(p.x), y: at(p.y) }))
+          .filter((p) => p.x != null && p.y != null),
+      };
+    };
+    return new PoseMarks({
+      references: this.groups.map((g, k) => {
+        const p = this.planar.get(g[0].run.id);
+        return {
+          color: this.common ? SHARED_COLOR : g[0].style.color,
+          shown: shown(k),
+          sample: sampler(results.get(g[0].run.id), p.xd, p.yd, p.headingd, []),
+        };
+      }),
+      poses: this.entries.map((e, j) => {
+        const p = this.planar.get(e.run.id);
+        return {
+          color: e.style.color,
+          shown: shown(this.groups.length + j),
+          sample: sampler(results.get(e.run.id), p.x, p.y, p.heading, p.points),
+        };
+      }),
+    });
+  }
+
   show(results) {
     const pair = (res, x, y) => [column(res, x), column(res, y)];
+    const first = this.planar.get(this.entries[0].run.id);
+    const [xName, yName] = [first.x, first.y].map((c) => pretty(c.slice(2)));
+    const marks = this.marks(results);
     loaded(this.holders[0]);
     this.charts = [
       new PathChart(this.holders[0], {
         width: this.widths[0],
         maxSize: PATH_MAX_SIZE,
+        xLabel: `${xName} (${first.unit})`,
+        yLabel: `${yName} (${first.unit})`,
+        overlay: marks,
         series: this.lines.map((l) => ({
           ...l.style,
           label: l.label,
@@ -363,14 +390,31 @@ class PathFigure extends Figure {
         })),
         data: [
           null,
-          ...this.groups.map((g) => pair(results.get(g[0].run.id), 'q_d.x', 'q_d.y')),
-          ...this.entries.map((e) => pair(results.get(e.run.id), 'q.x', 'q.y')),
+          ...this.groups.map((g) => {
+            const p = this.planar.get(g[0].run.id);
+            return pair(results.get(g[0].run.id), p.xd, p.yd);
+          }),
+          ...this.entries.map((e) => {
+            const p = this.planar.get(e.run.id);
+            return pair(results.get(e.run.id), p.x, p.y);
+          }),
+          ...this.entries.flatMap((e) =>
+            this.planar.get(e.run.id).points.map((p) => pair(results.get(e.run.id), p.x, p.y)),
+          ),
         ],
       }),
     ];
     this.holders[0].append(
       exportBar(() => ({ chart: this.charts[0], title: 'Fig. 5 — path in the plane' })),
     );
+    const end = Math.max(...[...results.values()].map((res) => res.data[0].at(-1) ?? 0));
+    this.slider = timeSlider(marks, end, () => this.charts[0].redraw());
+    this.sliderHolder.replaceChildren(this.slider.el);
+  }
+
+  destroy() {
+    this.slider?.stop();
+    super.destroy();
   }
 }
 
@@ -393,10 +437,10 @@ export class FigureBoard {
     const group = new TimeGroup();
     const usable = (def) =>
       entries.filter((e) => def.charts.some((c) => hasColumn(e.run, c.column)));
-    const withPath = entries.filter((e) => PATH_COLUMNS.every((c) => hasColumn(e.run, c)));
+    const withPath = entries.filter((e) => planarChannels(e.run));
     this.time = [];
     this.path = null;
-    for (const def of TIME_FIGURES) {
+    for (const def of timeFigures(entries.map((e) => e.run))) {
       const members = usable(def);
       if (members.length) this.time.push(new TimeFigure(parent, def, members, group, signal));
       if (def.id === 'fig4' && withPath.length)
