@@ -124,7 +124,6 @@ export function planarChannels(run) {
 
 /** Every channel `planarChannels` names, without the missing ones. */
 export function planarColumns(p) {
-  return [p.x, p.y, p.heading, p.xd, p.yd, p.headingd, ...p.points.flatMap((q) => [q.x, q.y])].filter(
-    Boolean,
-  );
+  const points = p.points.flatMap((q) => [q.x, q.y]);
+  return [p.x, p.y, p.heading, p.xd, p.yd, p.headingd, ...points].filter(Boolean);
 }

@@ -3,7 +3,15 @@
 import { swatch } from './colors.js';
 import { h } from './dom.js';
 import { fixed, num, seconds } from './format.js';
-import { controllerName, coverageText, horizon, isPartial, reached, runTitle } from './runs.js';
+import {
+  controllerName,
+  coverageText,
+  failureText,
+  horizon,
+  isPartial,
+  reached,
+  runTitle,
+} from './runs.js';
 
 const TABLE1_ROWS = [
   { key: 'e_q', label: 'norm of position error ‖e_q‖' },
@@ -221,6 +229,20 @@ export function assumptionReport(run) {
     ['Property 3′ residual max |xᵀ(M̄′ − 2C̄)x| / |x|²', num(a.property3_residual)],
     ['constraint residual max |A(q) q′| (m/s)', num(a.constraint_residual)],
   ];
+  // Mbar's eigenvalue range and condition number seen in the run (SPEC 9.3), where reported.
+  if (a.mbar_eigenvalue_min != null) {
+    items.push(
+      [
+        'eigenvalues of M̄ seen (min … max)',
+        `${num(a.mbar_eigenvalue_min)} … ${num(a.mbar_eigenvalue_max)}`,
+      ],
+      ['condition number of M̄ (max)', num(a.mbar_condition)],
+    );
+  }
+  // A run that left a declared domain of its plant (a trailer's jack-knife) ended there.
+  if (run.error?.reason === 'domain') {
+    items.push(['domain that ended the run', run.error.message || failureText(run)]);
+  }
   const warnings = a.warnings ?? [];
   return h(
     'div',
