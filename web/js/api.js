@@ -83,6 +83,13 @@ export const api = {
   /** The preset as the engine would run it: every default applied. */
   resolvedPreset: (name, opts) =>
     request('GET', `/api/presets/${encodeURIComponent(name)}?resolved=true`, opts),
+  /** The built-in plant descriptions: [{name, description, n, m, r, coordinates}]. */
+  plants: (opts) => request('GET', '/api/plants', opts),
+  /** A built-in plant's description (SPEC 9.1). */
+  plant: (name, opts) => request('GET', `/api/plants/${encodeURIComponent(name)}`, opts),
+  /** The load-time report of a description (SPEC 9.3); a 422's errors name the expression. */
+  checkPlant: (description, opts) =>
+    request('POST', '/api/plants/check', { ...opts, body: description }),
   /** {runs: [...], next_cursor} newest first; filters: limit, cursor, status, controller, q. */
   runs: (filters, opts) => request('GET', `/api/runs${queryString(filters)}`, opts),
   run: (id, opts) => request('GET', `/api/runs/${id}`, opts),

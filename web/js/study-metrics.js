@@ -54,9 +54,37 @@ export function metricAxis(name) {
 export const prettyUnit = (unit) =>
   (unit ?? '').replaceAll('^2', '²').replaceAll('^-1/2', '^-½').replaceAll('^1/2', '^½');
 
-/** A parameter's axis title from its pointer and unit: "/nominal/R (m)". */
+/**
+ * A described plant's parameter pointer: {nominal, name} of /plant/parameters/NAME or
+ * /nominal/parameters/NAME, else null.
+ */
+function plantParameter(pointer) {
+  const m = /^\/(plant|nominal)\/parameters\/([^/]+)$/.exec(pointer);
+  const name = m?.[2].replaceAll('~1', '/').replaceAll('~0', '~');
+  return m && { nominal: m[1] === 'nominal', name };
+}
+
+/**
+ * A parameter's axis title from its pointer, unit and doc: "/nominal/R (m)"; a described plant's
+ * parameter by its name, "m1 (kg), trailer mass", "nominal R (m), wheel radius".
+ */
 export function parameterAxis(p) {
-  return p.unit && p.unit !== '1' ? `${p.pointer} (${prettyUnit(p.unit)})` : p.pointer;
+  const unit = p.unit && p.unit !== '1' ? ` (${prettyUnit(p.unit)})` : '';
+  const named = plantParameter(p.pointer);
+  if (!named) return `${p.pointer}${unit}`;
+  return `${named.nominal ? 'nominal ' : ''}${named.name}${unit}${p.doc ? `, ${p.doc}` : ''}`;
+}
+
+/**
+ * `parameters` ([{pointer, unit}], a study's) with the doc and unit of each described plant's
+ * parameter from `description` (the plant's description, or null): what parameterAxis shows.
+ */
+export function withPlantFacts(parameters, description) {
+  const facts = new Map((description?.parameters ?? []).map((q) => [q.name, q]));
+  return parameters.map((p) => {
+    const fact = facts.get(plantParameter(p.pointer)?.name);
+    return fact ? { ...p, unit: p.unit || fact.unit, doc: p.doc ?? fact.doc } : p;
+  });
 }
 
 /**

@@ -6,8 +6,10 @@
 // polls it and fills in; a click on any sample re-simulates it and opens the compare view.
 // Each panel is a module of ../study-view/ ({node, update(study), destroy()}); this page lays
 // them out, polls the study and hands each new state to every panel.
+import { api } from '../api.js';
 import { h, replace } from '../dom.js';
 import { isActive } from '../runs.js';
+import { withPlantFacts } from '../study-metrics.js';
 import { studyApi } from '../study-api.js';
 import { ecdfPanel } from '../study-view/ecdf.js';
 import { headPanel } from '../study-view/head.js';
@@ -22,6 +24,18 @@ import { statisticsOf, toggle } from '../study-view/widgets.js';
 import { errorBox, poll } from '../ui.js';
 
 const POLL_MS = 1000;
+
+/**
+ * The description of the plant a study's base scenario simulates (inline, or a built-in named by
+ * the scenario or by its preset), whose parameters' units and docs label the study's axes; null
+ * for the robot's flat fields.
+ */
+async function plantDescription(doc, signal) {
+  const base = doc?.base?.preset ? await api.preset(doc.base.preset, { signal }) : doc?.base;
+  const model = base?.plant?.model;
+  if (typeof model === 'string') return api.plant(model, { signal });
+  return model && typeof model === 'object' ? model : null;
+}
 
 export async function studyPage(ctx) {
   const id = Number(ctx.params[0]);
@@ -112,8 +126,9 @@ export async function studyPage(ctx) {
     tuning?.update(study);
   }
 
-  /** The study as last polled. */
+  /** The study as last polled, and its plant's description (a promise, once asked). */
   let latest = null;
+  let plant = null;
   let lastDone = -1;
   let lastStatus = '';
   refresh = poll(
@@ -121,6 +136,12 @@ export async function studyPage(ctx) {
     POLL_MS,
     async () => {
       const study = await studyApi.get(id, { signal: ctx.signal });
+      // Without its description (not found, or a server without plants) the pointers label.
+      plant ??= plantDescription(study.document, ctx.signal).catch((err) => {
+        if (err.name === 'AbortError') throw err;
+        return null;
+      });
+      study.parameters = withPlantFacts(study.parameters ?? [], await plant);
       latest = study;
       document.title = `Study #${study.id} ${study.name} · nonholo`;
       notice.replaceChildren();
