@@ -24,6 +24,22 @@ export function parseNumber(text) {
 }
 
 /**
+ * `result` of parseNumber checked against the bounds `min` and `max` (strings, when given: a
+ * described plant's parameter's): {error} naming the bound a number breaks.
+ */
+function withinBounds(result, { min, max }) {
+  const { value } = result;
+  if (value === undefined) return result;
+  if (min != null && value < Number(min)) {
+    return { error: `must be at least ${min} (got ${value})` };
+  }
+  if (max != null && value > Number(max)) {
+    return { error: `must be at most ${max} (got ${value})` };
+  }
+  return result;
+}
+
+/**
  * A text input for a number: `value` its initial number (or text), `label` its accessible name,
  * `attrs` more attributes (data-pointer, placeholder...). `check(input)` validates it.
  */
@@ -44,7 +60,7 @@ export function numberInput(value, label, attrs = {}) {
  * constraint-validation message) or valid, and returns parseNumber's result.
  */
 export function checkNumber(input) {
-  const result = parseNumber(input.value);
+  const result = withinBounds(parseNumber(input.value), input.dataset);
   input.setCustomValidity(result.error ?? '');
   if (result.error) input.setAttribute('aria-invalid', 'true');
   else input.removeAttribute('aria-invalid');

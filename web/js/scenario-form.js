@@ -3,6 +3,7 @@
 // ({pointer, message}) can be shown beside the field they name. A number field whose text is
 // not a number keeps that text, is shown invalid and leaves the document unchanged; `invalid()`
 // lists such fields, so that the page can refuse to submit.
+import { pretty } from './channels.js';
 import { h } from './dom.js';
 import { checkNumber, numberInput } from './number-field.js';
 
@@ -57,10 +58,19 @@ const REFERENCE_FIELDS = {
     number('/reference/speed', 'forward speed', 'm/s'),
   ],
 };
+/** The robot's names and units, as plantNames gives a described plant's. */
+const ROBOT_NAMES = {
+  q: XYPHI,
+  u: ['ν', 'ω'],
+  qUnits: 'm, m, rad',
+  qdotUnits: 'm/s, m/s, rad/s',
+  forceUnits: 'N, N, N m',
+};
+
 const CONTROLLER_FIELDS = {
-  single_stage: (p) => [
-    vector(`${p}/K`, 'K (diagonal)', ['ν', 'ω']),
-    vector(`${p}/P`, 'P (diagonal)', XYPHI),
+  single_stage: (p, names) => [
+    vector(`${p}/K`, 'K (diagonal)', names.u),
+    vector(`${p}/P`, 'P (diagonal)', names.q),
     vector(`${p}/alpha`, 'α', ['α₀', 'α₁'], '1/s'),
     number(`${p}/eps0`, 'ε₀'),
     number(`${p}/eps1`, 'ε₁'),
@@ -69,9 +79,9 @@ const CONTROLLER_FIELDS = {
     vector(`${p}/theta0`, 'θ̂(0)', ['θ̂₀', 'θ̂₁']),
     number(`${p}/gamma0`, 'γ(0)'),
   ],
-  double_stage: (p) => [
+  double_stage: (p, names) => [
     vector(`${p}/k`, 'k (kinematic gains)', ['k₁', 'k₂', 'k₃']),
-    vector(`${p}/K4`, 'K₄ (diagonal)', ['ν', 'ω'], '1/s'),
+    vector(`${p}/K4`, 'K₄ (diagonal)', names.u, '1/s'),
     choice(`${p}/knowledge`, 'model knowledge', [
       ['nominal', 'nominal values'],
       ['exact', 'exact (true plant)'],
@@ -88,9 +98,74 @@ const bodyFields = (p, mark) => [
   number(`${p}/L`, `half axle L${mark}`, 'm'),
 ];
 
-function sections(model) {
+/** Force units of the generalized coordinates (SPEC 9.1): N per m, N m per rad. */
+const forceUnit = (unit) => ({ m: 'N', rad: 'N m' })[unit] ?? `force per ${unit}`;
+
+/** A described plant's names and units: {q, u} labels, and the units of q, q', forces. */
+function plantNames(plant) {
+  const q = plant.coordinates ?? [];
+  const u = plant.velocities ?? [];
+  return {
+    q: q.map((c) => pretty(c.name)),
+    u: u.map((c) => pretty(c.name)),
+    qUnits: q.map((c) => c.unit).join(', '),
+    qdotUnits: q.map((c) => `${c.unit}/s`).join(', '),
+    forceUnits: q.map((c) => forceUnit(c.unit)).join(', '),
+  };
+}
+
+/**
+ * The reference's own fields of a described plant: the initial value of each coordinate outside
+ * its pose, and each other velocity's reference as an expression of t (SPEC 9.4).
+ */
+function describedReferenceFields(plant) {
+  const pose = plant.pose ?? {};
+  const posed = new Set([pose.x, pose.y, pose.heading, pose.speed, pose.turn_rate]);
+  return [
+    ...(plant.coordinates ?? [])
+      .filter((c) => !posed.has(c.name))
+      .map((c) => number(`/reference/initial/${c.name}`, `${pretty(c.name)}_d(0)`, c.unit)),
+    ...(plant.velocities ?? [])
+      .filter((c) => !posed.has(c.name))
+      .map((c) => text(`/reference/velocities/${c.name}`, `${pretty(c.name)}_d(t) (${c.unit})`)),
+  ];
+}
+
+/** The sections of the plant itself: the robot's body fields, or a description's parameters. */
+function plantSections(plant) {
+  if (!plant) {
+    return [
+      {
+        title: 'True plant (what is simulated)',
+        fields: [
+          ...bodyFields('/plant', ''),
+          vector(
+            '/plant/friction',
+            'friction F = [c_x (x′ + sin x), c_y y′, c_φ (φ′ − sin φ)]',
+            ['c_x', 'c_y', 'c_φ'],
+          ),
+        ],
+      },
+      // U+0302, the combining circumflex: m̂ is the nominal value of m.
+      {
+        title: 'Nominal values (what the controllers are told)',
+        fields: bodyFields('/nominal', '\u0302'),
+      },
+    ];
+  }
+  return [
+    {
+      title: `Parameters of ${plant.name ?? 'the plant'} (true plant and nominal values)`,
+      fields: [{ kind: 'parameters', pointer: '/plant/parameters', label: 'parameters', plant }],
+    },
+  ];
+}
+
+/** The form's sections for `model`, a scenario; `plant` its described plant, or null. */
+function sections(model, plant) {
   const sim = model.simulation ?? {};
   const reference = model.reference?.type ?? 'circle';
+  const names = plant ? plantNames(plant) : ROBOT_NAMES;
   return [
     { title: 'Scenario', fields: [text('/name', 'name'), text('/description', 'description')] },
     {
@@ -111,8 +186,8 @@ function sections(model) {
     {
       title: 'Initial conditions',
       fields: [
-        vector('/initial/q', 'q(0)', XYPHI, 'm, m, rad'),
-        vector('/initial/qdot', 'q′(0)', XYPHI, 'm/s, m/s, rad/s'),
+        vector('/initial/q', 'q(0)', names.q, names.qUnits),
+        vector('/initial/qdot', 'q′(0)', names.q, names.qdotUnits),
       ],
     },
     {
@@ -125,49 +200,95 @@ function sections(model) {
           ['sinusoid', 'sinusoid'],
         ]),
         ...(REFERENCE_FIELDS[reference] ?? []),
+        ...(plant ? describedReferenceFields(plant) : []),
       ],
     },
     {
       title: 'Disturbance τ_d,i = a_i sin(ω t + p_i)',
       fields: [
         flag('/disturbance/enabled', 'enabled'),
-        vector('/disturbance/amplitude', 'amplitude a', XYPHI, 'N, N, N m'),
+        vector('/disturbance/amplitude', 'amplitude a', names.q, names.forceUnits),
         number('/disturbance/omega', 'angular frequency ω', 'rad/s'),
-        vector('/disturbance/phase', 'phase p', XYPHI, 'rad'),
+        vector('/disturbance/phase', 'phase p', names.q, 'rad'),
       ],
     },
-    {
-      title: 'True plant (what is simulated)',
-      fields: [
-        ...bodyFields('/plant', ''),
-        vector('/plant/friction', 'friction F = [c_x (x′ + sin x), c_y y′, c_φ (φ′ − sin φ)]', [
-          'c_x',
-          'c_y',
-          'c_φ',
-        ]),
-      ],
-    },
-    // U+0302, the combining circumflex: m̂ is the nominal value of m.
-    {
-      title: 'Nominal values (what the controllers are told)',
-      fields: bodyFields('/nominal', '\u0302'),
-    },
+    ...plantSections(plant),
   ];
 }
 
-/** A number field of the form; `typed` is text the reader left that is not a number. */
-function numberField(pointer, value, label, typed) {
+/**
+ * A number field of the form; `typed` is text the reader left that is not a number; `attrs`
+ * more attributes (a placeholder other than "default", the bounds data-min and data-max).
+ */
+function numberField(pointer, value, label, typed, attrs = {}) {
   const input = numberInput(typed ?? value, label, {
     'data-pointer': pointer,
     placeholder: 'default',
+    ...attrs,
   });
   if (typed != null) checkNumber(input);
   return input;
 }
 
+/**
+ * The parameter table of a described plant, generated from its description: per parameter its
+ * name, the true value (/plant/parameters/NAME) and the nominal one (/nominal/parameters/NAME),
+ * each empty for the description's value (its placeholder), its unit, bounds and doc. An entry
+ * outside [min, max] is marked invalid.
+ */
+function parameterTable(plant, model, typed) {
+  const nominal = plant.nominal ?? {};
+  const cell = (pointer, p, what, placeholder) =>
+    h(
+      'td',
+      { 'data-field': pointer },
+      numberField(pointer, getAt(model, pointer), `${p.name} (${what})`, typed.get(pointer), {
+        placeholder,
+        'data-min': p.min,
+        'data-max': p.max,
+      }),
+      h('div', { class: 'field-error' }),
+    );
+  const bounds = (p) =>
+    p.min == null && p.max == null ? '' : `[${p.min ?? '−∞'}, ${p.max ?? '∞'}]`;
+  return h(
+    'table',
+    { class: 'parameter-table', 'data-plant': plant.name },
+    h(
+      'thead',
+      {},
+      h(
+        'tr',
+        {},
+        ['parameter', 'value (true)', 'nominal', 'unit', 'range', 'doc'].map((t) =>
+          h('th', { scope: 'col' }, t),
+        ),
+      ),
+    ),
+    h(
+      'tbody',
+      {},
+      (plant.parameters ?? []).map((p) =>
+        h(
+          'tr',
+          { 'data-parameter': p.name },
+          h('th', { scope: 'row' }, h('code', {}, p.name)),
+          cell(`/plant/parameters/${p.name}`, p, 'true value', String(p.value)),
+          cell(`/nominal/parameters/${p.name}`, p, 'nominal', String(nominal[p.name] ?? p.value)),
+          h('td', {}, p.unit ?? ''),
+          h('td', {}, bounds(p)),
+          h('td', { class: 'doc' }, p.doc ?? ''),
+        ),
+      ),
+    ),
+  );
+}
+
 function control(spec, model, typed) {
   const value = getAt(model, spec.pointer);
   switch (spec.kind) {
+    case 'parameters':
+      return parameterTable(spec.plant, model, typed);
     case 'number':
       return numberField(spec.pointer, value, spec.label, typed.get(spec.pointer));
     case 'vector':
@@ -229,9 +350,13 @@ function field(spec, model, typed) {
   return el;
 }
 
+/** Where the messages about `input` go: its field's, or its parameter table cell's. */
+const cellOf = (input) => input.closest('td[data-field], .field');
+const errorsOf = (cell) => cell?.querySelector(':scope > .field-error');
+
 /** Shows beside a number input why its text is not a number (or removes that message). */
 function showTypo(input) {
-  const holder = input.closest('.field')?.querySelector('.field-error');
+  const holder = errorsOf(cellOf(input));
   const pointer = input.dataset.pointer;
   holder?.querySelector(`[data-typo-for="${CSS.escape(pointer)}"]`)?.remove();
   if (input.validationMessage && holder) {
@@ -249,6 +374,8 @@ export class ScenarioForm {
   constructor({ onChange }) {
     this.onChange = onChange;
     this.model = {};
+    /** The plant's description, whose names and parameters shape the form (null: the robot). */
+    this.plant = null;
     this.excluded = new Set();
     /** Texts of number fields that are not numbers, by pointer. */
     this.typed = new Map();
@@ -268,6 +395,12 @@ export class ScenarioForm {
     this.render();
   }
 
+  /** Shapes the form for `plant` (a description; null: the robot) and draws it again. */
+  setPlant(plant) {
+    this.plant = plant;
+    this.render();
+  }
+
   edit(input) {
     const { pointer } = input.dataset;
     if (input.dataset.include !== undefined) {
@@ -279,7 +412,7 @@ export class ScenarioForm {
     }
     if (!pointer) return;
     // The server's messages about this field were about its previous value.
-    for (const el of input.closest('.field')?.querySelectorAll('[data-error-for]') ?? [])
+    for (const el of cellOf(input)?.querySelectorAll('[data-error-for]') ?? [])
       el.remove();
     input.removeAttribute('aria-invalid');
     if (input.dataset.number !== undefined) {
@@ -316,6 +449,7 @@ export class ScenarioForm {
   }
 
   render() {
+    const names = this.plant ? plantNames(this.plant) : ROBOT_NAMES;
     const controllers = (this.model.controllers ?? []).map((c, i) => {
       const p = `/controllers/${i}`;
       const off = this.excluded.has(i);
@@ -337,13 +471,13 @@ export class ScenarioForm {
             ` Controller ${i + 1}: ${c.type}`,
           ),
         ),
-        [text(`${p}/label`, 'label'), ...(CONTROLLER_FIELDS[c.type]?.(p) ?? [])].map((s) =>
+        [text(`${p}/label`, 'label'), ...(CONTROLLER_FIELDS[c.type]?.(p, names) ?? [])].map((s) =>
           field(s, this.model, this.typed),
         ),
       );
     });
     this.el.replaceChildren(
-      ...sections(this.model).map((s) =>
+      ...sections(this.model, this.plant).map((s) =>
         h(
           'fieldset',
           { class: 'section' },
@@ -382,10 +516,10 @@ export class ScenarioForm {
     for (let p = pointer; p; p = p.slice(0, p.lastIndexOf('/'))) {
       const input = this.el.querySelector(`[data-pointer="${CSS.escape(p)}"]`);
       const holder =
-        input?.closest('.field') ?? this.el.querySelector(`[data-field="${CSS.escape(p)}"]`);
+        (input && cellOf(input)) ?? this.el.querySelector(`[data-field="${CSS.escape(p)}"]`);
       if (!holder) continue;
       input?.setAttribute('aria-invalid', 'true');
-      holder.querySelector('.field-error').append(h('p', { 'data-error-for': pointer }, message));
+      errorsOf(holder).append(h('p', { 'data-error-for': pointer }, message));
       return true;
     }
     return false;
