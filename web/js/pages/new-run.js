@@ -4,8 +4,12 @@
 // compare view of the new runs (beside the runs named by `compare`). The draft is kept in the
 // page's history entry, so Back from the results, Forward and reload find it as it was left.
 // Until the reader names it, an edited scenario is named "<its base's name> (edited)".
+// The plant picker chooses the compiled robot, a built-in description (GET /api/plants; its
+// preset when there is one) or "Your own": the description inline, in an editor that checks it
+// as the reader types; the form's sizes, names and parameter table follow the plant.
 import { api } from '../api.js';
 import { h, replace } from '../dom.js';
+import { PlantEditor } from '../plant-editor.js';
 import { MAX_COMPARE } from '../runs.js';
 import { ScenarioForm } from '../scenario-form.js';
 import { controllerNumbers, sharedNumbers } from '../scenarios.js';
@@ -23,11 +27,77 @@ function parseIds(text) {
     .filter((n) => Number.isInteger(n) && n > 0);
 }
 
+/** "4 coordinates (x, y, th0, th1), 2 velocities, 2 inputs": a description's sizes. */
+function sizesText(description) {
+  if (!description) return '';
+  const names = (list) => (list ?? []).map((c) => c.name).join(', ');
+  const count = (list, what) => `${(list ?? []).length} ${what} (${names(list)})`;
+  return (
+    `${count(description.coordinates, 'coordinates')}, ` +
+    `${count(description.velocities, 'velocities')}, ${count(description.inputs, 'inputs')}.`
+  );
+}
+
 /** What is wrong with a document to submit, or null: it must be a JSON object. */
 function notAScenario(doc) {
   if (doc !== null && typeof doc === 'object' && !Array.isArray(doc)) return null;
   const what = doc === null ? 'null' : Array.isArray(doc) ? 'an array' : `a ${typeof doc}`;
   return `Not a scenario: a scenario is a JSON object ({"name": …, "controllers": […], …}), not ${what}.`;
+}
+
+/** The picker's values for the compiled robot and for a description of the reader's own. */
+const ROBOT = '#wmr';
+const OWN = '#own';
+
+/** What the picker shows for scenario `doc`: ROBOT, a built-in's name, or OWN (inline). */
+function plantChoice(doc) {
+  const plant = doc?.plant ?? {};
+  if (plant.type !== 'described') return ROBOT;
+  return typeof plant.model === 'string' ? plant.model : OWN;
+}
+
+/** The robot's sizes, as sizedTo reads a description's, and its flat body fields. */
+const ROBOT_SHAPE = {
+  coordinates: [{ name: 'x' }, { name: 'y' }, { name: 'phi' }],
+  velocities: [{ name: 'nu' }, { name: 'omega' }],
+};
+const ROBOT_FIELDS = ['m', 'Ic', 'd', 'R', 'L'];
+
+/** Scenario pointers of the vectors sized by the plant: n entries (`q`) or r entries (`u`). */
+const SIZED = [
+  ['/initial/q', 'q'],
+  ['/initial/qdot', 'q'],
+  ['/disturbance/amplitude', 'q'],
+  ['/disturbance/phase', 'q'],
+];
+const CONTROLLER_SIZED = [
+  ['P', 'q'],
+  ['K', 'u'],
+  ['K4', 'u'],
+];
+
+/**
+ * `doc` for a plant of `description`: its vectors of another size removed (their defaults, the
+ * placeholders of the form, apply) and its plant overrides of another plant's names dropped.
+ */
+function sizedTo(doc, description) {
+  const size = { q: description.coordinates?.length, u: description.velocities?.length };
+  const drop = (parent, key, kind) => {
+    if (Array.isArray(parent?.[key]) && parent[key].length !== size[kind]) delete parent[key];
+  };
+  for (const [pointer, kind] of SIZED) {
+    const [, a, b] = pointer.split('/');
+    drop(doc[a], b, kind);
+  }
+  for (const c of doc.controllers ?? []) {
+    for (const [key, kind] of CONTROLLER_SIZED) drop(c, key, kind);
+  }
+  const names = new Set((description.parameters ?? []).map((p) => p.name));
+  for (const part of [doc.plant, doc.nominal]) {
+    for (const name of Object.keys(part?.parameters ?? {}))
+      if (!names.has(name)) delete part.parameters[name];
+  }
+  return doc;
 }
 
 export async function newRunPage(ctx) {
@@ -42,6 +112,16 @@ export async function newRunPage(ctx) {
   const submit = h('button', { type: 'submit', class: 'primary' }, 'Run simulation');
   const blocked = h('p', { class: 'blocked', role: 'status' });
   const presetSelect = h('select', { name: 'preset', 'aria-label': 'preset' });
+  const plantSelect = h('select', {
+    name: 'plant',
+    'aria-label': 'plant',
+    'data-plant-picker': true,
+  });
+  const plantInfo = h('p', { class: 'muted', 'data-plant-info': true });
+  /** The built-in descriptions [{name, description, n, m, r}], and the preset names. */
+  let builtins = [];
+  let presetNames = [];
+  let plantSeq = 0;
   const origin = h('p', { class: 'muted' });
   const description = h('p', { class: 'muted' });
   const beside = h('label', { class: 'toggle', hidden: true });
@@ -62,6 +142,84 @@ export async function newRunPage(ctx) {
       changed();
     },
   });
+
+  const editor = new PlantEditor({
+    signal: ctx.signal,
+    onChange: (description) => {
+      form.model.plant = { ...form.model.plant, type: 'described', model: description };
+      form.setPlant(description);
+      raw.value = JSON.stringify(form.scenario(), null, 2);
+      autoName();
+      changed();
+    },
+  });
+  editor.el.hidden = true;
+
+  /** Shapes the picker, the editor and the form for the plant of `doc`. */
+  async function showPlant(doc) {
+    const seq = ++plantSeq;
+    const choice = plantChoice(doc);
+    const model = doc.plant?.model;
+    let plantDoc = null;
+    if (choice === OWN) plantDoc = model;
+    else if (choice !== ROBOT) plantDoc = await api.plant(choice, { signal: ctx.signal });
+    if (seq !== plantSeq) return;
+    if (![...plantSelect.options].some((o) => o.value === choice))
+      plantSelect.append(h('option', { value: choice }, choice));
+    plantSelect.value = choice;
+    const own = choice === OWN;
+    if (own && editor.text.value.trim() === '') editor.set(model);
+    editor.el.hidden = !own;
+    plantInfo.textContent =
+      choice === ROBOT
+        ? 'The wheeled mobile robot of the paper (SPEC section 1), compiled.'
+        : [plantDoc?.description, sizesText(plantDoc)].filter(Boolean).join(' ');
+    form.setPlant(plantDoc);
+  }
+
+  /**
+   * The picker moved: a built-in's preset where there is one, else the current scenario with
+   * the chosen plant (its vectors of other sizes and other plants' parameters dropped).
+   */
+  async function pickPlant(choice) {
+    if (presetNames.includes(choice)) {
+      load(await fromPreset(choice));
+      ctx.setQuery({ preset: choice });
+      presetSelect.value = choice;
+      return;
+    }
+    const current = plantChoice(form.model);
+    const builtin = (name) => api.plant(name, { signal: ctx.signal });
+    let plantDoc = ROBOT_SHAPE;
+    if (choice === OWN) {
+      // Your own starts from the plant shown: its description, to edit.
+      const shown = current === ROBOT ? 'wmr' : current;
+      plantDoc = structuredClone(current === OWN ? form.model.plant.model : await builtin(shown));
+    } else if (choice !== ROBOT) {
+      plantDoc = await builtin(choice);
+    }
+    const doc = sizedTo(structuredClone(form.scenario()), plantDoc);
+    if (choice === ROBOT) {
+      doc.plant = { type: 'wmr' };
+      if (doc.nominal) delete doc.nominal.parameters;
+    } else {
+      doc.plant = { parameters: doc.plant?.parameters, type: 'described' };
+      doc.plant.model = choice === OWN ? plantDoc : choice;
+      for (const key of ROBOT_FIELDS) if (doc.nominal) delete doc.nominal[key];
+    }
+    if (choice === OWN) editor.set(plantDoc);
+    form.set(doc, [...form.excluded]);
+    raw.value = JSON.stringify(form.scenario(), null, 2);
+    autoName();
+    changed();
+    await showPlant(doc);
+  }
+
+  plantSelect.addEventListener('change', () =>
+    pickPlant(plantSelect.value).catch((err) => {
+      if (err.name !== 'AbortError') replace(general, errorBox(err));
+    }),
+  );
 
   /** Whether the form computes other numbers than the base (name, labels aside). */
   function edited() {
@@ -139,6 +297,10 @@ export async function newRunPage(ctx) {
     );
     general.replaceChildren();
     changed();
+    editor.text.value = '';
+    showPlant(next.doc).catch((err) => {
+      if (err.name !== 'AbortError') replace(general, errorBox(err));
+    });
   }
 
   raw.addEventListener('input', () => {
@@ -154,6 +316,10 @@ export async function newRunPage(ctx) {
     if (!jsonError) {
       if (doc.name !== form.model.name) draft.named = true;
       form.set(doc);
+      if (plantChoice(doc) === OWN) editor.set(doc.plant.model);
+      showPlant(doc).catch((err) => {
+        if (err.name !== 'AbortError') replace(general, errorBox(err));
+      });
       // Errors of a rejected submission were about the JSON it replaced.
       general.replaceChildren();
     }
@@ -231,6 +397,13 @@ export async function newRunPage(ctx) {
     ),
     origin,
     description,
+    h(
+      'div',
+      { class: 'card plant-picker' },
+      h('label', { class: 'preset' }, 'Plant ', plantSelect),
+      plantInfo,
+    ),
+    editor.el,
     form.el,
     h(
       'details',
@@ -263,14 +436,29 @@ export async function newRunPage(ctx) {
   changed();
 
   try {
-    const [res, kept] = await Promise.all([
+    const [res, kept, plants] = await Promise.all([
       api.presets({ signal: ctx.signal }),
       ctx.state?.draft ??
         (ctx.query.get('from')
           ? fromRun(Number(ctx.query.get('from')), parseIds(ctx.query.get('compare')))
           : null),
+      // A server without described plants offers the robot only.
+      api.plants({ signal: ctx.signal }).catch((err) => {
+        if (err.status === 404) return [];
+        throw err;
+      }),
     ]);
     const names = (Array.isArray(res) ? res : (res.presets ?? [])).map(presetName);
+    presetNames = names;
+    builtins = Array.isArray(plants) ? plants : (plants.plants ?? []);
+    replace(
+      plantSelect,
+      h('option', { value: ROBOT }, 'the paper’s robot (compiled)'),
+      builtins.map((p) =>
+        h('option', { value: p.name }, `${p.name} (n = ${p.n}, r = ${p.r})`),
+      ),
+      h('option', { value: OWN }, 'Your own (a description as JSON)…'),
+    );
     const asked = ctx.query.get('preset');
     const next = kept ?? (await fromPreset(names.includes(asked) ? asked : names[0]));
     const chosen = next.base.preset;
