@@ -127,7 +127,8 @@ export class PoseMarks {
 
 /**
  * The slider (and play button) choosing the time of `marks` over [0, end] s; `changed()` is
- * called when it moves. The element carries data-t, the time shown.
+ * called when it moves. The element carries data-t, the time shown, and data-marks, the marks
+ * drawn (JSON of PoseMarks.at) for whoever reads the page.
  */
 export function timeSlider(marks, end, changed) {
   const step = end / 1000;
@@ -147,6 +148,7 @@ export function timeSlider(marks, end, changed) {
     input.value = String(marks.t);
     out.textContent = `t = ${marks.t.toFixed(3)} s`;
     el.dataset.t = marks.t.toFixed(4);
+    el.dataset.marks = JSON.stringify(marks.at(marks.t));
     changed();
   };
   let frame = null;

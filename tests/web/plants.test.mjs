@@ -1,0 +1,228 @@
+// Your own plant in the dashboard (issue 21): the path's time slider on the robot (its pose as
+// an arrow at its heading and its reference, at the recorded sample nearest the time chosen),
+// the plant picker, the description editor with a broken expression (the error at that
+// expression), the trailer's compare view (th1 and "trailer axle" in the legends, its path, the
+// slider joining the trailer to the tractor), a study over the trailer mass, and a phone's width.
+// The described-plant tests need a server with the plants API (GET /api/plants); against one
+// without, they are skipped and say why.
+import assert from 'node:assert/strict';
+import { before, describe, test } from 'node:test';
+import {
+  PHONE,
+  assertFiguresDrawn,
+  assertNoHorizontalOverflow,
+  browserSuite,
+  figuresReady,
+  screenshot,
+  screenshotOf,
+  waitForStudy,
+} from './harness.mjs';
+
+/** Moves the path's time slider to `t` (s) as a reader's drag does; resolves to its marks. */
+async function slideTo(page, t) {
+  const slider = page.locator('[data-path-time]');
+  await slider.evaluate((el, value) => {
+    el.value = String(value);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, t);
+  const holder = page.locator('.path-time');
+  return {
+    t: Number(await holder.getAttribute('data-t')),
+    marks: JSON.parse(await holder.getAttribute('data-marks')),
+  };
+}
+
+/** The path canvas's pixels as one string, to tell whether a drawing changed. */
+const pathPixels = (page) =>
+  page.$eval('[data-figure="fig5"] canvas', (c) => c.toDataURL());
+
+/** Values of `channels` of run `id` at the recorded sample nearest `t`, from the API. */
+async function sampleAt(server, id, channels, t) {
+  const res = await server.get(
+    `/api/runs/${id}/series?channels=${channels.join(',')}&t0=${t - 0.01}&t1=${t + 0.01}`,
+  );
+  const ts = res.data[0];
+  let k = 0;
+  for (let i = 1; i < ts.length; i++) if (Math.abs(ts[i] - t) < Math.abs(ts[k] - t)) k = i;
+  return Object.fromEntries(res.columns.map((c, i) => [c, res.data[i][k]]));
+}
+
+describe('your own plant', () => {
+  let server;
+  let page;
+  let watcher;
+  let plants = null;
+
+  const suite = browserSuite({}, (p, w) => {
+    page = p;
+    watcher = w;
+  });
+  before(async () => {
+    ({ server } = suite);
+    const res = await server.api('/api/plants');
+    plants = res.status === 200 ? res.body : null;
+  });
+  /** A test of described plants: skipped, saying why, on a server without the plants API. */
+  const withPlants = (fn) => async (t) => {
+    if (!plants) {
+      t.skip('this server has no plants API (GET /api/plants answers 404)');
+      return;
+    }
+    await fn();
+  };
+
+  test('the robot: the path slider marks the pose (an arrow at its heading) and its reference at the time chosen', async () => {
+    const preset = await server.get('/api/presets/paper-cdc2022');
+    const [run] = await server.runJob({ ...preset, controllers: [preset.controllers[0]] });
+    assert.equal(run.status, 'succeeded', JSON.stringify(run.error));
+    await page.goto(`${server.base}/runs/${run.id}`);
+    await figuresReady(page);
+    await assertFiguresDrawn(page, ['fig2', 'fig3', 'fig4', 'fig5', 'gains']);
+    // The robot keeps the paper's titles and names.
+    const fig4 = await page.locator('[data-figure="fig4"] h3').innerText();
+    assert.equal(fig4, 'Fig. 4 — wheel torques τ');
+    const slider = page.locator('[data-path-time]');
+    assert.equal(Number(await slider.getAttribute('max')), preset.simulation.duration);
+    const before = await pathPixels(page);
+    const { t, marks } = await slideTo(page, 1.5);
+    assert.equal(t, 1.5);
+    assert.notEqual(await pathPixels(page), before, 'moving the slider redraws the marks');
+    const pose = marks.find((m) => m.kind === 'pose');
+    const reference = marks.find((m) => m.kind === 'reference');
+    assert.ok(pose && reference, JSON.stringify(marks));
+    // The marks are the recorded samples nearest 1.5 s (the figure's data is decimated, so
+    // within a recording interval of the run: the pose moves under 1 m/s).
+    const channels = ['q.x', 'q.y', 'q.phi', 'q_d.x', 'q_d.y', 'q_d.phi'];
+    const at = await sampleAt(server, run.id, channels, 1.5);
+    const near = (a, b, tol, what) => assert.ok(Math.abs(a - b) <= tol, `${what}: ${a} vs ${b}`);
+    near(pose.x, at['q.x'], 0.01, 'x');
+    near(pose.y, at['q.y'], 0.01, 'y');
+    near(pose.heading, at['q.phi'], 0.02, 'heading');
+    near(reference.x, at['q_d.x'], 0.01, 'x_d');
+    near(reference.heading, at['q_d.phi'], 0.02, 'heading_d');
+    assert.deepEqual(pose.points, [], 'the robot declares no points');
+    await screenshotOf(page.locator('[data-figure="fig5"]'), 'plants-robot-path-slider');
+  });
+
+  test('the plant picker lists the built-ins and your own; the trailer gives its parameter table and names', withPlants(async () => {
+    await page.goto(`${server.base}/new`);
+    const picker = page.locator('[data-plant-picker]');
+    await picker.locator('option[value="tractor-trailer"]').waitFor({ state: 'attached' });
+    const options = await picker.locator('option').evaluateAll((os) => os.map((o) => o.value));
+    for (const p of plants) assert.ok(options.includes(p.name), `${p.name} in ${options}`);
+    assert.ok(options.includes('#own'));
+    await picker.selectOption('tractor-trailer');
+    const table = page.locator('table.parameter-table[data-plant="tractor-trailer"]');
+    await table.waitFor();
+    const m1 = table.locator('tr[data-parameter="m1"]');
+    assert.match(await m1.innerText(), /kg/);
+    // The initial conditions are named after the trailer's coordinates.
+    const q0 = await page.locator('[data-field="/initial/q"] .part span').allInnerTexts();
+    assert.deepEqual(q0, ['x', 'y', 'th0', 'th1']);
+    // An entry outside its range is marked, and blocks submitting.
+    const mass = m1.locator('[data-pointer="/plant/parameters/m1"]');
+    await mass.fill('-1');
+    assert.equal(await mass.getAttribute('aria-invalid'), 'true');
+    assert.match(await m1.locator('.field-error').innerText(), /at least 0/);
+    assert.ok(await page.locator('button[type="submit"]').isDisabled());
+    await screenshot(page, 'plants-picker-trailer');
+  }));
+
+  test('your own description: a broken expression is shown at that expression as you type', withPlants(async () => {
+    await page.goto(`${server.base}/new`);
+    const picker = page.locator('[data-plant-picker]');
+    await picker.locator('option[value="tractor-trailer"]').waitFor({ state: 'attached' });
+    await picker.selectOption('tractor-trailer');
+    await page.locator('table.parameter-table').waitFor();
+    await picker.selectOption('#own');
+    const editor = page.locator('[data-plant-editor]');
+    await editor.waitFor();
+    await page.locator('[data-plant-report]').waitFor();
+    watcher.allow(/HTTP 422 POST .*\/api\/plants\/check/);
+    const text = await editor.inputValue();
+    const doc = JSON.parse(text);
+    doc.null_space[3][0] = 'sin(th0 - th1)/L1 + sinn(th0)';
+    await editor.fill(JSON.stringify(doc, null, 2));
+    const error = page.locator('.plant-error[data-pointer="/null_space/3/0"]');
+    await error.waitFor();
+    assert.match(await error.innerText(), /sinn/);
+    // The excerpt is the line of that expression, with the caret under the unknown name.
+    const excerpt = await error.locator('.plant-error-excerpt').innerText();
+    const [line, caret] = excerpt.split('\n');
+    assert.ok(line.includes('sinn(th0)'), line);
+    assert.equal(caret.indexOf('^'), line.indexOf('sinn'), excerpt);
+    await screenshot(page, 'plants-editor-error');
+    // Mended, it passes again.
+    doc.null_space[3][0] = 'sin(th0 - th1)/L1';
+    await editor.fill(JSON.stringify(doc, null, 2));
+    await page.locator('[data-plant-report]').waitFor();
+    assert.equal(await page.locator('.plant-error').count(), 0);
+  }));
+
+  test("the trailer's compare view: th1 and the trailer axle in the legends, the trailer on the path and the slider", withPlants(async () => {
+    const preset = await server.get('/api/presets/tractor-trailer');
+    const runs = await server.runJob(preset);
+    for (const run of runs) assert.equal(run.status, 'succeeded', JSON.stringify(run.error));
+    await page.goto(`${server.base}/compare?runs=${runs.map((r) => r.id).join(',')}`);
+    await figuresReady(page);
+    await assertFiguresDrawn(page, ['fig2', 'fig3', 'fig4', 'fig5']);
+    const fig2 = await page.locator('[data-figure="fig2"] [data-legend]').innerText();
+    assert.match(fig2, /e_th1 \(rad\)/);
+    const path = await page.locator('[data-figure="fig5"] [data-legend]').innerText();
+    assert.match(path, /trailer axle/);
+    const { marks } = await slideTo(page, 2);
+    const poses = marks.filter((m) => m.kind === 'pose');
+    assert.equal(poses.length, 2);
+    for (const pose of poses) {
+      assert.equal(pose.points.length, 1, 'the trailer axle joined to the tractor');
+      // The drawbar: the axle L1 = 0.5 m behind the hitch (a = 0: on the tractor's axle).
+      const [axle] = pose.points;
+      assert.ok(Math.abs(Math.hypot(axle.x - pose.x, axle.y - pose.y) - 0.5) < 1e-6);
+    }
+    await screenshot(page, 'plants-trailer-compare');
+  }));
+
+  test('a study over the trailer mass labels its axis with the name, unit and doc', withPlants(async () => {
+    const study = await server.api('/api/studies', {
+      method: 'POST',
+      body: {
+        name: 'trailer-mass',
+        base: { preset: 'tractor-trailer' },
+        design: { type: 'grid' },
+        parameters: [{ pointer: '/plant/parameters/m1', values: [1, 1.5, 2] }],
+      },
+    });
+    assert.equal(study.status, 202, JSON.stringify(study.body));
+    const done = await waitForStudy(server, study.body.id);
+    assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+    await page.goto(`${server.base}/studies/${done.id}`);
+    await page.locator('.study-view[data-ready="true"]').waitFor();
+    const scatter = page.locator('[data-parameter="/plant/parameters/m1"]').first();
+    await scatter.scrollIntoViewIfNeeded();
+    await page.locator('[data-loaded="true"]').first().waitFor();
+    assert.match(await page.locator('.study-view').innerText(), /m1 \(kg\), trailer mass/);
+    await screenshot(page, 'plants-trailer-study');
+  }));
+
+  test('a phone (390 px): the run view with its slider and the New run page clip nothing', async () => {
+    await page.setViewportSize(PHONE);
+    const preset = await server.get('/api/presets/paper-cdc2022');
+    const [run] = await server.runJob({
+      ...preset,
+      name: 'phone',
+      controllers: [preset.controllers[1]],
+      simulation: { ...preset.simulation, duration: 1 },
+    });
+    await page.goto(`${server.base}/runs/${run.id}`);
+    await figuresReady(page);
+    await assertNoHorizontalOverflow(page);
+    const box = await page.locator('.path-time').boundingBox();
+    assert.ok(box.x >= 0 && box.x + box.width <= PHONE.width, JSON.stringify(box));
+    await screenshot(page, 'plants-phone-run');
+    await page.goto(`${server.base}/new`);
+    await page.locator('[data-plant-picker] option').first().waitFor({ state: 'attached' });
+    await page.locator('.scenario-form fieldset').first().waitFor();
+    await assertNoHorizontalOverflow(page);
+    await screenshot(page, 'plants-phone-new');
+  });
+});
