@@ -64,3 +64,28 @@ export function lineColumn(text, offset) {
   const line = before.split('\n').length;
   return { line, column: offset - before.lastIndexOf('\n') };
 }
+
+/** The pointer prefix of a description inlined in a scenario, as a check of one may name it. */
+const INLINE = /^\/plant\/model(?=\/|$)/;
+
+/** The column (from 1) inside the expression that an error names, or null. */
+function expressionColumn(error) {
+  if (Number.isInteger(error.column)) return error.column;
+  const m = /\bcolumn (\d+)/.exec(error.message ?? '');
+  return m ? Number(m[1]) : null;
+}
+
+/**
+ * Where in `text` (whose values are at `places`, from locate) `error` is: {offset, end, line,
+ * column, pointer} for the deepest value its pointer names; inside a string at the expression's
+ * column when the error gives one.
+ */
+export function errorPlace(text, places, error) {
+  const pointer = (error.pointer ?? '').replace(INLINE, '');
+  let p = pointer;
+  while (p && !places.has(p)) p = p.slice(0, p.lastIndexOf('/'));
+  const place = places.get(p) ?? { start: 0, end: 0 };
+  const column = p === pointer && text[place.start] === '"' ? expressionColumn(error) : null;
+  const offset = column == null ? place.start : Math.min(place.start + column, place.end - 1);
+  return { offset, end: place.end, pointer, ...lineColumn(text, offset) };
+}

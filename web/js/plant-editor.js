@@ -6,36 +6,11 @@
 import { api } from './api.js';
 import { h, replace } from './dom.js';
 import { num } from './format.js';
-import { lineColumn, locate } from './json-locate.js';
+import { errorPlace, locate } from './json-locate.js';
 import { errorBox } from './ui.js';
 
 /** How long the editor waits after the last keystroke before it asks for a check (ms). */
 const CHECK_MS = 400;
-/** The pointer prefix of a description inlined in a scenario, as a check of one may name it. */
-const INLINE = /^\/plant\/model(?=\/|$)/;
-
-/** The column (from 1) inside the expression that an error names, or null. */
-function expressionColumn(error) {
-  if (Number.isInteger(error.column)) return error.column;
-  const m = /\bcolumn (\d+)/.exec(error.message ?? '');
-  return m ? Number(m[1]) : null;
-}
-
-/**
- * Where in `text` (whose values are at `places`, from locate) `error` is: {offset, end, line,
- * column, pointer} for the deepest value its pointer names; inside a string at the expression's
- * column when the error gives one.
- */
-export function errorPlace(text, places, error) {
-  const pointer = (error.pointer ?? '').replace(INLINE, '');
-  let p = pointer;
-  while (p && !places.has(p)) p = p.slice(0, p.lastIndexOf('/'));
-  const place = places.get(p) ?? { start: 0, end: 0 };
-  const column = p === pointer && text[place.start] === '"' ? expressionColumn(error) : null;
-  const offset = column == null ? place.start : Math.min(place.start + column, place.end - 1);
-  return { offset, end: place.end, pointer, ...lineColumn(text, offset) };
-}
-
 /** The line of `text` holding `place` with a caret under its column. */
 function excerpt(text, place) {
   const line = text.split('\n')[place.line - 1] ?? '';
