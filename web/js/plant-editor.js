@@ -98,10 +98,12 @@ export class PlantEditor {
     this.text.addEventListener('input', () => this.edited());
   }
 
-  /** Loads `description` (an object) into the editor and checks it. */
+  /** Loads `description` (an object) into the editor and checks it soon. */
   set(description) {
     this.text.value = JSON.stringify(description, null, 2);
-    this.check();
+    this.status.textContent = 'Checking…';
+    clearTimeout(this.timer);
+    this.timer = setTimeout(() => this.check(), CHECK_MS);
   }
 
   edited() {
