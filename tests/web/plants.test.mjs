@@ -12,6 +12,7 @@ import {
   assertFiguresDrawn,
   assertNoHorizontalOverflow,
   browserSuite,
+  downloadOf,
   figuresReady,
   screenshot,
   screenshotOf,
@@ -197,10 +198,12 @@ describe('your own plant', () => {
     assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
     await page.goto(`${server.base}/studies/${done.id}`);
     await page.locator('.study-view[data-ready="true"]').waitFor();
-    const scatter = page.locator('[data-parameter="/plant/parameters/m1"]').first();
+    const scatter = page.locator('.scatter[data-parameter="/plant/parameters/m1"]').first();
     await scatter.scrollIntoViewIfNeeded();
-    await page.locator('[data-loaded="true"]').first().waitFor();
-    assert.match(await page.locator('.study-view').innerText(), /m1 \(kg\), trailer mass/);
+    await page.locator('.scatter[data-loaded="true"]').first().waitFor();
+    // The axis is drawn on the canvas: its exported SVG carries the same label as text.
+    const svg = await downloadOf(page, scatter.locator('[data-export="svg"]'));
+    assert.match(svg.body.toString(), /m1 \(kg\), trailer mass/);
     await screenshot(page, 'plants-trailer-study');
   }));
 
