@@ -230,11 +230,11 @@ export function assumptionReport(run) {
     ['constraint residual max |A(q) q′| (m/s)', num(a.constraint_residual)],
   ];
   // Mbar's eigenvalue range and condition number seen in the run (SPEC 9.3), where reported.
-  if (a.mbar_eigenvalue_min != null) {
+  if (a.mbar_min_eigenvalue != null) {
     items.push(
       [
         'eigenvalues of M̄ seen (min … max)',
-        `${num(a.mbar_eigenvalue_min)} … ${num(a.mbar_eigenvalue_max)}`,
+        `${num(a.mbar_min_eigenvalue)} … ${num(a.mbar_max_eigenvalue)}`,
       ],
       ['condition number of M̄ (max)', num(a.mbar_condition)],
     );
