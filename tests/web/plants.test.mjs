@@ -83,7 +83,9 @@ describe('your own plant', () => {
     const fig4 = await page.locator('[data-figure="fig4"] h3').innerText();
     assert.equal(fig4, 'Fig. 4 — wheel torques τ');
     const slider = page.locator('[data-path-time]');
-    assert.equal(Number(await slider.getAttribute('max')), preset.simulation.duration);
+    // Over the time recorded: to the horizon, within one recording interval.
+    const end = Number(await slider.getAttribute('max'));
+    assert.ok(Math.abs(end - preset.simulation.duration) <= 1 / run.series.rate, `max ${end}`);
     const before = await pathPixels(page);
     const { t, marks } = await slideTo(page, 1.5);
     assert.equal(t, 1.5);
