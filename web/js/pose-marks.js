@@ -131,7 +131,7 @@ export class PoseMarks {
  * drawn (JSON of PoseMarks.at) for whoever reads the page.
  */
 export function timeSlider(marks, end, changed) {
-  const step = end / 1000;
+  const step = end > 0 ? end / 1000 : 'any';
   const input = h('input', {
     type: 'range',
     min: 0,
