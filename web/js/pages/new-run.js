@@ -118,8 +118,7 @@ export async function newRunPage(ctx) {
     'data-plant-picker': true,
   });
   const plantInfo = h('p', { class: 'muted', 'data-plant-info': true });
-  /** The built-in descriptions [{name, description, n, m, r}], and the preset names. */
-  let builtins = [];
+  /** The preset names (a built-in plant with a preset of its name starts from it). */
   let presetNames = [];
   let plantSeq = 0;
   const origin = h('p', { class: 'muted' });
@@ -442,22 +441,28 @@ export async function newRunPage(ctx) {
         (ctx.query.get('from')
           ? fromRun(Number(ctx.query.get('from')), parseIds(ctx.query.get('compare')))
           : null),
-      // A server without described plants offers the robot only.
+      // A server without described plants (null) offers the robot only.
       api.plants({ signal: ctx.signal }).catch((err) => {
-        if (err.status === 404) return [];
+        if (err.status === 404) return null;
         throw err;
       }),
     ]);
     const names = (Array.isArray(res) ? res : (res.presets ?? [])).map(presetName);
     presetNames = names;
-    builtins = Array.isArray(plants) ? plants : (plants.plants ?? []);
+    const builtins = Array.isArray(plants) ? plants : (plants?.plants ?? []);
     replace(
       plantSelect,
       h('option', { value: ROBOT }, 'the paper’s robot (compiled)'),
       builtins.map((p) =>
         h('option', { value: p.name }, `${p.name} (n = ${p.n}, r = ${p.r})`),
       ),
-      h('option', { value: OWN }, 'Your own (a description as JSON)…'),
+      h(
+        'option',
+        { value: OWN, disabled: plants == null },
+        plants == null
+          ? 'Your own (this server does not describe plants)'
+          : 'Your own (a description as JSON)…',
+      ),
     );
     const asked = ctx.query.get('preset');
     const next = kept ?? (await fromPreset(names.includes(asked) ? asked : names[0]));
