@@ -144,9 +144,9 @@ export async function newRunPage(ctx) {
 
   const editor = new PlantEditor({
     signal: ctx.signal,
-    onChange: (description) => {
-      form.model.plant = { ...form.model.plant, type: 'described', model: description };
-      form.setPlant(description);
+    onChange: (model) => {
+      form.model.plant = { ...form.model.plant, type: 'described', model };
+      form.setPlant(model);
       raw.value = JSON.stringify(form.scenario(), null, 2);
       autoName();
       changed();
