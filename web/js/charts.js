@@ -249,6 +249,30 @@ function diamond(ctx, x, y, r) {
 }
 
 /**
+ * uPlot paths builder of a plain polyline through every point of an XY series in data order.
+ * uPlot's own linear builder merges points that share a pixel column once a series has four
+ * times as many points as the plot has pixels, which assumes x sorted: on a path that turns
+ * back it would draw x's running maximum.
+ */
+function polyline(u, seriesIdx) {
+  const [xs, ys] = u.data[seriesIdx];
+  const stroke = new Path2D();
+  let open = false;
+  for (let i = 0; i < xs.length; i++) {
+    if (xs[i] == null || ys[i] == null) {
+      open = false;
+      continue;
+    }
+    const X = u.valToPos(xs[i], 'x', true);
+    const Y = u.valToPos(ys[i], 'y', true);
+    if (open) stroke.lineTo(X, Y);
+    else stroke.moveTo(X, Y);
+    open = true;
+  }
+  return { stroke, fill: null, clip: null, band: null, gaps: null, flags: 0 };
+}
+
+/**
  * Paths in the plane (uPlot mode 2): y against x with equal scales on both axes; series marked
  * `markers` get a star at their first point and a diamond at their last. Drag zooms a box,
  * double-click shows everything again.
@@ -281,6 +305,7 @@ export class PathChart extends Chart {
           width: s.width,
           dash: s.dash,
           points: { show: false },
+          paths: polyline,
         })),
       ],
       axes: [
@@ -302,7 +327,7 @@ export class PathChart extends Chart {
         setSelect: [(u) => this.zoomToSelection(u)],
         // The plotting area changes with the window and with the width of the tick labels.
         setSize: [() => this.fit(true)],
-        draw: [(u) => this.drawMarkers(u), (u) => this.overlay?.draw(u)],
+        draw: [(u) => this.overlay?.draw(u), (u) => this.drawMarkers(u)],
       },
     };
     this.u = new uPlot(opts, data, el);

@@ -143,13 +143,13 @@ export function timeSlider(marks, end, changed) {
   });
   const out = h('output', { class: 'path-time-value' });
   const el = h('div', { class: 'path-time' });
-  const set = (t) => {
+  const set = (t, notify = true) => {
     marks.t = Math.min(Math.max(t, 0), end);
     input.value = String(marks.t);
     out.textContent = `t = ${marks.t.toFixed(3)} s`;
     el.dataset.t = marks.t.toFixed(4);
     el.dataset.marks = JSON.stringify(marks.at(marks.t));
-    changed();
+    if (notify) changed();
   };
   let frame = null;
   const play = h('button', { type: 'button', class: 'path-play', 'aria-pressed': 'false' }, 'Play');
@@ -181,6 +181,7 @@ export function timeSlider(marks, end, changed) {
     set(Number(input.value));
   };
   el.append(play, h('label', {}, 'time ', input), out);
-  set(0);
+  // The chart draws the marks at 0 with its first drawing.
+  set(0, false);
   return { el, set, stop };
 }
