@@ -86,6 +86,19 @@ describe('your own plant', () => {
     // Over the time recorded: to the horizon, within one recording interval.
     const end = Number(await slider.getAttribute('max'));
     assert.ok(Math.abs(end - preset.simulation.duration) <= 1 / run.series.rate, `max ${end}`);
+    // The actual path turns back to x < 0 (it ends at about (-1.3, 1.3)): the left part of the
+    // plot holds much of its line, not only the end's diamond (a builder that merges points by
+    // pixel column, assuming x sorted, drew x's running maximum and left it empty).
+    const left = await page.$eval('[data-figure="fig5"] canvas', (c) => {
+      const { data } = c.getContext('2d').getImageData(0, 0, Math.floor(c.width * 0.4), c.height);
+      let n = 0;
+      for (let i = 0; i < data.length; i += 4) {
+        const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
+        if (b > 140 && r < 60 && g > 80 && g < 150) n++;
+      }
+      return n;
+    });
+    assert.ok(left > 250, `${left} pixels of the run's colour in the left 40 % of the path`);
     const before = await pathPixels(page);
     const { t, marks } = await slideTo(page, 1.5);
     assert.equal(t, 1.5);
