@@ -70,7 +70,7 @@ export class PlantEditor {
     this.seq = 0;
     this.timer = null;
     this.text = h('textarea', {
-      class: 'raw-json plant-json',
+      class: 'plant-json',
       spellcheck: 'false',
       rows: 22,
       'aria-label': 'plant description JSON',
