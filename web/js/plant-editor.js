@@ -76,7 +76,7 @@ export class PlantEditor {
       'aria-label': 'plant description JSON',
       'data-plant-editor': true,
     });
-    this.status = h('p', { class: 'json-status', role: 'status', 'data-plant-status': true });
+    this.status = h('p', { class: 'plant-status', role: 'status', 'data-plant-status': true });
     this.errors = h('ol', { class: 'plant-errors', 'data-plant-errors': true });
     this.report = h('div');
     this.el = h(
