@@ -249,6 +249,30 @@ function diamond(ctx, x, y, r) {
 }
 
 /**
+ * uPlot paths builder of a plain polyline through every point of an XY series in data order.
+ * uPlot's own linear builder merges points that share a pixel column once a series has four
+ * times as many points as the plot has pixels, which assumes x sorted: on a path that turns
+ * back it would draw x's running maximum.
+ */
+function polyline(u, seriesIdx) {
+  const [xs, ys] = u.data[seriesIdx];
+  const stroke = new Path2D();
+  let open = false;
+  for (let i = 0; i < xs.length; i++) {
+    if (xs[i] == null || ys[i] == null) {
+      open = false;
+      continue;
+    }
+    const X = u.valToPos(xs[i], 'x', true);
+    const Y = u.valToPos(ys[i], 'y', true);
+    if (open) stroke.lineTo(X, Y);
+    else stroke.moveTo(X, Y);
+    open = true;
+  }
+  return { stroke, fill: null, clip: null, band: null, gaps: null, flags: 0 };
+}
+
+/**
  * Paths in the plane (uPlot mode 2): y against x with equal scales on both axes; series marked
  * `markers` get a star at their first point and a diamond at their last. Drag zooms a box,
  * double-click shows everything again.
@@ -256,11 +280,14 @@ function diamond(ctx, x, y, r) {
 export class PathChart extends Chart {
   /**
    * @param opts {width, maxSize, series: [{label, color, dash, width, markers}]
-   *   data: [null, [xs, ys], ...] in the order of the series}
+   *   data: [null, [xs, ys], ...] in the order of the series, xLabel, yLabel (with units),
+   *   overlay: {draw(u), layers()} what is marked over the paths (drawn after them, and
+   *   exported as figure layers), or undefined}
    */
-  constructor(el, { width, maxSize, series, data }) {
+  constructor(el, { width, maxSize, series, data, xLabel = 'x (m)', yLabel = 'y (m)', overlay }) {
     super();
     this.series = series;
+    this.overlay = overlay;
     this.maxSize = maxSize;
     this.markers = series.map((s) => (s.markers ? s.color : null));
     this.extent = extentOf(data);
@@ -278,11 +305,12 @@ export class PathChart extends Chart {
           width: s.width,
           dash: s.dash,
           points: { show: false },
+          paths: polyline,
         })),
       ],
       axes: [
-        { ...AXIS, label: 'x (m)', size: 32, values: tickValues },
-        { ...AXIS, label: 'y (m)', size: axisSize, values: tickValues },
+        { ...AXIS, label: xLabel, size: 32, values: tickValues },
+        { ...AXIS, label: yLabel, size: axisSize, values: tickValues },
       ],
       legend: { show: false },
       cursor: {
@@ -299,7 +327,7 @@ export class PathChart extends Chart {
         setSelect: [(u) => this.zoomToSelection(u)],
         // The plotting area changes with the window and with the width of the tick labels.
         setSize: [() => this.fit(true)],
-        draw: [(u) => this.drawMarkers(u)],
+        draw: [(u) => this.overlay?.draw(u), (u) => this.drawMarkers(u)],
       },
     };
     this.u = new uPlot(opts, data, el);
@@ -357,7 +385,13 @@ export class PathChart extends Chart {
         { type: LAYER.marker, shape: 'diamond', x: s.x.at(-1), y: s.y.at(-1), color: s.color },
       );
     }
+    fig.layers.push(...(this.overlay?.layers() ?? []));
     return fig;
+  }
+
+  /** Draws the overlay again (after what it marks has changed). */
+  redraw() {
+    this.u.redraw(false);
   }
 
   drawMarkers(u) {
