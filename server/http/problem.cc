@@ -1,6 +1,5 @@
 #include "server/http/problem.h"
 
-#include <array>
 
 namespace nonholo {
 namespace {
@@ -10,7 +9,8 @@ struct Entry {
   ProblemInfo info;
 };
 
-constexpr std::array<Entry, 23> kProblems = {{
+// Sized by its entries, so that a new kind cannot leave the count behind.
+constexpr Entry kProblems[] = {
     {ProblemKind::kBadRequest, {400, "bad-request", "Bad request"}},
     {ProblemKind::kMalformedJson, {400, "malformed-json", "Malformed JSON body"}},
     {ProblemKind::kInvalidParameter, {400, "invalid-parameter", "Invalid query parameter"}},
@@ -36,7 +36,7 @@ constexpr std::array<Entry, 23> kProblems = {{
     {ProblemKind::kQueueFull, {429, "queue-full", "Too many queued runs"}},
     {ProblemKind::kInternal, {500, "internal-error", "Internal server error"}},
     {ProblemKind::kUnavailable, {503, "unavailable", "Service unavailable"}},
-}};
+};
 
 }  // namespace
 
