@@ -46,7 +46,7 @@ class Parser {
     try {
       return g_->Parse(text);
     } catch (const ExpressionError& e) {
-      issues_->push_back({std::move(where), e.what()});
+      issues_->push_back({std::move(where), e.what(), e.column()});
       return kNoNode;
     }
   }
@@ -119,9 +119,24 @@ std::shared_ptr<const DescribedModel> DescribedModel::Compile(PlantDescription d
 
   model->graph_ = std::make_unique<ExpressionGraph>();
   ExpressionGraph& g = *model->graph_;
-  for (const auto& c : desc.coordinates) g.DeclareVariable(c.name);
-  for (const auto& c : desc.coordinates) g.DeclareVariable(c.name + "_dot");
-  for (const auto& p : desc.parameters) g.DeclareVariable(p.name);
+  // A name ValidateDescription let through can still be a function's ("sin"): named there.
+  const auto declare = [&](const std::string& name, Field field, std::size_t row) {
+    try {
+      g.DeclareVariable(name);
+    } catch (const ExpressionError& e) {
+      issues.push_back({Loc(field, static_cast<int>(row), -1, "name"), e.what()});
+    }
+  };
+  for (std::size_t i = 0; i < desc.coordinates.size(); ++i) {
+    declare(desc.coordinates[i].name, Field::kCoordinates, i);
+  }
+  for (std::size_t i = 0; i < desc.coordinates.size(); ++i) {
+    declare(desc.coordinates[i].name + "_dot", Field::kCoordinates, i);
+  }
+  for (std::size_t i = 0; i < desc.parameters.size(); ++i) {
+    declare(desc.parameters[i].name, Field::kParameters, i);
+  }
+  if (!issues.empty()) throw DescriptionError(std::move(issues));
 
   Parser parse(&g, &issues);
   std::vector<NodeId> M;
@@ -442,16 +457,18 @@ double DescribedPlant::KineticEnergy(const Vec& q, const Vec& qdot) const {
 std::optional<PoseIndices> DescribedPlant::pose() const {
   const PlantDescription& d = model_->d_;
   if (!d.pose) return std::nullopt;
-  return PoseIndices{VariableIndex(d.coordinates, d.pose->x), VariableIndex(d.coordinates, d.pose->y),
-                     VariableIndex(d.coordinates, d.pose->heading), VariableIndex(d.velocities, d.pose->speed),
-                     VariableIndex(d.velocities, d.pose->turn_rate)};
+  return PoseIndices{
+      VariableIndex(d.coordinates, d.pose->x), VariableIndex(d.coordinates, d.pose->y),
+      VariableIndex(d.coordinates, d.pose->heading), VariableIndex(d.velocities, d.pose->speed),
+      VariableIndex(d.velocities, d.pose->turn_rate)};
 }
 
 std::vector<Joint> DescribedPlant::joints() const {
   const PlantDescription& d = model_->d_;
   std::vector<Joint> out;
   for (const auto& j : d.joints) {
-    out.push_back({VariableIndex(d.velocities, j.velocity), VariableIndex(d.coordinates, j.coordinate)});
+    out.push_back(
+        {VariableIndex(d.velocities, j.velocity), VariableIndex(d.coordinates, j.coordinate)});
   }
   return out;
 }

@@ -288,14 +288,20 @@ PlantCheckReport CheckDescribedPlant(const DescribedPlant& plant, const Vec& q0)
   return report;
 }
 
+CheckedDescription CompileAndCheck(PlantDescription d, const std::vector<double>& q0) {
+  const int n = d.n();
+  CheckedDescription out;
+  out.model = DescribedModel::Compile(std::move(d));
+  const Vec start = q0.empty() ? Vec(Vec::Zero(n)) : ToVec(q0);
+  out.report = CheckDescribedPlant(DescribedPlant::True(out.model), start);
+  return out;
+}
+
 std::shared_ptr<const DescribedModel> LoadDescribedModel(PlantDescription d,
                                                          const std::vector<double>& q0) {
-  const int n = d.n();
-  std::shared_ptr<const DescribedModel> model = DescribedModel::Compile(std::move(d));
-  const Vec start = q0.empty() ? Vec(Vec::Zero(n)) : ToVec(q0);
-  PlantCheckReport report = CheckDescribedPlant(DescribedPlant::True(model), start);
-  if (!report.ok()) throw DescriptionError(std::move(report.issues));
-  return model;
+  CheckedDescription checked = CompileAndCheck(std::move(d), q0);
+  if (!checked.report.ok()) throw DescriptionError(std::move(checked.report.issues));
+  return std::move(checked.model);
 }
 
 }  // namespace nonholo

@@ -55,8 +55,19 @@ struct PlantCheckReport {
 /// domain is drawn again (at most kCheckDraws times; then the domain is named as the problem).
 PlantCheckReport CheckDescribedPlant(const DescribedPlant& plant, const Vec& q0);
 
-/// Compiles `d`, builds its true plant and checks it at q(0) = `q0` (zeros when empty); throws
-/// DescriptionError with every issue of compiling or of the checks.
+/// A compiled description and the report of the checks of its true plant.
+struct CheckedDescription {
+  std::shared_ptr<const DescribedModel> model;
+  PlantCheckReport report;
+};
+
+/// Compiles `d` (the one compile step: throws DescriptionError with every issue of compiling,
+/// each parse error with its column) and checks its true plant at q(0) = `q0` (zeros when
+/// empty); the failures of the checks are the report's issues. What `nonholo plant check` and
+/// `POST /api/plants/check` report.
+CheckedDescription CompileAndCheck(PlantDescription d, const std::vector<double>& q0 = {});
+
+/// CompileAndCheck, throwing DescriptionError also with every issue of the checks.
 std::shared_ptr<const DescribedModel> LoadDescribedModel(PlantDescription d,
                                                          const std::vector<double>& q0 = {});
 

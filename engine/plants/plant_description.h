@@ -121,6 +121,9 @@ struct DescriptionLocation {
 struct DescriptionIssue {
   DescriptionLocation where;
   std::string message;
+  /// An expression that does not parse: the 1-based column of the offending character; 0 when
+  /// the issue has no position.
+  int column = 0;
 };
 
 /// The structural checks of SPEC 9.1, before any expression is parsed: 1 <= r <= n <= kMaxDof

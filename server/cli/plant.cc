@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <string>
 
-#include "engine/plants/description_terms.h"
 #include "server/cli/commands.h"
 #include "server/cli/terminal.h"
 #include "server/json/plant_json.h"
@@ -28,9 +27,12 @@ constexpr const char* kPlantUsage =
     "\n"
     "  list                  the descriptions of DIR: name, sizes, coordinates with units\n"
     "  check FILE|NAME       reads a description (a file, \"-\" for standard input, or the NAME\n"
-    "                        of one in DIR), parses and compiles every expression and prints\n"
-    "                        the report; exit 1 with every error, each at its JSON pointer\n"
-    "                        (and the column of an expression that does not parse)\n"
+    "                        of one in DIR), compiles it and runs the checks of SPEC 9.3 at\n"
+    "                        q(0) = 0 and 64 points around it; prints each check's worst value\n"
+    "                        and where, Mbar's eigenvalue range and condition number and the\n"
+    "                        tape's cost; exit 1 with every error, each at its JSON pointer (an\n"
+    "                        expression that does not parse with its column, a failed check\n"
+    "                        with its point)\n"
     "\n"
     "options:\n"
     "  --plants DIR          plant descriptions, NAME.json each (default data/plants)\n"
@@ -47,6 +49,17 @@ std::string Names(const std::vector<DescribedVariable>& vars) {
     out += (out.empty() ? "" : ", ") + v.name + " [" + v.unit + "]";
   }
   return out;
+}
+
+/// `v` with 3 significant digits, for the report's table.
+std::string Brief(const Vec& v) {
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%s%.3g", i ? ", " : "", v(i));
+    out += buf;
+  }
+  return out + "]";
 }
 
 int List(const std::string& dir) {
@@ -81,33 +94,39 @@ int Check(const std::string& what, const std::string& dir, bool as_json) {
   }
   const std::optional<nlohmann::json> doc = LoadJsonFile(file, "nonholo plant check");
   if (!doc) return 1;
-  const PlantDecodeResult decoded = DecodePlantDescription(*doc, "");
-  for (const ScenarioIssue& i : decoded.issues) {
+  const PlantCheckResult checked = CheckPlantDocument(*doc);
+  for (const ScenarioIssue& i : checked.issues) {
     std::fprintf(stderr, "%s: %s: %s\n", file.c_str(), i.pointer.empty() ? "/" : i.pointer.c_str(),
                  i.message.c_str());
   }
-  if (!decoded.issues.empty()) return 1;
-  const TermsReport terms = CompileDescriptionTerms(decoded.description);
-  for (const TermIssue& i : terms.issues) {
-    const std::string pointer = DescriptionPointer("", i.where);
-    std::fprintf(stderr, "%s: %s: %s\n", file.c_str(), pointer.empty() ? "/" : pointer.c_str(),
-                 i.message.c_str());
-  }
-  if (!terms.issues.empty()) return 1;
-  const PlantDescription& d = decoded.description;
+  if (!checked.report) return 1;
+  const PlantDescription& d = checked.description;
+  const PlantCheckReport& report = *checked.report;
   if (as_json) {
-    std::printf("%s\n", EncodePlantCheck(d, terms).dump(2).c_str());
+    std::printf("%s\n", EncodePlantCheck(d, report).dump(2).c_str());
     return 0;
   }
   std::printf(
       "%s: n = %d coordinates, r = %d velocities and inputs, m = %d constraints\n"
       "  q = %s\n  u = %s\n  tau = %s\n"
-      "  %d expressions over %d variables (q, q' and %zu parameters): %d graph nodes\n"
-      "  tape: %d operations (%d arithmetic, %d transcendental)\n",
+      "  checks at point 0 = q(0) and %zu points within +-1 of it (worst value, where):\n",
       d.name.c_str(), d.n(), d.r(), d.m(), Names(d.coordinates).c_str(),
-      Names(d.velocities).c_str(), Names(d.inputs).c_str(), terms.expressions, terms.variables,
-      d.parameters.size(), terms.graph_nodes, terms.operations, terms.cost.arithmetic,
-      terms.cost.transcendental);
+      Names(d.velocities).c_str(), Names(d.inputs).c_str(), report.q.size() - 1);
+  for (const PlantCheck& c : report.checks) {
+    std::printf("    %-30s %9.3g  %s, at point %d", c.name.c_str(), c.worst, c.condition.c_str(),
+                c.worst_point);
+    if (c.worst_point > 0) {
+      std::printf(" q = %s", Brief(report.q[static_cast<std::size_t>(c.worst_point)]).c_str());
+    }
+    std::printf("\n");
+  }
+  std::printf(
+      "  Mbar: eigenvalues in [%.4g, %.4g], condition number at most %.4g\n"
+      "  tape: %d instructions; one right-hand side evaluates %d on AutoDiff and %d on doubles "
+      "(%.3g us measured)\n",
+      report.mbar_eigenvalue_min, report.mbar_eigenvalue_max, report.mbar_condition,
+      report.tape_instructions, report.rhs_ad_instructions, report.rhs_double_instructions,
+      report.rhs_seconds * 1e6);
   return 0;
 }
 

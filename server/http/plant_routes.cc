@@ -38,27 +38,11 @@ void HttpServer::Impl::GetPlant(Exchange& ex) {
 }
 
 void HttpServer::Impl::CheckPlant(Exchange& ex) {
-  const PlantDecodeResult decoded = DecodePlantDescription(ParseBody(ex), "");
-  if (!decoded.issues.empty()) {
-    throw Problem(
-        ProblemKind::kInvalidPlant,
-        std::to_string(decoded.issues.size()) + " field(s) of the description are invalid",
-        IssueErrors(decoded.issues));
+  const PlantCheckResult checked = CheckPlantDocument(ParseBody(ex));
+  if (!checked.report) {
+    throw Problem(ProblemKind::kInvalidPlant, checked.summary, IssueErrors(checked.issues));
   }
-  const TermsReport terms = CompileDescriptionTerms(decoded.description);
-  if (!terms.issues.empty()) {
-    std::vector<FieldError> errors;
-    for (const TermIssue& i : terms.issues) {
-      FieldError e{DescriptionPointer("", i.where), "", i.message};
-      if (i.column > 0) e.column = i.column;
-      errors.push_back(std::move(e));
-    }
-    throw Problem(
-        ProblemKind::kInvalidPlant,
-        std::to_string(errors.size()) + " expression(s) of the description do not compile",
-        std::move(errors));
-  }
-  WriteJson(ex, 200, EncodePlantCheck(decoded.description, terms));
+  WriteJson(ex, 200, EncodePlantCheck(checked.description, *checked.report));
 }
 
 }  // namespace nonholo

@@ -1,6 +1,7 @@
 #include "server/json/plant_report_json.h"
 
 #include <algorithm>
+#include <vector>
 
 #include "server/json/plant_json.h"
 
@@ -9,6 +10,8 @@ namespace nonholo {
 namespace {
 
 using nlohmann::json;
+
+json VecJson(const Vec& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
 }  // namespace
 
@@ -46,16 +49,57 @@ json EncodePlantSummary(const std::string& name, const PlantDescription& d) {
           {"points", std::move(points)}};
 }
 
-json EncodePlantCheck(const PlantDescription& d, const TermsReport& terms) {
+json EncodePlantCheck(const PlantDescription& d, const PlantCheckReport& report) {
+  json checks = json::array();
+  for (const PlantCheck& c : report.checks) {
+    json entry = {
+        {"name", c.name},           {"condition", c.condition},           {"worst", c.worst},
+        {"tolerance", c.tolerance}, {"bound", c.minimum ? "min" : "max"}, {"passed", c.passed}};
+    if (c.worst_point >= 0) {
+      const auto point = static_cast<std::size_t>(c.worst_point);
+      entry["at"] = {{"point", c.worst_point},
+                     {"q", VecJson(report.q[point])},
+                     {"q_dot", VecJson(report.qdot[point])}};
+    }
+    checks.push_back(std::move(entry));
+  }
   return {{"name", d.name},
-          {"sizes", {{"n", d.n()}, {"m", d.m()}, {"r", d.r()}}},
-          {"expressions", terms.expressions},
-          {"variables", terms.variables},
-          {"graph_nodes", terms.graph_nodes},
+          {"sizes", {{"n", report.n}, {"m", report.m}, {"r", report.r}}},
+          {"points", report.q.size()},
+          {"checks", std::move(checks)},
+          {"mbar",
+           {{"eigenvalue_min", report.mbar_eigenvalue_min},
+            {"eigenvalue_max", report.mbar_eigenvalue_max},
+            {"condition", report.mbar_condition}}},
           {"tape",
-           {{"operations", terms.operations},
-            {"arithmetic", terms.cost.arithmetic},
-            {"transcendental", terms.cost.transcendental}}}};
+           {{"instructions", report.tape_instructions},
+            {"rhs_autodiff_instructions", report.rhs_ad_instructions},
+            {"rhs_double_instructions", report.rhs_double_instructions},
+            {"rhs_seconds", report.rhs_seconds}}}};
+}
+
+PlantCheckResult CheckPlantDocument(const json& doc) {
+  PlantCheckResult out;
+  PlantDecodeResult decoded = DecodePlantDescription(doc, "");
+  out.description = std::move(decoded.description);
+  if (!decoded.issues.empty()) {
+    out.issues = std::move(decoded.issues);
+    out.summary = std::to_string(out.issues.size()) + " field(s) of the description are invalid";
+    return out;
+  }
+  try {
+    CheckedDescription checked = CompileAndCheck(out.description);
+    if (checked.report.ok()) {
+      out.report = std::move(checked.report);
+      return out;
+    }
+    out.issues = DescriptionIssues("", checked.report.issues);
+    out.summary = std::to_string(out.issues.size()) + " check(s) of the description fail";
+  } catch (const DescriptionError& e) {
+    out.issues = DescriptionIssues("", e.issues());
+    out.summary = std::to_string(out.issues.size()) + " problem(s) compiling the description";
+  }
+  return out;
 }
 
 }  // namespace nonholo

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Plant descriptions with curl against a real `nonholo serve` and with `nonholo plant`: list the
-# built-ins, read one, check the tractor-trailer and broken copies of it (each problem at its
-# JSON pointer, a parse error at its column); nothing is stored; every answer conforms to the
-# OpenAPI document.
+# built-ins, read one, check the tractor-trailer (the full report of SPEC 9.3) and broken copies
+# of it (each problem at its JSON pointer, a parse error at its column, a failed check with its
+# point); nothing is stored; every answer conforms to the OpenAPI document.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 start_server "$WORK/p.db" --quiet
 trailer="$TOP/data/plants/tractor-trailer.json"
@@ -37,10 +37,21 @@ check "404 names it" jq -e '.detail | contains("no-such-plant")' "$WORK/body" >/
 report="$(post_json /api/plants/check "$trailer")"
 check "POST /api/plants/check answers 200" test "$(cat "$WORK/status")" = 200
 check "the report's sizes" test "$(jq -c .sizes <<<"$report")" = '{"m":2,"n":4,"r":2}'
-check "q, q' and the parameters are the tape's inputs" test "$(jq .variables <<<"$report")" \
-  = "$(jq '2 * (.coordinates | length) + (.parameters | length)' "$trailer")"
-check "a tape with operations, some transcendental" \
-  jq -e '.tape.operations > 0 and .tape.transcendental > 0 and .expressions > 20' <<<"$report" >/dev/null
+check "q(0) and 64 sample points" test "$(jq .points <<<"$report")" = 65
+check "the trailer's nine checks in order" test "$(jq -c '[.checks[].name]' <<<"$report")" = \
+  '["finite","M symmetric","M positive definite","A S = 0","S full column rank","Bbar of rank r (Assumption 1)","Property '"'"'","T quadratic in q'"'"'","pose moves as a unicycle"]'
+check "every check passed within its tolerance" jq -e 'all(.checks[]; .passed and
+  (if .bound == "max" then .worst <= .tolerance else .worst >= .tolerance end))' <<<"$report" >/dev/null
+check "each check says where its worst value was" jq -e 'all(.checks[]; (.at.q | length) == 4 and
+  (.at.q_dot | length) == 4 and .at.point >= 0 and .at.point <= 64)' <<<"$report" >/dev/null
+check "a residual at most 1e-9 where one is bounded so" jq -e '.checks[] |
+  select(.name == "A S = 0") | .worst <= 1e-9 and .condition == "|A S| <= 1e-9 |A| |S|"' <<<"$report" >/dev/null
+check "Mbar's eigenvalue range and condition number" jq -e '.mbar | .eigenvalue_min > 0 and
+  .eigenvalue_max >= .eigenvalue_min and .condition >= 1 and
+  .condition <= .eigenvalue_max / .eigenvalue_min * (1 + 1e-12)' <<<"$report" >/dev/null
+check "the tape's size and cost per right-hand side" jq -e '.tape | .instructions > 0 and
+  .rhs_autodiff_instructions > 0 and .rhs_double_instructions > 0 and .rhs_seconds > 0' \
+  <<<"$report" >/dev/null
 
 # broken NAME STATUS POINTER JQ-FILTER [COLUMN]: the trailer changed by the filter, checked: the
 # status, and the first error at POINTER (and COLUMN).
@@ -61,6 +72,13 @@ broken "a domain's expression" 422 /domain/0/expression '.domain[0].expression =
 broken "a missing row of S" 422 /null_space 'del(.null_space[3])'
 broken "an unknown field" 422 /inertial '.inertial = []'
 broken "a parameter below its min" 422 /parameters/0/value '.parameters[0].value = -1'
+broken "a coordinate named after a function" 422 /coordinates/3/name '.coordinates[3].name = "sin"'
+broken "a negative kinetic energy" 422 /kinetic_energy '.kinetic_energy = "-(" + .kinetic_energy + ")"'
+check "a failed check names itself and the point" jq -e '.errors[0].message |
+  contains("M positive definite fails") and contains("at q = [0, 0, 0, 0]")' "$WORK/body" >/dev/null
+broken "S off the constraints' null space" 422 /null_space '.null_space[3][0] = "2*sin(th0 - th1)/L1"'
+check "A S = 0 fails at a point" jq -e '.errors[0].message | contains("A S = 0 fails") and
+  contains("at q = [")' "$WORK/body" >/dev/null
 jq '.null_space[3][0] = "sin(th0 - th1 */ L1" | .points[0].y = "q"' "$trailer" >"$WORK/two.json"
 post_json /api/plants/check "$WORK/two.json" >/dev/null
 check "every broken expression at once" test "$(jq -c '[.errors[].pointer]' "$WORK/body")" \
@@ -85,8 +103,12 @@ check "nonholo plant list names the trailer" grep -q '^tractor-trailer  (n = 4, 
 check "nonholo plant list gives th1's unit" grep -q 'th1 \[rad\]' "$WORK/list.txt"
 "$NONHOLO" plant check "$trailer" >"$WORK/check.txt"
 check "nonholo plant check prints the sizes" grep -q 'n = 4 coordinates, r = 2 velocities and inputs, m = 2 constraints' "$WORK/check.txt"
+check "nonholo plant check prints every check" test "$(grep -c ', at point ' "$WORK/check.txt")" = 9
+check "nonholo plant check prints Mbar's range" grep -q '^  Mbar: eigenvalues in \[' "$WORK/check.txt"
+check "nonholo plant check prints the tape's cost" grep -q '^  tape: [0-9]* instructions; one right-hand side' "$WORK/check.txt"
 "$NONHOLO" plant check "$trailer" --json >"$WORK/check.json"
-check "nonholo plant check --json is the API's report" test "$(jq -c . "$WORK/check.json")" = "$(jq -c . <<<"$report")"
+check "nonholo plant check --json is the API's report (but the measured time)" \
+  test "$(jq -c 'del(.tape.rhs_seconds)' "$WORK/check.json")" = "$(jq -c 'del(.tape.rhs_seconds)' <<<"$report")"
 status=0
 "$NONHOLO" plant check "$WORK/two.json" 2>"$WORK/errors.txt" || status=$?
 check "a broken description exits 1" test "$status" = 1

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "server/json/plant_report_json.h"
+
 namespace nonholo {
 namespace {
 
@@ -72,8 +74,8 @@ const BadEdit kBadEdits[] = {
     {"missing name", R"j([{"op": "remove", "path": "/name"}])j", "/plant/model/name",
      "required field is missing"},
     {"null-space entry not a string",
-     R"j([{"op": "replace", "path": "/null_space/3/0", "value": 1}])j", "/plant/model/null_space/3/0",
-     "must be a string"},
+     R"j([{"op": "replace", "path": "/null_space/3/0", "value": 1}])j",
+     "/plant/model/null_space/3/0", "must be a string"},
     {"null space short of a row", R"j([{"op": "remove", "path": "/null_space/3"}])j",
      "/plant/model/null_space", "must have 4 rows"},
     {"null-space row short of an entry", R"j([{"op": "remove", "path": "/null_space/3/1"}])j",
@@ -108,7 +110,8 @@ const BadEdit kBadEdits[] = {
      "/plant/model/parameters/0/name", "already used"},
     {"not an identifier", R"j([{"op": "replace", "path": "/coordinates/0/name", "value": "x y"}])j",
      "/plant/model/coordinates/0/name", "must be an identifier"},
-    {"pose names no coordinate", R"j([{"op": "replace", "path": "/pose/heading", "value": "phi"}])j",
+    {"pose names no coordinate",
+     R"j([{"op": "replace", "path": "/pose/heading", "value": "phi"}])j",
      "/plant/model/pose/heading", "not a coordinate; allowed: x, y, th0, th1"},
     {"pose names no velocity", R"j([{"op": "replace", "path": "/pose/speed", "value": "nu"}])j",
      "/plant/model/pose/speed", "not a velocity; allowed: v, w"},
@@ -152,6 +155,82 @@ TEST(PlantJson, ValidateDescriptionOfTheBuiltInsIsClean) {
   EXPECT_TRUE(
       ValidateDescription(DecodePlantDescription(LoadPlantFile("tractor-trailer"), "").description)
           .empty());
+}
+
+/// The check of one edited copy of the tractor-trailer (a JSON Patch), as the route and the CLI
+/// make it.
+PlantCheckResult CheckEdited(const char* patch) {
+  return CheckPlantDocument(LoadPlantFile("tractor-trailer").patch(json::parse(patch)));
+}
+
+TEST(PlantCheckDocument, TheTrailersFullReport) {
+  const PlantCheckResult checked = CheckPlantDocument(LoadPlantFile("tractor-trailer"));
+  ASSERT_TRUE(checked.report) << IssuesText(checked.issues);
+  const PlantCheckReport& report = *checked.report;
+  EXPECT_EQ(report.n, 4);
+  EXPECT_EQ(report.m, 2);
+  EXPECT_EQ(report.r, 2);
+  ASSERT_EQ(report.q.size(), static_cast<std::size_t>(kCheckPoints + 1));
+  EXPECT_TRUE(report.q[0].isZero());
+  // finite, M symmetric and definite, A S, rank of S and Bbar, Property 3', T quadratic, pose.
+  ASSERT_EQ(report.checks.size(), 9u);
+  for (const PlantCheck& c : report.checks) {
+    SCOPED_TRACE(c.name);
+    EXPECT_TRUE(c.passed);
+    EXPECT_GE(c.worst_point, 0);
+    EXPECT_TRUE(c.minimum ? c.worst >= c.tolerance : c.worst <= c.tolerance);
+  }
+  EXPECT_GT(report.mbar_eigenvalue_min, 0.0);
+  EXPECT_GE(report.mbar_eigenvalue_max, report.mbar_eigenvalue_min);
+  // The largest condition number at one point, at most that of the range over all points.
+  EXPECT_GE(report.mbar_condition, 1.0);
+  EXPECT_LE(report.mbar_condition,
+            report.mbar_eigenvalue_max / report.mbar_eigenvalue_min * (1.0 + 1e-12));
+  EXPECT_GT(report.rhs_ad_instructions, 0);
+
+  const json encoded = EncodePlantCheck(checked.description, report);
+  EXPECT_EQ(encoded["sizes"], json({{"n", 4}, {"m", 2}, {"r", 2}}));
+  EXPECT_EQ(encoded["points"], kCheckPoints + 1);
+  ASSERT_EQ(encoded["checks"].size(), report.checks.size());
+  const json& rank = encoded["checks"][4];
+  EXPECT_EQ(rank["name"], "S full column rank");
+  EXPECT_EQ(rank["bound"], "min");
+  EXPECT_EQ(rank["at"]["q"].size(), 4u);
+  EXPECT_EQ(rank["at"]["q_dot"].size(), 4u);
+  EXPECT_EQ(encoded["mbar"]["condition"], report.mbar_condition);
+  EXPECT_EQ(encoded["tape"]["instructions"], report.tape_instructions);
+}
+
+TEST(PlantCheckDocument, EveryParseErrorAtItsPointerAndColumn) {
+  const PlantCheckResult checked = CheckEdited(R"j([
+      {"op": "replace", "path": "/null_space/3/0", "value": "sin(th0 - th1) */ L1"},
+      {"op": "replace", "path": "/points/0/y", "value": "q"}])j");
+  EXPECT_FALSE(checked.report);
+  ASSERT_EQ(checked.issues.size(), 2u) << IssuesText(checked.issues);
+  EXPECT_EQ(checked.issues[0].pointer, "/null_space/3/0");
+  EXPECT_EQ(checked.issues[0].column, 17);
+  EXPECT_EQ(checked.issues[1].pointer, "/points/0/y");
+  EXPECT_EQ(checked.issues[1].column, 1);
+}
+
+TEST(PlantCheckDocument, ACoordinateNamedAfterAFunctionIsAnIssueAtItsName) {
+  const PlantCheckResult checked = CheckEdited(R"j([
+      {"op": "replace", "path": "/coordinates/3/name", "value": "sin"}])j");
+  EXPECT_FALSE(checked.report);
+  ASSERT_FALSE(checked.issues.empty());
+  EXPECT_EQ(checked.issues[0].pointer, "/coordinates/3/name") << IssuesText(checked.issues);
+}
+
+TEST(PlantCheckDocument, ANumericalFailureNamesTheFieldAndThePoint) {
+  const PlantCheckResult checked = CheckEdited(R"j([
+      {"op": "replace", "path": "/kinetic_energy", "value": "-0.5*m*(x_dot^2 + y_dot^2)"}])j");
+  EXPECT_FALSE(checked.report);
+  ASSERT_FALSE(checked.issues.empty());
+  EXPECT_EQ(checked.issues[0].pointer, "/kinetic_energy") << IssuesText(checked.issues);
+  EXPECT_NE(checked.issues[0].message.find("M positive definite fails"), std::string::npos)
+      << IssuesText(checked.issues);
+  EXPECT_NE(checked.issues[0].message.find("at q = [0, 0, 0, 0]"), std::string::npos)
+      << IssuesText(checked.issues);
 }
 
 }  // namespace
