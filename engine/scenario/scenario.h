@@ -162,9 +162,6 @@ std::string ControllerType(const ControllerConfig& c);
 struct ScenarioIssue {
   std::string pointer;  ///< e.g. "/plant/m" or "/controllers/1/K4/0"
   std::string message;  ///< what is wrong and what is allowed
-  /// An expression that does not parse: the 1-based column of the offending character; 0 when
-  /// the issue has no position.
-  int column = 0;
 };
 
 /// Checks ranges, sizes and pairings (SPEC section 7). Returns every issue found (empty: valid).

@@ -95,7 +95,7 @@ int Check(const std::string& what, const std::string& dir, bool as_json) {
   const std::optional<nlohmann::json> doc = LoadJsonFile(file, "nonholo plant check");
   if (!doc) return 1;
   const PlantCheckResult checked = CheckPlantDocument(*doc);
-  for (const ScenarioIssue& i : checked.issues) {
+  for (const PlantIssue& i : checked.issues) {
     std::fprintf(stderr, "%s: %s: %s\n", file.c_str(), i.pointer.empty() ? "/" : i.pointer.c_str(),
                  i.message.c_str());
   }
@@ -113,12 +113,11 @@ int Check(const std::string& what, const std::string& dir, bool as_json) {
       d.name.c_str(), d.n(), d.r(), d.m(), Names(d.coordinates).c_str(),
       Names(d.velocities).c_str(), Names(d.inputs).c_str(), report.q.size() - 1);
   for (const PlantCheck& c : report.checks) {
-    std::printf("    %-30s %9.3g  %s, at point %d", c.name.c_str(), c.worst, c.condition.c_str(),
-                c.worst_point);
-    if (c.worst_point > 0) {
-      std::printf(" q = %s", Brief(report.q[static_cast<std::size_t>(c.worst_point)]).c_str());
-    }
-    std::printf("\n");
+    const std::string where =
+        c.worst_point == 0 ? " = q(0)"
+                           : ", q = " + Brief(report.q[static_cast<std::size_t>(c.worst_point)]);
+    std::printf("    %-30s %9.3g at point %d%s\n      (%s)\n", c.name.c_str(), c.worst,
+                c.worst_point, where.c_str(), c.condition.c_str());
   }
   std::printf(
       "  Mbar: eigenvalues in [%.4g, %.4g], condition number at most %.4g\n"

@@ -40,7 +40,13 @@ void HttpServer::Impl::GetPlant(Exchange& ex) {
 void HttpServer::Impl::CheckPlant(Exchange& ex) {
   const PlantCheckResult checked = CheckPlantDocument(ParseBody(ex));
   if (!checked.report) {
-    throw Problem(ProblemKind::kInvalidPlant, checked.summary, IssueErrors(checked.issues));
+    std::vector<FieldError> errors;
+    for (const PlantIssue& i : checked.issues) {
+      FieldError e{i.pointer, "", i.message};
+      if (i.column > 0) e.column = i.column;
+      errors.push_back(std::move(e));
+    }
+    throw Problem(ProblemKind::kInvalidPlant, checked.summary, std::move(errors));
   }
   WriteJson(ex, 200, EncodePlantCheck(checked.description, *checked.report));
 }

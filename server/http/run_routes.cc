@@ -29,11 +29,7 @@ constexpr std::size_t kCsvRowsPerWrite = 256;
 
 std::vector<FieldError> IssueErrors(const std::vector<ScenarioIssue>& issues) {
   std::vector<FieldError> errors;
-  for (const ScenarioIssue& i : issues) {
-    FieldError e{i.pointer, "", i.message};
-    if (i.column > 0) e.column = i.column;
-    errors.push_back(std::move(e));
-  }
+  for (const ScenarioIssue& i : issues) errors.push_back({i.pointer, "", i.message});
   return errors;
 }
 

@@ -227,8 +227,7 @@ std::vector<ScenarioIssue> DescriptionIssues(const std::string& base,
                                              const std::vector<DescriptionIssue>& issues) {
   std::vector<ScenarioIssue> out;
   out.reserve(issues.size());
-  for (const auto& i : issues)
-    out.push_back({DescriptionPointer(base, i.where), i.message, i.column});
+  for (const auto& i : issues) out.push_back({DescriptionPointer(base, i.where), i.message});
   return out;
 }
 

@@ -13,6 +13,14 @@ using nlohmann::json;
 
 json VecJson(const Vec& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
+std::vector<PlantIssue> PlantIssues(const std::vector<DescriptionIssue>& issues) {
+  std::vector<PlantIssue> out;
+  for (const DescriptionIssue& i : issues) {
+    out.push_back({DescriptionPointer("", i.where), i.message, i.column});
+  }
+  return out;
+}
+
 }  // namespace
 
 double NominalValue(const PlantDescription& d, const DescribedParameter& p) {
@@ -83,7 +91,9 @@ PlantCheckResult CheckPlantDocument(const json& doc) {
   PlantDecodeResult decoded = DecodePlantDescription(doc, "");
   out.description = std::move(decoded.description);
   if (!decoded.issues.empty()) {
-    out.issues = std::move(decoded.issues);
+    for (ScenarioIssue& i : decoded.issues) {
+      out.issues.push_back({std::move(i.pointer), std::move(i.message)});
+    }
     out.summary = std::to_string(out.issues.size()) + " field(s) of the description are invalid";
     return out;
   }
@@ -93,10 +103,10 @@ PlantCheckResult CheckPlantDocument(const json& doc) {
       out.report = std::move(checked.report);
       return out;
     }
-    out.issues = DescriptionIssues("", checked.report.issues);
+    out.issues = PlantIssues(checked.report.issues);
     out.summary = std::to_string(out.issues.size()) + " check(s) of the description fail";
   } catch (const DescriptionError& e) {
-    out.issues = DescriptionIssues("", e.issues());
+    out.issues = PlantIssues(e.issues());
     out.summary = std::to_string(out.issues.size()) + " problem(s) compiling the description";
   }
   return out;

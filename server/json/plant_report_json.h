@@ -10,7 +10,6 @@
 
 #include "engine/plants/plant_checks.h"
 #include "engine/plants/plant_description.h"
-#include "engine/scenario/scenario.h"
 
 namespace nonholo {
 
@@ -26,13 +25,22 @@ nlohmann::json EncodePlantSummary(const std::string& name, const PlantDescriptio
 /// tape: {instructions, rhs_autodiff_instructions, rhs_double_instructions, rhs_seconds}}.
 nlohmann::json EncodePlantCheck(const PlantDescription& d, const PlantCheckReport& report);
 
+/// One problem of a checked description: at its JSON pointer, what is wrong and what is allowed,
+/// and for an expression that does not parse the 1-based column of the offending character (0:
+/// none).
+struct PlantIssue {
+  std::string pointer;
+  std::string message;
+  int column = 0;
+};
+
 /// What checking one description document gives: its report, or every issue.
 struct PlantCheckResult {
   PlantDescription description;            ///< as read (meaningful when it was read)
   std::optional<PlantCheckReport> report;  ///< when every check passed
   /// Every problem at its JSON pointer below the document: of reading it, of compiling it (an
   /// expression that does not parse with its column), or of the checks (with the point).
-  std::vector<ScenarioIssue> issues;
+  std::vector<PlantIssue> issues;
   std::string summary;  ///< what kind of problem, e.g. "2 check(s) of the description fail"
 };
 

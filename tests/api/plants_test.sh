@@ -39,7 +39,7 @@ check "POST /api/plants/check answers 200" test "$(cat "$WORK/status")" = 200
 check "the report's sizes" test "$(jq -c .sizes <<<"$report")" = '{"m":2,"n":4,"r":2}'
 check "q(0) and 64 sample points" test "$(jq .points <<<"$report")" = 65
 check "the trailer's nine checks in order" test "$(jq -c '[.checks[].name]' <<<"$report")" = \
-  '["finite","M symmetric","M positive definite","A S = 0","S full column rank","Bbar of rank r (Assumption 1)","Property '"'"'","T quadratic in q'"'"'","pose moves as a unicycle"]'
+  '["finite","M symmetric","M positive definite","A S = 0","S full column rank","Bbar of rank r (Assumption 1)","Property 3'"'"'","T quadratic in q'"'"'","pose moves as a unicycle"]'
 check "every check passed within its tolerance" jq -e 'all(.checks[]; .passed and
   (if .bound == "max" then .worst <= .tolerance else .worst >= .tolerance end))' <<<"$report" >/dev/null
 check "each check says where its worst value was" jq -e 'all(.checks[]; (.at.q | length) == 4 and
@@ -103,7 +103,7 @@ check "nonholo plant list names the trailer" grep -q '^tractor-trailer  (n = 4, 
 check "nonholo plant list gives th1's unit" grep -q 'th1 \[rad\]' "$WORK/list.txt"
 "$NONHOLO" plant check "$trailer" >"$WORK/check.txt"
 check "nonholo plant check prints the sizes" grep -q 'n = 4 coordinates, r = 2 velocities and inputs, m = 2 constraints' "$WORK/check.txt"
-check "nonholo plant check prints every check" test "$(grep -c ', at point ' "$WORK/check.txt")" = 9
+check "nonholo plant check prints every check" test "$(grep -c '^    .* at point [0-9]' "$WORK/check.txt")" = 9
 check "nonholo plant check prints Mbar's range" grep -q '^  Mbar: eigenvalues in \[' "$WORK/check.txt"
 check "nonholo plant check prints the tape's cost" grep -q '^  tape: [0-9]* instructions; one right-hand side' "$WORK/check.txt"
 "$NONHOLO" plant check "$trailer" --json >"$WORK/check.json"

@@ -23,7 +23,8 @@ json LoadPlantFile(const std::string& name) {
   return json::parse(text.str());
 }
 
-std::string IssuesText(const std::vector<ScenarioIssue>& issues) {
+template <class Issue>
+std::string IssuesText(const std::vector<Issue>& issues) {
   std::string out;
   for (const auto& i : issues) out += i.pointer + ": " + i.message + "\n";
   return out;
