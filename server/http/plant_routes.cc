@@ -38,27 +38,17 @@ void HttpServer::Impl::GetPlant(Exchange& ex) {
 }
 
 void HttpServer::Impl::CheckPlant(Exchange& ex) {
-  const PlantDecodeResult decoded = DecodePlantDescription(ParseBody(ex), "");
-  if (!decoded.issues.empty()) {
-    throw Problem(
-        ProblemKind::kInvalidPlant,
-        std::to_string(decoded.issues.size()) + " field(s) of the description are invalid",
-        IssueErrors(decoded.issues));
-  }
-  const TermsReport terms = CompileDescriptionTerms(decoded.description);
-  if (!terms.issues.empty()) {
+  const PlantCheckResult checked = CheckPlantDocument(ParseBody(ex));
+  if (!checked.report) {
     std::vector<FieldError> errors;
-    for (const TermIssue& i : terms.issues) {
-      FieldError e{DescriptionPointer("", i.where), "", i.message};
+    for (const PlantIssue& i : checked.issues) {
+      FieldError e{i.pointer, "", i.message};
       if (i.column > 0) e.column = i.column;
       errors.push_back(std::move(e));
     }
-    throw Problem(
-        ProblemKind::kInvalidPlant,
-        std::to_string(errors.size()) + " expression(s) of the description do not compile",
-        std::move(errors));
+    throw Problem(ProblemKind::kInvalidPlant, checked.summary, std::move(errors));
   }
-  WriteJson(ex, 200, EncodePlantCheck(decoded.description, terms));
+  WriteJson(ex, 200, EncodePlantCheck(checked.description, *checked.report));
 }
 
 }  // namespace nonholo
