@@ -31,6 +31,17 @@ export const badEnum: Scenario = { ...scenario, controllers: [{ type: 'double_st
 export const badType: Scenario = { ...scenario, plant: { type: 'wmr', m: 'heavy' } };
 // @ts-expect-error integrators are dopri5 and rk4
 export const badIntegrator: Scenario = { ...scenario, simulation: { integrator: 'euler' } };
+// A plant described as data: by name (or inline), its parameters by name.
+export const trailer: Scenario = {
+  ...scenario,
+  plant: { type: 'described', model: 'tractor-trailer', parameters: { m1: 2 } },
+  nominal: { parameters: { R: 0.15 } },
+  initial: { q: [2.5, -1.5, 0.5, 0.5], qdot: [0, 0, 0.6, 0] },
+};
+// @ts-expect-error a described plant's parameters are numbers
+export const badParameter: Scenario = { ...scenario, plant: { type: 'described', model: 'tractor-trailer', parameters: { m1: 'heavy' } } };
+// @ts-expect-error a described plant has no wmr fields
+export const describedMass: Scenario = { ...scenario, plant: { type: 'described', model: 'tractor-trailer', m: 3 } };
 
 type CreateRuns = paths['/api/runs']['post'];
 type Job = CreateRuns['responses'][202]['content']['application/json'];
@@ -40,7 +51,7 @@ type Run = paths['/api/runs/{id}']['get']['responses'][200]['content']['applicat
 export const firstRun = (job: Job): number => job.run_ids[0];
 export const positionNorm = (run: Run): number | null => run.metrics?.table1.e_q ?? null;
 export const holds = (run: Run): boolean | null | undefined => run.assumptions?.assumption2_holds;
-export const mass = (run: Run): number | undefined => run.scenario.plant.m;
+export const mass = (run: Run): number | undefined => (run.scenario.plant.type === 'wmr' ? run.scenario.plant.m : undefined);
 export const failedFields = (p: Unprocessable): string[] =>
   (p.errors ?? []).map((e) => ('pointer' in e ? e.pointer : e.parameter));
 // @ts-expect-error POST /api/runs never answers 418

@@ -30,17 +30,51 @@ function resolve(schema) {
   return { ...resolve(api.resolve($ref)), ...siblings };
 }
 
-/** The branch of a oneOf with a discriminator that `value` selects, or the schema itself. */
+const typeOf = (s) => (Array.isArray(s.type) ? s.type[0] : s.type);
+const jsonType = (v) => (Array.isArray(v) ? 'array' : v === null ? 'null' : typeof v === 'object' ? 'object' : typeof v);
+
+/** Whether `value` could be of schema `b` (a branch without a discriminator): the JSON type, and
+ * for an object its members all listed and its required ones present. */
+function fits(b, value) {
+  if (typeOf(b) !== jsonType(value)) return false;
+  if (typeOf(b) !== 'object') return true;
+  return Object.keys(value).every((k) => k in b.properties) && (b.required ?? []).every((k) => k in value);
+}
+
+/** The branch of a oneOf that `value` selects (by the discriminator, else the one it fits), or
+ * the schema itself. */
 function branch(schema, value) {
   const s = resolve(schema);
   if (!s.oneOf) return s;
-  const tag = s.discriminator.propertyName;
-  const chosen = s.oneOf.map(resolve).find((b) => b.properties[tag].const === value?.[tag]);
-  if (!chosen) throw new Error(`no branch for ${JSON.stringify(value?.[tag])}`);
+  const branches = s.oneOf.map(resolve);
+  const tag = s.discriminator?.propertyName;
+  const chosen = tag ? branches.find((b) => b.properties[tag].const === value?.[tag]) : branches.find((b) => fits(b, value));
+  if (!chosen) throw new Error(`no branch for ${JSON.stringify(tag ? value?.[tag] : value)}`);
   return chosen;
 }
 
-const typeOf = (s) => (Array.isArray(s.type) ? s.type[0] : s.type);
+/** `schema` with `extra` laid over it: `extra`'s keywords replace the schema's, its properties
+ * and items recursively, through $refs and into every branch of a oneOf. */
+function overlay(schema, extra) {
+  const s = resolve(schema);
+  if (s.oneOf) return { ...s, oneOf: s.oneOf.map((b) => overlay(b, extra)) };
+  const out = { ...s };
+  for (const [key, v] of Object.entries(extra)) {
+    if (key === 'properties') {
+      out.properties = Object.fromEntries(Object.entries(s.properties).map(([k, sub]) => [k, k in v ? overlay(sub, v[k]) : sub]));
+    } else if (key === 'items') out.items = overlay(s.items, v);
+    else out[key] = v;
+  }
+  return out;
+}
+
+/** The Scenario schema for `doc`: each `allOf` entry's `then` whose `if` holds laid over it (the
+ * wmr's exact vector sizes). */
+function scenarioFor(doc) {
+  let s = resolve(scenarioSchema);
+  for (const c of scenarioSchema.allOf ?? []) if (api.ajv.validate(c.if, doc)) s = overlay(s, c.then);
+  return s;
+}
 
 function resolved(doc) {
   return JSON.parse(execFileSync(nonholo, ['simulate', '-', '--print-scenario'], { input: JSON.stringify(doc) }));
@@ -63,8 +97,11 @@ for (const type of referenceTypes) {
   bases.push({ name: `resolved minimal ${type}`, doc: resolved(minimal), minimal: true });
 }
 
-/** Every property of every object in `value` is in the schema and vice versa; defaults match. */
+/** Every property of every object in `value` is in the schema and vice versa; defaults match.
+ * A described plant's model is its author's document, validated as it is: not resolved with
+ * defaults. */
 function checkResolved(name, schema, value, pointer, minimal) {
+  if (pointer === '/plant/model') return;
   const s = branch(schema, value);
   if (minimal && 'default' in s && !isDeepStrictEqual(value, s.default)) {
     fail(`${name}: ${pointer} resolves to ${JSON.stringify(value)}, the schema's default is ${JSON.stringify(s.default)}`);
@@ -80,7 +117,7 @@ function checkResolved(name, schema, value, pointer, minimal) {
 }
 for (const { name, doc, minimal } of bases) {
   for (const e of api.check('Scenario', doc)) fail(`${name}: ${e.pointer} ${e.message}`);
-  checkResolved(name, scenarioSchema, doc, '', minimal);
+  checkResolved(name, scenarioFor(doc), doc, '', minimal);
   if (minimal) {
     for (const [i, c] of doc.controllers.entries()) if (c.label !== c.type) fail(`${name}: /controllers/${i}/label is ${c.label}`);
   }
@@ -184,7 +221,7 @@ function walk(doc, schema, value, pointer) {
 // The first resolved document in full; the others' references (their other types).
 const seen = new Set();
 for (const [i, { doc }] of bases.entries()) {
-  if (i === 0) walk(doc, scenarioSchema, doc, '');
+  if (i === 0) walk(doc, scenarioFor(doc), doc, '');
   else if (!seen.has(doc.reference.type)) walk(doc, scenarioSchema.properties.reference, doc.reference, '/reference');
   seen.add(doc.reference.type);
 }

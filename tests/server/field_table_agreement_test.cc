@@ -80,8 +80,8 @@ void ExpectAgreement(const std::string& schema, std::span<const Field<T>> table)
 
 TEST(FieldTableAgreementTest, TheOpenApiSchemaHasTheTablesFieldsAndUnits) {
   namespace t = scenario_fields;
-  ExpectAgreement<PlantConfig>("Plant", t::kPlant);
-  ExpectAgreement<NominalConfig>("Nominal", t::kNominal);
+  ExpectAgreement<PlantConfig>("WmrPlant", t::kPlant);
+  ExpectAgreement<NominalConfig>("WmrNominal", t::kNominal);
   ExpectAgreement<InitialConfig>("Initial", t::kInitial);
   ExpectAgreement<DisturbanceConfig>("Disturbance", t::kDisturbance);
   ExpectAgreement<SimulationConfig>("Simulation", t::kSimulation);
