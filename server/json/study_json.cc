@@ -302,22 +302,24 @@ json EncodeParameter(const Parameter& p) {
 // The base.
 
 /// Decodes the scenario `doc` into `out`, its issues pointed below `at`.
-void ReadScenarioAt(const json& doc, const std::string& at, Issues* issues, Scenario* out) {
-  DecodeResult decoded = DecodeScenario(doc);
+void ReadScenarioAt(const json& doc, const std::string& at, const PresetFiles& plants,
+                    Issues* issues, Scenario* out) {
+  DecodeResult decoded = DecodeScenario(doc, plants);
   for (ScenarioIssue& issue : decoded.issues) {
     issues->push_back({at + issue.pointer, std::move(issue.message)});
   }
   if (decoded.issues.empty()) *out = std::move(decoded.scenario);
 }
 
-void ReadBase(const json& base, const PresetLookup& presets, Issues* issues, Scenario* out) {
+void ReadBase(const json& base, const PresetLookup& presets, const PresetFiles& plants,
+              Issues* issues, Scenario* out) {
   const ValueReader values(issues);
   if (!base.is_object()) {
     values.Fail("/base", std::string("must be a scenario document or {\"preset\": NAME} (got ") +
                              base.type_name() + ")");
     return;
   }
-  if (!base.contains("preset")) return ReadScenarioAt(base, "/base", issues, out);
+  if (!base.contains("preset")) return ReadScenarioAt(base, "/base", plants, issues, out);
   ObjectReader r(base, "/base", issues);
   std::string name;
   if (r.Read("preset", &name)) {
@@ -325,7 +327,7 @@ void ReadBase(const json& base, const PresetLookup& presets, Issues* issues, Sce
     if (!doc) {
       values.Fail("/base/preset", "no scenario preset named '" + name + "'");
     } else {
-      ReadScenarioAt(*doc, "/base", issues, out);
+      ReadScenarioAt(*doc, "/base", plants, issues, out);
     }
   }
   r.set_context(" beside \"preset\" (a base is a whole scenario document or only a preset)");
@@ -334,7 +336,8 @@ void ReadBase(const json& base, const PresetLookup& presets, Issues* issues, Sce
 
 }  // namespace
 
-StudyDecodeResult ReadStudy(const json& doc, const PresetLookup& presets) {
+StudyDecodeResult ReadStudy(const json& doc, const PresetLookup& presets,
+                            const PresetFiles& plants) {
   Issues issues;
   StudyDecodeResult result;
   Study& s = result.study;
@@ -343,7 +346,7 @@ StudyDecodeResult ReadStudy(const json& doc, const PresetLookup& presets) {
   top.ReadText("description", &s.description, kMaxDescriptionChars);
   if (const json* base =
           top.Get("base", true, "a scenario document or {\"preset\": NAME}, e.g. paper-cdc2022")) {
-    ReadBase(*base, presets, &issues, &s.base);
+    ReadBase(*base, presets, plants, &issues, &s.base);
   }
   top.Object("design", false, [&](ObjectReader& r) { ReadDesign(r, &s.design); });
   if (const json* list = top.Get("parameters", true, "an array of parameters to vary")) {
@@ -357,8 +360,8 @@ StudyDecodeResult ReadStudy(const json& doc, const PresetLookup& presets) {
 }
 
 StudyDecodeResult DecodeStudy(const json& doc, const PresetLookup& presets,
-                              const StudyLimits& limits) {
-  StudyDecodeResult result = ReadStudy(doc, presets);
+                              const StudyLimits& limits, const PresetFiles& plants) {
+  StudyDecodeResult result = ReadStudy(doc, presets, plants);
   // Every error at once: what was read is checked too, except where reading failed already:
   // not at all when the base or the design's type could not be read (every check would be in
   // doubt), and not the design or a parameter that had an error (a field that could not be

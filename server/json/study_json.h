@@ -28,6 +28,8 @@
 #include "server/jobs/study_comparison.h"
 #include "server/jobs/study_executor.h"
 #include "server/jobs/study_report.h"
+#include "server/json/plant_json.h"
+#include "server/json/preset_files.h"
 #include "server/store/store.h"
 
 namespace nonholo {
@@ -49,14 +51,17 @@ struct StudyDecodeResult {
 /// parameter's pointer and its numbers), an unknown design, more than one of values, linspace,
 /// logspace and distribution, a linspace/logspace that is not [first, last, count], seeds and
 /// counts that are not whole numbers, an unknown preset. The base is decoded as a scenario
-/// (DecodeScenario), its issues pointed into "/base/...". The design defaults to "grid" and the
-/// seed of a random design to 0. Does not validate the study itself (see DecodeStudy).
-StudyDecodeResult ReadStudy(const nlohmann::json& doc, const PresetLookup& presets);
+/// (DecodeScenario, a described plant's model named in `plants`), its issues pointed into
+/// "/base/...". The design defaults to "grid" and the seed of a random design to 0. Does not
+/// validate the study itself (see DecodeStudy).
+StudyDecodeResult ReadStudy(const nlohmann::json& doc, const PresetLookup& presets,
+                            const PresetFiles& plants = PresetFiles(kDefaultPlantsDir));
 
 /// ReadStudy, then, when it found nothing, ValidateStudy (the definition, each parameter alone
 /// and every expanded sample, N bounded by `limits`).
 StudyDecodeResult DecodeStudy(const nlohmann::json& doc, const PresetLookup& presets,
-                              const StudyLimits& limits);
+                              const StudyLimits& limits,
+                              const PresetFiles& plants = PresetFiles(kDefaultPlantsDir));
 
 /// The resolved study document: the base as a full scenario (EncodeScenario), the design with
 /// its fields (samples and seed for the random designs), each parameter with its pointer, its

@@ -23,6 +23,8 @@ using nlohmann::json;
 using ::testing::HasSubstr;
 
 const std::filesystem::path kPresets = std::filesystem::path(NONHOLO_SOURCE_DIR) / "data/presets";
+/// The built-in descriptions that the presets of described plants name.
+const PresetFiles kPlants(std::string(NONHOLO_SOURCE_DIR) + "/data/plants");
 
 std::string ReadText(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -86,13 +88,13 @@ TEST(Presets, EveryPresetDecodesAndValidates) {
     ++count;
     ParseResult parsed = ParseJsonLimited(ReadText(entry.path()));
     ASSERT_TRUE(parsed.value) << parsed.error;
-    DecodeResult decoded = DecodeScenario(*parsed.value);
+    DecodeResult decoded = DecodeScenario(*parsed.value, kPlants);
     EXPECT_TRUE(decoded.issues.empty()) << Describe(decoded.issues);
     EXPECT_EQ(decoded.scenario.name, entry.path().stem().string());
     EXPECT_FALSE(decoded.scenario.description.empty());
     EXPECT_FALSE(decoded.scenario.controllers.empty());
   }
-  EXPECT_GE(count, 5);
+  EXPECT_GE(count, 7);
 }
 
 TEST(Presets, PaperPresetHasThePaperValues) {
@@ -128,8 +130,8 @@ TEST(Defaults, MinimalDocumentResolvesToThePaperValues) {
 TEST(RoundTrip, EncodeDecodeEncodeIsStable) {
   for (const auto& entry : std::filesystem::directory_iterator(kPresets)) {
     SCOPED_TRACE(entry.path().filename().string());
-    const json encoded =
-        EncodeScenario(DecodeScenario(*ParseJsonLimited(ReadText(entry.path())).value).scenario);
+    const json encoded = EncodeScenario(
+        DecodeScenario(*ParseJsonLimited(ReadText(entry.path())).value, kPlants).scenario);
     // The resolved document is itself a valid document, through text as well.
     ParseResult reparsed = ParseJsonLimited(encoded.dump());
     ASSERT_TRUE(reparsed.value) << reparsed.error;

@@ -22,6 +22,7 @@ using testing::TestServer;
 
 const PresetFiles kPresets(std::string(NONHOLO_SOURCE_DIR) + "/data/presets");
 const PresetFiles kStudyPresets(std::string(NONHOLO_SOURCE_DIR) + "/data/studies");
+const PresetFiles kPlants(std::string(NONHOLO_SOURCE_DIR) + "/data/plants");
 
 /// A 3 x 2 grid over the mismatch of R and the mass, on a short paper scenario.
 json Grid() {
@@ -321,13 +322,15 @@ TEST_F(StudyApiTest, PresetsAreValidStudiesAndScenarioFieldsAreListed) {
   const json list = Get("/api/study-presets");
   std::set<std::string> names;
   for (const json& p : list["presets"]) names.insert(p["name"]);
-  EXPECT_EQ(names, (std::set<std::string>{"disturbance-sweep", "gain-k-sweep", "mismatch-grid",
-                                          "plant-monte-carlo", "tune-paper"}));
+  EXPECT_EQ(names, (std::set<std::string>{"disturbance-sweep", "gain-k-sweep",
+                                          "manipulator-payload", "mismatch-grid",
+                                          "plant-monte-carlo", "trailer-monte-carlo",
+                                          "tune-paper", "tune-trailer"}));
   for (const std::string& name : names) {
     const json doc = Get("/api/study-presets/" + name);
     EXPECT_EQ(doc, *kStudyPresets.Find(name));
     const StudyDecodeResult r = DecodeStudy(
-        doc, [](const std::string& n) { return kPresets.Find(n); }, StudyLimits{});
+        doc, [](const std::string& n) { return kPresets.Find(n); }, StudyLimits{}, kPlants);
     EXPECT_TRUE(r.issues.empty()) << name << ": " << r.issues[0].pointer << " "
                                   << r.issues[0].message;
     EXPECT_FALSE(list["presets"][0]["description"].get<std::string>().empty());
