@@ -10,7 +10,7 @@ sql() { sqlite3 -batch -noheader "$WORK/w.db" "$1"; }
 
 # The study presets and the fields a study can vary.
 presets="$(curl -fsS "$BASE/api/study-presets")"
-check "five study presets" test "$(jq '.presets | length' <<<"$presets")" = 5
+check "eight study presets" test "$(jq '.presets | length' <<<"$presets")" = 8
 check "the mismatch grid is one" jq -e '[.presets[].name] | index("mismatch-grid")' <<<"$presets" >/dev/null
 curl -fsS "$BASE/api/study-presets/mismatch-grid" >"$WORK/grid.json"
 check "a preset is a study document" jq -e '.parameters[0].relative_to == "/plant/R"' "$WORK/grid.json" >/dev/null
