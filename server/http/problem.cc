@@ -10,7 +10,7 @@ struct Entry {
   ProblemInfo info;
 };
 
-constexpr std::array<Entry, 23> kProblems = {{
+constexpr std::array<Entry, 24> kProblems = {{
     {ProblemKind::kBadRequest, {400, "bad-request", "Bad request"}},
     {ProblemKind::kMalformedJson, {400, "malformed-json", "Malformed JSON body"}},
     {ProblemKind::kInvalidParameter, {400, "invalid-parameter", "Invalid query parameter"}},
