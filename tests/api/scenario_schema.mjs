@@ -4,7 +4,9 @@
 // 1. Every preset validates against the schema.
 // 2. The resolved scenario (`nonholo simulate --print-scenario`, the document the server stores
 //    and returns) of every preset and of a minimal document per reference type validates, has
-//    exactly the properties the schema lists at every level, and takes the schema's defaults.
+//    exactly the properties the schema lists at every level (for the wmr's sizes the Scenario's
+//    allOf laid over it; the optional plant-sized members only when given; a described plant's
+//    model as its author wrote it), and takes the schema's defaults.
 // 3. From the resolved documents, for every field the schema describes: an unknown member in
 //    every object, a missing required member, a removed optional member, a wrong type, every
 //    numeric bound just outside and just inside (and a non-integer value inside), array sizes
@@ -92,8 +94,11 @@ for (const file of presets) {
 }
 const referenceTypes = Object.keys(resolve(scenarioSchema.properties.reference).discriminator.mapping);
 const controllerTypes = Object.keys(resolve(api.doc.components.schemas.Controller).discriminator.mapping);
+// What a reference type needs besides its type (the kinematic one has no shape to default to).
+const referenceNeeds = { kinematic: { initial: { x: 0, y: -2, phi: 0 }, velocities: { nu: '2', omega: '1' } } };
 for (const type of referenceTypes) {
-  const minimal = { plant: { type: 'wmr' }, reference: { type }, controllers: controllerTypes.map((t) => ({ type: t })) };
+  const reference = { type, ...referenceNeeds[type] };
+  const minimal = { plant: { type: 'wmr' }, reference, controllers: controllerTypes.map((t) => ({ type: t })) };
   bases.push({ name: `resolved minimal ${type}`, doc: resolved(minimal), minimal: true });
 }
 
@@ -106,9 +111,17 @@ function checkResolved(name, schema, value, pointer, minimal) {
   if (minimal && 'default' in s && !isDeepStrictEqual(value, s.default)) {
     fail(`${name}: ${pointer} resolves to ${JSON.stringify(value)}, the schema's default is ${JSON.stringify(s.default)}`);
   }
-  if (typeOf(s) === 'object') {
+  if (typeOf(s) === 'object' && s.properties) {
+    // (An object without properties is a map by name, e.g. reference.initial: Ajv checks it.)
+    // Every member the schema lists, except the optional ones without a default that only a
+    // plant with more than the robot uses (kj, reference.initial, reference.velocities: an array
+    // or a map by name): the resolved document holds those only when given.
+    const optional = (k) => {
+      const sub = resolve(s.properties[k]);
+      return !(s.required ?? []).includes(k) && !('default' in sub) && (typeOf(sub) === 'array' || !sub.properties);
+    };
     const have = Object.keys(value).sort();
-    const want = Object.keys(s.properties).sort();
+    const want = Object.keys(s.properties).filter((k) => k in value || !optional(k)).sort();
     if (!isDeepStrictEqual(have, want)) fail(`${name}: ${pointer || '/'} has [${have}], the schema lists [${want}]`);
     for (const key of have) if (s.properties[key]) checkResolved(name, s.properties[key], value[key], `${pointer}/${token(key)}`, minimal);
   } else if (typeOf(s) === 'array' && typeOf(resolve(s.items)) !== 'number') {
@@ -186,8 +199,9 @@ function walk(doc, schema, value, pointer) {
   const type = typeOf(s);
   if (pointer) addCase(doc, pointer, 'a value of another type', false, setter(pointer, type === 'string' ? 7 : 'text'));
   if (type === 'object') {
-    addCase(doc, `${pointer}/unknown_member`, 'an unknown member', false, setter(`${pointer}/unknown_member`, 1));
-    for (const [key, sub] of Object.entries(s.properties)) {
+    // A map by name (no properties) takes the plant's names, which only the server knows.
+    if (s.properties) addCase(doc, `${pointer}/unknown_member`, 'an unknown member', false, setter(`${pointer}/unknown_member`, 1));
+    for (const [key, sub] of Object.entries(s.properties ?? {})) {
       const at = `${pointer}/${token(key)}`;
       const required = (s.required ?? []).includes(key);
       addCase(doc, at, required ? 'a required member removed' : 'an optional member removed', !required, setter(at, null, true));
