@@ -322,10 +322,9 @@ TEST_F(StudyApiTest, PresetsAreValidStudiesAndScenarioFieldsAreListed) {
   const json list = Get("/api/study-presets");
   std::set<std::string> names;
   for (const json& p : list["presets"]) names.insert(p["name"]);
-  EXPECT_EQ(names, (std::set<std::string>{"disturbance-sweep", "gain-k-sweep",
-                                          "manipulator-payload", "mismatch-grid",
-                                          "plant-monte-carlo", "trailer-monte-carlo",
-                                          "tune-paper", "tune-trailer"}));
+  EXPECT_EQ(names, (std::set<std::string>{
+                       "disturbance-sweep", "gain-k-sweep", "manipulator-payload", "mismatch-grid",
+                       "plant-monte-carlo", "trailer-monte-carlo", "tune-paper", "tune-trailer"}));
   for (const std::string& name : names) {
     const json doc = Get("/api/study-presets/" + name);
     EXPECT_EQ(doc, *kStudyPresets.Find(name));
