@@ -4,7 +4,9 @@
 // 1. Every preset validates against the schema.
 // 2. The resolved scenario (`nonholo simulate --print-scenario`, the document the server stores
 //    and returns) of every preset and of a minimal document per reference type validates, has
-//    exactly the properties the schema lists at every level, and takes the schema's defaults.
+//    exactly the properties the schema lists at every level (for the wmr's sizes the Scenario's
+//    allOf laid over it; the optional plant-sized members only when given; a described plant's
+//    model as its author wrote it), and takes the schema's defaults.
 // 3. From the resolved documents, for every field the schema describes: an unknown member in
 //    every object, a missing required member, a removed optional member, a wrong type, every
 //    numeric bound just outside and just inside (and a non-integer value inside), array sizes
@@ -30,17 +32,51 @@ function resolve(schema) {
   return { ...resolve(api.resolve($ref)), ...siblings };
 }
 
-/** The branch of a oneOf with a discriminator that `value` selects, or the schema itself. */
+const typeOf = (s) => (Array.isArray(s.type) ? s.type[0] : s.type);
+const jsonType = (v) => (Array.isArray(v) ? 'array' : v === null ? 'null' : typeof v === 'object' ? 'object' : typeof v);
+
+/** Whether `value` could be of schema `b` (a branch without a discriminator): the JSON type, and
+ * for an object its members all listed and its required ones present. */
+function fits(b, value) {
+  if (typeOf(b) !== jsonType(value)) return false;
+  if (typeOf(b) !== 'object') return true;
+  return Object.keys(value).every((k) => k in b.properties) && (b.required ?? []).every((k) => k in value);
+}
+
+/** The branch of a oneOf that `value` selects (by the discriminator, else the one it fits), or
+ * the schema itself. */
 function branch(schema, value) {
   const s = resolve(schema);
   if (!s.oneOf) return s;
-  const tag = s.discriminator.propertyName;
-  const chosen = s.oneOf.map(resolve).find((b) => b.properties[tag].const === value?.[tag]);
-  if (!chosen) throw new Error(`no branch for ${JSON.stringify(value?.[tag])}`);
+  const branches = s.oneOf.map(resolve);
+  const tag = s.discriminator?.propertyName;
+  const chosen = tag ? branches.find((b) => b.properties[tag].const === value?.[tag]) : branches.find((b) => fits(b, value));
+  if (!chosen) throw new Error(`no branch for ${JSON.stringify(tag ? value?.[tag] : value)}`);
   return chosen;
 }
 
-const typeOf = (s) => (Array.isArray(s.type) ? s.type[0] : s.type);
+/** `schema` with `extra` laid over it: `extra`'s keywords replace the schema's, its properties
+ * and items recursively, through $refs and into every branch of a oneOf. */
+function overlay(schema, extra) {
+  const s = resolve(schema);
+  if (s.oneOf) return { ...s, oneOf: s.oneOf.map((b) => overlay(b, extra)) };
+  const out = { ...s };
+  for (const [key, v] of Object.entries(extra)) {
+    if (key === 'properties') {
+      out.properties = Object.fromEntries(Object.entries(s.properties).map(([k, sub]) => [k, k in v ? overlay(sub, v[k]) : sub]));
+    } else if (key === 'items') out.items = overlay(s.items, v);
+    else out[key] = v;
+  }
+  return out;
+}
+
+/** The Scenario schema for `doc`: each `allOf` entry's `then` whose `if` holds laid over it (the
+ * wmr's exact vector sizes). */
+function scenarioFor(doc) {
+  let s = resolve(scenarioSchema);
+  for (const c of scenarioSchema.allOf ?? []) if (api.ajv.validate(c.if, doc)) s = overlay(s, c.then);
+  return s;
+}
 
 function resolved(doc) {
   return JSON.parse(execFileSync(nonholo, ['simulate', '-', '--print-scenario'], { input: JSON.stringify(doc) }));
@@ -58,20 +94,34 @@ for (const file of presets) {
 }
 const referenceTypes = Object.keys(resolve(scenarioSchema.properties.reference).discriminator.mapping);
 const controllerTypes = Object.keys(resolve(api.doc.components.schemas.Controller).discriminator.mapping);
+// What a reference type needs besides its type (the kinematic one has no shape to default to).
+const referenceNeeds = { kinematic: { initial: { x: 0, y: -2, phi: 0 }, velocities: { nu: '2', omega: '1' } } };
 for (const type of referenceTypes) {
-  const minimal = { plant: { type: 'wmr' }, reference: { type }, controllers: controllerTypes.map((t) => ({ type: t })) };
+  const reference = { type, ...referenceNeeds[type] };
+  const minimal = { plant: { type: 'wmr' }, reference, controllers: controllerTypes.map((t) => ({ type: t })) };
   bases.push({ name: `resolved minimal ${type}`, doc: resolved(minimal), minimal: true });
 }
 
-/** Every property of every object in `value` is in the schema and vice versa; defaults match. */
+/** Every property of every object in `value` is in the schema and vice versa; defaults match.
+ * A described plant's model is its author's document, validated as it is: not resolved with
+ * defaults. */
 function checkResolved(name, schema, value, pointer, minimal) {
+  if (pointer === '/plant/model') return;
   const s = branch(schema, value);
   if (minimal && 'default' in s && !isDeepStrictEqual(value, s.default)) {
     fail(`${name}: ${pointer} resolves to ${JSON.stringify(value)}, the schema's default is ${JSON.stringify(s.default)}`);
   }
-  if (typeOf(s) === 'object') {
+  if (typeOf(s) === 'object' && s.properties) {
+    // (An object without properties is a map by name, e.g. reference.initial: Ajv checks it.)
+    // Every member the schema lists, except the optional ones without a default that only a
+    // plant with more than the robot uses (kj, reference.initial, reference.velocities: an array
+    // or a map by name): the resolved document holds those only when given.
+    const optional = (k) => {
+      const sub = resolve(s.properties[k]);
+      return !(s.required ?? []).includes(k) && !('default' in sub) && (typeOf(sub) === 'array' || !sub.properties);
+    };
     const have = Object.keys(value).sort();
-    const want = Object.keys(s.properties).sort();
+    const want = Object.keys(s.properties).filter((k) => k in value || !optional(k)).sort();
     if (!isDeepStrictEqual(have, want)) fail(`${name}: ${pointer || '/'} has [${have}], the schema lists [${want}]`);
     for (const key of have) if (s.properties[key]) checkResolved(name, s.properties[key], value[key], `${pointer}/${token(key)}`, minimal);
   } else if (typeOf(s) === 'array' && typeOf(resolve(s.items)) !== 'number') {
@@ -80,7 +130,7 @@ function checkResolved(name, schema, value, pointer, minimal) {
 }
 for (const { name, doc, minimal } of bases) {
   for (const e of api.check('Scenario', doc)) fail(`${name}: ${e.pointer} ${e.message}`);
-  checkResolved(name, scenarioSchema, doc, '', minimal);
+  checkResolved(name, scenarioFor(doc), doc, '', minimal);
   if (minimal) {
     for (const [i, c] of doc.controllers.entries()) if (c.label !== c.type) fail(`${name}: /controllers/${i}/label is ${c.label}`);
   }
@@ -149,8 +199,9 @@ function walk(doc, schema, value, pointer) {
   const type = typeOf(s);
   if (pointer) addCase(doc, pointer, 'a value of another type', false, setter(pointer, type === 'string' ? 7 : 'text'));
   if (type === 'object') {
-    addCase(doc, `${pointer}/unknown_member`, 'an unknown member', false, setter(`${pointer}/unknown_member`, 1));
-    for (const [key, sub] of Object.entries(s.properties)) {
+    // A map by name (no properties) takes the plant's names, which only the server knows.
+    if (s.properties) addCase(doc, `${pointer}/unknown_member`, 'an unknown member', false, setter(`${pointer}/unknown_member`, 1));
+    for (const [key, sub] of Object.entries(s.properties ?? {})) {
       const at = `${pointer}/${token(key)}`;
       const required = (s.required ?? []).includes(key);
       addCase(doc, at, required ? 'a required member removed' : 'an optional member removed', !required, setter(at, null, true));
@@ -184,7 +235,7 @@ function walk(doc, schema, value, pointer) {
 // The first resolved document in full; the others' references (their other types).
 const seen = new Set();
 for (const [i, { doc }] of bases.entries()) {
-  if (i === 0) walk(doc, scenarioSchema, doc, '');
+  if (i === 0) walk(doc, scenarioFor(doc), doc, '');
   else if (!seen.has(doc.reference.type)) walk(doc, scenarioSchema.properties.reference, doc.reference, '/reference');
   seen.add(doc.reference.type);
 }
