@@ -197,7 +197,9 @@ void CheckInitial(const Scenario& s, const Plant* plant, Checker& c) {
     c.Fail("/initial/qdot",
            "violates the nonholonomic constraint A(q) q' = 0 at q(0) (|A(q) q'| = " +
                FormatNumber(residual) + ", more than " + FormatNumber(kConstraintTolerance) +
-               " |q'|); for the wmr, qdot_y cos(phi) - qdot_x sin(phi) must be 0");
+               " |q'|)" +
+               (plant->type() == "wmr" ? "; for the wmr, qdot_y cos(phi) - qdot_x sin(phi) must be 0"
+                                       : "; q' = S(q) u for some u satisfies it"));
   }
 }
 

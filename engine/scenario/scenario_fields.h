@@ -198,6 +198,7 @@ inline constexpr Field<SingleStageConfig> kSingleStage[] = {
 inline constexpr Field<DoubleStageConfig> kDoubleStage[] = {
     {"k", &DoubleStageConfig::k, Log("kinematic gains k1, k2, k3", kKinematic)},
     {"K4", &DoubleStageConfig::K4, Log("velocity gain K4 (diagonal)", kPerS)},
+    {"kj", &DoubleStageConfig::kj, Log("joint gains kj, one per joint", kPerS)},
     {"knowledge", &DoubleStageConfig::knowledge}};
 
 }  // namespace scenario_fields

@@ -29,6 +29,9 @@ bool ControllerAcceptsPlant(const std::string& controller_type, const Plant& pla
 bool ControllerAcceptsPlant(const std::string& controller_type, const std::string& plant_type) {
   const auto plants = PlantTypes();
   if (std::find(plants.begin(), plants.end(), plant_type) == plants.end()) return false;
+  if (controller_type == "single_stage") return true;
+  // A described plant's pose is in its description: only the Plant overload can tell.
+  if (plant_type == kDescribedPlantType) return false;
   PlantConfig probe;
   probe.type = plant_type;
   return ControllerAcceptsPlant(controller_type, *MakePlant(probe));

@@ -33,7 +33,8 @@ bool IsPlanarShape(const std::string& reference_type);
 /// Whether a controller type can drive a plant: the single-stage law any plant, the double-stage
 /// law one with a pose (Kanayama's kinematic law acts on it).
 bool ControllerAcceptsPlant(const std::string& controller_type, const Plant& plant);
-/// The same for a registered plant type (false for an unknown one).
+/// The same for a registered plant type (false for an unknown one; for "described" true only for
+/// the single-stage law, since a described plant's pose is in its description).
 bool ControllerAcceptsPlant(const std::string& controller_type, const std::string& plant_type);
 /// Why ControllerAcceptsPlant is false, for a validation message.
 std::string RefusalOf(const std::string& controller_type, const Plant& plant);

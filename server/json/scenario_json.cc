@@ -65,9 +65,18 @@ class LimitedDomBuilder {
         what.starts_with("[json.exception") && end != std::string::npos) {
       what.erase(0, end + 2);
     }
-    // NaN, Infinity, -Infinity (nan, inf) as a value: what the lexer read of them.
-    const bool non_finite = last_token == "N" || last_token == "I" || last_token == "-I" ||
-                            last_token == "na" || last_token == "i" || last_token == "-i";
+    // NaN, Infinity, -Infinity (nan, inf) as a value: what the lexer read of them, after the
+    // separator and white space that the token string may still hold ('"Ic": N').
+    std::string_view read = last_token;
+    if (const auto sep = read.find_last_of(":,["); sep != std::string_view::npos) {
+      read.remove_prefix(sep + 1);
+    }
+    while (!read.empty() && (read.front() == ' ' || read.front() == '\t' ||
+                             read.front() == '\n' || read.front() == '\r')) {
+      read.remove_prefix(1);
+    }
+    const bool non_finite = read == "N" || read == "I" || read == "-I" || read == "na" ||
+                            read == "i" || read == "-i";
     if (ex.id == 101 && non_finite) {
       result_.pointer = NextPointer();
       what += "; NaN and Infinity are not JSON numbers: give a finite number";
