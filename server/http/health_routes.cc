@@ -34,7 +34,7 @@ void HttpServer::Impl::GetPreset(Exchange& ex) {
     return;
   }
   // As a run of it would store it: every default applied.
-  const DecodeResult decoded = DecodeScenario(*doc);
+  const DecodeResult decoded = DecodeScenario(*doc, PresetFiles(options.plants_dir));
   if (!decoded.issues.empty()) {
     throw Problem(ProblemKind::kInternal,
                   "preset '" + name + "' is not a valid scenario: " + decoded.issues[0].pointer +

@@ -22,7 +22,7 @@ struct HttpOptions {
   std::string web_dir = "web";                     ///< dashboard files (index.html, js/, css/)
   std::string presets_dir = "data/presets";        ///< scenario presets served by /api/presets
   std::string study_presets_dir = "data/studies";  ///< study presets (/api/study-presets)
-  std::string plants_dir = "data/plants";          ///< plant descriptions (/api/plants)
+  std::string plants_dir = "data/plants";          ///< plant descriptions (/api/plants, plant.model)
   std::string token;               ///< bearer token for mutating requests; empty: none
   std::size_t max_body = 1 << 20;  ///< largest request body (bytes)
   int threads = 32;                ///< HTTP worker threads (one per open connection)

@@ -65,7 +65,7 @@ WaitOutcome HttpServer::Impl::WaitIfAsked(
 }
 
 Scenario HttpServer::Impl::ScenarioBody(Exchange& ex) {
-  DecodeResult decoded = DecodeScenario(ParseBody(ex));
+  DecodeResult decoded = DecodeScenario(ParseBody(ex), PresetFiles(options.plants_dir));
   if (!decoded.issues.empty()) {
     // With this server's limits, so that one answer names everything there is to change.
     std::vector<ScenarioIssue> issues = decoded.issues;

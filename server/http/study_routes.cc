@@ -145,7 +145,8 @@ void HttpServer::Impl::CreateStudy(Exchange& ex) {
   const json doc = ParseBody(ex);
   const PresetFiles presets(options.presets_dir);
   const StudyDecodeResult decoded = DecodeStudy(
-      doc, [&](const std::string& name) { return presets.Find(name); }, studies.limits());
+      doc, [&](const std::string& name) { return presets.Find(name); }, studies.limits(),
+      PresetFiles(options.plants_dir));
   if (!decoded.issues.empty()) {
     throw Problem(ProblemKind::kInvalidStudy,
                   decoded.issues.size() == 1
@@ -499,7 +500,7 @@ void HttpServer::Impl::GetScenarioFields(Exchange& ex) {
   }
   const std::optional<json> doc = PresetFiles(options.presets_dir).Find(*name);
   if (!doc) throw Problem(ProblemKind::kNotFound, "no preset named '" + *name + "'");
-  const DecodeResult decoded = DecodeScenario(*doc);
+  const DecodeResult decoded = DecodeScenario(*doc, PresetFiles(options.plants_dir));
   if (!decoded.issues.empty()) {
     throw Problem(ProblemKind::kInternal, "preset '" + *name + "' is not a valid scenario");
   }

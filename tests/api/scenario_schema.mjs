@@ -78,8 +78,11 @@ function scenarioFor(doc) {
   return s;
 }
 
+/** The resolved document, as `nonholo simulate` prints it from the project's top folder (where a
+ * described plant's model name is looked up, in data/plants). */
 function resolved(doc) {
-  return JSON.parse(execFileSync(nonholo, ['simulate', '-', '--print-scenario'], { input: JSON.stringify(doc) }));
+  const top = `${presetsDir}/../..`;
+  return JSON.parse(execFileSync(nonholo, ['simulate', '-', '--print-scenario'], { input: JSON.stringify(doc), cwd: top }));
 }
 
 // --- 1 and 2: presets and resolved documents ---------------------------------------------------

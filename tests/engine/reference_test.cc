@@ -85,7 +85,15 @@ TEST_P(EveryReference, OnTheGridEqualsItsValueAtTheGridTimesToRounding) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Registry, EveryReference, ::testing::ValuesIn(ReferenceTypes()));
+/// The planar shapes among the reference types ("kinematic" is tested on plants, in
+/// general_plant_test.cc: it has no shape of its own).
+std::vector<std::string> PlanarShapes() {
+  std::vector<std::string> types = ReferenceTypes();
+  std::erase_if(types, [](const std::string& t) { return !IsPlanarShape(t); });
+  return types;
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, EveryReference, ::testing::ValuesIn(PlanarShapes()));
 
 TEST(CircleReference, IsThePapers) {
   const CircleReference circle(0.0, 0.0, 2.0, 1.0);

@@ -30,8 +30,19 @@ void Restore(const std::filesystem::path& db) {
   c.Exec(ReadText(kData / "previous_release.sql").c_str());
 }
 
+/// Whether `before` -> `now` is the one change of a value this release makes on purpose: a Wilson
+/// interval's end that the previous release left a rounding error away from 0 or 1 (8.7e-19,
+/// 5.6e-17, 0.9999999999999999) is now exactly 0 at x = 0 and exactly 1 at x = n.
+bool IsExactWilsonEnd(const json& before, const json& now, const std::string& where) {
+  if (!before.is_number() || !now.is_number()) return false;
+  if (!where.ends_with("/lo") && !where.ends_with("/hi")) return false;
+  const double b = before.get<double>(), n = now.get<double>();
+  return (n == 0.0 || n == 1.0) && b != n && std::abs(b - n) < 1e-15;
+}
+
 /// Appends to `out` every place where `now` does not answer what `before` answered: a member
-/// missing or different, an array of another length, another value (numbers compared exactly).
+/// missing or different, an array of another length, another value (numbers compared exactly,
+/// but for IsExactWilsonEnd).
 void Contains(const json& before, const json& now, const std::string& where,
               std::vector<std::string>* out) {
   if (before.is_object()) {
@@ -54,7 +65,7 @@ void Contains(const json& before, const json& now, const std::string& where,
     for (std::size_t i = 0; i < before.size(); ++i) {
       Contains(before[i], now[i], where + "/" + std::to_string(i), out);
     }
-  } else if (before != now) {
+  } else if (before != now && !IsExactWilsonEnd(before, now, where)) {
     out->push_back(where + ": was " + before.dump() + ", now " + now.dump());
   }
 }
@@ -119,7 +130,12 @@ TEST_F(PreviousReleaseTest, StoredRunsReRunToTheSameMetrics) {
     const json rerun = Get(*server_, "/api/runs/" + job.at("run_ids").at(index).dump());
     EXPECT_EQ(rerun.at("status"), before.at("status")) << path;
     EXPECT_EQ(rerun.at("metrics"), before.at("metrics")) << path;
-    EXPECT_EQ(rerun.at("assumptions"), before.at("assumptions")) << path;
+    // The report gains members (Mbar's eigenvalue range and condition number); what it had is
+    // the same.
+    std::vector<std::string> differences;
+    Contains(before.at("assumptions"), rerun.at("assumptions"), path + "/assumptions",
+             &differences);
+    EXPECT_TRUE(differences.empty()) << ::testing::PrintToString(differences);
     EXPECT_EQ(rerun.at("error"), before.at("error")) << path;
     ++compared;
     failed += before.at("status") == "failed";

@@ -55,6 +55,8 @@ export async function startServer({ token } = {}) {
       process.env.NONHOLO_WEB || path.join(ROOT, 'web'),
       '--presets',
       path.join(ROOT, 'data/presets'),
+      '--plants',
+      path.join(ROOT, 'data/plants'),
       '--quiet',
       ...(token ? ['--token', token] : []),
     ],
@@ -185,10 +187,6 @@ export async function launchBrowser() {
 export function watch(page) {
   const problems = [];
   const allowed = [];
-  // A server without the plants API (GET /api/plants, issue 21) answers the New run page's
-  // question for the built-in plants with a 404, which the page expects (it offers the robot
-  // alone); that 404 and Chromium's console line for it are not failures.
-  let plantsMissing = 0;
   page.on('console', (m) => {
     if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
   });
@@ -198,23 +196,14 @@ export function watch(page) {
     if (reason !== 'net::ERR_ABORTED') problems.push(`request failed: ${r.url()} ${reason}`);
   });
   page.on('response', (r) => {
-    if (r.status() === 404 && new URL(r.url()).pathname === '/api/plants') plantsMissing++;
-    else if (r.status() >= 400)
-      problems.push(`HTTP ${r.status()} ${r.request().method()} ${r.url()}`);
+    if (r.status() >= 400) problems.push(`HTTP ${r.status()} ${r.request().method()} ${r.url()}`);
   });
   return {
     allow(pattern) {
       allowed.push(pattern);
     },
     assertClean() {
-      let expected404 = plantsMissing;
-      const left = problems.filter((p) => {
-        if (expected404 > 0 && /console error: .*status of 404/.test(p)) {
-          expected404--;
-          return false;
-        }
-        return !allowed.some((a) => a.test(p));
-      });
+      const left = problems.filter((p) => !allowed.some((a) => a.test(p)));
       assert.deepEqual(left, [], 'no console errors or failed requests');
     },
   };

@@ -61,7 +61,7 @@ describe('your own plant', () => {
   before(async () => {
     ({ server } = suite);
     const res = await server.api('/api/plants');
-    plants = res.status === 200 ? res.body : null;
+    plants = res.status === 200 ? res.body.plants : null;
   });
   /** A test of described plants: skipped, saying why, on a server without the plants API. */
   const withPlants = (fn) => async (t) => {
@@ -139,7 +139,8 @@ describe('your own plant', () => {
     const mass = m1.locator('[data-pointer="/plant/parameters/m1"]');
     await mass.fill('-1');
     assert.equal(await mass.getAttribute('aria-invalid'), 'true');
-    assert.match(await m1.locator('.field-error').innerText(), /at least 0/);
+    // The message is shown in the row (the nominal value has an error place of its own, empty).
+    await m1.locator('.field-error', { hasText: /must be at least 0/ }).waitFor();
     assert.ok(await page.locator('button[type="submit"]').isDisabled());
     await screenshot(page, 'plants-picker-trailer');
   }));
@@ -154,7 +155,7 @@ describe('your own plant', () => {
     const editor = page.locator('[data-plant-editor]');
     await editor.waitFor();
     await page.locator('[data-plant-report]').waitFor();
-    watcher.allow(/HTTP 422 POST .*\/api\/plants\/check/);
+    watcher.allow(/HTTP 422 POST .*\/api\/plants\/check$|status of 422/);
     const text = await editor.inputValue();
     const doc = JSON.parse(text);
     doc.null_space[3][0] = 'sin(th0 - th1)/L1 + sinn(th0)';
