@@ -162,10 +162,12 @@ void ReadJoints(ObjectReader& r, std::vector<DescribedJoint>* out) {
   }
 }
 
-void ReadNominal(ObjectReader& r, std::vector<std::pair<std::string, double>>* out) {
-  const json* v = r.Get("nominal");
+/// Reads an object {NAME: number} at member `key` of `r`.
+void ReadNamedValues(ObjectReader& r, std::string_view key,
+                     std::vector<std::pair<std::string, double>>* out) {
+  const json* v = r.Get(key);
   if (!v) return;
-  const std::string pointer = r.Pointer("nominal");
+  const std::string pointer = r.Pointer(key);
   if (!v->is_object()) {
     r.values().Fail(
         pointer, std::string("must be an object {parameter: value} (got ") + v->type_name() + ")");
@@ -252,7 +254,7 @@ PlantDecodeResult DecodePlantDescription(const json& doc, const std::string& poi
   ReadVariables(top, "velocities", &d.velocities);
   ReadVariables(top, "inputs", &d.inputs);
   ReadParameters(top, &d.parameters);
-  ReadNominal(top, &d.nominal);
+  ReadNamedValues(top, "nominal", &d.nominal);
   top.Read("kinetic_energy", &d.kinetic_energy);
   ReadMatrix(top, "inertia", false, &d.inertia);
   top.Read("potential", &d.potential);
@@ -329,22 +331,6 @@ json EncodePlantDescription(const PlantDescription& d) {
 
 namespace {
 
-/// Reads an object {NAME: number} at member `key` of `r`.
-void ReadNamedValues(ObjectReader& r, std::string_view key,
-                     std::vector<std::pair<std::string, double>>* out) {
-  const json* v = r.Get(key);
-  if (!v) return;
-  const std::string pointer = r.Pointer(key);
-  if (!v->is_object()) {
-    r.values().Fail(
-        pointer, std::string("must be an object {parameter: value} (got ") + v->type_name() + ")");
-    return;
-  }
-  for (const auto& [name, value] : v->items()) {
-    double x = 0.0;
-    if (r.values().Read(value, pointer + "/" + EscapeToken(name), &x)) out->emplace_back(name, x);
-  }
-}
 
 /// Overrides `values` (one per parameter of `d`) by name; reports unknown names at
 /// PREFIX/parameters/NAME.
