@@ -1,15 +1,23 @@
 // Every metric of every preset and controller stays what it was: preset_metrics.golden.json holds
 // the metrics (`nonholo simulate FILE --json`), step counts and |T| computed before the engine
-// was made faster, and each must be reproduced to 1e-10 relative.
+// was made faster (the robot's presets) or when the preset was added (the described plants'), and
+// each must be reproduced to 1e-10 relative.
+//
+// A new preset is pinned by adding {"preset": FILE, "integrator": NAME, "runs": []} to the golden
+// file's cases and running this test once with NONHOLO_RECORD_PRESET_METRICS=1: it fills in the
+// cases whose runs are empty and rewrites the file (the cases already pinned are left as they
+// are, and still checked).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "engine/simulation/simulation.h"
+#include "server/json/preset_files.h"
 #include "server/json/scenario_json.h"
 
 namespace nonholo {
@@ -52,16 +60,35 @@ void ExpectClose(const json& actual, const json& expected, const std::string& wh
   }
 }
 
+/// The golden file's runs of one case, as the engine computes them now.
+json RecordRuns(Scenario& s) {
+  json runs = json::array();
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    const RunResult r = Simulate(s, i, RunOptions{});
+    runs.push_back({{"controller", ControllerType(s.controllers[i])},
+                    {"metrics", EncodeMetrics(r.metrics)},
+                    {"rhs_evals", r.stats.rhs_evals},
+                    {"steps", r.stats.steps},
+                    {"t_norm", r.assumptions.t_norm}});
+  }
+  return runs;
+}
+
 /// Runs every golden case; with `record_series` false the metrics must not change either.
 void CheckGolden(bool record_series) {
-  const json golden = ReadJson(kSource / "tests/server/preset_metrics.golden.json");
-  ASSERT_GE(golden.at("cases").size(), 6u);
-  for (const json& c : golden.at("cases")) {
-    DecodeResult decoded = DecodeScenario(ReadJson(kSource / "data/presets" / c.at("preset")));
+  const std::filesystem::path golden_path = kSource / "tests/server/preset_metrics.golden.json";
+  json golden = ReadJson(golden_path);
+  ASSERT_GE(golden.at("cases").size(), 8u);
+  const bool record = std::getenv("NONHOLO_RECORD_PRESET_METRICS") != nullptr;
+  const PresetFiles plants((kSource / "data/plants").string());
+  for (json& c : golden.at("cases")) {
+    DecodeResult decoded =
+        DecodeScenario(ReadJson(kSource / "data/presets" / c.at("preset")), plants);
     ASSERT_TRUE(decoded.issues.empty()) << c.at("preset");
     Scenario& s = decoded.scenario;
     s.simulation.integrator = c.at("integrator");
     s.simulation.dt = 1e-4;
+    if (record && c.at("runs").empty()) c["runs"] = RecordRuns(s);
     const json& runs = c.at("runs");
     ASSERT_EQ(runs.size(), s.controllers.size());
     for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -79,6 +106,7 @@ void CheckGolden(bool record_series) {
       EXPECT_EQ(r.series.rows(), record_series ? r.metrics.samples / 10 + 1 : 0u) << where;
     }
   }
+  if (record) std::ofstream(golden_path) << golden.dump(1) << '\n';
 }
 
 TEST(PresetMetrics, StayWithin1e10OfTheRecordedValues) { CheckGolden(true); }
