@@ -32,6 +32,11 @@
 /// - The value set in the scenario is the number x, times the value of `relative_to` in the same
 ///   sample (that of an earlier parameter with that pointer, else the base's) when given, and
 ///   rounded to a whole number for an integer field (a count).
+///
+/// This header is the public face of studies; the implementation is split by concept:
+/// study.cc (the document's vocabulary), study_distributions.cc (a parameter's list or inverse
+/// CDF, study_distributions.h), study_validation.cc (ValidateStudy, StudyWarnings) and
+/// study_expansion.cc (StudyExpansion).
 
 #include <cstddef>
 #include <cstdint>
@@ -152,6 +157,16 @@ std::vector<std::string> TuningAlgorithms();
 /// Names accepted for /design/aggregate: "mean", "p90", "max".
 std::vector<std::string> TuningAggregates();
 
+/// Whether a design type is a random one: "monte_carlo", "latin_hypercube", "sobol" or
+/// "sobol_indices".
+bool IsRandomDesign(const std::string& type);
+/// Whether the study's design is "sobol_indices".
+bool IsSobolIndices(const Study& study);
+/// Whether the study's design is "optimize".
+bool IsOptimize(const Study& study);
+/// The number of distribution-valued parameters of a study: the inputs of its random design.
+std::size_t CountDistributions(const Study& study);
+
 /// Whether a pointer names a controller field ("/controllers/...").
 bool IsControllerPointer(std::string_view pointer);
 /// The study of the inner plants of an "optimize" study: its base, its non-controller
@@ -201,6 +216,10 @@ struct StudyIssue {
 ///    (tests/bench/engine_study_bench).
 /// Returns every issue found (empty: valid).
 std::vector<StudyIssue> ValidateStudy(const Study& study, const StudyLimits& limits = {});
+
+/// Stage 1 of ValidateStudy alone (the definition, N = G S at most limits.max_samples): what
+/// StudyExpansion requires. Returns every issue found (empty: the study expands).
+std::vector<StudyIssue> DefinitionIssues(const Study& study, const StudyLimits& limits);
 
 /// What a valid study does that its author may not mean (pointer and message; sample and field
 /// empty): a `logspace` (read as geomspace); a varied field the base ignores (a /disturbance/
