@@ -1,131 +1,24 @@
 #pragma once
 /// @file study_statistics.h
-/// What a study keeps of each run (a sample row: scalars, no series) and the statistics of
-/// SPEC section 8.1 computed from sample rows. Failed runs are never dropped: they count in the
-/// failure rates and lose every paired comparison against a run that succeeded.
+/// The statistics of SPEC section 8.1 aggregated from a study's sample rows (sample_rows.h) with
+/// the generic estimators (estimators.h): per controller, per pair of controllers and per grid
+/// point. Failed runs are never dropped: they count in the failure rates and lose every paired
+/// comparison against a run that succeeded.
 
-#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <map>
 #include <optional>
 #include <span>
-#include <string>
-#include <string_view>
 #include <utility>
 #include <vector>
 
 #include "engine/simulation/simulation.h"
+#include "engine/studies/estimators.h"
+#include "engine/studies/sample_rows.h"
 #include "engine/studies/study.h"
 
 namespace nonholo {
-
-// ---------------------------------------------------------------------------------------------
-// Sample rows.
-
-/// Number of scalar metrics of a sample row.
-inline constexpr std::size_t kSampleMetricCount = 22;
-
-/// One scalar metric of a sample row.
-struct SampleMetric {
-  std::string_view name;  ///< e.g. "e_q.table_norm", "tau.settling_time", "effort"
-  std::string_view unit;  ///< e.g. "m, rad" (the units of the signal's components), "s"
-};
-
-/// The scalar metrics in their fixed order (SPEC section 5): for each signal e_q, e_u, tau (in
-/// that order) "table_norm", "l2", "rms", "max", "final", "settling_time", "ultimate_bound"
-/// (named "<signal>.<metric>"), then "effort" (integral |tau|^2 dt).
-std::span<const SampleMetric, kSampleMetricCount> SampleMetrics();
-
-/// Index of a metric by name in SampleMetrics(), or nullopt.
-std::optional<std::size_t> FindSampleMetric(std::string_view name);
-
-/// The scalars of a run's metrics in SampleMetrics() order. A signal that never settles has
-/// settling time +infinity (longer than any settled one).
-std::array<double, kSampleMetricCount> ScalarMetrics(const Metrics& m);
-
-/// What a study keeps of one run: one controller on one sample.
-struct SampleRow {
-  std::uint64_t sample = 0;     ///< the sample index k
-  std::size_t controller = 0;   ///< index of the controller in the base's controllers
-  std::vector<double> numbers;  ///< the sample's parameter numbers x (Sample::numbers)
-  std::vector<double> values;   ///< the values set in its scenario (Sample::values)
-  RunStatus status = RunStatus::kSucceeded;
-  FailureReason reason = FailureReason::kNone;
-  std::string message;                               ///< why it failed; empty on success
-  double t_reached = 0.0;                            ///< last simulated time (s)
-  std::array<double, kSampleMetricCount> metrics{};  ///< ScalarMetrics (over [0, t_reached])
-  double t_norm = 0.0;  ///< |T| = |Bbar Bhat^-1 - I| (max over the run)
-  /// |T| <= Tbar (Assumption 2); nullopt for a controller without Tbar.
-  std::optional<bool> assumption2;
-  long rhs_evals = 0;      ///< right-hand-side evaluations
-  double wall_time = 0.0;  ///< wall-clock time of the run (s)
-  /// Design "optimize": J of this evaluation (HUGE_VAL when it failed); nullopt otherwise.
-  std::optional<double> objective;
-};
-
-/// The row of controller `controller`'s run `result` on `sample`.
-SampleRow MakeSampleRow(const Sample& sample, std::size_t controller, const RunResult& result);
-
-/// Runs every controller of the base on sample k (Simulate on its materialized scenario, one
-/// controller after the other, recording no series whatever `options` say) and returns their
-/// rows in controller order. A cancelled run gives a row with status kCancelled (and the next
-/// controllers are cancelled at once).
-std::vector<SampleRow> RunSample(const StudyExpansion& expansion, std::uint64_t k,
-                                 const RunOptions& options = {});
-
-// ---------------------------------------------------------------------------------------------
-// Elementary statistics.
-
-/// z of a two-sided 95 % interval.
-inline constexpr double kZ95 = 1.959964;
-
-/// A closed interval [low, high].
-struct Interval {
-  double low = 0.0;
-  double high = 0.0;
-  friend bool operator==(const Interval&, const Interval&) = default;
-};
-
-/// Wilson's score interval of a proportion p = x / n (nullopt when n = 0):
-///   centre = (p + z^2 / (2n)) / (1 + z^2 / n),
-///   half width = z / (1 + z^2 / n) sqrt(p (1 - p) / n + z^2 / (4 n^2)),
-/// clipped to [0, 1]; the low end is exactly 0 at x = 0 and the high end exactly 1 at x = n.
-std::optional<Interval> WilsonInterval(std::size_t x, std::size_t n, double z = kZ95);
-
-/// Student's t 95 % interval of the mean of `values`: mean -+ t s / sqrt(n), with s the sample
-/// standard deviation (n - 1 in the denominator) and t the 0.975 quantile of Student's t with
-/// n - 1 degrees of freedom (Boost.Math). nullopt when n < 2 or a value is not finite.
-std::optional<Interval> MeanInterval(std::span<const double> values);
-
-/// Quantile q in [0, 1] of ascending `sorted` values (not empty) by linear interpolation between
-/// order statistics, NumPy's default method "linear": with h = (n - 1) q, i = floor(h),
-/// g = h - i, Q = x_i + g (x_{i+1} - x_i) (computed as x_{i+1} - (1 - g)(x_{i+1} - x_i) when
-/// g >= 1/2, as NumPy does). Equal neighbours give their value, an infinite neighbour (with
-/// g > 0 towards it) gives infinity (where NumPy gives NaN).
-double Quantile(std::span<const double> sorted, double q);
-
-/// Ranks 1..n of `values`, ties given the average of the ranks they span.
-std::vector<double> AverageRanks(std::span<const double> values);
-
-/// Spearman's rank correlation: Pearson's correlation of AverageRanks(x) and AverageRanks(y).
-/// nullopt when there are fewer than 2 pairs or x or y is constant (the correlation is then
-/// undefined). x and y must have the same size.
-std::optional<double> SpearmanCorrelation(std::span<const double> x, std::span<const double> y);
-
-// ---------------------------------------------------------------------------------------------
-// Study statistics (SPEC section 8.1).
-
-/// x of n, the rate x / n and its Wilson interval (both nullopt when n = 0).
-struct Proportion {
-  std::size_t count = 0;
-  std::size_t n = 0;
-  std::optional<double> rate;
-  std::optional<Interval> interval;
-};
-
-/// Proportion x of n with Wilson's 95 % interval.
-Proportion MakeProportion(std::size_t x, std::size_t n);
 
 /// One metric over the succeeded runs of one controller. Every optional is empty when n = 0.
 struct MetricSummary {
