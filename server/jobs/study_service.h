@@ -11,6 +11,10 @@
 /// transaction. Memory is constant in N: one bit per sample (stored or not), the expansion and
 /// one batch of rows. A restart resumes where the rows stop: stored samples are never run
 /// again, and a sample is stored whole or not at all.
+///
+/// Implemented one concept a file: study_service.cc (the lifecycle: submit, queue, batches,
+/// conclude, cancel, resume, delete), study_service_tuning.cc (the tunings) and study_report.cc
+/// (the reports of the stored rows).
 
 #include <array>
 #include <atomic>
