@@ -163,13 +163,16 @@ void SlurmExecutor::Follow(const StudyRecord& study) {
   std::vector<ShardStatus> statuses;
   std::vector<int> failed;
   bool active = false;
-  std::set<int>& imported = imported_[study.id];
+  std::map<int, std::int64_t>& imported = imported_[study.id];
   for (int k = 0; k < s.shards; ++k) {
     const ShardProgress p = ReadShard(s, k, study.document);
     const ShardState state = StateOfShard(TaskState(subs, tasks, k), p);
-    if (state == ShardState::kCompleted && !imported.contains(k)) {
+    // The rows a shard has stored are imported as they come, running or not (a shard stores
+    // each batch of whole samples in one transaction; a row imported already is left as it is),
+    // so that samples_done and the report count them before the shard ends.
+    if (p.study_id != 0 && p.samples_done > imported[k]) {
       store_.MergeStudy(study.id, ShardDatabase(s, k), p.study_id, NowMs());
-      imported.insert(k);
+      imported[k] = p.samples_done;
     }
     std::string job;
     for (const Submission& sub : subs) {

@@ -2,18 +2,17 @@
 /// @file slurm_executor.h
 /// Studies as Slurm job arrays: a study becomes SLURM_DIR/study-ID/ (its document and array
 /// script) and an array job whose task K runs `nonholo study --shard K/N` into its own
-/// database there; a follower thread polls squeue and the shard databases, imports each shard
-/// into the server's store as soon as it completed (progress counts the samples of imported
-/// shards), and ends the study succeeded once every shard is imported, or incomplete naming the
-/// shards that failed (their task failed, was cancelled or was lost). Resume resubmits only
-/// those.
+/// database there; a follower thread polls squeue and the shard databases, imports the rows
+/// of each shard into the server's store as the shard stores them (at every poll where it has
+/// stored more: samples_done and the statistics count them while the shard runs), and ends the
+/// study succeeded once every shard completed and is imported, or incomplete naming the shards
+/// that failed (their task failed, was cancelled or was lost). Resume resubmits only those.
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <map>
 #include <mutex>
-#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -67,7 +66,8 @@ class SlurmExecutor : public StudyExecutor {
   std::condition_variable wake_;
   bool stopping_ = false;
   std::map<std::int64_t, std::vector<ShardStatus>> shards_;  // the last look at each study
-  std::map<std::int64_t, std::set<int>> imported_;           // shards imported since start
+  /// Per study and shard, the samples_done of the shard's database at its last import.
+  std::map<std::int64_t, std::map<int, std::int64_t>> imported_;
   std::thread follower_;
 };
 
