@@ -2,8 +2,9 @@
 # slurm.server: `nonholo serve --executor slurm` on a real single-node Slurm cluster. A posted
 # study runs as an array job and completes with exactly the rows of the same study run locally,
 # each shard shown completed; a shard whose task is cancelled mid-way leaves the study
-# incomplete naming that shard, and POST /resume resubmits only it and completes the study with
-# exactly the local rows; deleting the study removes its directory of scripts and shard databases.
+# incomplete naming that shard (the rows it stored counted), and POST /resume resubmits only it
+# and completes the study with exactly the local rows; deleting the study removes its directory
+# of scripts and shard databases.
 source "$(dirname "$0")/lib.sh"
 start_test_cluster
 cd "$WORK"
@@ -71,12 +72,16 @@ done
 scancel "${array}_1"
 wait_study "$id2" incomplete
 check_shards "$id2" "completed failed completed completed"
+# The rows shard 1 stored before it was cancelled count with the three whole shards'.
+partial=$(sqlite3 "slurm/study-$id2/shard-1.db" "SELECT samples_done FROM studies")
 curl -fsS "$BASE/api/studies/$id2" | python3 -c '
 import json, sys
 s = json.load(sys.stdin)
+partial = int(sys.argv[1])
 assert s["error"]["reason"] == "shards_failed" and s["error"]["message"].startswith("shard 1 of 4 failed"), s["error"]
-assert s["samples_done"] == 600, s["samples_done"]' || fail "the incomplete study does not name shard 1"
-echo "ok: the cancelled shard leaves the study incomplete, naming shard 1 (600 of 800 samples)"
+assert 0 < partial < 200 and s["samples_done"] == 600 + partial, (s["samples_done"], partial)' "$partial" ||
+  fail "the incomplete study does not name shard 1 or does not count its $partial stored samples"
+echo "ok: the cancelled shard leaves the study incomplete, naming shard 1 ($((600 + partial)) of 800 samples: shard 1's $partial stored ones count)"
 code=$(curl -sS -o resume.json -w '%{http_code}' -X POST "$BASE/api/studies/$id2/resume")
 [ "$code" = 202 ] || fail "resume answered $code: $(cat resume.json)"
 [ "$(wc -l <"slurm/study-$id2/jobs")" = 2 ] && grep -q '|1|' <(tail -n 1 "slurm/study-$id2/jobs") ||
