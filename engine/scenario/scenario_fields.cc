@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 #include <type_traits>
+#include <utility>
 
 #include "engine/format.h"
 #include "engine/plants/described_plant.h"
@@ -346,6 +347,11 @@ void SetNumericField(Scenario& s, std::string_view pointer, double value) {
   const NumericLeaf leaf = FindNumericLeaf(s, pointer);
   if (!leaf.value) throw std::invalid_argument(leaf.error);
   *leaf.value = value;
+}
+
+bool PointersOverlap(std::string_view a, std::string_view b) {
+  if (a.size() > b.size()) std::swap(a, b);
+  return b.starts_with(a) && (a.size() == b.size() || b[a.size()] == '/');
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -231,6 +231,10 @@ double GetNumericField(const Scenario& s, std::string_view pointer);
 /// Sets the value at `pointer`. Throws std::invalid_argument like GetNumericField.
 void SetNumericField(Scenario& s, std::string_view pointer, double value);
 
+/// Whether JSON pointer `a` equals `b` or one contains the other ("/plant" and "/plant/m",
+/// not "/plant/m" and "/plant/mu").
+bool PointersOverlap(std::string_view a, std::string_view b);
+
 /// One numeric leaf of a scenario with what to offer for it.
 struct NumericField {
   std::string pointer;      ///< e.g. "/controllers/0/K/1"

@@ -29,12 +29,6 @@ bool Contains(const std::vector<T>& list, const T& x) {
 /// "/parameters/3"
 std::string At(std::size_t i) { return "/parameters/" + std::to_string(i); }
 
-/// Whether pointer `a` equals `b` or one contains the other ("/plant/friction", ".../0").
-bool Overlaps(std::string_view a, std::string_view b) {
-  if (a.size() > b.size()) std::swap(a, b);
-  return b.starts_with(a) && (a.size() == b.size() || b[a.size()] == '/');
-}
-
 /// a b, or `cap` + 1 when that exceeds `cap` (so a product of counts cannot overflow).
 std::uint64_t SaturatingProduct(std::uint64_t a, std::uint64_t b, std::uint64_t cap) {
   if (a == 0 || b == 0) return 0;
@@ -504,7 +498,7 @@ void CheckSamples(const StudyExpansion& expansion, std::vector<StudyIssue>* issu
   for (const ScenarioIssue& issue : first_issues) {
     std::string pointer = "/parameters";
     for (std::size_t i = 0; i < study.parameters.size(); ++i) {
-      if (Overlaps(study.parameters[i].pointer, issue.pointer)) {
+      if (PointersOverlap(study.parameters[i].pointer, issue.pointer)) {
         pointer = At(i);
         break;
       }

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "engine/scenario/scenario_fields.h"
 #include "server/jobs/study_service_active.h"
 #include "server/json/scenario_json.h"
 #include "server/json/study_json.h"
@@ -38,16 +39,6 @@ struct StudyService::Link {
     idle.notify_all();
   }
 };
-
-namespace {
-
-/// Whether pointer `a` equals `b` or one contains the other.
-bool Overlaps(std::string_view a, std::string_view b) {
-  if (a.size() > b.size()) std::swap(a, b);
-  return b.starts_with(a) && (a.size() == b.size() || b[a.size()] == '/');
-}
-
-}  // namespace
 
 StudyService::StudyService(Store& store, RunService& runs, StudyServiceOptions options)
     : store_(store), runs_(runs), options_(std::move(options)), link_(std::make_shared<Link>()) {
@@ -104,7 +95,7 @@ std::vector<StudyIssue> StudyService::CheckLimits(const Study& study) const {
     if (found.empty()) continue;
     std::string pointer = "/parameters";
     for (std::size_t i = 0; i < study.parameters.size(); ++i) {
-      if (Overlaps(study.parameters[i].pointer, found[0].pointer)) {
+      if (PointersOverlap(study.parameters[i].pointer, found[0].pointer)) {
         pointer = "/parameters/" + std::to_string(i);
         break;
       }

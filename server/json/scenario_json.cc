@@ -8,6 +8,7 @@
 #include <utility>
 #include <variant>
 
+#include "engine/scenario/scenario_fields.h"
 #include "engine/simulation/registry.h"
 #include "server/json/json_reader.h"
 #include "server/json/plant_json.h"
@@ -351,12 +352,6 @@ void ReadControllers(const json& list, const std::string& pointer, Issues* issue
   }
 }
 
-/// Whether pointer `a` equals `b` or one contains the other ("/plant" and "/plant/m").
-bool Overlaps(std::string_view a, std::string_view b) {
-  if (a.size() > b.size()) std::swap(a, b);
-  return b.starts_with(a) && (a.size() == b.size() || b[a.size()] == '/');
-}
-
 // ---------------------------------------------------------------------------------------------
 // Encoding.
 
@@ -487,7 +482,7 @@ void MergeIssues(std::vector<ScenarioIssue>& issues, std::vector<ScenarioIssue> 
   for (ScenarioIssue& issue : more) {
     const bool reported = std::any_of(
         issues.begin(), issues.begin() + static_cast<std::ptrdiff_t>(before),
-        [&](const ScenarioIssue& seen) { return Overlaps(seen.pointer, issue.pointer); });
+        [&](const ScenarioIssue& seen) { return PointersOverlap(seen.pointer, issue.pointer); });
     if (!reported) issues.push_back(std::move(issue));
   }
 }

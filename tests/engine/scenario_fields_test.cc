@@ -203,5 +203,14 @@ TEST(ScenarioFields, OfferedRangeEndsAreValidScenarios) {
   }
 }
 
+TEST(ScenarioFields, PointersOverlapOnWholeTokens) {
+  EXPECT_TRUE(PointersOverlap("/plant/m", "/plant/m"));
+  EXPECT_TRUE(PointersOverlap("/plant", "/plant/m"));
+  EXPECT_TRUE(PointersOverlap("/plant/friction/0", "/plant/friction"));
+  EXPECT_FALSE(PointersOverlap("/plant/m", "/plant/mu"));
+  EXPECT_FALSE(PointersOverlap("/plant/mu", "/plant/m"));
+  EXPECT_FALSE(PointersOverlap("/plant/m", "/nominal/m"));
+}
+
 }  // namespace
 }  // namespace nonholo
