@@ -57,6 +57,12 @@ double Quantile(std::span<const double> sorted, double q) {
   return g >= 0.5 ? b - diff * (1 - g) : a + diff * g;
 }
 
+double Median(std::vector<double> values) {
+  if (values.empty()) return std::nan("");
+  std::sort(values.begin(), values.end());
+  return Quantile(values, 0.5);
+}
+
 Ranked Rank(std::span<const double> values) {
   const std::size_t n = values.size();
   std::vector<std::pair<double, std::size_t>> order(n);  // (value, index): one contiguous sort

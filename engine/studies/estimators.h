@@ -39,6 +39,10 @@ std::optional<Interval> MeanInterval(std::span<const double> values);
 /// g > 0 towards it) gives infinity (where NumPy gives NaN).
 double Quantile(std::span<const double> sorted, double q);
 
+/// The median of `values`: Quantile(sorted values, 1/2), the middle value of an odd count and
+/// the mean of the middle two of an even one; NaN when there are none.
+double Median(std::vector<double> values);
+
 /// Ranks 1..n of `values`, ties given the average of the ranks they span.
 std::vector<double> AverageRanks(std::span<const double> values);
 

@@ -48,12 +48,6 @@ MetricSummary Summarize(const std::vector<double>& values, const std::vector<dou
   return s;
 }
 
-/// The median of values (not empty), by Quantile.
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return Quantile(values, 0.5);
-}
-
 }  // namespace
 
 void CountPair(bool a_ok, double ja, bool b_ok, double jb, PairedMetric& pm,

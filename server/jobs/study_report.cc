@@ -15,13 +15,6 @@ namespace nonholo {
 
 namespace {
 
-/// The median of `v` (reordered), NaN when empty.
-double Median(std::vector<double>& v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return Quantile(v, 0.5);
-}
-
 /// The ECDF of `sorted` finite values out of `n` runs, thinned to at most kEcdfPoints points at
 /// evenly spaced ranks (the first and the last value always among them).
 Ecdf ThinEcdf(const std::vector<double>& sorted, std::size_t n) {
@@ -205,7 +198,7 @@ std::shared_ptr<const StudyReport> StudyService::ComputeReport(Store& store,
   }
   if (tbar_controller && report->statistics.grid) {
     std::vector<double> medians;
-    for (std::vector<double>& t : t_norms) medians.push_back(Median(t));
+    for (std::vector<double>& t : t_norms) medians.push_back(Median(std::move(t)));
     const double tbar =
         std::get<SingleStageConfig>(e.study().base.controllers[*tbar_controller].params).Tbar;
     report->tbar_boundary = TbarBoundary(*report->statistics.grid, medians, tbar);

@@ -85,6 +85,13 @@ TEST(Quantile, AsNumPysLinearMethod) {
   EXPECT_THROW(Quantile(std::vector<double>{}, 0.5), std::invalid_argument);
 }
 
+TEST(Median, MiddleValueOrMeanOfTheMiddleTwoAndNaNForNone) {
+  EXPECT_EQ(Median({3, 1, 2}), 2);
+  EXPECT_EQ(Median({4, 1, 3, 2}), 2.5);
+  EXPECT_EQ(Median({1, HUGE_VAL}), HUGE_VAL);
+  EXPECT_TRUE(std::isnan(Median({})));
+}
+
 TEST(Spearman, AverageRanksForTies) {
   EXPECT_EQ(AverageRanks(std::vector<double>{10, 20, 10, 30, 20, 20}),
             (std::vector<double>{1.5, 4, 1.5, 6, 4, 4}));
