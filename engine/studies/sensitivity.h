@@ -15,8 +15,8 @@
 #include <span>
 #include <vector>
 
+#include "engine/studies/estimators.h"
 #include "engine/studies/study.h"
-#include "engine/studies/study_statistics.h"
 
 namespace nonholo {
 

@@ -7,9 +7,9 @@
 
 #include "engine/format.h"
 #include "engine/scenario/scenario_fields.h"
+#include "engine/studies/sample_rows.h"
 #include "engine/studies/study.h"
 #include "engine/studies/study_distributions.h"
-#include "engine/studies/study_statistics.h"
 
 namespace nonholo {
 

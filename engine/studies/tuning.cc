@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engine/scenario/scenario_fields.h"
+#include "engine/studies/estimators.h"
 
 namespace nonholo {
 

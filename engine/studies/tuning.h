@@ -27,8 +27,8 @@
 #include <vector>
 
 #include "engine/simulation/simulation.h"
+#include "engine/studies/sample_rows.h"
 #include "engine/studies/study.h"
-#include "engine/studies/study_statistics.h"
 
 namespace nonholo {
 
