@@ -14,6 +14,12 @@ std::string FormatNumber(double v) {
   return std::string(buf, res.ptr);
 }
 
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
 std::string EscapeToken(std::string_view key) {
   std::string out;
   for (char ch : key) {

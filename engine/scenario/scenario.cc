@@ -14,12 +14,6 @@ namespace nonholo {
 
 namespace {
 
-std::string Join(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
-
 bool Contains(const std::vector<std::string>& names, const std::string& name) {
   for (const auto& n : names) {
     if (n == name) return true;
@@ -98,7 +92,8 @@ class Checker {
   bool Name(const std::string& pointer, const std::string& name,
             const std::vector<std::string>& allowed, std::string_view what = "type") {
     if (Contains(allowed, name)) return true;
-    Fail(pointer, "unknown " + std::string(what) + " '" + name + "'; allowed: " + Join(allowed));
+    Fail(pointer,
+         "unknown " + std::string(what) + " '" + name + "'; allowed: " + JoinNames(allowed));
     return false;
   }
 
@@ -228,7 +223,7 @@ void CheckReferenceNames(const ReferenceConfig& ref, const Plant& plant, Checker
     const std::string at = "/reference/initial/" + EscapeToken(name);
     const int j = IndexOf(coordinates, name);
     if (j < 0) {
-      c.Fail(at, "unknown coordinate '" + name + "'; allowed: " + Join(coordinates));
+      c.Fail(at, "unknown coordinate '" + name + "'; allowed: " + JoinNames(coordinates));
     } else if (shape && (j == pose->x || j == pose->y || j == pose->heading)) {
       c.Fail(at, "coordinate '" + name + "' is the pose's; the shape '" + ref.type + "' gives it");
     } else {
@@ -239,7 +234,7 @@ void CheckReferenceNames(const ReferenceConfig& ref, const Plant& plant, Checker
     const std::string at = "/reference/velocities/" + EscapeToken(name);
     const int i = IndexOf(velocities, name);
     if (i < 0) {
-      c.Fail(at, "unknown velocity '" + name + "'; allowed: " + Join(velocities));
+      c.Fail(at, "unknown velocity '" + name + "'; allowed: " + JoinNames(velocities));
     } else if (shape && (i == pose->speed || i == pose->turn_rate)) {
       c.Fail(at, "velocity '" + name + "' is the pose's; the shape '" + ref.type + "' gives it");
     } else if (const std::optional<std::string> error = VelocityExpressionError(text)) {
@@ -250,13 +245,13 @@ void CheckReferenceNames(const ReferenceConfig& ref, const Plant& plant, Checker
   for (const std::string& name : coordinates) {
     if (!ref.initial.contains(name)) {
       c.Fail("/reference/initial", "a kinematic reference needs q_d(0) of every coordinate (" +
-                                       Join(coordinates) + "); '" + name + "' is missing");
+                                       JoinNames(coordinates) + "); '" + name + "' is missing");
     }
   }
   for (const std::string& name : velocities) {
     if (!ref.velocities.contains(name)) {
       c.Fail("/reference/velocities", "a kinematic reference needs u_d(t) of every velocity (" +
-                                          Join(velocities) + "); '" + name + "' is missing");
+                                          JoinNames(velocities) + "); '" + name + "' is missing");
     }
   }
 }
@@ -314,7 +309,7 @@ void CheckController(const std::string& at, const DoubleStageConfig& g, Dimensio
 void CheckControllers(const Scenario& s, const Plant* plant, Dimensions dim, Checker& c) {
   if (s.controllers.empty()) {
     c.Fail("/controllers",
-           "at least one controller is required; allowed types: " + Join(ControllerTypes()));
+           "at least one controller is required; allowed types: " + JoinNames(ControllerTypes()));
     return;
   }
   if (s.controllers.size() > kMaxControllers) {

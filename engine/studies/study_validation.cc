@@ -15,12 +15,6 @@ namespace nonholo {
 
 namespace {
 
-std::string Join(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
-
 template <class T>
 bool Contains(const std::vector<T>& list, const T& x) {
   return std::find(list.begin(), list.end(), x) != list.end();
@@ -59,7 +53,7 @@ class Checker {
 void CheckDistribution(const Distribution& d, const std::string& at, Checker& c) {
   const std::vector<std::string> types = DistributionTypes();
   if (std::find(types.begin(), types.end(), d.type) == types.end()) {
-    c.Fail(at + "/type", "unknown distribution '" + d.type + "'; allowed: " + Join(types));
+    c.Fail(at + "/type", "unknown distribution '" + d.type + "'; allowed: " + JoinNames(types));
     return;
   }
   const bool normal = d.type == "normal";
@@ -85,9 +79,10 @@ void CheckDistribution(const Distribution& d, const std::string& at, Checker& c)
                           (bound && (normal || lognormal)
                                ? std::string(" (it is truncated to [min, max]; both are required)")
                                : std::string()) +
-                          "; its fields: " + Join(taken));
+                          "; its fields: " + JoinNames(taken));
     } else if (!e.taken && e.value->has_value()) {
-      c.Fail(pointer, "not a field of a " + d.type + " distribution; its fields: " + Join(taken));
+      c.Fail(pointer,
+             "not a field of a " + d.type + " distribution; its fields: " + JoinNames(taken));
     } else if (e.taken) {
       c.Finite(pointer, **e.value);
     }
@@ -216,7 +211,7 @@ void CheckOptimize(const Study& study, const StudyLimits& limits, Checker& c) {
   const std::vector<std::string> algorithms = TuningAlgorithms();
   if (!Contains(algorithms, o.algorithm)) {
     c.Fail("/design/algorithm",
-           "unknown algorithm '" + o.algorithm + "'; allowed: " + Join(algorithms));
+           "unknown algorithm '" + o.algorithm + "'; allowed: " + JoinNames(algorithms));
   }
   if (o.evaluations < 1 || static_cast<std::uint64_t>(o.evaluations) > limits.max_samples) {
     c.Fail("/design/evaluations", "the budget of evaluations per controller must be in [1, " +
@@ -240,7 +235,7 @@ void CheckOptimize(const Study& study, const StudyLimits& limits, Checker& c) {
   const std::vector<std::string> aggregates = TuningAggregates();
   if (!Contains(aggregates, o.aggregate)) {
     c.Fail("/design/aggregate",
-           "unknown aggregate '" + o.aggregate + "'; allowed: " + Join(aggregates));
+           "unknown aggregate '" + o.aggregate + "'; allowed: " + JoinNames(aggregates));
   }
   if (!IsRandomDesign(o.inner) || o.inner == "sobol_indices") {
     c.Fail("/design/inner",
@@ -328,7 +323,7 @@ void CheckDefinition(const Study& study, const StudyLimits& limits, Checker& c) 
   const std::vector<std::string> designs = DesignTypes();
   const bool known = std::find(designs.begin(), designs.end(), design.type) != designs.end();
   if (!known) {
-    c.Fail("/design/type", "unknown design '" + design.type + "'; allowed: " + Join(designs));
+    c.Fail("/design/type", "unknown design '" + design.type + "'; allowed: " + JoinNames(designs));
   }
   const bool random = known && IsRandomDesign(design.type);
   if (known && !random && design.samples && design.type != "optimize") {

@@ -32,5 +32,11 @@ TEST(FormatNumber, OthersShortestThatReadsBack) {
   }
 }
 
+TEST(JoinNames, CommaSeparated) {
+  EXPECT_EQ(JoinNames({"grid", "monte_carlo", "sobol"}), "grid, monte_carlo, sobol");
+  EXPECT_EQ(JoinNames({"bobyqa"}), "bobyqa");
+  EXPECT_EQ(JoinNames({}), "");
+}
+
 }  // namespace
 }  // namespace nonholo
