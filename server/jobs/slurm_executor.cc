@@ -1,5 +1,6 @@
 #include "server/jobs/slurm_executor.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -167,10 +168,15 @@ void SlurmExecutor::Follow(const StudyRecord& study) {
   for (int k = 0; k < s.shards; ++k) {
     const ShardProgress p = ReadShard(s, k, study.document);
     const ShardState state = StateOfShard(TaskState(subs, tasks, k), p);
-    // The rows a shard has stored are imported as they come, running or not (a shard stores
-    // each batch of whole samples in one transaction; a row imported already is left as it is),
-    // so that samples_done and the report count them before the shard ends.
-    if (p.study_id != 0 && p.samples_done > imported[k]) {
+    // The rows a shard has stored are imported as they come (a shard stores each batch of
+    // whole samples in one transaction; a row imported already is left as it is), so that
+    // samples_done and the report count them before the shard ends: while it runs, in steps of
+    // at least 1 % of its samples (each import reads the shard's rows and recounts the study's,
+    // so a shard is imported at most about 100 times), and whatever is left once it ended.
+    const std::int64_t step = std::max<std::int64_t>(1, p.samples / 100);
+    const bool ended = state == ShardState::kCompleted || state == ShardState::kFailed;
+    if (p.study_id != 0 &&
+        (p.samples_done >= imported[k] + step || (ended && p.samples_done > imported[k]))) {
       store_.MergeStudy(study.id, ShardDatabase(s, k), p.study_id, NowMs());
       imported[k] = p.samples_done;
     }

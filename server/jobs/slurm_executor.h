@@ -3,10 +3,11 @@
 /// Studies as Slurm job arrays: a study becomes SLURM_DIR/study-ID/ (its document and array
 /// script) and an array job whose task K runs `nonholo study --shard K/N` into its own
 /// database there; a follower thread polls squeue and the shard databases, imports the rows
-/// of each shard into the server's store as the shard stores them (at every poll where it has
-/// stored more: samples_done and the statistics count them while the shard runs), and ends the
-/// study succeeded once every shard completed and is imported, or incomplete naming the shards
-/// that failed (their task failed, was cancelled or was lost). Resume resubmits only those.
+/// of each shard into the server's store as the shard stores them (while it runs, whenever it
+/// has stored 1 % of its samples more; once it ended, what is left: samples_done and the
+/// statistics count them before the shard ends), and ends the study succeeded once every shard
+/// completed and is imported, or incomplete naming the shards that failed (their task failed,
+/// was cancelled or was lost). Resume resubmits only those.
 
 #include <atomic>
 #include <chrono>

@@ -32,15 +32,19 @@ namespace fs = std::filesystem;
 
 constexpr int kShards = 2;
 
-/// A grid of six masses on the paper scenario over 0.05 s: shard 0 runs samples 0, 2 and 4,
-/// shard 1 samples 1, 3 and 5.
-Study MassGrid() {
+/// A grid of `n` masses from 8 kg on the paper scenario over 0.05 s: shard k of 2 runs the
+/// samples k, k + 2, k + 4, ...
+Study MassGrid(std::int64_t n) {
   Study s;
   s.name = "mass grid";
   s.base = PaperScenario();
   s.base.simulation.duration = 0.05;
   s.design.type = "grid";
-  s.parameters = {{"/plant/m", std::vector<double>{8, 9, 10, 11, 12, 13}, ""}};
+  Spacing masses;
+  masses.first = 8;
+  masses.last = 8 + 0.01 * static_cast<double>(n - 1);
+  masses.count = n;
+  s.parameters = {{"/plant/m", masses, ""}};
   return s;
 }
 
@@ -68,8 +72,18 @@ class SlurmExecutorTest : public ::testing::Test {
     path_ = getenv("PATH");
     setenv("PATH", (bin.string() + ":" + path_).c_str(), 1);
     Squeue("4242|0-1|RUNNING\n");
+  }
+  void TearDown() override { setenv("PATH", path_.c_str(), 1); }
 
-    const Study study = MassGrid();
+  static void Script(const fs::path& path, const std::string& body) {
+    std::ofstream(path) << "#!/bin/sh\n" << body;
+    fs::permissions(path, fs::perms::owner_all);
+  }
+  /// What the stand-in squeue prints ("JOB|TASKS|STATE" lines).
+  void Squeue(const std::string& text) { std::ofstream(dir_.path() / "squeue.txt") << text; }
+
+  /// Stores `study` as the server does for the Slurm executor and submits it (array job 4242).
+  void Submit(const Study& study) {
     expansion_ = std::make_unique<StudyExpansion>(study);
     document_ = EncodeStudy(study).dump();
     NewStudy row;
@@ -80,15 +94,15 @@ class SlurmExecutorTest : public ::testing::Test {
     row.controllers = static_cast<std::int64_t>(study.base.controllers.size());
     row.executor = "slurm";
     id_ = store_.CreateStudy(row, NowMs());
+    SlurmExecutorOptions options;
+    options.dir = (dir_.path() / "slurm").string();
+    options.shards = kShards;
+    options.poll = std::chrono::milliseconds(10);
+    executor_ = std::make_unique<SlurmExecutor>(store_, options);
+    executor_->Submit(id_);
+    ASSERT_EQ(store_.GetStudy(id_)->state, StudyState::kRunning)
+        << store_.GetStudy(id_)->error_message;
   }
-  void TearDown() override { setenv("PATH", path_.c_str(), 1); }
-
-  static void Script(const fs::path& path, const std::string& body) {
-    std::ofstream(path) << "#!/bin/sh\n" << body;
-    fs::permissions(path, fs::perms::owner_all);
-  }
-  /// What the stand-in squeue prints ("JOB|TASKS|STATE" lines).
-  void Squeue(const std::string& text) { std::ofstream(dir_.path() / "squeue.txt") << text; }
 
   /// Shard k's database as `nonholo study --shard k/2` leaves it: its study running.
   std::int64_t OpenShard(Store& shard, int k) {
@@ -113,15 +127,16 @@ class SlurmExecutorTest : public ::testing::Test {
             ("shard-" + std::to_string(k) + ".db"))
         .string();
   }
-  /// Waits until a poll of the executor has looked at shard k and found it `state` (from
-  /// squeue and its database; a study not looked at yet shows pending), at most 60 s.
-  void WaitForShard(SlurmExecutor& executor, int k, ShardState state) {
+  /// Waits until a poll of the executor has found shard k running (from squeue; a study not
+  /// looked at yet shows its shards pending) with `samples_done` samples in its database, at
+  /// most 60 s: what that poll imports is in the store.
+  void WaitForPoll(int k, std::int64_t samples_done) {
     for (int i = 0; i < 6000; ++i) {
-      const std::vector<ShardStatus> shards = executor.Shards(*store_.GetStudy(id_));
-      if (shards.at(k).state == state) return;
+      const ShardStatus shard = executor_->Shards(*store_.GetStudy(id_)).at(k);
+      if (shard.state == ShardState::kRunning && shard.samples_done == samples_done) return;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    FAIL() << "shard " << k << " never became " << ToString(state);
+    FAIL() << "no poll found shard " << k << " running with " << samples_done << " samples";
   }
 
   testing::TempDir dir_;
@@ -130,25 +145,19 @@ class SlurmExecutorTest : public ::testing::Test {
   std::unique_ptr<StudyExpansion> expansion_;
   std::string document_;
   std::int64_t id_ = 0;
+  std::unique_ptr<SlurmExecutor> executor_;
 };
 
 TEST_F(SlurmExecutorTest, CountsTheRowsOfARunningShardAsItStoresThem) {
-  SlurmExecutorOptions options;
-  options.dir = (dir_.path() / "slurm").string();
-  options.shards = kShards;
-  options.poll = std::chrono::milliseconds(10);
-  SlurmExecutor executor(store_, options);
-  executor.Submit(id_);
-  ASSERT_EQ(store_.GetStudy(id_)->state, StudyState::kRunning)
-      << store_.GetStudy(id_)->error_message;
+  Submit(MassGrid(6));  // shard 0: samples 0, 2, 4; shard 1: 1, 3, 5
 
   // Both tasks run; shard 0 has stored two of its three samples, shard 1 none.
   Store shard0(ShardPath(0));
   const std::int64_t s0 = OpenShard(shard0, 0);
   StoreSample(shard0, s0, 0);
   StoreSample(shard0, s0, 2);
-  executor.Start();
-  WaitForShard(executor, 0, ShardState::kRunning);
+  executor_->Start();
+  WaitForPoll(0, 2);
   const StudyRecord running = *store_.GetStudy(id_);
   EXPECT_EQ(running.state, StudyState::kRunning);
   EXPECT_EQ(running.samples_done, 2) << "the rows a running shard has stored count at once";
@@ -183,6 +192,30 @@ TEST_F(SlurmExecutorTest, CountsTheRowsOfARunningShardAsItStoresThem) {
   for (std::size_t i = 0; i < all.size(); ++i) {
     EXPECT_TRUE(Fields(all[i]) == Fields(expected[i])) << "row " << i;
   }
+}
+
+TEST_F(SlurmExecutorTest, ImportsARunningShardInStepsOfOnePercentOfItsSamples) {
+  Submit(MassGrid(400));  // 200 samples a shard: a step of 2
+  Store shard0(ShardPath(0));
+  const std::int64_t s0 = OpenShard(shard0, 0);
+  StoreSample(shard0, s0, 0);
+  executor_->Start();
+  WaitForPoll(0, 1);
+  EXPECT_EQ(store_.GetStudy(id_)->samples_done, 0) << "one sample is less than 1 % of 200";
+  StoreSample(shard0, s0, 2);
+  WaitForPoll(0, 2);
+  EXPECT_EQ(store_.GetStudy(id_)->samples_done, 2);
+
+  // Ended (its task no longer listed) with 3 of its 200 samples: failed, the third one imported.
+  StoreSample(shard0, s0, 4);
+  Squeue("");
+  for (int i = 0; i < 6000 && !IsTerminal(store_.GetStudy(id_)->state); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const StudyRecord ended = *store_.GetStudy(id_);
+  EXPECT_EQ(ended.state, StudyState::kIncomplete);
+  EXPECT_EQ(ended.error_reason, "shards_failed");
+  EXPECT_EQ(ended.samples_done, 3);
 }
 
 }  // namespace
