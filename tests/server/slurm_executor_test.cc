@@ -85,13 +85,7 @@ class SlurmExecutorTest : public ::testing::Test {
   /// Stores `study` as the server does for the Slurm executor and submits it (array job 4242).
   void Submit(const Study& study) {
     expansion_ = std::make_unique<StudyExpansion>(study);
-    document_ = EncodeStudy(study).dump();
-    NewStudy row;
-    row.name = study.name;
-    row.document = document_;
-    row.design = study.design.type;
-    row.samples = static_cast<std::int64_t>(expansion_->size());
-    row.controllers = static_cast<std::int64_t>(study.base.controllers.size());
+    NewStudy row = Row();
     row.executor = "slurm";
     id_ = store_.CreateStudy(row, NowMs());
     SlurmExecutorOptions options;
@@ -104,14 +98,21 @@ class SlurmExecutorTest : public ::testing::Test {
         << store_.GetStudy(id_)->error_message;
   }
 
+  /// The stored study of the expansion's study (its canonical document, N, controllers).
+  NewStudy Row() const {
+    const Study& study = expansion_->study();
+    NewStudy row;
+    row.name = study.name;
+    row.document = EncodeStudy(study).dump();
+    row.design = study.design.type;
+    row.samples = static_cast<std::int64_t>(expansion_->size());
+    row.controllers = static_cast<std::int64_t>(study.base.controllers.size());
+    return row;
+  }
+
   /// Shard k's database as `nonholo study --shard k/2` leaves it: its study running.
   std::int64_t OpenShard(Store& shard, int k) {
-    NewStudy row;
-    row.name = "mass grid";
-    row.document = document_;
-    row.design = "grid";
-    row.samples = static_cast<std::int64_t>(expansion_->size());
-    row.controllers = 2;
+    NewStudy row = Row();
     row.shard_index = k;
     row.shard_count = kShards;
     const std::int64_t id = shard.CreateStudy(row, NowMs());
@@ -143,7 +144,6 @@ class SlurmExecutorTest : public ::testing::Test {
   std::string path_;
   Store store_{(dir_.path() / "server.db").string()};
   std::unique_ptr<StudyExpansion> expansion_;
-  std::string document_;
   std::int64_t id_ = 0;
   std::unique_ptr<SlurmExecutor> executor_;
 };
