@@ -14,6 +14,7 @@ namespace nonholo {
 
 namespace {
 
+/// A normal or lognormal distribution truncated to [a, b]. In the upper tail (F(a) > 1/2) it
 /// works with the survival function S = 1 - F, whose small values keep their precision.
 template <class D>
 class Truncated {
