@@ -1,10 +1,9 @@
-// Sample rows of a study and their statistics (SPEC section 8.1).
+/// @file study_statistics.cc
+/// The statistics of a study's sample rows (SPEC section 8.1): per controller, per pair, per
+/// grid point.
 #include "engine/studies/study_statistics.h"
 
 #include <algorithm>
-#include <boost/math/distributions/complement.hpp>
-#include <boost/math/distributions/students_t.hpp>
-#include <boost/math/statistics/bivariate_statistics.hpp>
 #include <boost/math/statistics/univariate_statistics.hpp>
 #include <cmath>
 #include <limits>
@@ -12,201 +11,6 @@
 #include <stdexcept>
 
 namespace nonholo {
-
-namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-constexpr SampleMetric kMetrics[kSampleMetricCount] = {{"e_q.table_norm", "m, rad"},
-                                                       {"e_q.l2", "m s^1/2, rad s^1/2"},
-                                                       {"e_q.rms", "m, rad"},
-                                                       {"e_q.max", "m, rad"},
-                                                       {"e_q.final", "m, rad"},
-                                                       {"e_q.settling_time", "s"},
-                                                       {"e_q.ultimate_bound", "m, rad"},
-                                                       {"e_u.table_norm", "m/s, rad/s"},
-                                                       {"e_u.l2", "m s^-1/2, rad s^-1/2"},
-                                                       {"e_u.rms", "m/s, rad/s"},
-                                                       {"e_u.max", "m/s, rad/s"},
-                                                       {"e_u.final", "m/s, rad/s"},
-                                                       {"e_u.settling_time", "s"},
-                                                       {"e_u.ultimate_bound", "m/s, rad/s"},
-                                                       {"tau.table_norm", "N m"},
-                                                       {"tau.l2", "N m s^1/2"},
-                                                       {"tau.rms", "N m"},
-                                                       {"tau.max", "N m"},
-                                                       {"tau.final", "N m"},
-                                                       {"tau.settling_time", "s"},
-                                                       {"tau.ultimate_bound", "N m"},
-                                                       {"effort", "N^2 m^2 s"}};
-
-/// The 7 scalars of one signal, in SampleMetrics() order, at `out`.
-void PutSignal(const SignalMetrics& s, double* out) {
-  out[0] = s.table_norm;
-  out[1] = s.l2;
-  out[2] = s.rms;
-  out[3] = s.max;
-  out[4] = s.final;
-  out[5] = s.settling_time.value_or(kInf);
-  out[6] = s.ultimate_bound;
-}
-
-}  // namespace
-
-std::span<const SampleMetric, kSampleMetricCount> SampleMetrics() { return kMetrics; }
-
-std::optional<std::size_t> FindSampleMetric(std::string_view name) {
-  for (std::size_t i = 0; i < kSampleMetricCount; ++i) {
-    if (kMetrics[i].name == name) return i;
-  }
-  return std::nullopt;
-}
-
-std::array<double, kSampleMetricCount> ScalarMetrics(const Metrics& m) {
-  std::array<double, kSampleMetricCount> out{};
-  PutSignal(m.e_q, &out[0]);
-  PutSignal(m.e_u, &out[7]);
-  PutSignal(m.tau, &out[14]);
-  out[21] = m.effort;
-  return out;
-}
-
-SampleRow MakeSampleRow(const Sample& sample, std::size_t controller, const RunResult& result) {
-  SampleRow row;
-  row.sample = sample.index;
-  row.controller = controller;
-  row.numbers = sample.numbers;
-  row.values = sample.values;
-  row.status = result.status;
-  row.reason = result.reason;
-  row.message = result.message;
-  row.t_reached = result.t_reached;
-  row.metrics = ScalarMetrics(result.metrics);
-  row.t_norm = result.assumptions.t_norm;
-  if (result.assumptions.tbar) row.assumption2 = result.assumptions.assumption2_holds;
-  row.rhs_evals = result.stats.rhs_evals;
-  row.wall_time = result.stats.wall_time;
-  return row;
-}
-
-std::vector<SampleRow> RunSample(const StudyExpansion& expansion, std::uint64_t k,
-                                 const RunOptions& options) {
-  const Sample sample = expansion.Expand(k);
-  const Scenario scenario = expansion.Materialize(sample);
-  RunOptions metrics_only = options;
-  metrics_only.record_series = false;  // a row holds scalars only
-  std::vector<SampleRow> rows;
-  for (std::size_t c = 0; c < scenario.controllers.size(); ++c) {
-    rows.push_back(MakeSampleRow(sample, c, Simulate(scenario, c, metrics_only)));
-  }
-  return rows;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Elementary statistics.
-
-std::optional<Interval> WilsonInterval(std::size_t x, std::size_t n, double z) {
-  if (n == 0) return std::nullopt;
-  const double nn = static_cast<double>(n);
-  const double p = static_cast<double>(x) / nn;
-  const double z2 = z * z;
-  const double denominator = 1 + z2 / nn;
-  const double centre = (p + z2 / (2 * nn)) / denominator;
-  const double half = z / denominator * std::sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn));
-  // At x = 0 (x = n) centre and half width are equal in exact arithmetic; their rounded
-  // difference is not, so the ends are set exactly.
-  return Interval{x == 0 ? 0.0 : std::max(0.0, centre - half),
-                  x == n ? 1.0 : std::min(1.0, centre + half)};
-}
-
-std::optional<Interval> MeanInterval(std::span<const double> values) {
-  const std::size_t n = values.size();
-  if (n < 2 ||
-      !std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); })) {
-    return std::nullopt;
-  }
-  const auto [mean, variance] =
-      boost::math::statistics::mean_and_sample_variance(values.begin(), values.end());
-  const boost::math::students_t t(static_cast<double>(n - 1));
-  const double half = boost::math::quantile(boost::math::complement(t, 0.025)) *
-                      std::sqrt(variance / static_cast<double>(n));
-  return Interval{mean - half, mean + half};
-}
-
-double Quantile(std::span<const double> sorted, double q) {
-  if (sorted.empty()) throw std::invalid_argument("Quantile of no values");
-  const std::size_t n = sorted.size();
-  const double h = static_cast<double>(n - 1) * q;
-  const double below = std::floor(h);
-  const std::size_t i = std::min(static_cast<std::size_t>(below), n - 1);
-  const double a = sorted[i];
-  const double b = sorted[std::min(i + 1, n - 1)];
-  const double g = h - below;
-  if (a == b || g == 0) return a;
-  if (std::isinf(b)) return b;  // the limit of a + g (b - a), for g > 0
-  if (std::isinf(a)) return a;
-  const double diff = b - a;
-  return g >= 0.5 ? b - diff * (1 - g) : a + diff * g;
-}
-
-namespace {
-
-/// A column of values sorted: the values ascending, and each value's average rank.
-struct Ranked {
-  std::vector<double> sorted;
-  std::vector<double> ranks;
-};
-
-Ranked Rank(std::span<const double> values) {
-  const std::size_t n = values.size();
-  std::vector<std::pair<double, std::size_t>> order(n);  // (value, index): one contiguous sort
-  for (std::size_t i = 0; i < n; ++i) order[i] = {values[i], i};
-  std::sort(order.begin(), order.end());
-  Ranked out{std::vector<double>(n), std::vector<double>(n)};
-  for (std::size_t first = 0; first < n;) {
-    std::size_t last = first + 1;  // one past the run of values equal to order[first]'s
-    while (last < n && order[last].first == order[first].first) ++last;
-    const double rank = (static_cast<double>(first + 1) + static_cast<double>(last)) / 2;
-    for (std::size_t i = first; i < last; ++i) {
-      out.sorted[i] = order[i].first;
-      out.ranks[order[i].second] = rank;
-    }
-    first = last;
-  }
-  return out;
-}
-
-/// Pearson's correlation of two rank vectors of one size; nullopt for fewer than 2 or a constant
-/// one.
-std::optional<double> RankCorrelation(const std::vector<double>& rx,
-                                      const std::vector<double>& ry) {
-  const auto constant = [](const std::vector<double>& v) {
-    return std::all_of(v.begin(), v.end(), [&](double e) { return e == v[0]; });
-  };
-  if (rx.size() < 2 || constant(rx) || constant(ry)) return std::nullopt;
-  return boost::math::statistics::correlation_coefficient(rx, ry);
-}
-
-}  // namespace
-
-std::vector<double> AverageRanks(std::span<const double> values) { return Rank(values).ranks; }
-
-std::optional<double> SpearmanCorrelation(std::span<const double> x, std::span<const double> y) {
-  if (x.size() != y.size()) throw std::invalid_argument("SpearmanCorrelation: sizes differ");
-  return RankCorrelation(AverageRanks(x), AverageRanks(y));
-}
-
-Proportion MakeProportion(std::size_t x, std::size_t n) {
-  Proportion p;
-  p.count = x;
-  p.n = n;
-  if (n > 0) p.rate = static_cast<double>(x) / static_cast<double>(n);
-  p.interval = WilsonInterval(x, n);
-  return p;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Study statistics.
 
 namespace {
 
@@ -242,12 +46,6 @@ MetricSummary Summarize(const std::vector<double>& values, const std::vector<dou
   s.argmin = samples[lo];
   s.argmax = samples[hi];
   return s;
-}
-
-/// The median of values (not empty), by Quantile.
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return Quantile(values, 0.5);
 }
 
 }  // namespace
