@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "server/cli/commands.h"
+#include "server/cli/data_dirs.h"
 #include "server/cli/terminal.h"
 #include "server/http/http_server.h"
 #include "server/http/static_files.h"
@@ -41,7 +42,9 @@ constexpr const char* kServeUsage =
     "  --presets DIR         scenario presets (default data/presets)\n"
     "  --study-presets DIR   study presets (default data/studies)\n"
     "  --plants DIR          plant descriptions, NAME.json each, for /api/plants and for a\n"
-    "                        scenario's plant.model by name (default data/plants)\n"
+    "                        scenario's plant.model by name (default data/plants of the\n"
+    "                        working directory, else data/plants beside the executable's\n"
+    "                        folder)\n"
     "  --token TOKEN         bearer token for POST and DELETE (default $NONHOLO_TOKEN)\n"
     "  --quiet               no request log on stderr\n"
     "  --max-duration S      longest simulated duration accepted (default 600 s)\n"
@@ -97,6 +100,7 @@ bool ParseFlags(int argc, char** argv, ServeConfig& config) {
   const unsigned cores = std::thread::hardware_concurrency();
   config.service.workers = cores > 0 ? static_cast<int>(cores) : 2;
   if (const char* token = std::getenv("NONHOLO_TOKEN")) config.http.token = token;
+  config.http.plants_dir = DefaultDataDir("plants");
   for (int i = 1; i < argc; ++i) {
     std::string flag = argv[i];
     std::optional<std::string> inline_value;

@@ -18,6 +18,7 @@
 
 #include "engine/simulation/simulation.h"
 #include "server/cli/commands.h"
+#include "server/cli/data_dirs.h"
 #include "server/cli/terminal.h"
 #include "server/json/scenario_json.h"
 
@@ -32,6 +33,10 @@ constexpr const char* kUsage =
     "a Table I style comparison (norms of the position error, velocity error and input), the\n"
     "assumption report and run statistics. For the scenario named \"paper-cdc2022\" the paper's\n"
     "Table I values are shown beside the computed ones.\n"
+    "\n"
+    "A described plant's \"model\": \"NAME\" is NAME.json of the first plants folder that has it:\n"
+    "data/plants of the working directory, plants beside FILE and beside FILE's folder\n"
+    "(data/presets/x.json -> data/plants), data/plants beside the executable's folder.\n"
     "\n"
     "options:\n"
     "  --controller NAME  run only the controllers whose type or label is NAME\n"
@@ -106,7 +111,7 @@ std::optional<Options> ParseArguments(int argc, char** argv, bool* help) {
 std::optional<Scenario> LoadScenario(const std::string& file) {
   const std::optional<nlohmann::json> doc = LoadJsonFile(file, "nonholo simulate");
   if (!doc) return std::nullopt;
-  DecodeResult decoded = DecodeScenario(*doc);
+  DecodeResult decoded = DecodeScenario(*doc, PresetFiles(DataDirs("plants", file)));
   for (const ScenarioIssue& issue : decoded.issues) {
     std::fprintf(stderr, "%s: %s\n", issue.pointer.empty() ? "(document)" : issue.pointer.c_str(),
                  issue.message.c_str());

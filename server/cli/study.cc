@@ -14,9 +14,9 @@
 
 #include "engine/format.h"
 #include "server/cli/commands.h"
+#include "server/cli/data_dirs.h"
 #include "server/cli/study_cluster.h"
 #include "server/cli/terminal.h"
-#include "server/jobs/executable.h"
 #include "server/jobs/run_service.h"
 #include "server/jobs/study_service.h"
 #include "server/json/preset_files.h"
@@ -48,10 +48,10 @@ constexpr const char* kUsage =
     "                         `nonholo import` merges shard databases\n"
     "  --csv FILE             write every row (header, one line per sample and controller)\n"
     "  --threads T            simulation threads (default: the number of cores)\n"
-    "  --presets DIR          scenario presets for a base {\"preset\": NAME} (default: "
-    "data/presets,\n"
-    "                         then presets beside the study file's folder, then data/presets\n"
-    "                         beside the executable's folder)\n"
+    "  --presets DIR          scenario presets for a base {\"preset\": NAME} (default: the\n"
+    "                         first that has it of data/presets, presets beside FILE and\n"
+    "                         beside FILE's folder (data/studies/x.json -> data/presets), and\n"
+    "                         data/presets beside the executable's folder)\n"
     "  --max-study-samples N  most samples of the study (default 100000)\n"
     "  -h, --help             show this help\n"
     "\n"
@@ -77,6 +77,10 @@ constexpr const char* kUsage =
     "                         with DIR on the PersistentVolumeClaim NAME (default\n"
     "                         nonholo-studies) in container image IMAGE\n"
     "\n"
+    "A described plant's \"model\": \"NAME\" is NAME.json of the first plants folder that has it,\n"
+    "looked for as the presets are (data/plants, plants beside FILE and beside its folder,\n"
+    "data/plants beside the executable's folder).\n"
+    "\n"
     "Ctrl-C stops after the current samples, which are kept: the same command resumes. Exit\n"
     "status: 0 when the study ran (its runs may have failed: see the failure rates), 1 when it\n"
     "could not run or was stopped, 2 for invalid input or usage.\n";
@@ -97,20 +101,10 @@ struct Options {
   ClusterOptions cluster;
 };
 
-/// Where a base {"preset": NAME} is looked for, in order: --presets alone when given; else
-/// data/presets of the working directory, the presets folder beside the study file's folder
-/// (data/studies/x.json -> data/presets) and data/presets beside the executable's folder
-/// (build/nonholo -> data/presets), so that a study preset runs from any directory.
+/// Where a base {"preset": NAME} is looked for: --presets alone when given, else DataDirs.
 std::vector<std::string> PresetDirs(const Options& o) {
   if (o.presets) return {*o.presets};
-  namespace fs = std::filesystem;
-  std::vector<std::string> dirs = {"data/presets"};
-  if (o.file != "-") {
-    dirs.push_back((fs::absolute(o.file).parent_path().parent_path() / "presets").string());
-  }
-  const fs::path exe = fs::path(SiblingExecutable("nonholo")).parent_path();
-  if (!exe.empty()) dirs.push_back((exe.parent_path() / "data" / "presets").string());
-  return dirs;
+  return DataDirs("presets", o.file);
 }
 
 /// The whole number `text` in [min, max], or nothing.
@@ -422,18 +416,11 @@ int RunStudyCommand(int argc, char** argv) {
   }
   const std::optional<nlohmann::json> doc = LoadJsonFile(options->file, "nonholo study");
   if (!doc) return kExitUsage;
-  const std::vector<std::string> preset_dirs = PresetDirs(*options);
+  const PresetFiles presets(PresetDirs(*options));
   const StudyDecodeResult decoded = DecodeStudy(
-      *doc,
-      [&](const std::string& name) -> std::optional<nlohmann::json> {
-        for (const std::string& dir : preset_dirs) {
-          if (std::optional<nlohmann::json> found = PresetFiles(dir).Find(name)) return found;
-        }
-        return std::nullopt;
-      },
-      StudyLimits{options->max_samples});
-  std::string looked;
-  for (const std::string& dir : preset_dirs) looked += (looked.empty() ? "" : ", ") + dir;
+      *doc, [&](const std::string& name) { return presets.Find(name); },
+      StudyLimits{options->max_samples}, PresetFiles(DataDirs("plants", options->file)));
+  const std::string looked = presets.Where();
   for (const StudyIssue& issue : decoded.issues) {
     std::fprintf(stderr, "nonholo study: %s: %s%s\n",
                  issue.pointer.empty() ? "(document)" : issue.pointer.c_str(),

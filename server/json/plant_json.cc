@@ -331,7 +331,6 @@ json EncodePlantDescription(const PlantDescription& d) {
 
 namespace {
 
-
 /// Overrides `values` (one per parameter of `d`) by name; reports unknown names at
 /// PREFIX/parameters/NAME.
 void Override(const PlantDescription& d, const std::vector<std::pair<std::string, double>>& by_name,
@@ -375,13 +374,15 @@ void ReadDescribedPlant(ObjectReader& plant, const PresetFiles& plants,
       const std::string name = model->get<std::string>();
       const std::optional<json> doc = plants.Find(name);
       if (!doc) {
-        issues->push_back({pointer, "unknown plant model '" + name + "'; available in " +
-                                        plants.dir() + ": " + Join(plants.Names())});
+        const std::vector<std::string> names = plants.Names();
+        issues->push_back({pointer, "unknown plant model '" + name + "'; looked in " +
+                                        plants.Where() +
+                                        "; available: " + (names.empty() ? "none" : Join(names))});
       } else {
         PlantDecodeResult decoded = DecodePlantDescription(*doc, "");
         for (const auto& issue : decoded.issues) {
-          issues->push_back({pointer, plants.dir() + "/" + name + ".json at '" + issue.pointer +
-                                          "': " + issue.message});
+          issues->push_back(
+              {pointer, *plants.PathOf(name) + " at '" + issue.pointer + "': " + issue.message});
         }
         out->description = std::move(decoded.description);
       }

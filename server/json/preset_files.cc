@@ -18,14 +18,23 @@ bool IsPresetName(const std::string& name) {
   });
 }
 
+std::string PresetFiles::Where() const {
+  std::string out;
+  for (const std::string& dir : dirs_) out += (out.empty() ? "" : ", ") + dir;
+  return out;
+}
+
 std::vector<std::string> PresetFiles::Names() const {
   std::vector<std::string> names;
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir_, ec)) {
-    const fs::path& p = entry.path();
-    if (entry.is_regular_file() && !entry.is_symlink() && p.extension() == ".json" &&
-        IsPresetName(p.stem().string())) {
-      names.push_back(p.stem().string());
+  for (const std::string& dir : dirs_) {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      const fs::path& p = entry.path();
+      const std::string name = p.stem().string();
+      if (entry.is_regular_file() && !entry.is_symlink() && p.extension() == ".json" &&
+          IsPresetName(name) && std::find(names.begin(), names.end(), name) == names.end()) {
+        names.push_back(name);
+      }
     }
   }
   std::sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
@@ -35,12 +44,20 @@ std::vector<std::string> PresetFiles::Names() const {
   return names;
 }
 
-std::optional<nlohmann::json> PresetFiles::Find(const std::string& name) const {
+std::optional<std::string> PresetFiles::PathOf(const std::string& name) const {
   if (!IsPresetName(name)) return std::nullopt;
-  const fs::path path = fs::path(dir_) / (name + ".json");
-  std::error_code ec;
-  if (!fs::is_regular_file(fs::symlink_status(path, ec))) return std::nullopt;
-  std::ifstream in(path, std::ios::binary);
+  for (const std::string& dir : dirs_) {
+    const fs::path path = fs::path(dir) / (name + ".json");
+    std::error_code ec;
+    if (fs::is_regular_file(fs::symlink_status(path, ec))) return path.string();
+  }
+  return std::nullopt;
+}
+
+std::optional<nlohmann::json> PresetFiles::Find(const std::string& name) const {
+  const std::optional<std::string> path = PathOf(name);
+  if (!path) return std::nullopt;
+  std::ifstream in(*path, std::ios::binary);
   if (!in) return std::nullopt;
   std::ostringstream text;
   text << in.rdbuf();

@@ -44,6 +44,31 @@ code=0
 check "an unknown preset fails (exit 2)" test "$code" = 2
 check "an unknown preset says where it looked" \
   grep -q "^nonholo study: /base/preset: no scenario preset named 'no-such-preset'; looked in data/presets, .*studies/../presets\|^nonholo study: /base/preset: no scenario preset named 'no-such-preset'; looked in data/presets, .*elsewhere/presets" elsewhere/bad.err
+# A described-plant scenario and a study over one of its parameters, run from another directory:
+# the plant model is found in data/plants beside the executable's folder, and beside the file's
+# folder when it has one; an unknown model says where it was looked for.
+mkdir -p elsewhere/presets elsewhere/plants
+jq '.simulation.duration = 0.05' "$TOP/data/presets/tractor-trailer.json" >elsewhere/presets/trailer.json
+code=0
+(cd elsewhere && "$NONHOLO" simulate presets/trailer.json >trailer.out 2>trailer.err) || code=$?
+check "a described plant's scenario runs from another directory" test "$code" = 0
+check "and prints its Table I" grep -q 'Fierro-Lewis double-stage' elsewhere/trailer.out
+jq -n --slurpfile base elsewhere/presets/trailer.json '{name: "trailer-mass", base: $base[0],
+  parameters: [{pointer: "/plant/parameters/m1", values: [0.5, 1.0]}]}' >elsewhere/studies/trailer.json
+code=0
+(cd elsewhere && "$NONHOLO" study studies/trailer.json --threads 1 >trailer-study.out 2>&1) || code=$?
+check "a study over a described plant's parameter runs from another directory" test "$code" = 0
+jq '.name = "my-trailer"' "$TOP/data/plants/tractor-trailer.json" >elsewhere/plants/my-trailer.json
+jq '.plant.model = "my-trailer"' elsewhere/presets/trailer.json >elsewhere/presets/mine.json
+code=0
+(cd elsewhere && "$NONHOLO" simulate presets/mine.json >mine.out 2>mine.err) || code=$?
+check "a plant beside the scenario's folder is found" test "$code" = 0
+jq '.plant.model = "no-such-plant"' elsewhere/presets/trailer.json >elsewhere/presets/bad.json
+code=0
+(cd elsewhere && "$NONHOLO" simulate presets/bad.json >bad-plant.out 2>bad-plant.err) || code=$?
+check "an unknown plant model fails (exit 2)" test "$code" = 2
+check "an unknown plant model says where it looked" \
+  grep -q "^/plant/model: unknown plant model 'no-such-plant'; looked in data/plants, .*elsewhere/presets/plants, .*elsewhere/plants, .*/data/plants; available: mobile-manipulator, my-trailer, tractor-trailer, wmr" elsewhere/bad-plant.err
 # Usage errors print the error and where the help is, as git does, not the whole help.
 code=0
 "$NONHOLO" study mc.json --bogus >usage.out 2>usage.err || code=$?

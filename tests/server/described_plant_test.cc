@@ -544,7 +544,7 @@ struct BadScenario {
 
 const BadScenario kBadScenarios[] = {
     {"unknown model", R"j([{"op": "replace", "path": "/plant/model", "value": "tank"}])j",
-     "/plant/model", "unknown plant model 'tank'; available in"},
+     "/plant/model", "unknown plant model 'tank'; looked in"},
     {"model missing", R"j([{"op": "remove", "path": "/plant/model"}])j", "/plant/model",
      "required field is missing"},
     {"model of a wrong type", R"j([{"op": "replace", "path": "/plant/model", "value": 3}])j",
