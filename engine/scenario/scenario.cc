@@ -3,10 +3,13 @@
 
 #include <cmath>
 #include <limits>
+#include <span>
+#include <stdexcept>
 #include <string_view>
 
 #include "engine/format.h"
 #include "engine/plants/described_plant.h"
+#include "engine/scenario/scenario_fields.h"
 #include "engine/simulation/integrator.h"
 #include "engine/simulation/registry.h"
 
@@ -27,6 +30,25 @@ bool Contains(const std::vector<std::string>& names, const std::string& name) {
   return false;
 }
 
+/// One object of the scenario with its field table, whose number fields are checked against the
+/// values the table allows.
+template <class T>
+struct Part {
+  std::string prefix;  ///< its pointer: "/plant", "/controllers/1"
+  std::span<const Field<T>> fields;
+  const T& object;
+};
+
+/// The field `name` of the part's table (a name the table lacks is a defect of this file).
+template <class T>
+const Field<T>& FieldOf(const Part<T>& part, std::string_view name) {
+  for (const Field<T>& f : part.fields) {
+    if (f.name == name) return f;
+  }
+  throw std::logic_error("the field table of " + part.prefix + " has no field '" +
+                         std::string(name) + "'");
+}
+
 /// Collects issues; every check names the JSON pointer of the field it looks at.
 class Checker {
  public:
@@ -42,31 +64,34 @@ class Checker {
     Fail(pointer, "must be a finite number (got " + FormatNumber(v) + ")");
     return false;
   }
-  void Positive(const std::string& pointer, double v, std::string_view why = {}) {
-    if (Finite(pointer, v) && !(v > 0)) {
-      Fail(pointer, "must be > 0 (got " + FormatNumber(v) + ")" + std::string(why));
+  /// Reports a value outside the values the field allows (FieldInfo::allowed) or, for a count,
+  /// not a whole number.
+  void Allowed(const std::string& pointer, double v, const FieldInfo& info) {
+    if (!Finite(pointer, v)) return;
+    if (!Allows(info.allowed, v)) {
+      Fail(pointer, "must be " + Describe(info.allowed) + " (got " + FormatNumber(v) + ")" +
+                        std::string(info.allowed.why));
+    } else if (info.integer && v != std::floor(v)) {
+      Fail(pointer, "must be an integer (got " + FormatNumber(v) + ")");
     }
   }
-  void NonNegative(const std::string& pointer, double v) {
-    if (Finite(pointer, v) && !(v >= 0))
-      Fail(pointer, "must be >= 0 (got " + FormatNumber(v) + ")");
+
+  /// The number field `name` of `part`, against its table's allowed values.
+  template <class T>
+  void Number(const Part<T>& part, std::string_view name) {
+    const Field<T>& f = FieldOf(part, name);
+    Allowed(part.prefix + "/" + std::string(name), part.object.*std::get<double T::*>(f.member),
+            f.info);
   }
-  void NonZero(const std::string& pointer, double v) {
-    if (Finite(pointer, v) && v == 0) Fail(pointer, "must be != 0 (got 0)");
-  }
-  /// lo < v <= hi.
-  void InLeftOpen(const std::string& pointer, double v, double lo, double hi) {
-    if (Finite(pointer, v) && !(v > lo && v <= hi)) {
-      Fail(pointer, "must be in (" + FormatNumber(lo) + ", " + FormatNumber(hi) + "] (got " +
-                        FormatNumber(v) + ")");
-    }
-  }
-  /// lo <= v < hi.
-  void InRightOpen(const std::string& pointer, double v, double lo, double hi) {
-    if (Finite(pointer, v) && !(v >= lo && v < hi)) {
-      Fail(pointer, "must be in [" + FormatNumber(lo) + ", " + FormatNumber(hi) + ") (got " +
-                        FormatNumber(v) + ")");
-    }
+
+  /// The vector field `name` of `part`: its size (when known, i.e. >= 0; `what` its entries)
+  /// and every entry against the table's allowed values.
+  template <class T>
+  void Numbers(const Part<T>& part, std::string_view name, int size, std::string_view what) {
+    const Field<T>& f = FieldOf(part, name);
+    Vector(part.prefix + "/" + std::string(name),
+           part.object.*std::get<std::vector<double> T::*>(f.member), size, what,
+           [&](const std::string& p, double x) { Allowed(p, x, f.info); });
   }
 
   /// Checks the size of `v` (when `size` is known, i.e. >= 0) and applies `each` to every entry
@@ -81,19 +106,6 @@ class Checker {
     }
     for (std::size_t i = 0; i < v.size(); ++i) each(pointer + "/" + std::to_string(i), v[i]);
   }
-  void PositiveVector(const std::string& pointer, const std::vector<double>& v, int size,
-                      std::string_view what) {
-    Vector(pointer, v, size, what, [this](const std::string& p, double x) { Positive(p, x); });
-  }
-  void NonNegativeVector(const std::string& pointer, const std::vector<double>& v, int size,
-                         std::string_view what) {
-    Vector(pointer, v, size, what, [this](const std::string& p, double x) { NonNegative(p, x); });
-  }
-  void FiniteVector(const std::string& pointer, const std::vector<double>& v, int size,
-                    std::string_view what) {
-    Vector(pointer, v, size, what, [this](const std::string& p, double x) { Finite(p, x); });
-  }
-
   /// Reports a name that is not in `allowed`; returns whether it is allowed.
   bool Name(const std::string& pointer, const std::string& name,
             const std::vector<std::string>& allowed, std::string_view what = "type") {
@@ -131,12 +143,8 @@ void CheckParameterValues(const std::string& prefix, const PlantDescription& d,
     const DescribedParameter& p = d.parameters[i];
     const std::string pointer = at + "/" + p.name;
     if (!c.Finite(pointer, values[i])) continue;
-    if ((p.min && values[i] < *p.min) || (p.max && values[i] > *p.max)) {
-      const std::string range =
-          p.min && p.max ? "in [" + FormatNumber(*p.min) + ", " + FormatNumber(*p.max) + "]"
-          : p.min        ? ">= " + FormatNumber(*p.min)
-                         : "<= " + FormatNumber(*p.max);
-      c.Fail(pointer, "must be " + range + " (" + p.doc + ", " + p.unit + "), got " +
+    if (const FieldRange range = RangeOf(p); !Allows(range, values[i])) {
+      c.Fail(pointer, "must be " + Describe(range) + " (" + p.doc + ", " + p.unit + "), got " +
                           FormatNumber(values[i]));
     }
   }
@@ -161,21 +169,11 @@ void CheckPlant(const Scenario& s, Checker& c) {
     CheckDescribedPlant(s, c);
     return;
   }
-  c.Positive("/plant/m", p.m);
-  c.Positive("/plant/Ic", p.Ic);
-  c.NonNegative("/plant/d", p.d);
-  c.Positive("/plant/R", p.R);
-  c.Positive("/plant/L", p.L);
-  c.NonNegativeVector("/plant/friction", p.friction, 3, "cx, cy, cphi");
-
-  const NominalConfig& nom = s.nominal;
-  constexpr std::string_view kSingular =
-      "; it makes Bhat = (1/Rhat) [[1, 1], [Lhat, -Lhat]] singular";
-  c.Positive("/nominal/m", nom.m);
-  c.Positive("/nominal/Ic", nom.Ic);
-  c.NonNegative("/nominal/d", nom.d);
-  c.Positive("/nominal/R", nom.R, kSingular);
-  c.Positive("/nominal/L", nom.L, kSingular);
+  const Part<PlantConfig> plant{"/plant", scenario_fields::kPlant, p};
+  for (const char* name : {"m", "Ic", "d", "R", "L"}) c.Number(plant, name);
+  c.Numbers(plant, "friction", 3, "cx, cy, cphi");
+  const Part<NominalConfig> nominal{"/nominal", scenario_fields::kNominal, s.nominal};
+  for (const char* name : {"m", "Ic", "d", "R", "L"}) c.Number(nominal, name);
 }
 
 /// How far q'(0) may be off the constraint, relative to |q'(0)|: typed input of six significant
@@ -187,19 +185,21 @@ void CheckInitial(const Scenario& s, const Plant* plant, Checker& c) {
   const InitialConfig& init = s.initial;
   const int n = plant ? plant->n() : -1;
   const std::size_t before = c.count();
-  c.FiniteVector("/initial/q", init.q, n, "generalized coordinates q");
-  c.FiniteVector("/initial/qdot", init.qdot, n, "generalized velocities q'");
+  const Part<InitialConfig> initial{"/initial", scenario_fields::kInitial, init};
+  c.Numbers(initial, "q", n, "generalized coordinates q");
+  c.Numbers(initial, "qdot", n, "generalized velocities q'");
   if (!plant || c.count() != before) return;
 
   const Vec q = ToVec(init.q), qdot = ToVec(init.qdot);
   const double residual = (plant->A(q) * qdot).norm();
   if (!(residual <= kConstraintTolerance * qdot.norm())) {
-    c.Fail("/initial/qdot",
-           "violates the nonholonomic constraint A(q) q' = 0 at q(0) (|A(q) q'| = " +
-               FormatNumber(residual) + ", more than " + FormatNumber(kConstraintTolerance) +
-               " |q'|)" +
-               (plant->type() == "wmr" ? "; for the wmr, qdot_y cos(phi) - qdot_x sin(phi) must be 0"
-                                       : "; q' = S(q) u for some u satisfies it"));
+    c.Fail(
+        "/initial/qdot",
+        "violates the nonholonomic constraint A(q) q' = 0 at q(0) (|A(q) q'| = " +
+            FormatNumber(residual) + ", more than " + FormatNumber(kConstraintTolerance) +
+            " |q'|)" +
+            (plant->type() == "wmr" ? "; for the wmr, qdot_y cos(phi) - qdot_x sin(phi) must be 0"
+                                    : "; q' = S(q) u for some u satisfies it"));
   }
 }
 
@@ -264,51 +264,48 @@ void CheckReferenceNames(const ReferenceConfig& ref, const Plant& plant, Checker
 void CheckReference(const ReferenceConfig& ref, const Plant* plant, Checker& c) {
   if (!c.Name("/reference/type", ref.type, ReferenceTypes())) return;
   if (plant) CheckReferenceNames(ref, *plant, c);
+  const Part<ReferenceConfig> shape{"/reference", ReferenceFields(ref.type), ref};
   if (ref.type == "circle") {
-    c.FiniteVector("/reference/center", ref.center, 2, "x, y");
-    c.Positive("/reference/radius", ref.radius);
-    c.NonZero("/reference/rate", ref.rate);
+    c.Numbers(shape, "center", 2, "x, y");
+    c.Number(shape, "radius");
+    c.Number(shape, "rate");
   } else if (ref.type == "line") {
-    c.FiniteVector("/reference/start", ref.start, 2, "x, y");
-    c.Finite("/reference/heading", ref.heading);
-    c.Positive("/reference/speed", ref.speed);
+    c.Numbers(shape, "start", 2, "x, y");
+    c.Number(shape, "heading");
+    c.Number(shape, "speed");
   } else if (ref.type == "figure_eight") {
-    c.FiniteVector("/reference/center", ref.center, 2, "x, y");
-    c.Positive("/reference/size", ref.size);
-    c.Positive("/reference/period", ref.period);
+    c.Numbers(shape, "center", 2, "x, y");
+    c.Number(shape, "size");
+    c.Number(shape, "period");
   } else if (ref.type == "sinusoid") {
-    c.NonNegative("/reference/amplitude", ref.amplitude);
-    c.Positive("/reference/wavelength", ref.wavelength);
-    c.Positive("/reference/speed", ref.speed);
+    for (const char* name : {"amplitude", "wavelength", "speed"}) c.Number(shape, name);
   }
 }
 
 void CheckDisturbance(const DisturbanceConfig& dist, int n, Checker& c) {
-  c.FiniteVector("/disturbance/amplitude", dist.amplitude, n, "one per coordinate");
-  c.Finite("/disturbance/omega", dist.omega);
-  c.FiniteVector("/disturbance/phase", dist.phase, n, "one per coordinate");
+  const Part<DisturbanceConfig> part{"/disturbance", scenario_fields::kDisturbance, dist};
+  c.Numbers(part, "amplitude", n, "one per coordinate");
+  c.Number(part, "omega");
+  c.Numbers(part, "phase", n, "one per coordinate");
 }
 
 void CheckController(const std::string& at, const SingleStageConfig& g, Dimensions dim,
                      Checker& c) {
-  c.PositiveVector(at + "/K", g.K, dim.r, "diagonal of K, one per input");
-  c.PositiveVector(at + "/P", g.P, dim.n, "diagonal of P, one per coordinate");
-  c.PositiveVector(at + "/alpha", g.alpha, 2, "alpha_0, alpha_1");
-  c.Positive(at + "/eps0", g.eps0);
-  c.Positive(at + "/eps1", g.eps1);
-  c.Positive(at + "/eps", g.eps);
-  c.InRightOpen(at + "/Tbar", g.Tbar, 0.0, 1.0);
-  c.NonNegativeVector(at + "/theta0", g.theta0, 2, "th_0(0), th_1(0)");
-  c.NonNegative(at + "/gamma0", g.gamma0);
+  const Part<SingleStageConfig> part{at, scenario_fields::kSingleStage, g};
+  c.Numbers(part, "K", dim.r, "diagonal of K, one per input");
+  c.Numbers(part, "P", dim.n, "diagonal of P, one per coordinate");
+  c.Numbers(part, "alpha", 2, "alpha_0, alpha_1");
+  for (const char* name : {"eps0", "eps1", "eps", "Tbar"}) c.Number(part, name);
+  c.Numbers(part, "theta0", 2, "th_0(0), th_1(0)");
+  c.Number(part, "gamma0");
 }
 
 void CheckController(const std::string& at, const DoubleStageConfig& g, Dimensions dim,
                      Checker& c) {
-  c.PositiveVector(at + "/k", g.k, 3, "k1, k2, k3");
-  c.PositiveVector(at + "/K4", g.K4, dim.r, "diagonal of K4, one per input");
-  if (!g.kj.empty()) {
-    c.PositiveVector(at + "/kj", g.kj, dim.joints, "one gain per joint of the plant");
-  }
+  const Part<DoubleStageConfig> part{at, scenario_fields::kDoubleStage, g};
+  c.Numbers(part, "k", 3, "k1, k2, k3");
+  c.Numbers(part, "K4", dim.r, "diagonal of K4, one per input");
+  if (!g.kj.empty()) c.Numbers(part, "kj", dim.joints, "one gain per joint of the plant");
 }
 
 void CheckControllers(const Scenario& s, const Plant* plant, Dimensions dim, Checker& c) {
@@ -332,9 +329,6 @@ void CheckControllers(const Scenario& s, const Plant* plant, Dimensions dim, Che
     std::visit([&](const auto& params) { CheckController(at, params, dim, c); }, ctl.params);
   }
 }
-
-/// Largest evaluation budget: far beyond any run, and every count up to it fits an int64.
-constexpr double kMaxRhsEvals = 1e18;
 
 /// Most metric grid samples of a run, duration * metrics_rate.
 constexpr double kMaxMetricSamples = 1e8;
@@ -368,20 +362,17 @@ void CheckStepBudget(const SimulationConfig& sim, Checker& c) {
 
 void CheckSimulation(const SimulationConfig& sim, Checker& c) {
   const std::size_t before = c.count();
-  c.InLeftOpen("/simulation/duration", sim.duration, 0.0, 3600.0);
+  const Part<SimulationConfig> part{"/simulation", scenario_fields::kSimulation, sim};
+  c.Number(part, "duration");
   c.Name("/simulation/integrator", sim.integrator, Integrators(), "integrator");
-  c.InLeftOpen("/simulation/rtol", sim.rtol, 0.0, 0.1);
-  c.Positive("/simulation/atol", sim.atol);
-  c.Positive("/simulation/dt", sim.dt);
+  for (const char* name : {"rtol", "atol", "dt"}) c.Number(part, name);
   const bool rk4 = sim.integrator == "rk4";
   if (rk4 && std::isfinite(sim.dt) && std::isfinite(sim.duration) && sim.dt > sim.duration &&
       sim.duration > 0) {
     c.Fail("/simulation/dt",
            "must be <= duration (" + FormatNumber(sim.duration) + "), got " + FormatNumber(sim.dt));
   }
-  c.NonNegative("/simulation/max_step", sim.max_step);
-  c.Positive("/simulation/record_rate", sim.record_rate);
-  c.Positive("/simulation/metrics_rate", sim.metrics_rate);
+  for (const char* name : {"max_step", "record_rate", "metrics_rate"}) c.Number(part, name);
   if (std::isfinite(sim.record_rate) && std::isfinite(sim.metrics_rate) && sim.record_rate > 0 &&
       sim.metrics_rate > 0) {
     // k = metrics_rate / record_rate must be an integer >= 1 (it is the record stride; a ratio
@@ -401,20 +392,9 @@ void CheckSimulation(const SimulationConfig& sim, Checker& c) {
                  FormatNumber(sim.metrics_rate));
     }
   }
-  c.Positive("/simulation/settling_tol", sim.settling_tol);
-  c.Positive("/simulation/state_bound", sim.state_bound);
-  if (c.Finite("/simulation/max_rhs_evals", sim.max_rhs_evals)) {
-    const double v = sim.max_rhs_evals;
-    if (!(v >= 1)) {
-      c.Fail("/simulation/max_rhs_evals", "must be >= 1 (got " + FormatNumber(v) + ")");
-    } else if (v != std::floor(v)) {
-      c.Fail("/simulation/max_rhs_evals", "must be an integer (got " + FormatNumber(v) + ")");
-    } else if (v > kMaxRhsEvals) {
-      c.Fail("/simulation/max_rhs_evals",
-             "must be <= " + FormatNumber(kMaxRhsEvals) + " (got " + FormatNumber(v) + ")");
-    }
+  for (const char* name : {"settling_tol", "state_bound", "max_rhs_evals", "wall_time_limit"}) {
+    c.Number(part, name);
   }
-  c.Positive("/simulation/wall_time_limit", sim.wall_time_limit);
   if (c.count() == before) CheckStepBudget(sim, c);
 }
 

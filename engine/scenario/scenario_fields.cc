@@ -38,8 +38,10 @@ std::vector<std::string_view> NumericNames(std::span<const Field<T>> fields) {
   return names;
 }
 
+/// The unit of entry `entry`: the field's one unit, or its entry's (mixed, "", past the
+/// robot's entries of a field with one unit per entry: a plant sized otherwise).
 std::string_view UnitOf(const FieldInfo& info, std::size_t entry) {
-  if (info.units.empty()) return {};
+  if (info.units.empty() || (info.units.size() > 1 && entry >= info.units.size())) return {};
   return info.units[std::min(entry, info.units.size() - 1)];
 }
 
@@ -312,11 +314,43 @@ NumericLeaf Resolve(Scenario& s, const Tokens& t) {
 
 }  // namespace
 
-std::span<const Field<ReferenceConfig>> ReferenceFields(std::string_view type) {
-  for (const auto& shape : kReferenceShapes) {
-    if (shape.type == type) return shape.fields;
+bool Allows(const FieldRange& range, double v) {
+  return std::isfinite(v) && (range.lo_open ? v > range.lo : v >= range.lo) &&
+         (range.hi_open ? v < range.hi : v <= range.hi) && !(range.nonzero && v == 0);
+}
+
+std::string Describe(const FieldRange& range) {
+  const bool low = std::isfinite(range.lo), high = std::isfinite(range.hi);
+  std::string out;
+  if (low && high) {
+    out = std::string("in ") + (range.lo_open ? "(" : "[") + FormatNumber(range.lo) + ", " +
+          FormatNumber(range.hi) + (range.hi_open ? ")" : "]");
+  } else if (low) {
+    out = (range.lo_open ? "> " : ">= ") + FormatNumber(range.lo);
+  } else if (high) {
+    out = (range.hi_open ? "< " : "<= ") + FormatNumber(range.hi);
   }
-  return {};
+  if (range.nonzero) out += out.empty() ? "!= 0" : " and != 0";
+  return out.empty() ? "finite" : out;
+}
+
+FieldRange RangeOf(const DescribedParameter& p) {
+  FieldRange range;
+  if (p.min) range.lo = *p.min;
+  if (p.max) range.hi = *p.max;
+  return range;
+}
+
+const scenario_fields::ReferenceShape* FindReferenceShape(std::string_view type) {
+  for (const auto& shape : kReferenceShapes) {
+    if (shape.type == type) return &shape;
+  }
+  return nullptr;
+}
+
+std::span<const Field<ReferenceConfig>> ReferenceFields(std::string_view type) {
+  const scenario_fields::ReferenceShape* shape = FindReferenceShape(type);
+  return shape ? shape->fields : std::span<const Field<ReferenceConfig>>{};
 }
 
 std::span<const Field<SingleStageConfig>> ControllerFields(const SingleStageConfig&) {
@@ -361,6 +395,7 @@ NumericField Offer(std::string pointer, const FieldInfo& info, std::size_t entry
   f.unit = std::string(UnitOf(info, entry));
   f.value = v;
   f.integer = info.integer;
+  f.allowed = info.allowed;
   if (info.scale == FieldScale::kOffset) {
     f.min = v - info.span;
     f.max = v + info.span;
@@ -381,24 +416,90 @@ NumericField Offer(std::string pointer, const FieldInfo& info, std::size_t entry
   return f;
 }
 
-}  // namespace
+/// A scenario of the plant, reference type and controller types of `s` that gives nothing else:
+/// every other field at its member's initializer, a described plant's parameters at the
+/// description's values and nominal values.
+Scenario Defaults(const Scenario& s) {
+  Scenario d;
+  d.plant.type = s.plant.type;
+  if (IsDescribed(s)) {
+    d.plant.model = s.plant.model;
+    d.plant.parameters = s.plant.model->TrueParameters();
+    d.nominal.parameters = s.plant.model->NominalParameters(d.plant.parameters);
+  }
+  d.reference.type = s.reference.type;
+  for (const ControllerConfig& c : s.controllers) {
+    ControllerConfig& fresh = d.controllers.emplace_back();
+    std::visit([&](const auto& params) { fresh.params = std::remove_cvref_t<decltype(params)>{}; },
+               c.params);
+  }
+  return d;
+}
 
-std::vector<NumericField> NumericFields(const Scenario& s) {
-  std::vector<NumericField> out;
-  const bool described = IsDescribed(s);
-  if (described) {
-    const PlantDescription& d = s.plant.model->description();
-    for (const auto& [prefix, values] :
-         {std::pair{"/plant", &s.plant.parameters}, std::pair{"/nominal", &s.nominal.parameters}}) {
-      for (std::size_t i = 0; i < d.parameters.size() && i < values->size(); ++i) {
-        NumericField f = Offer(std::string(prefix) + "/parameters/" + d.parameters[i].name,
-                               kDescribedParameterInfo, 0, (*values)[i]);
-        f.description = d.parameters[i].doc;
-        f.unit = d.parameters[i].unit;
-        out.push_back(std::move(f));
+/// Sets each field's default_value from Defaults(s).
+void SetDefaults(const Scenario& s, std::vector<NumericField>& fields) {
+  Scenario defaults = Defaults(s);
+  for (NumericField& f : fields) {
+    const NumericLeaf leaf = FindNumericLeaf(defaults, f.pointer);
+    if (leaf.value) f.default_value = *leaf.value;
+  }
+}
+
+/// A described plant's units of its initial conditions and reference coordinates: q_j(0) and
+/// q_d,j(0) in the unit of coordinate j, q'_j(0) in that unit per second.
+void SetCoordinateUnits(const Scenario& s, std::vector<NumericField>& fields) {
+  if (!IsDescribed(s)) return;
+  const std::vector<DescribedVariable>& q = s.plant.model->description().coordinates;
+  const auto entry = [](std::string_view pointer, std::string_view prefix) {
+    return pointer.starts_with(prefix) ? ParseIndex(pointer.substr(prefix.size()))
+                                       : std::optional<std::size_t>();
+  };
+  for (NumericField& f : fields) {
+    if (const auto j = entry(f.pointer, "/initial/q/"); j && *j < q.size()) {
+      f.unit = q[*j].unit;
+    } else if (const auto k = entry(f.pointer, "/initial/qdot/"); k && *k < q.size()) {
+      f.unit = q[*k].unit.empty() ? "" : q[*k].unit + "/s";
+    } else if (f.pointer.starts_with("/reference/initial/")) {
+      for (const DescribedVariable& c : q) {
+        if (f.pointer == "/reference/initial/" + EscapeToken(c.name)) f.unit = c.unit;
       }
     }
   }
+}
+
+/// A described plant's parameters, true then nominal, without their defaults.
+std::vector<NumericField> DescribedParameters(const Scenario& s) {
+  std::vector<NumericField> out;
+  if (!IsDescribed(s)) return out;
+  const PlantDescription& d = s.plant.model->description();
+  for (const auto& [prefix, values] :
+       {std::pair{"/plant", &s.plant.parameters}, std::pair{"/nominal", &s.nominal.parameters}}) {
+    for (std::size_t i = 0; i < d.parameters.size() && i < values->size(); ++i) {
+      NumericField f = Offer(std::string(prefix) + "/parameters/" + d.parameters[i].name,
+                             kDescribedParameterInfo, 0, (*values)[i]);
+      f.description = d.parameters[i].doc;
+      f.unit = d.parameters[i].unit;
+      f.allowed = RangeOf(d.parameters[i]);
+      if (values == &s.plant.parameters && i < s.nominal.parameters.size()) {
+        f.nominal = s.nominal.parameters[i];
+      }
+      out.push_back(std::move(f));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<NumericField> PlantParameterFields(const Scenario& s) {
+  std::vector<NumericField> out = DescribedParameters(s);
+  SetDefaults(s, out);
+  return out;
+}
+
+std::vector<NumericField> NumericFields(const Scenario& s) {
+  std::vector<NumericField> out = DescribedParameters(s);
+  const bool described = IsDescribed(s);
   // The walk only reads the scenario.
   ForEachSection(const_cast<Scenario&>(s), [&](const auto& sec) {
     if (described && (sec.prefix == "/plant" || sec.prefix == "/nominal")) return;
@@ -423,6 +524,8 @@ std::vector<NumericField> NumericFields(const Scenario& s) {
           field.member);
     }
   });
+  SetCoordinateUnits(s, out);
+  SetDefaults(s, out);
   return out;
 }
 

@@ -2,7 +2,11 @@
 /// @file scenario_fields.h
 /// The field table of the scenario document: for every struct of engine/scenario.h, the name of
 /// each field in the document, the member it maps to and, for numbers, what the field means, its
-/// unit and how a range of values to offer follows from its value. On top of the table: the
+/// unit, the values it allows (what the validation enforces) and how a range of values to offer
+/// follows from its value. The default of a field is its member's default initializer in
+/// engine/scenario.h, which the table reads through the member. The codec (server/json), the
+/// validation (scenario.cc), /api/scenario-fields and, through it, the dashboard's forms read
+/// these facts here; tests hold the OpenAPI document to them. On top of the table: the
 /// numeric leaves of a scenario addressed by JSON pointer (RFC 6901), "/plant/m",
 /// "/plant/friction/0", "/controllers/0/K/1", read and written by pointer (what a study varies),
 /// and the list of every numeric leaf of a scenario with its unit and an offered range.
@@ -14,6 +18,7 @@
 #include <cstddef>
 #include <limits>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -24,6 +29,8 @@
 
 namespace nonholo {
 
+struct DescribedParameter;
+
 /// How the range offered for a numeric field follows from its value v (see NumericFields).
 enum class FieldScale {
   kNotNumeric,  ///< a string, a flag or a name: never a study parameter
@@ -32,14 +39,33 @@ enum class FieldScale {
   kOffset,      ///< a signed coordinate or angle: [v - span, v + span]
 };
 
-/// What a field means and how to offer values for it.
+/// The values a number (or each entry of a vector of numbers) allows: finite, and
+/// lo < v (lo_open) or lo <= v, v < hi (hi_open) or v <= hi, v != 0 when `nonzero`.
+struct FieldRange {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  bool hi_open = false;
+  bool nonzero = false;
+  std::string_view why = {};  ///< appended to the message of a value outside, e.g. "; it makes ..."
+};
+
+/// Whether `v` is finite and within `range`.
+bool Allows(const FieldRange& range, double v);
+
+/// The range as the validation's messages write it after "must be ": "> 0", ">= 0", "!= 0",
+/// "in (0, 3600]", "in [1, 1e+18]"; "finite" when nothing else bounds it.
+std::string Describe(const FieldRange& range);
+
+/// What a field means, the values it allows and how to offer values for it.
 struct FieldInfo {
   std::string_view description;             ///< a few words, e.g. "true mass"
   std::span<const std::string_view> units;  ///< one unit, or one per vector entry ("1": none)
   FieldScale scale = FieldScale::kNotNumeric;
   double span = 0.0;  ///< half width of a kOffset range; upper end of a range when v = 0
   double cap = std::numeric_limits<double>::infinity();  ///< largest value offered
-  bool integer = false;  ///< a count: only whole numbers are meaningful
+  bool integer = false;     ///< a count: only whole numbers are meaningful (and allowed)
+  FieldRange allowed = {};  ///< the values allowed (of each entry, for a vector)
 };
 
 /// The member a field maps to.
@@ -95,21 +121,37 @@ inline constexpr FieldInfo Capped(FieldInfo info, double cap) {
   info.cap = cap;
   return info;
 }
+/// The field allows `allowed` (besides being finite).
+inline constexpr FieldInfo Within(FieldInfo info, FieldRange allowed) {
+  info.allowed = allowed;
+  return info;
+}
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+/// v > 0, v >= 0 and v != 0.
+inline constexpr FieldRange kPositive = {0.0, kInf, true};
+inline constexpr FieldRange kNonNegative = {0.0, kInf};
+inline constexpr FieldRange kNonZero = {-kInf, kInf, false, false, true};
+inline constexpr FieldInfo Positive(FieldInfo info) { return Within(info, kPositive); }
+inline constexpr FieldInfo NonNegative(FieldInfo info) { return Within(info, kNonNegative); }
+/// A nominal Rhat or Lhat: > 0, else Bhat is singular.
+inline constexpr FieldRange kBhatFactor = {
+    0.0, kInf, true, false, false, "; it makes Bhat = (1/Rhat) [[1, 1], [Lhat, -Lhat]] singular"};
 
 inline constexpr Field<PlantConfig> kPlant[] = {
-    {"m", &PlantConfig::m, Linear("true mass m", kKg)},
-    {"Ic", &PlantConfig::Ic, Linear("true inertia I_c", kKgM2)},
-    {"d", &PlantConfig::d, Linear("true axle-to-mass-centre offset d", kM, 0.5)},
-    {"R", &PlantConfig::R, Linear("true wheel radius R", kM)},
-    {"L", &PlantConfig::L, Linear("true half axle length L", kM)},
-    {"friction", &PlantConfig::friction, Linear("friction [cx, cy, cphi]", kFriction, 0.2)}};
+    {"m", &PlantConfig::m, Positive(Linear("true mass m", kKg))},
+    {"Ic", &PlantConfig::Ic, Positive(Linear("true inertia I_c", kKgM2))},
+    {"d", &PlantConfig::d, NonNegative(Linear("true axle-to-mass-centre offset d", kM, 0.5))},
+    {"R", &PlantConfig::R, Positive(Linear("true wheel radius R", kM))},
+    {"L", &PlantConfig::L, Positive(Linear("true half axle length L", kM))},
+    {"friction", &PlantConfig::friction,
+     NonNegative(Linear("friction [cx, cy, cphi]", kFriction, 0.2))}};
 
 inline constexpr Field<NominalConfig> kNominal[] = {
-    {"m", &NominalConfig::m, Linear("nominal mass mhat", kKg)},
-    {"Ic", &NominalConfig::Ic, Linear("nominal inertia Ihat", kKgM2)},
-    {"d", &NominalConfig::d, Linear("nominal offset dhat", kM, 0.5)},
-    {"R", &NominalConfig::R, Linear("nominal wheel radius Rhat", kM)},
-    {"L", &NominalConfig::L, Linear("nominal half axle length Lhat", kM)}};
+    {"m", &NominalConfig::m, Positive(Linear("nominal mass mhat", kKg))},
+    {"Ic", &NominalConfig::Ic, Positive(Linear("nominal inertia Ihat", kKgM2))},
+    {"d", &NominalConfig::d, NonNegative(Linear("nominal offset dhat", kM, 0.5))},
+    {"R", &NominalConfig::R, Within(Linear("nominal wheel radius Rhat", kM), kBhatFactor)},
+    {"L", &NominalConfig::L, Within(Linear("nominal half axle length Lhat", kM), kBhatFactor)}};
 
 inline constexpr Field<InitialConfig> kInitial[] = {
     {"q", &InitialConfig::q, Offset("initial pose q(0)", kQ, 1.0)},
@@ -122,21 +164,29 @@ inline constexpr Field<DisturbanceConfig> kDisturbance[] = {
     {"phase", &DisturbanceConfig::phase, Offset("disturbance phase p", kRad, 3.14159)}};
 
 inline constexpr Field<SimulationConfig> kSimulation[] = {
-    {"duration", &SimulationConfig::duration, Capped(Linear("horizon T", kS), 3600.0)},
+    {"duration", &SimulationConfig::duration,
+     Within(Capped(Linear("horizon T", kS), 3600.0), {0.0, 3600.0, true})},
     {"integrator", &SimulationConfig::integrator},
-    {"rtol", &SimulationConfig::rtol, Capped(Log("dopri5 relative tolerance", kOne), 0.1)},
-    {"atol", &SimulationConfig::atol, Log("dopri5 absolute tolerance", kMixed)},
-    {"dt", &SimulationConfig::dt, Log("rk4 step h", kS)},
-    {"max_step", &SimulationConfig::max_step, Linear("dopri5 largest step (0: none)", kS, 0.01)},
-    {"record_rate", &SimulationConfig::record_rate, Linear("rate of the stored series", kHz)},
-    {"metrics_rate", &SimulationConfig::metrics_rate, Linear("metric grid rate f_s", kHz)},
-    {"settling_tol", &SimulationConfig::settling_tol, Linear("settling tube radius", kMixed)},
-    {"state_bound", &SimulationConfig::state_bound, Log("divergence bound on the state", kMixed)},
+    {"rtol", &SimulationConfig::rtol,
+     Within(Capped(Log("dopri5 relative tolerance", kOne), 0.1), {0.0, 0.1, true})},
+    {"atol", &SimulationConfig::atol, Positive(Log("dopri5 absolute tolerance", kMixed))},
+    {"dt", &SimulationConfig::dt, Positive(Log("rk4 step h", kS))},
+    {"max_step", &SimulationConfig::max_step,
+     NonNegative(Linear("dopri5 largest step (0: none)", kS, 0.01))},
+    {"record_rate", &SimulationConfig::record_rate,
+     Positive(Linear("rate of the stored series", kHz))},
+    {"metrics_rate", &SimulationConfig::metrics_rate,
+     Positive(Linear("metric grid rate f_s", kHz))},
+    {"settling_tol", &SimulationConfig::settling_tol,
+     Positive(Linear("settling tube radius", kMixed))},
+    {"state_bound", &SimulationConfig::state_bound,
+     Positive(Log("divergence bound on the state", kMixed))},
+    // The largest budget is far beyond any run, and every count up to it fits an int64.
     {"max_rhs_evals",
      &SimulationConfig::max_rhs_evals,
-     {"right-hand-side evaluation budget", kOne, FieldScale::kLog, 1.0,
-      std::numeric_limits<double>::infinity(), true}},
-    {"wall_time_limit", &SimulationConfig::wall_time_limit, Linear("wall-clock budget", kS)}};
+     {"right-hand-side evaluation budget", kOne, FieldScale::kLog, 1.0, kInf, true, {1.0, 1e18}}},
+    {"wall_time_limit", &SimulationConfig::wall_time_limit,
+     Positive(Linear("wall-clock budget", kS))}};
 
 /// reference.initial (q_d(0) by coordinate, /reference/initial/NAME, in the coordinate's unit)
 /// and reference.velocities (expressions of t), the same for every reference type.
@@ -150,26 +200,27 @@ inline constexpr Field<ReferenceConfig> kKinematicReference[] = {kReferenceIniti
 
 inline constexpr Field<ReferenceConfig> kCircle[] = {
     {"center", &ReferenceConfig::center, Offset("circle centre", kM, 1.0)},
-    {"radius", &ReferenceConfig::radius, Linear("circle radius rho", kM)},
-    {"rate", &ReferenceConfig::rate, Linear("circle angular rate w", kRadPerS)},
+    {"radius", &ReferenceConfig::radius, Positive(Linear("circle radius rho", kM))},
+    {"rate", &ReferenceConfig::rate, Within(Linear("circle angular rate w", kRadPerS), kNonZero)},
     kReferenceInitial,
     kReferenceVelocities};
 inline constexpr Field<ReferenceConfig> kLine[] = {
     {"start", &ReferenceConfig::start, Offset("line start point", kM, 1.0)},
     {"heading", &ReferenceConfig::heading, Offset("line heading", kRad, 3.14159)},
-    {"speed", &ReferenceConfig::speed, Linear("line speed", kMPerS)},
+    {"speed", &ReferenceConfig::speed, Positive(Linear("line speed", kMPerS))},
     kReferenceInitial,
     kReferenceVelocities};
 inline constexpr Field<ReferenceConfig> kFigureEight[] = {
     {"center", &ReferenceConfig::center, Offset("figure-eight centre", kM, 1.0)},
-    {"size", &ReferenceConfig::size, Linear("figure-eight half width a", kM)},
-    {"period", &ReferenceConfig::period, Linear("figure-eight period T", kS)},
+    {"size", &ReferenceConfig::size, Positive(Linear("figure-eight half width a", kM))},
+    {"period", &ReferenceConfig::period, Positive(Linear("figure-eight period T", kS))},
     kReferenceInitial,
     kReferenceVelocities};
 inline constexpr Field<ReferenceConfig> kSinusoid[] = {
-    {"amplitude", &ReferenceConfig::amplitude, Linear("sinusoid amplitude A", kM)},
-    {"wavelength", &ReferenceConfig::wavelength, Linear("sinusoid wavelength lambda", kM)},
-    {"speed", &ReferenceConfig::speed, Linear("sinusoid forward speed", kMPerS)},
+    {"amplitude", &ReferenceConfig::amplitude, NonNegative(Linear("sinusoid amplitude A", kM))},
+    {"wavelength", &ReferenceConfig::wavelength,
+     Positive(Linear("sinusoid wavelength lambda", kM))},
+    {"speed", &ReferenceConfig::speed, Positive(Linear("sinusoid forward speed", kMPerS))},
     kReferenceInitial,
     kReferenceVelocities};
 
@@ -185,24 +236,27 @@ inline constexpr ReferenceShape kReferenceShapes[] = {{"circle", kCircle},
                                                       {"kinematic", kKinematicReference}};
 
 inline constexpr Field<SingleStageConfig> kSingleStage[] = {
-    {"K", &SingleStageConfig::K, Log("gain K (diagonal)", kGainK)},
-    {"P", &SingleStageConfig::P, Log("gain P (diagonal)", kGainP)},
-    {"alpha", &SingleStageConfig::alpha, Log("adaptation leakage alpha", kPerS)},
-    {"eps0", &SingleStageConfig::eps0, Log("epsilon_0 of (15b)", kMixed)},
-    {"eps1", &SingleStageConfig::eps1, Log("epsilon_1 of (15b)", kMixed)},
-    {"eps", &SingleStageConfig::eps, Log("saturation width epsilon", kMixed)},
-    {"Tbar", &SingleStageConfig::Tbar, Capped(Linear("Assumption 2 bound Tbar", kOne, 0.5), 0.95)},
-    {"theta0", &SingleStageConfig::theta0, Log("initial th_0, th_1", kMixed, 0.01)},
-    {"gamma0", &SingleStageConfig::gamma0, Log("initial gamma", kMixed, 0.01)}};
+    {"K", &SingleStageConfig::K, Positive(Log("gain K (diagonal)", kGainK))},
+    {"P", &SingleStageConfig::P, Positive(Log("gain P (diagonal)", kGainP))},
+    {"alpha", &SingleStageConfig::alpha, Positive(Log("adaptation leakage alpha", kPerS))},
+    {"eps0", &SingleStageConfig::eps0, Positive(Log("epsilon_0 of (15b)", kMixed))},
+    {"eps1", &SingleStageConfig::eps1, Positive(Log("epsilon_1 of (15b)", kMixed))},
+    {"eps", &SingleStageConfig::eps, Positive(Log("saturation width epsilon", kMixed))},
+    {"Tbar", &SingleStageConfig::Tbar,
+     Within(Capped(Linear("Assumption 2 bound Tbar", kOne, 0.5), 0.95), {0.0, 1.0, false, true})},
+    {"theta0", &SingleStageConfig::theta0, NonNegative(Log("initial th_0, th_1", kMixed, 0.01))},
+    {"gamma0", &SingleStageConfig::gamma0, NonNegative(Log("initial gamma", kMixed, 0.01))}};
 
 inline constexpr Field<DoubleStageConfig> kDoubleStage[] = {
-    {"k", &DoubleStageConfig::k, Log("kinematic gains k1, k2, k3", kKinematic)},
-    {"K4", &DoubleStageConfig::K4, Log("velocity gain K4 (diagonal)", kPerS)},
-    {"kj", &DoubleStageConfig::kj, Log("joint gains kj, one per joint", kPerS)},
+    {"k", &DoubleStageConfig::k, Positive(Log("kinematic gains k1, k2, k3", kKinematic))},
+    {"K4", &DoubleStageConfig::K4, Positive(Log("velocity gain K4 (diagonal)", kPerS))},
+    {"kj", &DoubleStageConfig::kj, Positive(Log("joint gains kj, one per joint", kPerS))},
     {"knowledge", &DoubleStageConfig::knowledge}};
 
 }  // namespace scenario_fields
 
+/// The shape of a reference type; null for an unknown type.
+const scenario_fields::ReferenceShape* FindReferenceShape(std::string_view type);
 /// The fields of a reference type (besides "type"); empty for an unknown type.
 std::span<const Field<ReferenceConfig>> ReferenceFields(std::string_view type);
 /// The fields of a controller's parameters (besides "type" and "label").
@@ -243,11 +297,29 @@ struct NumericField {
   double min = 0.0;
   double max = 0.0;
   bool log_scale = false;  ///< geometric spacing suits it (kLog and v > 0)
-  bool integer = false;    ///< a count: only whole numbers are meaningful
+  bool integer = false;    ///< a count: only whole numbers are meaningful (and allowed)
+  /// The values allowed (the table's; a described plant's parameter: its declared min and
+  /// max, both inclusive).
+  FieldRange allowed;
+  /// Its value in a scenario of the same plant, reference type and controller types that gives
+  /// nothing else (the member's initializer; a described plant's parameter: the description's
+  /// value or nominal); none for an entry such a scenario does not have.
+  std::optional<double> default_value;
+  /// A described plant's /plant/parameters/NAME: the scenario's /nominal/parameters/NAME.
+  std::optional<double> nominal;
 };
 
-/// Every numeric leaf of `s` in document order: the plant, nominal, initial, reference (of its
-/// type), disturbance, each controller (of its type) and simulation fields.
+/// The values a described plant's parameter allows: [min, max] as the description declares
+/// them (inclusive; an end not declared is open to infinity).
+FieldRange RangeOf(const DescribedParameter& p);
+
+/// Every numeric leaf of `s` in document order: for a described plant its parameters (true,
+/// then nominal), else the plant and nominal fields; then the initial, reference (of its type),
+/// disturbance, each controller (of its type) and simulation fields.
 std::vector<NumericField> NumericFields(const Scenario& s);
+
+/// The parameters of a described plant as NumericFields lists them (/plant/parameters/NAME with
+/// its nominal, then /nominal/parameters/NAME); empty for any other plant.
+std::vector<NumericField> PlantParameterFields(const Scenario& s);
 
 }  // namespace nonholo

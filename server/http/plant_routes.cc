@@ -1,5 +1,6 @@
 // GET /api/plants, GET /api/plants/{name}, POST /api/plants/check.
 #include "server/http/route_context.h"
+#include "server/json/json_reader.h"
 #include "server/json/plant_json.h"
 #include "server/json/plant_report_json.h"
 #include "server/json/preset_files.h"
@@ -24,17 +25,24 @@ void HttpServer::Impl::ListPlants(Exchange& ex) {
   WriteJson(ex, 200, {{"plants", std::move(plants)}, {"unreadable", std::move(unreadable)}});
 }
 
-void HttpServer::Impl::GetPlant(Exchange& ex) {
-  const std::string& name = ex.captures.at(0);
-  const std::optional<json> doc = PresetFiles(options.plants_dir).Find(name);
-  if (!doc) throw Problem(ProblemKind::kNotFound, "no plant description named '" + name + "'");
-  const PlantDecodeResult decoded = DecodePlantDescription(*doc, "");
+PlantDescription HttpServer::Impl::RequirePlant(const std::string& name) {
+  const PresetFiles plants(options.plants_dir);
+  const std::optional<json> doc = plants.Find(name);
+  if (!doc) {
+    throw Problem(ProblemKind::kNotFound,
+                  "no plant description named '" + name + "'; available: " + Join(plants.Names()));
+  }
+  PlantDecodeResult decoded = DecodePlantDescription(*doc, "");
   if (!decoded.issues.empty()) {
     throw Problem(ProblemKind::kInternal, "plant description '" + name +
                                               "' does not read: " + decoded.issues[0].pointer +
                                               ": " + decoded.issues[0].message);
   }
-  WriteJson(ex, 200, EncodePlantDescription(decoded.description));
+  return std::move(decoded.description);
+}
+
+void HttpServer::Impl::GetPlant(Exchange& ex) {
+  WriteJson(ex, 200, EncodePlantDescription(RequirePlant(ex.captures.at(0))));
 }
 
 void HttpServer::Impl::CheckPlant(Exchange& ex) {

@@ -7,6 +7,7 @@
 // clang-format off
 // Eigen (through the engine's headers) must come before httplib.h: httplib.h pulls in
 // <resolv.h>, whose _res macro breaks Eigen's headers.
+#include "engine/plants/plant_description.h"
 #include "engine/simulation/registry.h"
 #include "server/jobs/run_service.h"
 #include "server/jobs/study_service.h"
@@ -117,6 +118,9 @@ struct HttpServer::Impl {
 
   /// The study, or a 404 problem.
   StudyRecord RequireStudy(std::int64_t id);
+
+  /// The plant description NAME of the --plants folder, or a 404 problem (plant_routes.cc).
+  PlantDescription RequirePlant(const std::string& name);
 
   /// Answers rows [begin, end) of `columns` of an ended run as CSV, streamed a block at a time
   /// (run_routes.cc).

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 
+#include "engine/plants/described_plant.h"
 #include "engine/scenario/scenario_fields.h"
 #include "server/http/cursor.h"
 #include "server/http/list_query.h"
@@ -492,17 +493,38 @@ void HttpServer::Impl::GetStudyPreset(Exchange& ex) {
 }
 
 void HttpServer::Impl::GetScenarioFields(Exchange& ex) {
-  const std::optional<std::string> name = ex.Param("preset");
-  if (!name || name->empty()) {
-    throw BadParameter("preset",
-                       "name a scenario preset, e.g. preset=paper-cdc2022 (or POST a "
-                       "scenario)");
+  const std::optional<std::string> preset = ex.Param("preset");
+  const std::optional<std::string> plant = ex.Param("plant");
+  if (preset && plant) {
+    throw BadParameter("plant", "give preset or plant, not both");
   }
-  const std::optional<json> doc = PresetFiles(options.presets_dir).Find(*name);
-  if (!doc) throw Problem(ProblemKind::kNotFound, "no preset named '" + *name + "'");
+  if (plant) {
+    if (plant->empty()) throw BadParameter("plant", "name a plant description, e.g. plant=wmr");
+    // The plant's parameters at the description's values (its other fields depend on a
+    // scenario: name a preset or POST one).
+    Scenario s;
+    s.plant.type = kDescribedPlantType;
+    try {
+      s.plant.model = DescribedModel::Compile(RequirePlant(*plant));
+    } catch (const DescriptionError& e) {
+      throw Problem(ProblemKind::kInternal,
+                    "plant description '" + *plant + "' does not compile: " + e.what());
+    }
+    s.plant.parameters = s.plant.model->TrueParameters();
+    s.nominal.parameters = s.plant.model->NominalParameters(s.plant.parameters);
+    WriteJson(ex, 200, EncodeNumericFields(PlantParameterFields(s)));
+    return;
+  }
+  if (!preset || preset->empty()) {
+    throw BadParameter("preset",
+                       "name a scenario preset, e.g. preset=paper-cdc2022, or a plant, e.g. "
+                       "plant=tractor-trailer (or POST a scenario)");
+  }
+  const std::optional<json> doc = PresetFiles(options.presets_dir).Find(*preset);
+  if (!doc) throw Problem(ProblemKind::kNotFound, "no preset named '" + *preset + "'");
   const DecodeResult decoded = DecodeScenario(*doc, PresetFiles(options.plants_dir));
   if (!decoded.issues.empty()) {
-    throw Problem(ProblemKind::kInternal, "preset '" + *name + "' is not a valid scenario");
+    throw Problem(ProblemKind::kInternal, "preset '" + *preset + "' is not a valid scenario");
   }
   WriteJson(ex, 200, EncodeNumericFields(NumericFields(decoded.scenario)));
 }

@@ -8,6 +8,7 @@
 #include <utility>
 #include <variant>
 
+#include "engine/scenario/scenario_fields.h"
 #include "engine/simulation/registry.h"
 #include "server/json/json_reader.h"
 #include "server/json/plant_json.h"
@@ -71,12 +72,12 @@ class LimitedDomBuilder {
     if (const auto sep = read.find_last_of(":,["); sep != std::string_view::npos) {
       read.remove_prefix(sep + 1);
     }
-    while (!read.empty() && (read.front() == ' ' || read.front() == '\t' ||
-                             read.front() == '\n' || read.front() == '\r')) {
+    while (!read.empty() && (read.front() == ' ' || read.front() == '\t' || read.front() == '\n' ||
+                             read.front() == '\r')) {
       read.remove_prefix(1);
     }
-    const bool non_finite = read == "N" || read == "I" || read == "-I" || read == "na" ||
-                            read == "i" || read == "-i";
+    const bool non_finite =
+        read == "N" || read == "I" || read == "-I" || read == "na" || read == "i" || read == "-i";
     if (ex.id == 101 && non_finite) {
       result_.pointer = NextPointer();
       what += "; NaN and Infinity are not JSON numbers: give a finite number";
@@ -168,120 +169,15 @@ class LimitedDomBuilder {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Field tables: one per struct, used both to decode and to encode.
+// Field tables: the engine's (engine/scenario/scenario_fields.h), used both to decode and to
+// encode. The "type" fields of the plant, the reference and the controllers are read and
+// written separately: they are required and select the other fields.
 
-template <class T>
-using Member = std::variant<double T::*, std::vector<double> T::*, std::string T::*, bool T::*,
-                            ModelKnowledge T::*, std::map<std::string, double> T::*,
-                            std::map<std::string, std::string> T::*>;
-
-template <class T>
-struct Field {
-  std::string_view name;
-  Member<T> member;
-};
+namespace t = scenario_fields;
 
 /// A field table; in function parameters, T is deduced from the struct argument.
 template <class T>
-using Fields = std::span<const Field<T>>;
-template <class T>
-using FieldsArg = std::type_identity_t<Fields<T>>;
-
-// The "type" fields of the plant, the reference and the controllers are read and written
-// separately: they are required and select the other fields.
-
-constexpr Field<PlantConfig> kPlantFields[] = {
-    {"m", &PlantConfig::m}, {"Ic", &PlantConfig::Ic}, {"d", &PlantConfig::d},
-    {"R", &PlantConfig::R}, {"L", &PlantConfig::L},   {"friction", &PlantConfig::friction}};
-
-constexpr Field<NominalConfig> kNominalFields[] = {{"m", &NominalConfig::m},
-                                                   {"Ic", &NominalConfig::Ic},
-                                                   {"d", &NominalConfig::d},
-                                                   {"R", &NominalConfig::R},
-                                                   {"L", &NominalConfig::L}};
-
-constexpr Field<InitialConfig> kInitialFields[] = {{"q", &InitialConfig::q},
-                                                   {"qdot", &InitialConfig::qdot}};
-
-constexpr Field<DisturbanceConfig> kDisturbanceFields[] = {
-    {"enabled", &DisturbanceConfig::enabled},
-    {"amplitude", &DisturbanceConfig::amplitude},
-    {"omega", &DisturbanceConfig::omega},
-    {"phase", &DisturbanceConfig::phase}};
-
-constexpr Field<SimulationConfig> kSimulationFields[] = {
-    {"duration", &SimulationConfig::duration},
-    {"integrator", &SimulationConfig::integrator},
-    {"rtol", &SimulationConfig::rtol},
-    {"atol", &SimulationConfig::atol},
-    {"dt", &SimulationConfig::dt},
-    {"max_step", &SimulationConfig::max_step},
-    {"record_rate", &SimulationConfig::record_rate},
-    {"metrics_rate", &SimulationConfig::metrics_rate},
-    {"settling_tol", &SimulationConfig::settling_tol},
-    {"state_bound", &SimulationConfig::state_bound},
-    {"max_rhs_evals", &SimulationConfig::max_rhs_evals},
-    {"wall_time_limit", &SimulationConfig::wall_time_limit}};
-
-// Every reference type ends with `initial` and `velocities`: the coordinates and velocities of
-// the plant that a shape does not give (all of them for "kinematic").
-constexpr Field<ReferenceConfig> kCircleFields[] = {{"center", &ReferenceConfig::center},
-                                                    {"radius", &ReferenceConfig::radius},
-                                                    {"rate", &ReferenceConfig::rate},
-                                                    {"initial", &ReferenceConfig::initial},
-                                                    {"velocities", &ReferenceConfig::velocities}};
-constexpr Field<ReferenceConfig> kLineFields[] = {{"start", &ReferenceConfig::start},
-                                                  {"heading", &ReferenceConfig::heading},
-                                                  {"speed", &ReferenceConfig::speed},
-                                                  {"initial", &ReferenceConfig::initial},
-                                                  {"velocities", &ReferenceConfig::velocities}};
-constexpr Field<ReferenceConfig> kFigureEightFields[] = {
-    {"center", &ReferenceConfig::center},
-    {"size", &ReferenceConfig::size},
-    {"period", &ReferenceConfig::period},
-    {"initial", &ReferenceConfig::initial},
-    {"velocities", &ReferenceConfig::velocities}};
-constexpr Field<ReferenceConfig> kSinusoidFields[] = {{"amplitude", &ReferenceConfig::amplitude},
-                                                      {"wavelength", &ReferenceConfig::wavelength},
-                                                      {"speed", &ReferenceConfig::speed},
-                                                      {"initial", &ReferenceConfig::initial},
-                                                      {"velocities", &ReferenceConfig::velocities}};
-constexpr Field<ReferenceConfig> kKinematicFields[] = {
-    {"initial", &ReferenceConfig::initial}, {"velocities", &ReferenceConfig::velocities}};
-
-/// The fields of each reference type (besides "type").
-struct ReferenceShape {
-  std::string_view type;
-  Fields<ReferenceConfig> fields;
-};
-constexpr ReferenceShape kReferenceShapes[] = {{"circle", kCircleFields},
-                                               {"line", kLineFields},
-                                               {"figure_eight", kFigureEightFields},
-                                               {"sinusoid", kSinusoidFields},
-                                               {"kinematic", kKinematicFields}};
-
-const ReferenceShape* FindReferenceShape(std::string_view type) {
-  for (const auto& shape : kReferenceShapes) {
-    if (shape.type == type) return &shape;
-  }
-  return nullptr;
-}
-
-constexpr Field<SingleStageConfig> kSingleStageFields[] = {
-    {"K", &SingleStageConfig::K},          {"P", &SingleStageConfig::P},
-    {"alpha", &SingleStageConfig::alpha},  {"eps0", &SingleStageConfig::eps0},
-    {"eps1", &SingleStageConfig::eps1},    {"eps", &SingleStageConfig::eps},
-    {"Tbar", &SingleStageConfig::Tbar},    {"theta0", &SingleStageConfig::theta0},
-    {"gamma0", &SingleStageConfig::gamma0}};
-
-constexpr Field<DoubleStageConfig> kDoubleStageFields[] = {
-    {"k", &DoubleStageConfig::k},
-    {"K4", &DoubleStageConfig::K4},
-    {"kj", &DoubleStageConfig::kj},
-    {"knowledge", &DoubleStageConfig::knowledge}};
-
-Fields<SingleStageConfig> FieldsOf(const SingleStageConfig&) { return kSingleStageFields; }
-Fields<DoubleStageConfig> FieldsOf(const DoubleStageConfig&) { return kDoubleStageFields; }
+using FieldsArg = std::type_identity_t<std::span<const Field<T>>>;
 
 constexpr std::pair<ModelKnowledge, std::string_view> kKnowledgeNames[] = {
     {ModelKnowledge::kNominal, "nominal"}, {ModelKnowledge::kExact, "exact"}};
@@ -291,7 +187,7 @@ constexpr std::pair<ModelKnowledge, std::string_view> kKnowledgeNames[] = {
 
 void ReadReference(ObjectReader& r, ReferenceConfig* out) {
   const std::string allowed = Join(ReferenceTypes());
-  const ReferenceShape* shape = nullptr;
+  const scenario_fields::ReferenceShape* shape = nullptr;
   if (r.Read("type", &out->type, true, "one of " + allowed)) {
     shape = FindReferenceShape(out->type);
     if (!shape) {
@@ -345,7 +241,7 @@ void ReadControllers(const json& list, const std::string& pointer, Issues* issue
       continue;
     }
     if (!r.ReadText("label", &c.label, kMaxNameChars)) c.label = type;
-    std::visit([&](auto& params) { r.ReadFields(FieldsOf(params), &params); }, c.params);
+    std::visit([&](auto& params) { r.ReadFields(ControllerFields(params), &params); }, c.params);
     r.set_context(" for controller type '" + type + "'");
     r.RejectUnknown();
   }
@@ -453,7 +349,7 @@ DecodeResult DecodeScenario(const json& doc, const PresetFiles& plants) {
       r.set_context(" for plant type 'described'");
       ReadDescribedPlant(r, plants, &described);
     } else {
-      r.ReadFields(kPlantFields, &s.plant);
+      r.ReadFields(t::kPlant, &s.plant);
     }
   });
   top.Object("nominal", false, [&](ObjectReader& r) {
@@ -461,18 +357,18 @@ DecodeResult DecodeScenario(const json& doc, const PresetFiles& plants) {
       r.set_context(" for plant type 'described'");
       ReadDescribedNominal(r, &described);
     } else {
-      r.ReadFields(kNominalFields, &s.nominal);
+      r.ReadFields(t::kNominal, &s.nominal);
     }
   });
-  top.Object("initial", false, [&](ObjectReader& r) { r.ReadFields(kInitialFields, &s.initial); });
+  top.Object("initial", false, [&](ObjectReader& r) { r.ReadFields(t::kInitial, &s.initial); });
   top.Object("reference", true, [&](ObjectReader& r) { ReadReference(r, &s.reference); });
   top.Object("disturbance", false,
-             [&](ObjectReader& r) { r.ReadFields(kDisturbanceFields, &s.disturbance); });
+             [&](ObjectReader& r) { r.ReadFields(t::kDisturbance, &s.disturbance); });
   if (const json* list = top.Get("controllers", true, "an array of controllers")) {
     ReadControllers(*list, top.Pointer("controllers"), &issues, &s.controllers);
   }
   top.Object("simulation", false,
-             [&](ObjectReader& r) { r.ReadFields(kSimulationFields, &s.simulation); });
+             [&](ObjectReader& r) { r.ReadFields(t::kSimulation, &s.simulation); });
   top.RejectUnknown();
   if (!top.valid()) return result;
   if (described.present && issues.empty()) ResolveDescribedPlant(described, &s, &issues);
@@ -494,21 +390,21 @@ void MergeIssues(std::vector<ScenarioIssue>& issues, std::vector<ScenarioIssue> 
 
 json EncodeScenario(const Scenario& s) {
   json plant = {{"type", s.plant.type}};
-  json nominal = FieldsToJson(kNominalFields, s.nominal);
+  json nominal = FieldsToJson(t::kNominal, s.nominal);
   if (s.plant.type == kDescribedPlantType && s.plant.model) {
     EncodeDescribedPlant(s, &plant, &nominal);
   } else {
-    WriteFields(kPlantFields, s.plant, &plant);
+    WriteFields(t::kPlant, s.plant, &plant);
   }
   json reference = {{"type", s.reference.type}};
-  if (const ReferenceShape* shape = FindReferenceShape(s.reference.type)) {
+  if (const scenario_fields::ReferenceShape* shape = FindReferenceShape(s.reference.type)) {
     WriteFields(shape->fields, s.reference, &reference);
   }
   json controllers = json::array();
   for (const ControllerConfig& c : s.controllers) {
     const std::string type = ControllerType(c);
     json entry = {{"type", type}, {"label", LabelOf(c)}};
-    std::visit([&](const auto& params) { WriteFields(FieldsOf(params), params, &entry); },
+    std::visit([&](const auto& params) { WriteFields(ControllerFields(params), params, &entry); },
                c.params);
     controllers.push_back(std::move(entry));
   }
@@ -516,11 +412,11 @@ json EncodeScenario(const Scenario& s) {
           {"description", s.description},
           {"plant", std::move(plant)},
           {"nominal", std::move(nominal)},
-          {"initial", FieldsToJson(kInitialFields, s.initial)},
+          {"initial", FieldsToJson(t::kInitial, s.initial)},
           {"reference", std::move(reference)},
-          {"disturbance", FieldsToJson(kDisturbanceFields, s.disturbance)},
+          {"disturbance", FieldsToJson(t::kDisturbance, s.disturbance)},
           {"controllers", std::move(controllers)},
-          {"simulation", FieldsToJson(kSimulationFields, s.simulation)}};
+          {"simulation", FieldsToJson(t::kSimulation, s.simulation)}};
 }
 
 json EncodeMetrics(const Metrics& m) {

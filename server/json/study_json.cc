@@ -870,17 +870,35 @@ json EncodeScatter(const std::string& x, const std::string& y, const Study& stud
   return {{"x", x}, {"y", y}, {"controllers", std::move(controllers)}};
 }
 
+namespace {
+
+/// An end of an allowed range: null when unbounded.
+json EndOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+}  // namespace
+
 json EncodeNumericFields(const std::vector<NumericField>& fields) {
   json out = json::array();
   for (const NumericField& f : fields) {
-    out.push_back({{"pointer", f.pointer},
-                   {"description", f.description},
-                   {"unit", f.unit},
-                   {"value", f.value},
-                   {"min", f.min},
-                   {"max", f.max},
-                   {"log_scale", f.log_scale},
-                   {"integer", f.integer}});
+    const FieldRange& a = f.allowed;
+    json field = {{"pointer", f.pointer},
+                  {"description", f.description},
+                  {"unit", f.unit},
+                  {"value", f.value},
+                  {"default", OrNull(f.default_value)},
+                  {"min", f.min},
+                  {"max", f.max},
+                  {"log_scale", f.log_scale},
+                  {"integer", f.integer},
+                  {"allowed",
+                   {{"min", EndOrNull(a.lo)},
+                    {"min_open", std::isfinite(a.lo) && a.lo_open},
+                    {"max", EndOrNull(a.hi)},
+                    {"max_open", std::isfinite(a.hi) && a.hi_open},
+                    {"nonzero", a.nonzero},
+                    {"text", Describe(a)}}}};
+    if (f.nominal) field["nominal"] = *f.nominal;
+    out.push_back(std::move(field));
   }
   return out;
 }

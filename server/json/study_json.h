@@ -134,8 +134,10 @@ struct ScatterSeries {
 nlohmann::json EncodeScatter(const std::string& x, const std::string& y, const Study& study,
                              const std::vector<ScatterSeries>& series);
 
-/// The numeric fields of a scenario: [{"pointer", "description", "unit", "value", "min",
-/// "max", "log_scale", "integer"}].
+/// The numeric fields of a scenario: [{"pointer", "description", "unit", "value", "default",
+/// "min", "max" (the range offered to a study), "log_scale", "integer", "allowed": {"min",
+/// "min_open", "max", "max_open", "nonzero", "text"} (the values the validation allows; null:
+/// unbounded), and "nominal" for a described plant's true parameter}].
 nlohmann::json EncodeNumericFields(const std::vector<NumericField>& fields);
 
 }  // namespace nonholo

@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
+#include "engine/format.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace nonholo {
@@ -201,6 +204,110 @@ TEST(ScenarioFields, OfferedRangeEndsAreValidScenarios) {
       EXPECT_TRUE(issues.empty()) << f.pointer << " = " << v << ": " << issues[0].message;
     }
   }
+}
+
+}  // namespace
+}  // namespace nonholo
+
+namespace nonholo {
+namespace {
+
+/// The values just outside a range (each end, or 0 when it refuses 0) and just inside it.
+struct Probes {
+  std::vector<double> outside, inside;
+};
+Probes ProbesOf(const FieldRange& r) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Probes p;
+  if (std::isfinite(r.lo)) {
+    p.outside.push_back(r.lo_open ? r.lo : std::nextafter(r.lo, -kInf));
+    p.inside.push_back(r.lo_open ? std::nextafter(r.lo, kInf) : r.lo);
+  }
+  if (std::isfinite(r.hi)) {
+    p.outside.push_back(r.hi_open ? r.hi : std::nextafter(r.hi, kInf));
+    p.inside.push_back(r.hi_open ? std::nextafter(r.hi, -kInf) : r.hi);
+  }
+  if (r.nonzero) p.outside.push_back(0.0);
+  return p;
+}
+
+/// The messages of the issues at `pointer` that name the range: "must be > 0 (got 0)".
+std::vector<std::string> RangeIssues(const Scenario& s, const NumericField& f) {
+  std::vector<std::string> found;
+  for (const ScenarioIssue& issue : Validate(s)) {
+    if (issue.pointer == f.pointer && issue.message.starts_with("must be " + Describe(f.allowed)))
+      found.push_back(issue.message);
+  }
+  return found;
+}
+
+// Every numeric field of the table, of every shape of reference and both controllers: the
+// validation refuses the value just outside the table's allowed range with a message naming the
+// range and the value, and the value just inside passes that check. A bound written in the
+// validation that differs from the table's, or a field the validation does not check, fails.
+TEST(ScenarioFields, TheValidationEnforcesTheTablesRanges) {
+  std::set<std::string> bounded;
+  for (const char* type : {"circle", "line", "figure_eight", "sinusoid"}) {
+    Scenario base = PaperScenario();
+    base.reference.type = type;
+    ASSERT_TRUE(Validate(base).empty()) << type;
+    for (const NumericField& f : NumericFields(base)) {
+      const Probes probes = ProbesOf(f.allowed);
+      if (!probes.outside.empty()) bounded.insert(f.pointer);
+      for (const double v : probes.outside) {
+        Scenario s = base;
+        SetNumericField(s, f.pointer, v);
+        const std::vector<std::string> found = RangeIssues(s, f);
+        ASSERT_EQ(found.size(), 1u)
+            << f.pointer << " = " << FormatNumber(v) << " passes " << Describe(f.allowed);
+        EXPECT_THAT(found[0], HasSubstr("(got " + FormatNumber(v) + ")")) << f.pointer;
+      }
+      for (const double v : probes.inside) {
+        Scenario s = base;
+        SetNumericField(s, f.pointer, v);
+        EXPECT_THAT(RangeIssues(s, f), ::testing::IsEmpty())
+            << f.pointer << " = " << FormatNumber(v) << " is in " << Describe(f.allowed);
+      }
+    }
+  }
+  // The robot's plant and nominal, every shape, both controllers and the simulation.
+  for (const char* pointer :
+       {"/plant/m", "/plant/friction/2", "/nominal/R", "/reference/rate", "/reference/speed",
+        "/reference/wavelength", "/controllers/0/Tbar", "/controllers/0/theta0/1",
+        "/controllers/1/K4/1", "/simulation/duration", "/simulation/max_rhs_evals"}) {
+    EXPECT_TRUE(bounded.contains(pointer)) << pointer;
+  }
+}
+
+TEST(ScenarioFields, RangesReadAsTheMessagesWriteThem) {
+  EXPECT_EQ(Describe(scenario_fields::kPositive), "> 0");
+  EXPECT_EQ(Describe(scenario_fields::kNonNegative), ">= 0");
+  EXPECT_EQ(Describe(scenario_fields::kNonZero), "!= 0");
+  EXPECT_EQ(Describe({0.0, 3600.0, true}), "in (0, 3600]");
+  EXPECT_EQ(Describe({0.0, 1.0, false, true}), "in [0, 1)");
+  EXPECT_EQ(Describe({}), "finite");
+  EXPECT_EQ(Describe({-std::numeric_limits<double>::infinity(), 2.0, false, true}), "< 2");
+  EXPECT_FALSE(Allows({}, std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_TRUE(Allows({0.0, 1.0, false, true}, 0.0));
+  EXPECT_FALSE(Allows({0.0, 1.0, false, true}, 1.0));
+}
+
+// The defaults served with each field are the members' initializers.
+TEST(ScenarioFields, DefaultsAreTheMembersInitializers) {
+  Scenario s = PaperScenario();
+  s.plant.m = 7.0;
+  s.initial.q.push_back(1.0);  // an entry a default scenario does not have
+  const std::vector<NumericField> fields = NumericFields(s);
+  const auto find = [&](std::string_view pointer) {
+    return *std::find_if(fields.begin(), fields.end(),
+                         [&](const NumericField& f) { return f.pointer == pointer; });
+  };
+  EXPECT_EQ(find("/plant/m").value, 7.0);
+  EXPECT_EQ(find("/plant/m").default_value, PlantConfig{}.m);
+  EXPECT_EQ(find("/controllers/0/K/1").default_value, SingleStageConfig{}.K[1]);
+  EXPECT_EQ(find("/simulation/max_rhs_evals").default_value, SimulationConfig{}.max_rhs_evals);
+  EXPECT_EQ(find("/initial/q/3").default_value, std::nullopt);
+  EXPECT_EQ(find("/initial/q/3").unit, "");  // the robot's q has 3 units
 }
 
 }  // namespace

@@ -103,7 +103,7 @@ TEST(Validate, EvaluationBudgetIsAnIntegerPrintedExactly) {
   EXPECT_TRUE(Validate(s).empty());
   s.simulation.max_rhs_evals = 2e18;
   ASSERT_EQ(Validate(s).size(), 1u);
-  EXPECT_THAT(Validate(s)[0].message, HasSubstr("must be <= 1e+18 (got 2e+18)"));
+  EXPECT_THAT(Validate(s)[0].message, HasSubstr("must be in [1, 1e+18] (got 2e+18)"));
   s.simulation.max_rhs_evals = 3;  // rk4 needs 4 for one step
   s.simulation.integrator = "rk4";
   ASSERT_EQ(Validate(s).size(), 1u);

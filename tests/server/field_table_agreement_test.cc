@@ -1,19 +1,25 @@
 // The engine's field table (engine/scenario/scenario_fields.h) and the OpenAPI document
 // (server/http/openapi.json) agree field by field: every schema of a scenario part has exactly
-// the table's fields (besides "type" and "label"), and every numeric field's description names
-// the table's unit: "(kg)", or one per entry "(m, m, rad)" or "k1 (1/s), k2 (1/m^2), ...". The
-// defaults, bounds and enums of the schema are held to the codec and the validation by
-// tests/api/openapi_test.sh (the resolved scenario has the schema's defaults; every bound just
-// inside and just outside gets the same verdict from the schema and from the server).
+// the table's fields (besides "type" and "label"); every numeric field's description names the
+// table's unit ("(kg)", or one per entry "(m, m, rad)" or "k1 (1/s), k2 (1/m^2), ..."), its
+// default is the member's initializer, its bounds (minimum, exclusiveMinimum, maximum,
+// exclusiveMaximum, "not": {"const": 0}, of each entry for an array) are the values the table
+// allows, and it is an "integer" exactly when the table says so. tests/api/openapi_test.sh
+// holds the schema to the server's behaviour (every bound just inside and just outside gets the
+// same verdict from the schema and from the server), and the engine's scenario_fields_test the
+// validation to the table.
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <span>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 #include "engine/scenario/scenario_fields.h"
 
@@ -53,6 +59,66 @@ bool NamesUnits(const std::string& description, const FieldInfo& info) {
   return true;
 }
 
+/// The schema of a number property, or of each entry of an array property (inline or by $ref).
+const json& NumberSchema(const json& property) {
+  const json* s = &property;
+  if (s->contains("$ref")) {
+    const std::string ref = s->at("$ref");
+    s = &Schemas().at(ref.substr(sizeof("#/components/schemas/") - 1));
+  }
+  return s->contains("items") ? s->at("items") : *s;
+}
+
+/// The values a number schema allows.
+FieldRange RangeOfSchema(const json& n) {
+  FieldRange r;
+  if (n.contains("minimum")) r.lo = n.at("minimum");
+  if (n.contains("exclusiveMinimum")) {
+    r.lo = n.at("exclusiveMinimum");
+    r.lo_open = true;
+  }
+  if (n.contains("maximum")) r.hi = n.at("maximum");
+  if (n.contains("exclusiveMaximum")) {
+    r.hi = n.at("exclusiveMaximum");
+    r.hi_open = true;
+  }
+  r.nonzero = n.value("not", json()) == json{{"const", 0}};
+  return r;
+}
+
+/// The default of a number or vector field: its member's initializer (null: none, an empty
+/// vector being an absent optional field).
+template <class T>
+json DefaultOf(const Field<T>& f) {
+  static const T defaults{};
+  return std::visit(
+      [](auto member) -> json {
+        const auto& v = defaults.*member;
+        using M = std::remove_cvref_t<decltype(v)>;
+        if constexpr (std::is_same_v<M, double>) {
+          return v;
+        } else if constexpr (std::is_same_v<M, std::vector<double>>) {
+          return v.empty() ? json() : json(v);
+        } else {
+          return json();
+        }
+      },
+      f.member);
+}
+
+template <class T>
+void ExpectBoundsAndDefault(const Field<T>& f, const json& property) {
+  SCOPED_TRACE(std::string(f.name));
+  const json& number = NumberSchema(property);
+  const FieldRange schema = RangeOfSchema(number);
+  const FieldRange& table = f.info.allowed;
+  EXPECT_EQ(Describe(schema), Describe(table)) << "the schema allows other values than the table";
+  EXPECT_EQ(schema.lo_open, table.lo_open && std::isfinite(table.lo));
+  EXPECT_EQ(schema.hi_open, table.hi_open && std::isfinite(table.hi));
+  EXPECT_EQ(number.value("type", "") == "integer", f.info.integer) << "integer";
+  EXPECT_EQ(property.value("default", json()), DefaultOf(f)) << "default";
+}
+
 template <class T>
 void ExpectAgreement(const std::string& schema, std::span<const Field<T>> table) {
   SCOPED_TRACE(schema);
@@ -75,6 +141,9 @@ void ExpectAgreement(const std::string& schema, std::span<const Field<T>> table)
     EXPECT_TRUE(NamesUnits(description, f.info))
         << "/" << f.name << ": the table's units (" << units << ") are not in \"" << description
         << "\"";
+    if (!std::holds_alternative<std::map<std::string, double> T::*>(f.member)) {
+      ExpectBoundsAndDefault(f, properties.at(f.name));
+    }
   }
 }
 

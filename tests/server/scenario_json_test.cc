@@ -214,7 +214,7 @@ TEST(Simulation, ToleranceAndRatesMustBeInRange) {
   ExpectRejected("/simulation/metrics_rate", 500.0, "integer multiple");
   ExpectRejected("/simulation/settling_tol", 0.0, "must be > 0");
   ExpectRejected("/simulation/state_bound", 0.0, "must be > 0");
-  ExpectRejected("/simulation/max_rhs_evals", 0.5, "must be >= 1");
+  ExpectRejected("/simulation/max_rhs_evals", 0.5, "must be in [1, 1e+18] (got 0.5)");
   ExpectRejected("/simulation/wall_time_limit", 0.0, "must be > 0");
 }
 
