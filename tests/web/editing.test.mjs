@@ -54,6 +54,61 @@ describe('editing runs', () => {
     return ids;
   }
 
+  test("the form's units, allowed values and tooltips are /api/scenario-fields'", async () => {
+    await openNewRun();
+    const served = new Map(
+      (await server.get('/api/scenario-fields?preset=paper-cdc2022')).map((f) => [f.pointer, f]),
+    );
+    /** The unit, the values allowed and the tooltip a reader sees for a number field. */
+    const shown = async (holder, pointer) => {
+      const input = field(pointer);
+      await page.waitForFunction(
+        (p) => document.querySelector(`[data-pointer="${p}"][data-allowed]`),
+        pointer,
+      );
+      const label = page.locator(`[data-field="${holder}"] > .field-label`);
+      return {
+        unit: await label.evaluate((el) => el.querySelector('.unit')?.textContent.trim() ?? ''),
+        allowed: await input.getAttribute('data-allowed'),
+        title: await input.getAttribute('title'),
+      };
+    };
+    for (const [holder, pointer] of [
+      ['/plant/m', '/plant/m'],
+      ['/nominal/R', '/nominal/R'],
+      ['/simulation/duration', '/simulation/duration'],
+      ['/reference/rate', '/reference/rate'],
+      ['/controllers/0/Tbar', '/controllers/0/Tbar'],
+    ]) {
+      const f = served.get(pointer);
+      const got = await shown(holder, pointer);
+      assert.equal(got.unit, f.unit === '1' ? '' : `(${f.unit})`, pointer);
+      assert.equal(got.allowed, f.allowed.text, pointer);
+      assert.equal(got.title, f.description, pointer);
+    }
+    // A vector: the units of its entries, each entry's allowed values.
+    const friction = await shown('/plant/friction', '/plant/friction/2');
+    assert.equal(
+      friction.unit,
+      `(${[0, 1, 2].map((i) => served.get(`/plant/friction/${i}`).unit).join(', ')})`,
+    );
+    assert.equal(friction.allowed, served.get('/plant/friction/2').allowed.text);
+    await screenshot(page, 'new-run-field-facts');
+    // Another shape's fields take that shape's facts.
+    await page.selectOption('[data-pointer="/reference/type"]', 'line');
+    const line = new Map(
+      (
+        await server.api('/api/scenario-fields', {
+          method: 'POST',
+          body: { ...preset, reference: { type: 'line' } },
+        })
+      ).body.map((f) => [f.pointer, f]),
+    );
+    const speed = await shown('/reference/speed', '/reference/speed');
+    assert.equal(speed.unit, `(${line.get('/reference/speed').unit})`);
+    assert.equal(speed.allowed, line.get('/reference/speed').allowed.text);
+  });
+
   test('an edited paper scenario is named "(edited)" and shown without the paper column', async () => {
     await openNewRun();
     assert.equal(await field('/name').inputValue(), 'paper-cdc2022');

@@ -2,7 +2,9 @@
 // JSON pointer of its field in the scenario document, so that the API's validation errors
 // ({pointer, message}) can be shown beside the field they name. A number field whose text is
 // not a number keeps that text, is shown invalid and leaves the document unchanged; `invalid()`
-// lists such fields, so that the page can refuse to submit.
+// lists such fields, so that the page can refuse to submit. Each number's unit, the values it
+// allows and what it is (its tooltip) are the engine's field table's, as /api/scenario-fields
+// serves them (setFields); the form only lays the fields out.
 import { pretty } from './channels.js';
 import { h } from './dom.js';
 import { checkNumber, numberInput } from './number-field.js';
@@ -29,8 +31,8 @@ function setAt(doc, pointer, value) {
   else delete node[last];
 }
 
-const number = (pointer, label, unit) => ({ kind: 'number', pointer, label, unit });
-const vector = (pointer, label, parts, unit) => ({ kind: 'vector', pointer, label, parts, unit });
+const number = (pointer, label) => ({ kind: 'number', pointer, label });
+const vector = (pointer, label, parts) => ({ kind: 'vector', pointer, label, parts });
 const choice = (pointer, label, options) => ({ kind: 'select', pointer, label, options });
 const flag = (pointer, label) => ({ kind: 'checkbox', pointer, label });
 const text = (pointer, label) => ({ kind: 'text', pointer, label });
@@ -38,40 +40,34 @@ const text = (pointer, label) => ({ kind: 'text', pointer, label });
 const XYPHI = ['x', 'y', 'φ'];
 const REFERENCE_FIELDS = {
   circle: [
-    vector('/reference/center', 'centre', ['x', 'y'], 'm'),
-    number('/reference/radius', 'radius', 'm'),
-    number('/reference/rate', 'angular rate', 'rad/s'),
+    vector('/reference/center', 'centre', ['x', 'y']),
+    number('/reference/radius', 'radius'),
+    number('/reference/rate', 'angular rate'),
   ],
   line: [
-    vector('/reference/start', 'start', ['x', 'y'], 'm'),
-    number('/reference/heading', 'heading', 'rad'),
-    number('/reference/speed', 'speed', 'm/s'),
+    vector('/reference/start', 'start', ['x', 'y']),
+    number('/reference/heading', 'heading'),
+    number('/reference/speed', 'speed'),
   ],
   figure_eight: [
-    vector('/reference/center', 'centre', ['x', 'y'], 'm'),
-    number('/reference/size', 'half width a', 'm'),
-    number('/reference/period', 'period', 's'),
+    vector('/reference/center', 'centre', ['x', 'y']),
+    number('/reference/size', 'half width a'),
+    number('/reference/period', 'period'),
   ],
   sinusoid: [
-    number('/reference/amplitude', 'amplitude', 'm'),
-    number('/reference/wavelength', 'wavelength', 'm'),
-    number('/reference/speed', 'forward speed', 'm/s'),
+    number('/reference/amplitude', 'amplitude'),
+    number('/reference/wavelength', 'wavelength'),
+    number('/reference/speed', 'forward speed'),
   ],
 };
-/** The robot's names and units, as plantNames gives a described plant's. */
-const ROBOT_NAMES = {
-  q: XYPHI,
-  u: ['ν', 'ω'],
-  qUnits: 'm, m, rad',
-  qdotUnits: 'm/s, m/s, rad/s',
-  forceUnits: 'N, N, N m',
-};
+/** The robot's names, as plantNames gives a described plant's. */
+const ROBOT_NAMES = { q: XYPHI, u: ['ν', 'ω'] };
 
 const CONTROLLER_FIELDS = {
   single_stage: (p, names) => [
     vector(`${p}/K`, 'K (diagonal)', names.u),
     vector(`${p}/P`, 'P (diagonal)', names.q),
-    vector(`${p}/alpha`, 'α', ['α₀', 'α₁'], '1/s'),
+    vector(`${p}/alpha`, 'α', ['α₀', 'α₁']),
     number(`${p}/eps0`, 'ε₀'),
     number(`${p}/eps1`, 'ε₁'),
     number(`${p}/eps`, 'ε (saturation width)'),
@@ -81,7 +77,7 @@ const CONTROLLER_FIELDS = {
   ],
   double_stage: (p, names) => [
     vector(`${p}/k`, 'k (kinematic gains)', ['k₁', 'k₂', 'k₃']),
-    vector(`${p}/K4`, 'K₄ (diagonal)', names.u, '1/s'),
+    vector(`${p}/K4`, 'K₄ (diagonal)', names.u),
     choice(`${p}/knowledge`, 'model knowledge', [
       ['nominal', 'nominal values'],
       ['exact', 'exact (true plant)'],
@@ -91,27 +87,42 @@ const CONTROLLER_FIELDS = {
 
 /** The robot's body parameters under `p` ("/plant", "/nominal"), their symbols marked `mark`. */
 const bodyFields = (p, mark) => [
-  number(`${p}/m`, `mass m${mark}`, 'kg'),
-  number(`${p}/Ic`, `inertia I${mark}_c`, 'kg m²'),
-  number(`${p}/d`, `mass-centre offset d${mark}`, 'm'),
-  number(`${p}/R`, `wheel radius R${mark}`, 'm'),
-  number(`${p}/L`, `half axle L${mark}`, 'm'),
+  number(`${p}/m`, `mass m${mark}`),
+  number(`${p}/Ic`, `inertia I${mark}_c`),
+  number(`${p}/d`, `mass-centre offset d${mark}`),
+  number(`${p}/R`, `wheel radius R${mark}`),
+  number(`${p}/L`, `half axle L${mark}`),
 ];
 
-/** Force units of the generalized coordinates (SPEC 9.1): N per m, N m per rad. */
-const forceUnit = (unit) => ({ m: 'N', rad: 'N m' })[unit] ?? `force per ${unit}`;
-
-/** A described plant's names and units: {q, u} labels, and the units of q, q', forces. */
+/** A described plant's names: {q, u} labels. */
 function plantNames(plant) {
-  const q = plant.coordinates ?? [];
-  const u = plant.velocities ?? [];
   return {
-    q: q.map((c) => pretty(c.name)),
-    u: u.map((c) => pretty(c.name)),
-    qUnits: q.map((c) => c.unit).join(', '),
-    qdotUnits: q.map((c) => `${c.unit}/s`).join(', '),
-    forceUnits: q.map((c) => forceUnit(c.unit)).join(', '),
+    q: (plant.coordinates ?? []).map((c) => pretty(c.name)),
+    u: (plant.velocities ?? []).map((c) => pretty(c.name)),
   };
+}
+
+/** The fields a described plant sizes: their facts are the description's, not the robot's. */
+const SIZED_BY_PLANT = /^\/(initial\/(q|qdot)|disturbance\/(amplitude|phase)|controllers\/\d+\/(K|P|K4|kj))\//;
+
+/** Force units of the generalized coordinates (SPEC 9.1): N per m, N m per rad. */
+const forceUnit = (unit) => ({ m: 'N', rad: 'N m' })[unit] ?? '';
+
+/**
+ * The facts of the fields a described plant sizes, from its description: q_j(0) and q_d,j(0) in
+ * the unit of coordinate j, q'_j(0) in it per second, the disturbance on it in its force unit.
+ */
+function describedFacts(plant) {
+  const facts = new Map();
+  const put = (pointer, unit) => facts.set(pointer, { unit, allowed: { text: 'finite' } });
+  (plant.coordinates ?? []).forEach((c, j) => {
+    put(`/initial/q/${j}`, c.unit);
+    put(`/initial/qdot/${j}`, c.unit ? `${c.unit}/s` : '');
+    put(`/disturbance/amplitude/${j}`, forceUnit(c.unit));
+    put(`/disturbance/phase/${j}`, 'rad');
+    put(`/reference/initial/${c.name}`, c.unit);
+  });
+  return facts;
 }
 
 /**
@@ -124,7 +135,7 @@ function describedReferenceFields(plant) {
   return [
     ...(plant.coordinates ?? [])
       .filter((c) => !posed.has(c.name))
-      .map((c) => number(`/reference/initial/${c.name}`, `${pretty(c.name)}_d(0)`, c.unit)),
+      .map((c) => number(`/reference/initial/${c.name}`, `${pretty(c.name)}_d(0)`)),
     ...(plant.velocities ?? [])
       .filter((c) => !posed.has(c.name))
       .map((c) => text(`/reference/velocities/${c.name}`, `${pretty(c.name)}_d(t) (${c.unit})`)),
@@ -171,23 +182,23 @@ function sections(model, plant) {
     {
       title: 'Simulation',
       fields: [
-        number('/simulation/duration', 'duration', 's'),
+        number('/simulation/duration', 'duration'),
         choice('/simulation/integrator', 'integrator', [
           ['dopri5', 'dopri5 (adaptive)'],
           ['rk4', 'rk4 (fixed step)'],
         ]),
         sim.integrator === 'rk4'
-          ? number('/simulation/dt', 'step h', 's')
+          ? number('/simulation/dt', 'step h')
           : number('/simulation/rtol', 'relative tolerance'),
-        number('/simulation/record_rate', 'record rate', 'Hz'),
-        number('/simulation/metrics_rate', 'metrics rate f_s', 'Hz'),
+        number('/simulation/record_rate', 'record rate'),
+        number('/simulation/metrics_rate', 'metrics rate f_s'),
       ],
     },
     {
       title: 'Initial conditions',
       fields: [
-        vector('/initial/q', 'q(0)', names.q, names.qUnits),
-        vector('/initial/qdot', 'q′(0)', names.q, names.qdotUnits),
+        vector('/initial/q', 'q(0)', names.q),
+        vector('/initial/qdot', 'q′(0)', names.q),
       ],
     },
     {
@@ -207,9 +218,9 @@ function sections(model, plant) {
       title: 'Disturbance τ_d,i = a_i sin(ω t + p_i)',
       fields: [
         flag('/disturbance/enabled', 'enabled'),
-        vector('/disturbance/amplitude', 'amplitude a', names.q, names.forceUnits),
-        number('/disturbance/omega', 'angular frequency ω', 'rad/s'),
-        vector('/disturbance/phase', 'phase p', names.q, 'rad'),
+        vector('/disturbance/amplitude', 'amplitude a', names.q),
+        number('/disturbance/omega', 'angular frequency ω'),
+        vector('/disturbance/phase', 'phase p', names.q),
       ],
     },
     ...plantSections(plant),
@@ -217,13 +228,16 @@ function sections(model, plant) {
 }
 
 /**
- * A number field of the form; `typed` is text the reader left that is not a number; `attrs`
- * more attributes (a placeholder other than "default", the bounds data-min and data-max).
+ * A number field of the form; `typed` is text the reader left that is not a number; `fact` the
+ * field's facts from /api/scenario-fields (what it is as the tooltip, the values it allows as
+ * data-allowed), if served; `attrs` more attributes (a placeholder other than "default", the
+ * bounds data-min and data-max that the input itself enforces).
  */
-function numberField(pointer, value, label, typed, attrs = {}) {
+function numberField(pointer, value, label, typed, fact, attrs = {}) {
   const input = numberInput(typed ?? value, label, {
     'data-pointer': pointer,
     placeholder: 'default',
+    ...(fact && { title: fact.description, 'data-allowed': fact.allowed.text }),
     ...attrs,
   });
   if (typed != null) checkNumber(input);
@@ -236,17 +250,20 @@ function numberField(pointer, value, label, typed, attrs = {}) {
  * each empty for the description's value (its placeholder), its unit, bounds and doc. An entry
  * outside [min, max] is marked invalid.
  */
-function parameterTable(plant, model, typed) {
+function parameterTable(plant, model, typed, facts) {
   const nominal = plant.nominal ?? {};
   const cell = (pointer, p, what, placeholder) =>
     h(
       'td',
       { 'data-field': pointer },
-      numberField(pointer, getAt(model, pointer), `${p.name} (${what})`, typed.get(pointer), {
-        placeholder,
-        'data-min': p.min,
-        'data-max': p.max,
-      }),
+      numberField(
+        pointer,
+        getAt(model, pointer),
+        `${p.name} (${what})`,
+        typed.get(pointer),
+        facts.get(pointer),
+        { placeholder, 'data-min': p.min, 'data-max': p.max },
+      ),
       h('div', { class: 'field-error' }),
     );
   const bounds = (p) =>
@@ -284,13 +301,19 @@ function parameterTable(plant, model, typed) {
   );
 }
 
-function control(spec, model, typed) {
+function control(spec, model, typed, facts) {
   const value = getAt(model, spec.pointer);
   switch (spec.kind) {
     case 'parameters':
-      return parameterTable(spec.plant, model, typed);
+      return parameterTable(spec.plant, model, typed, facts);
     case 'number':
-      return numberField(spec.pointer, value, spec.label, typed.get(spec.pointer));
+      return numberField(
+        spec.pointer,
+        value,
+        spec.label,
+        typed.get(spec.pointer),
+        facts.get(spec.pointer),
+      );
     case 'vector':
       return h(
         'div',
@@ -305,6 +328,7 @@ function control(spec, model, typed) {
               value?.[i],
               `${spec.label} ${part}`,
               typed.get(`${spec.pointer}/${i}`),
+              facts.get(`${spec.pointer}/${i}`),
             ),
           ),
         ),
@@ -332,8 +356,35 @@ function control(spec, model, typed) {
   }
 }
 
+/**
+ * The served facts of a number field, or of each entry of a vector field (as many as the
+ * document has, at least the form's parts).
+ */
+function factsOf(spec, model, facts) {
+  if (spec.kind === 'number') return [facts.get(spec.pointer)].filter(Boolean);
+  if (spec.kind !== 'vector') return [];
+  const count = Math.max(spec.parts.length, getAt(model, spec.pointer)?.length ?? 0);
+  return Array.from({ length: count }, (_, i) => facts.get(`${spec.pointer}/${i}`)).filter(Boolean);
+}
+
+/** "kg", or one per entry "m, m, rad" (the same for each entry once); none without units. */
+function unitText(entries) {
+  const units = entries.map((f) => (f.unit === '1' ? '' : f.unit));
+  if (units.every((u) => u === '')) return '';
+  return units.every((u) => u === units[0]) ? units[0] : units.map((u) => u || '–').join(', ');
+}
+
+/** "> 0", when every entry allows the same and it says more than "finite". */
+function allowedText(entries) {
+  const texts = [...new Set(entries.map((f) => f.allowed.text))];
+  return texts.length === 1 && texts[0] !== 'finite' ? texts[0] : '';
+}
+
 /** A field: its label, its control and its error messages (those of typed text first). */
-function field(spec, model, typed) {
+function field(spec, model, typed, facts) {
+  const entries = factsOf(spec, model, facts);
+  const unit = unitText(entries);
+  const allowed = allowedText(entries);
   const el = h(
     'div',
     { class: `field field-${spec.kind}`, 'data-field': spec.pointer },
@@ -341,9 +392,10 @@ function field(spec, model, typed) {
       'span',
       { class: 'field-label' },
       spec.label,
-      spec.unit && h('span', { class: 'unit' }, ` (${spec.unit})`),
+      unit && h('span', { class: 'unit' }, ` (${unit})`),
+      allowed && h('span', { class: 'allowed muted' }, ` ${allowed}`),
     ),
-    control(spec, model, typed),
+    control(spec, model, typed, facts),
     h('div', { class: 'field-error' }),
   );
   for (const input of el.querySelectorAll('[data-number][aria-invalid]')) showTypo(input);
@@ -379,6 +431,8 @@ export class ScenarioForm {
     this.excluded = new Set();
     /** Texts of number fields that are not numbers, by pointer. */
     this.typed = new Map();
+    /** The facts of each numeric field served by /api/scenario-fields, by pointer. */
+    this.facts = new Map();
     this.el = h('div', { class: 'scenario-form' });
     this.el.addEventListener('input', (e) => this.edit(e.target));
     this.el.addEventListener('change', (e) => {
@@ -392,6 +446,15 @@ export class ScenarioForm {
     this.model = structuredClone(doc);
     this.excluded = new Set(excluded);
     this.typed.clear();
+    this.render();
+  }
+
+  /**
+   * Takes the facts of `fields` (/api/scenario-fields' answer) by pointer, beside those of
+   * earlier answers (a field of another reference shape keeps its facts), and draws again.
+   */
+  setFields(fields) {
+    for (const f of fields) this.facts.set(f.pointer, f);
     this.render();
   }
 
@@ -448,8 +511,17 @@ export class ScenarioForm {
     return doc;
   }
 
+  /** The facts the form shows: the served ones, a described plant's own for what it sizes. */
+  shownFacts() {
+    if (!this.plant) return this.facts;
+    const facts = new Map([...this.facts].filter(([pointer]) => !SIZED_BY_PLANT.test(pointer)));
+    for (const [pointer, fact] of describedFacts(this.plant)) facts.set(pointer, fact);
+    return facts;
+  }
+
   render() {
     const names = this.plant ? plantNames(this.plant) : ROBOT_NAMES;
+    const facts = this.shownFacts();
     const controllers = (this.model.controllers ?? []).map((c, i) => {
       const p = `/controllers/${i}`;
       const off = this.excluded.has(i);
@@ -472,7 +544,7 @@ export class ScenarioForm {
           ),
         ),
         [text(`${p}/label`, 'label'), ...(CONTROLLER_FIELDS[c.type]?.(p, names) ?? [])].map((s) =>
-          field(s, this.model, this.typed),
+          field(s, this.model, this.typed, facts),
         ),
       );
     });
@@ -482,7 +554,7 @@ export class ScenarioForm {
           'fieldset',
           { class: 'section' },
           h('legend', {}, s.title),
-          s.fields.map((f) => field(f, this.model, this.typed)),
+          s.fields.map((f) => field(f, this.model, this.typed, facts)),
         ),
       ),
       ...controllers,

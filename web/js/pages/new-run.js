@@ -13,6 +13,7 @@ import { PlantEditor } from '../plant-editor.js';
 import { MAX_COMPARE } from '../runs.js';
 import { ScenarioForm } from '../scenario-form.js';
 import { controllerNumbers, sharedNumbers } from '../scenarios.js';
+import { studyApi } from '../study-api.js';
 import { errorBox } from '../ui.js';
 
 const presetName = (p) => (typeof p === 'string' ? p : p.name);
@@ -62,6 +63,26 @@ const ROBOT_SHAPE = {
   velocities: [{ name: 'nu' }, { name: 'omega' }],
 };
 const ROBOT_FIELDS = ['m', 'Ic', 'd', 'R', 'L'];
+
+const SHAPES = ['circle', 'line', 'figure_eight', 'sinusoid'];
+
+/**
+ * The document whose /api/scenario-fields give the form its fields' facts (units, the values
+ * allowed, what each is): the robot with the reference shape and the controller types of `doc`,
+ * everything else at its default, so that it is valid whatever the draft holds. (The fields a
+ * described plant sizes take their facts from its description: see ScenarioForm.)
+ */
+function factsDocument(doc) {
+  const shape = SHAPES.includes(doc.reference?.type) ? doc.reference.type : 'circle';
+  const list = Array.isArray(doc.controllers) && doc.controllers.length ? doc.controllers : [{}];
+  return {
+    plant: { type: 'wmr' },
+    reference: { type: shape },
+    controllers: list.map((c) => ({
+      type: c?.type === 'double_stage' ? 'double_stage' : 'single_stage',
+    })),
+  };
+}
 
 /** Scenario pointers of the vectors sized by the plant: n entries (`q`) or r entries (`u`). */
 const SIZED = [
@@ -132,10 +153,28 @@ export async function newRunPage(ctx) {
    */
   let draft = null;
 
+  /** The facts document last asked for (its JSON), so that each is asked for once. */
+  let factsAsked = '';
+  /** Gives the form the facts of its fields for the scenario's shape and controllers. */
+  function refreshFields(doc) {
+    const asked = JSON.stringify(factsDocument(doc));
+    if (asked === factsAsked) return;
+    factsAsked = asked;
+    studyApi
+      .fields(JSON.parse(asked), { signal: ctx.signal })
+      .then((fields) => {
+        if (asked === factsAsked) form.setFields(fields);
+      })
+      .catch((err) => {
+        if (err.name !== 'AbortError') replace(general, errorBox(err));
+      });
+  }
+
   const form = new ScenarioForm({
     onChange: (pointer) => {
       if (pointer === '/name') draft.named = true;
       else autoName();
+      if (pointer === '/reference/type') refreshFields(form.model);
       raw.value = JSON.stringify(form.scenario(), null, 2);
       jsonError = null;
       changed();
@@ -156,6 +195,7 @@ export async function newRunPage(ctx) {
 
   /** Shapes the picker, the editor and the form for the plant of `doc`. */
   async function showPlant(doc) {
+    refreshFields(doc);
     const seq = ++plantSeq;
     const choice = plantChoice(doc);
     const model = doc.plant?.model;
