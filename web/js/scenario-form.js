@@ -103,7 +103,8 @@ function plantNames(plant) {
 }
 
 /** The fields a described plant sizes: their facts are the description's, not the robot's. */
-const SIZED_BY_PLANT = /^\/(initial\/(q|qdot)|disturbance\/(amplitude|phase)|controllers\/\d+\/(K|P|K4|kj))\//;
+const SIZED_BY_PLANT =
+  /^\/(initial\/(q|qdot)|disturbance\/(amplitude|phase)|controllers\/\d+\/(K|P|K4|kj))\//;
 
 /** Force units of the generalized coordinates (SPEC 9.1): N per m, N m per rad. */
 const forceUnit = (unit) => ({ m: 'N', rad: 'N m' })[unit] ?? '';
@@ -364,7 +365,8 @@ function factsOf(spec, model, facts) {
   if (spec.kind === 'number') return [facts.get(spec.pointer)].filter(Boolean);
   if (spec.kind !== 'vector') return [];
   const count = Math.max(spec.parts.length, getAt(model, spec.pointer)?.length ?? 0);
-  return Array.from({ length: count }, (_, i) => facts.get(`${spec.pointer}/${i}`)).filter(Boolean);
+  const entries = Array.from({ length: count }, (_, i) => facts.get(`${spec.pointer}/${i}`));
+  return entries.filter(Boolean);
 }
 
 /** "kg", or one per entry "m, m, rad" (the same for each entry once); none without units. */
