@@ -10,8 +10,10 @@ import { assertExports, browserSuite, figuresReady, waitForStudy } from './harne
 
 describe('figure export', () => {
   let page;
-  const suite = browserSuite({}, (p) => {
+  let watcher;
+  const suite = browserSuite({}, (p, w) => {
     page = p;
+    watcher = w;
   });
   /** The paper scenario over a short horizon. */
   async function shortPaper() {
@@ -64,7 +66,23 @@ describe('figure export', () => {
     assert.equal(names.size, 2, [...names].join(' | '));
   });
 
-  test('the study page exports its ECDF, scatter, heat map and sensitivity charts', async (t) => {
+  test('a chart that cannot export says so, on the page and in the console', async () => {
+    await page.goto(`${suite.server.base}/`);
+    watcher.allow(/console error: export of "not drawn" as png/);
+    const said = await page.evaluate(async () => {
+      const { exportBar } = await import('/js/figure-export.js');
+      const bar = exportBar(() => ({ chart: null, title: 'not drawn' }));
+      document.body.append(bar);
+      bar.querySelector('[data-export="png"]').click();
+      await new Promise((resolve) => {
+        setTimeout(resolve, 0);
+      });
+      return bar.querySelector('[role="status"]').textContent;
+    });
+    assert.equal(said, 'No PNG: the chart has not been drawn yet; try again once it shows');
+  });
+
+  test('the study page exports its ECDF, scatter, heat map and sensitivity charts', async () => {
     const res = await suite.server.api('/api/studies', {
       method: 'POST',
       body: {
@@ -115,17 +133,13 @@ describe('figure export', () => {
       columns: ['controller', 'sample', '/nominal/R (m)', '‖e_q‖ (m, rad)', 'status'],
       minRows: 18,
     });
-    // Known defect, open: on the integrated build the Spearman bars' PNG button downloads nothing
-    // (it did on the studies branch alone); kept as a TODO subtest, reported in the closing note.
-    await t.test('the sensitivity bars', { todo: 'the Spearman export downloads nothing on the integrated build' }, async () => {
-      await assertExports(page, page.locator('[data-figure="sensitivity"] .chart').first(), {
-        name: `study-${id}-spearman-e_q.table_norm-controller-0`,
-        title: `Spearman ρ of ‖e_q‖, proposed single-stage, study #${id}`,
-        xLabel: 'varied parameter',
-        yLabel: 'Spearman ρ of ‖e_q‖',
-        columns: ['parameter', 'series', 'Spearman ρ of ‖e_q‖', '95 % interval low', '95 % interval high'],
-        minRows: 2,
-      });
+    await assertExports(page, page.locator('[data-figure="sensitivity"] .chart').first(), {
+      name: `study-${id}-spearman-e_q.table_norm-controller-0`,
+      title: `Spearman ρ of ‖e_q‖, proposed single-stage, study #${id}`,
+      xLabel: 'varied parameter',
+      yLabel: 'Spearman ρ of ‖e_q‖',
+      columns: ['parameter', 'series', 'Spearman ρ of ‖e_q‖', '95 % interval low', '95 % interval high'],
+      minRows: 2,
     });
   });
 });

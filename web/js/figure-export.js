@@ -330,13 +330,24 @@ export function pngBlob(u, title, figure) {
   });
 }
 
+/** How long a download's link and its object URL are kept for the browser to fetch (ms). */
+const DOWNLOAD_KEEP_MS = 60000;
+
+/**
+ * Saves `blob` as `filename` through a link the browser follows. The link and its object URL
+ * stay until the browser has surely read the blob (on a loaded machine that takes more than a
+ * second; a URL revoked before, or a link gone before, downloads nothing).
+ */
 function download(blob, filename) {
+  if (!blob) throw new Error(`the browser made no ${filename} (an empty canvas?)`);
   const url = URL.createObjectURL(blob);
   const a = h('a', { href: url, download: filename, hidden: true });
   document.body.append(a);
   a.click();
-  a.remove();
-  setTimeout(() => URL.revokeObjectURL(url), 1000);
+  setTimeout(() => {
+    a.remove();
+    URL.revokeObjectURL(url);
+  }, DOWNLOAD_KEEP_MS);
 }
 
 /** A file name of letters, digits, '_', '.' and '-': "Fig. 2 — e_x" -> "fig-2-e_x". */
@@ -354,22 +365,32 @@ export const slug = (text) =>
  * its extension (the title when missing), made safe by `slug`.
  */
 export function exportBar(source) {
+  const status = h('span', { class: 'figure-export-status', role: 'status' });
   const save = (kind) => async () => {
     const { chart, title, name } = source();
-    if (!chart?.u) return;
-    const figure = chart.figure();
-    const base = slug(name ?? title);
-    if (kind === 'png') download(await pngBlob(chart.u, title, figure), `${base}.png`);
-    else if (kind === 'svg')
-      download(
-        new Blob([svgText(chart.u, title, figure)], { type: 'image/svg+xml' }),
-        `${base}.svg`,
-      );
-    else download(new Blob([csvText(figure.table)], { type: 'text/csv' }), `${base}.csv`);
+    status.textContent = '';
+    try {
+      // A chart not drawn yet has nothing to export: say so rather than do nothing.
+      if (!chart?.u) throw new Error('the chart has not been drawn yet; try again once it shows');
+      const figure = chart.figure();
+      const base = slug(name ?? title);
+      if (kind === 'png') download(await pngBlob(chart.u, title, figure), `${base}.png`);
+      else if (kind === 'svg')
+        download(
+          new Blob([svgText(chart.u, title, figure)], { type: 'image/svg+xml' }),
+          `${base}.svg`,
+        );
+      else download(new Blob([csvText(figure.table)], { type: 'text/csv' }), `${base}.csv`);
+    } catch (err) {
+      status.textContent = `No ${kind.toUpperCase()}: ${err.message}`;
+      status.classList.add('bad');
+      console.error(`export of "${title}" as ${kind}:`, err);
+    }
   };
   return h(
     'div',
     { class: 'figure-export', role: 'group', 'aria-label': 'download this chart' },
+    status,
     ['png', 'svg', 'csv'].map((kind) =>
       h(
         'button',
