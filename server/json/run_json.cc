@@ -130,6 +130,12 @@ std::vector<std::pair<std::string, json>> RunParameters(const json& scenario,
   std::vector<std::pair<std::string, json>> out;
   json shared = scenario;
   shared.erase("controllers");
+  // A described plant's model is stored resolved (the whole description); it compares as the
+  // description's name, one row, not as its expressions and labels.
+  json* plant = shared.contains("plant") ? &shared["plant"] : nullptr;
+  if (plant && plant->is_object() && plant->contains("model") && (*plant)["model"].is_object()) {
+    (*plant)["model"] = (*plant)["model"].value("name", "");
+  }
   AppendLeaves(shared, "", out);
   const json& controllers = scenario.at("controllers");
   if (controller_index >= 0 && static_cast<std::size_t>(controller_index) < controllers.size()) {

@@ -41,7 +41,8 @@ nlohmann::json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& run
 
 /// One run's resolved parameters for comparison: the scenario's shared fields at their own
 /// JSON pointers ("/plant/m", "/simulation/duration", ...) and the run's own controller under
-/// "/controller/..." ("/controller/K/0"). Arrays are flattened to their elements.
+/// "/controller/..." ("/controller/K/0"). Arrays are flattened to their elements; a described
+/// plant's resolved model (its whole description) is one row "/plant/model", its name.
 std::vector<std::pair<std::string, nlohmann::json>> RunParameters(const nlohmann::json& scenario,
                                                                   int controller_index);
 

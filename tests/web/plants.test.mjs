@@ -48,6 +48,16 @@ async function sampleAt(server, id, channels, t) {
   return Object.fromEntries(res.columns.map((c, i) => [c, res.data[i][k]]));
 }
 
+/** New run with the trailer picked, then "Your own": the editor holds the trailer's description. */
+async function openOwnFromTrailer(page, server) {
+  await page.goto(`${server.base}/new`);
+  const picker = page.locator('[data-plant-picker]');
+  await picker.locator('option[value="tractor-trailer"]').waitFor({ state: 'attached' });
+  await picker.selectOption('tractor-trailer');
+  await page.locator('table.parameter-table').waitFor();
+  await picker.selectOption('#own');
+}
+
 describe('your own plant', () => {
   let server;
   let page;
@@ -146,12 +156,7 @@ describe('your own plant', () => {
   }));
 
   test('your own description: a broken expression is shown at that expression as you type', withPlants(async () => {
-    await page.goto(`${server.base}/new`);
-    const picker = page.locator('[data-plant-picker]');
-    await picker.locator('option[value="tractor-trailer"]').waitFor({ state: 'attached' });
-    await picker.selectOption('tractor-trailer');
-    await page.locator('table.parameter-table').waitFor();
-    await picker.selectOption('#own');
+    await openOwnFromTrailer(page, server);
     const editor = page.locator('[data-plant-editor]');
     await editor.waitFor();
     await page.locator('[data-plant-report]').waitFor();
@@ -197,6 +202,152 @@ describe('your own plant', () => {
       assert.ok(Math.abs(Math.hypot(axle.x - pose.x, axle.y - pose.y) - 0.5) < 1e-6);
     }
     await screenshot(page, 'plants-trailer-compare');
+  }));
+
+  test('a robot run beside a trailer run: metrics side by side, the plants\' differences, channels overlaid where their names match', withPlants(async () => {
+    const short = async (name, controllers = [0]) => {
+      const preset = await server.get(`/api/presets/${name}`);
+      return {
+        ...preset,
+        controllers: controllers.map((k) => preset.controllers[k]),
+        simulation: { ...preset.simulation, duration: 1 },
+      };
+    };
+    const [robot] = await server.runJob(await short('paper-cdc2022'));
+    const [trailer] = await server.runJob(await short('tractor-trailer'));
+    for (const run of [robot, trailer]) assert.equal(run.status, 'succeeded', JSON.stringify(run.error));
+    const ids = `${robot.id},${trailer.id}`;
+    // The server's table: the plant's type and model, each run's own parameters, "null" where
+    // a run has no such field; the trailer's description is one row (its name), not its text.
+    const { parameters } = await server.get(`/api/compare?runs=${ids}`);
+    const row = (pointer) => parameters.find((p) => p.pointer === pointer)?.values;
+    assert.deepEqual(row('/plant/type'), ['wmr', 'described']);
+    assert.deepEqual(row('/plant/model'), [null, 'tractor-trailer']);
+    assert.deepEqual(row('/plant/parameters/m1'), [null, 1.5]);
+    assert.deepEqual(row('/plant/m'), [3, null]);
+    assert.deepEqual(row('/initial/q/3'), [null, 0.5]);
+    assert.deepEqual(parameters.filter((p) => p.pointer.startsWith('/plant/model/')), []);
+
+    await page.goto(`${server.base}/compare?runs=${ids}`);
+    await figuresReady(page);
+    await assertFiguresDrawn(page, ['fig2', 'fig3', 'fig4', 'fig5']);
+    // The metrics side by side: a column per run, each with its own number.
+    const effort = await page.locator('table.metrics td[data-metric="effort"]').allInnerTexts();
+    assert.equal(effort.length, 2);
+    for (const text of effort) assert.ok(Number.isFinite(Number(text)), text);
+    // The page's table shows the same rows, "—" where a run has no such field.
+    const cells = (pointer) =>
+      page.locator(`table.parameters tr[data-pointer="${pointer}"] td`).allInnerTexts();
+    assert.deepEqual(await cells('/plant/type'), ['wmr', 'described']);
+    assert.deepEqual(await cells('/plant/model'), ['—', 'tractor-trailer']);
+    assert.deepEqual(await cells('/plant/parameters/m1'), ['—', '1.5']);
+    assert.deepEqual(await cells('/plant/m'), ['3', '—']);
+    // e_x is both plants' channel: one chart draws both runs, without a note. e_th1 is the
+    // trailer's alone: its chart draws that run and says so, the robot's legend cell too.
+    const fig2 = page.locator('[data-figure="fig2"]');
+    assert.equal(await fig2.locator('.chart-note[data-only="e_q.x"]').count(), 0);
+    assert.equal(
+      await fig2.locator('.chart-note[data-only="e_q.th1"]').innerText(),
+      `e_th1: only #${trailer.id} records it`,
+    );
+    assert.equal(
+      await fig2.locator('.chart-note[data-only="e_q.phi"]').innerText(),
+      `e_φ: only #${robot.id} records it`,
+    );
+    const legendRow = (id) => fig2.locator('[data-legend] tr[data-row]').nth(id === robot.id ? 0 : 1);
+    const heads = await fig2.locator('[data-legend] thead th.value').allInnerTexts();
+    const th1 = heads.indexOf('e_th1 (rad)');
+    assert.ok(th1 >= 0, heads.join(' | '));
+    const robotValues = await legendRow(robot.id).locator('td.value').allInnerTexts();
+    assert.equal(robotValues[th1], 'not recorded');
+    assert.equal(robotValues[heads.indexOf('e_x (m)')], '');
+    // The exported data of the e_x chart holds both runs; that of e_th1 the trailer's alone.
+    const series = async (column) => {
+      const { body } = await downloadOf(
+        page,
+        fig2.locator(`.chart[data-column="${column}"] [data-export="csv"]`),
+      );
+      return new Set(body.toString().trim().split('\r\n').slice(1).map((l) => l.split(',')[0]));
+    };
+    assert.equal((await series('e_q.x')).size, 2);
+    assert.deepEqual([...(await series('e_q.th1'))].map((t) => t.startsWith(`#${trailer.id} `)), [true]);
+    await screenshot(page, 'plants-robot-trailer-compare');
+    await page.setViewportSize(PHONE);
+    await assertNoHorizontalOverflow(page);
+    await screenshot(page, 'plants-robot-trailer-compare-phone');
+  }));
+
+  test("the assumption panel: M̄'s eigenvalue range and condition number, and the domain that ended a run", withPlants(async () => {
+    const preset = await server.get('/api/presets/tractor-trailer');
+    const [run] = await server.runJob({
+      ...preset,
+      controllers: [preset.controllers[0]],
+      simulation: { ...preset.simulation, duration: 1 },
+    });
+    assert.equal(run.status, 'succeeded', JSON.stringify(run.error));
+    const facts = async () => {
+      const panel = page.locator('.assumptions');
+      const keys = await panel.locator('dt').allInnerTexts();
+      const values = await panel.locator('dd').allInnerTexts();
+      return Object.fromEntries(keys.map((k, i) => [k, values[i]]));
+    };
+    /** `text` reads `x` as num() writes it: 4 significant digits. */
+    const shows = (text, x) =>
+      assert.ok(Math.abs(Number(text.replace('−', '-')) - x) <= 5e-4 * Math.abs(x), `${text} vs ${x}`);
+    await page.goto(`${server.base}/runs/${run.id}`);
+    await page.locator('.assumptions').waitFor();
+    const a = run.assumptions;
+    const shown = await facts();
+    const [lo, hi] = shown['eigenvalues of M̄ seen (min … max)'].split(' … ');
+    shows(lo, a.mbar_min_eigenvalue);
+    shows(hi, a.mbar_max_eigenvalue);
+    shows(shown['condition number of M̄ (max)'], a.mbar_condition);
+    assert.ok(a.mbar_min_eigenvalue > 0 && a.mbar_condition >= 1, JSON.stringify(a));
+    assert.equal(shown['domain that ended the run'], undefined);
+
+    // A tight circle (radius 0.5 m = L1) with the trailer started 1.3 rad off the tractor's
+    // heading: the double-stage controller does not feed the trailer back and the hitch angle
+    // leaves the jack-knife domain |th0 - th1| <= 1.4 rad.
+    const heading = Math.PI / 2;
+    const [knife] = await server.runJob({
+      ...preset,
+      name: 'jack-knife',
+      controllers: [preset.controllers[1]],
+      reference: { ...preset.reference, radius: 0.5, initial: { th1: 0 } },
+      initial: { ...preset.initial, q: [0.5, 0, heading, heading - 1.3] },
+      simulation: { ...preset.simulation, duration: 2 },
+    });
+    assert.equal(knife.status, 'failed');
+    assert.equal(knife.error.reason, 'domain', JSON.stringify(knife.error));
+    await page.goto(`${server.base}/runs/${knife.id}`);
+    await page.locator('.assumptions').waitFor();
+    const ended = (await facts())['domain that ended the run'];
+    assert.match(ended, /jack-knife/);
+    const t = knife.error.t_reached;
+    assert.ok(t > 0 && t < 2, String(t));
+    const at = Number(ended.match(/at t = (\S+) s/)?.[1]);
+    assert.ok(Math.abs(at - t) <= 1e-5 * t, `${ended} at ${t}`);
+    await screenshotOf(page.locator('.assumptions'), 'plants-jack-knife-assumptions');
+  }));
+
+  test("the description editor names a check's sample point by the plant's coordinates", withPlants(async () => {
+    await openOwnFromTrailer(page, server);
+    await page.locator('[data-plant-report]').waitFor();
+    const where = await page.locator('[data-report="checks"] td[data-key="at"]').allInnerTexts();
+    const { checks } = await server.api('/api/plants/check', {
+      method: 'POST',
+      body: await server.get('/api/plants/tractor-trailer'),
+    }).then((r) => r.body);
+    assert.equal(where.length, checks.length);
+    where.forEach((text, i) => {
+      assert.match(
+        text,
+        /^point \d+: x = \S+, y = \S+, th0 = \S+, th1 = \S+; x_dot = \S+, y_dot = \S+, th0_dot = \S+, th1_dot = \S+$/,
+      );
+      assert.ok(text.startsWith(`point ${checks[i].at.point}: x = `), text);
+    });
+    assert.doesNotMatch(where.join('\n'), /[{}[\]]|object Object/);
+    await screenshotOf(page.locator('[data-plant-report]'), 'plants-editor-report');
   }));
 
   test('a study over the trailer mass labels its axis with the name, unit and doc', withPlants(async () => {

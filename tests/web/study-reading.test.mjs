@@ -13,6 +13,7 @@ import {
   screenshotOf,
   waitForStudy,
 } from './harness.mjs';
+import { paperTuning } from './fixtures.mjs';
 
 describe('reading a study', () => {
   let page;
@@ -246,28 +247,13 @@ describe('reading a study', () => {
   });
 
   test('the tuning page shows only meaningful rows and fits a phone', async () => {
-    const study = await run({
-      name: 'phone-tuning',
-      base: await base(),
-      design: {
-        type: 'optimize',
-        algorithm: 'sbplx',
+    const study = await run(
+      paperTuning('phone-tuning', await base(), {
         evaluations: 12,
-        seed: 2,
-        objective: [{ metric: 'e_q.table_norm' }],
         inner_samples: 1,
         validation_samples: 3,
-      },
-      parameters: [
-        { pointer: '/controllers/0/K/0', min: 1, max: 200, scale: 'log' },
-        { pointer: '/controllers/1/k/0', min: 0.04, max: 10, scale: 'log' },
-        {
-          pointer: '/plant/m',
-          relative_to: '/plant/m',
-          distribution: { type: 'uniform', min: 0.8, max: 1.2 },
-        },
-      ],
-    });
+      }),
+    );
     await waitForStudy(suite.server, study.validation_study_id);
     await open(study.id);
     await page.waitForSelector('[data-table="gains"] tbody tr');

@@ -11,6 +11,7 @@ import {
   startServer,
   watchedPagePerTest,
 } from './harness.mjs';
+import { paperTuning } from './fixtures.mjs';
 
 describe('tuning view', () => {
   let server;
@@ -42,28 +43,12 @@ describe('tuning view', () => {
     };
     const res = await server.api('/api/studies', {
       method: 'POST',
-      body: {
-        name: 'ui-tuning',
-        base,
-        design: {
-          type: 'optimize',
-          algorithm: 'sbplx',
-          evaluations: 30,
-          seed: 2,
-          objective: [{ metric: 'e_q.table_norm' }, { metric: 'tau.table_norm', weight: 0.1 }],
-          inner_samples: 2,
-          validation_samples: 5,
-        },
-        parameters: [
-          { pointer: '/controllers/0/K/0', min: 1, max: 200, scale: 'log' },
-          { pointer: '/controllers/1/k/0', min: 0.04, max: 10, scale: 'log' },
-          {
-            pointer: '/plant/m',
-            relative_to: '/plant/m',
-            distribution: { type: 'uniform', min: 0.8, max: 1.2 },
-          },
-        ],
-      },
+      body: paperTuning('ui-tuning', base, {
+        evaluations: 30,
+        objective: [{ metric: 'e_q.table_norm' }, { metric: 'tau.table_norm', weight: 0.1 }],
+        inner_samples: 2,
+        validation_samples: 5,
+      }),
     });
     assert.equal(res.status, 202, JSON.stringify(res.body));
     const study = await waitForStudy(res.body.id);

@@ -176,6 +176,22 @@ class TimeFigure extends Figure {
           if (j >= 0) this.charts[i]?.show(j, shown);
         }),
     });
+    // Runs of different plants overlay where their channels' names match: a chart of a channel
+    // that some runs do not record says which runs it draws, and their legend cells say so.
+    this.specs.forEach((spec, i) => {
+      if (spec.runs.length === entries.length) return;
+      entries.forEach((e, row) => {
+        if (!spec.runs.includes(e)) this.legend.setAbsent(row, i);
+      });
+      const ids = spec.runs.map((e) => `#${e.run.id}`).join(', ');
+      this.holders[i].prepend(
+        h(
+          'p',
+          { class: 'chart-note', 'data-only': spec.column },
+          `${spec.label}: only ${ids} ${spec.runs.length > 1 ? 'record' : 'records'} it`,
+        ),
+      );
+    });
     const cols = def.charts.length === 4 ? 2 : Math.min(def.charts.length, 3);
     const section = figureSection(def.id, def.title);
     section.append(this.legend.el, h('div', { class: `chart-grid cols-${cols}` }, this.holders));

@@ -102,6 +102,13 @@ export class Legend {
     }
   }
 
+  /** Marks the cell of row `row` in column `column` as a quantity that series does not have. */
+  setAbsent(row, column) {
+    const cell = this.values[row][column];
+    cell.textContent = 'not recorded';
+    cell.classList.add('absent');
+  }
+
   /** Shows `text` as the value of row `row` in column `column` ('' clears it). */
   setValue(row, column, text) {
     this.values[row][column].textContent = text;

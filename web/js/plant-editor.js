@@ -17,10 +17,29 @@ function excerpt(text, place) {
   return `${line}\n${' '.repeat(place.column - 1)}^`;
 }
 
-/** The load-time report as facts and tables: scalars as a list, lists of objects as tables. */
-function reportView(report) {
+/**
+ * A check's sample point {point, q, q_dot} as a reader names it, each coordinate and velocity
+ * of `description` by its name: "point 3: x = 0.1, th0 = 0; x_dot = -0.96, th0_dot = 0".
+ */
+function pointText(at, description) {
+  const names = (description?.coordinates ?? []).map((c, i) => c?.name ?? `q${i + 1}`);
+  const named = (values, suffix) =>
+    values.map((v, i) => `${names[i] ?? `q${i + 1}`}${suffix} = ${num(v)}`).join(', ');
+  return `point ${at.point}: ${named(at.q, '')}; ${named(at.q_dot, '_dot')}`;
+}
+
+/**
+ * The load-time report as facts and tables: scalars as a list, lists of objects as tables; a
+ * check's sample point named after the coordinates of `description`.
+ */
+function reportView(report, description) {
   const scalar = (v) => v == null || typeof v !== 'object';
   const show = (v) => (typeof v === 'number' ? num(v) : String(v));
+  const cell = (key, v) => {
+    if (scalar(v)) return show(v ?? '—');
+    if (key === 'at') return pointText(v, description);
+    return JSON.stringify(v);
+  };
   const facts = Object.entries(report).filter(([, v]) => scalar(v));
   const nested = Object.entries(report).filter(([, v]) => !scalar(v));
   return h(
@@ -48,9 +67,7 @@ function reportView(report) {
               {},
               scalar(r)
                 ? h('td', {}, show(r))
-                : keys.map((c) =>
-                    h('td', {}, scalar(r[c]) ? show(r[c] ?? '—') : JSON.stringify(r[c])),
-                  ),
+                : keys.map((c) => h('td', { 'data-key': c }, cell(c, r[c]))),
             ),
           ),
         ),
@@ -135,7 +152,7 @@ export class PlantEditor {
       const report = await api.checkPlant(JSON.parse(text), { signal: this.signal });
       if (seq !== this.seq) return;
       this.show('The description passes every check.', []);
-      replace(this.report, reportView(report));
+      replace(this.report, reportView(report, JSON.parse(text)));
     } catch (err) {
       if (err.name === 'AbortError' || seq !== this.seq) return;
       const errors = err.problem?.errors ?? [];
