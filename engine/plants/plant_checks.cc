@@ -21,10 +21,17 @@ DescriptionLocation Loc(Field field, int row = -1, int col = -1) {
   return where;
 }
 
-std::string VecText(const Vec& v) {
-  std::string out = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + FormatNumber(v(i));
-  return out + "]";
+/// The point (q, q') with each coordinate by its name: "x = 0.1, th0 = 0; x_dot = -0.96, ...".
+std::string PointText(const std::vector<DescribedVariable>& coordinates, const Vec& q,
+                      const Vec& qdot) {
+  std::string at, rate;
+  for (std::size_t i = 0; i < coordinates.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    const std::string sep = i ? ", " : "";
+    at += sep + coordinates[i].name + " = " + FormatNumber(q(k));
+    rate += sep + coordinates[i].name + "_dot = " + FormatNumber(qdot(k));
+  }
+  return at + "; " + rate;
 }
 
 double SigmaRatio(const Mat& X) {
@@ -36,7 +43,9 @@ double SigmaRatio(const Mat& X) {
 /// Accumulates one check over the sample points and records the first failure as an issue.
 class Checks {
  public:
-  explicit Checks(PlantCheckReport* report) : report_(report) {}
+  /// `coordinates` name q's entries in the point of a failure.
+  Checks(PlantCheckReport* report, const std::vector<DescribedVariable>& coordinates)
+      : report_(report), coordinates_(coordinates) {}
 
   /// Adds a check; a failure names `field` unless Record names a more precise place.
   int Add(std::string name, std::string condition, double tolerance, Field field,
@@ -60,14 +69,15 @@ class Checks {
     if (!bad || !c.passed) return;
     c.passed = false;
     if (where.field == Field::kDescription) where.field = fields_[static_cast<std::size_t>(index)];
+    const auto p = static_cast<std::size_t>(point);
     report_->issues.push_back(
-        {where, c.name + " fails (" + c.condition + "; got " + FormatNumber(residual) +
-                    ") at q = " + VecText(report_->q[static_cast<std::size_t>(point)]) +
-                    ", q' = " + VecText(report_->qdot[static_cast<std::size_t>(point)])});
+        {where, c.name + " fails (" + c.condition + "; got " + FormatNumber(residual) + ") at " +
+                    PointText(coordinates_, report_->q[p], report_->qdot[p])});
   }
 
  private:
   PlantCheckReport* report_;
+  const std::vector<DescribedVariable>& coordinates_;
   std::vector<Field> fields_;
 };
 
@@ -127,7 +137,8 @@ PlantCheckReport CheckDescribedPlant(const DescribedPlant& plant, const Vec& q0)
       const std::optional<int> outside = OutsideDomain(plant, domains, q, qdot);
       if (outside && p == 0) {
         report.issues.push_back({Loc(Field::kDomain, *outside),
-                                 "q(0) = " + VecText(q) + " lies outside the domain '" +
+                                 "q(0) (" + PointText(d.coordinates, q, qdot) +
+                                     ") lies outside the domain '" +
                                      d.domain[static_cast<std::size_t>(*outside)].name + "'"});
         return report;
       }
@@ -146,7 +157,7 @@ PlantCheckReport CheckDescribedPlant(const DescribedPlant& plant, const Vec& q0)
   }
 
   const Field inertia = d.inertia.empty() ? Field::kKineticEnergy : Field::kInertia;
-  Checks checks(&report);
+  Checks checks(&report, d.coordinates);
   const int finite = checks.Add("finite", "every term finite", 0.0, Field::kDescription);
   const int symmetric = checks.Add("M symmetric", "|M - M^T| <= 1e-12 |M|", 1e-12, inertia);
   const int definite = checks.Add("M positive definite", "Cholesky of M succeeds", 0.0, inertia);

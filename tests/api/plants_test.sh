@@ -75,10 +75,11 @@ broken "a parameter below its min" 422 /parameters/0/value '.parameters[0].value
 broken "a coordinate named after a function" 422 /coordinates/3/name '.coordinates[3].name = "sin"'
 broken "a negative kinetic energy" 422 /kinetic_energy '.kinetic_energy = "-(" + .kinetic_energy + ")"'
 check "a failed check names itself and the point" jq -e '.errors[0].message |
-  contains("M positive definite fails") and contains("at q = [0, 0, 0, 0]")' "$WORK/body" >/dev/null
+  contains("M positive definite fails") and contains("at x = 0, y = 0, th0 = 0, th1 = 0; x_dot = ")' \
+  "$WORK/body" >/dev/null
 broken "S off the constraints' null space" 422 /null_space '.null_space[3][0] = "2*sin(th0 - th1)/L1"'
 check "A S = 0 fails at a point" jq -e '.errors[0].message | contains("A S = 0 fails") and
-  contains("at q = [")' "$WORK/body" >/dev/null
+  test("at x = [^;]*; x_dot = .*, th1_dot = ")' "$WORK/body" >/dev/null
 jq '.null_space[3][0] = "sin(th0 - th1 */ L1" | .points[0].y = "q"' "$trailer" >"$WORK/two.json"
 post_json /api/plants/check "$WORK/two.json" >/dev/null
 check "every broken expression at once" test "$(jq -c '[.errors[].pointer]' "$WORK/body")" \

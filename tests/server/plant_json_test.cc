@@ -230,7 +230,11 @@ TEST(PlantCheckDocument, ANumericalFailureNamesTheFieldAndThePoint) {
   EXPECT_EQ(checked.issues[0].pointer, "/kinetic_energy") << IssuesText(checked.issues);
   EXPECT_NE(checked.issues[0].message.find("M positive definite fails"), std::string::npos)
       << IssuesText(checked.issues);
-  EXPECT_NE(checked.issues[0].message.find("at q = [0, 0, 0, 0]"), std::string::npos)
+  // The point with each coordinate and velocity by its name.
+  EXPECT_NE(checked.issues[0].message.find("at x = 0, y = 0, th0 = 0, th1 = 0; x_dot = "),
+            std::string::npos)
+      << IssuesText(checked.issues);
+  EXPECT_NE(checked.issues[0].message.find(", th1_dot = "), std::string::npos)
       << IssuesText(checked.issues);
 }
 

@@ -348,6 +348,19 @@ describe('your own plant', () => {
     });
     assert.doesNotMatch(where.join('\n'), /[{}[\]]|object Object/);
     await screenshotOf(page.locator('[data-plant-report]'), 'plants-editor-report');
+    // A check that fails names its point the same way: M is not positive definite for -T.
+    watcher.allow(/HTTP 422 POST .*\/api\/plants\/check$|status of 422/);
+    const editor = page.locator('[data-plant-editor]');
+    const doc = JSON.parse(await editor.inputValue());
+    doc.kinetic_energy = `-(${doc.kinetic_energy})`;
+    await editor.fill(JSON.stringify(doc, null, 2));
+    const error = page.locator('.plant-error[data-pointer="/kinetic_energy"]');
+    await error.waitFor();
+    assert.match(
+      await error.innerText(),
+      /M positive definite fails .* at x = 0, y = 0, th0 = 0, th1 = 0; x_dot = \S+, y_dot = 0, th0_dot = \S+, th1_dot = 0/,
+    );
+    await screenshotOf(page.locator('[data-plant-own]'), 'plants-editor-point-failure');
   }));
 
   test('a study over the trailer mass labels its axis with the name, unit and doc', withPlants(async () => {
