@@ -22,9 +22,9 @@ function excerpt(text, place) {
  * of `description` by its name: "point 3: x = 0.1, th0 = 0; x_dot = -0.96, th0_dot = 0".
  */
 function pointText(at, description) {
-  const names = (description?.coordinates ?? []).map((c, i) => c?.name ?? `q${i + 1}`);
+  const name = (i) => description?.coordinates?.[i]?.name ?? `q${i + 1}`;
   const named = (values, suffix) =>
-    values.map((v, i) => `${names[i] ?? `q${i + 1}`}${suffix} = ${num(v)}`).join(', ');
+    values.map((v, i) => `${name(i)}${suffix} = ${num(v)}`).join(', ');
   return `point ${at.point}: ${named(at.q, '')}; ${named(at.q_dot, '_dot')}`;
 }
 
