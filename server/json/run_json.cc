@@ -27,6 +27,10 @@ void AppendLeaves(const json& value, const std::string& prefix,
   for (const auto& [pointer, leaf] : leaves.items()) out.emplace_back(prefix + pointer, leaf);
 }
 
+/// Where a described plant's resolved description is in a run's parameters (RunParameters):
+/// its name at the pointer, its fields under it.
+constexpr std::string_view kModel = "/plant/model";
+
 }  // namespace
 
 std::string FormatTimestamp(std::int64_t ms) {
@@ -130,13 +134,17 @@ std::vector<std::pair<std::string, json>> RunParameters(const json& scenario,
   std::vector<std::pair<std::string, json>> out;
   json shared = scenario;
   shared.erase("controllers");
-  // A described plant's model is stored resolved (the whole description); it compares as the
-  // description's name, one row, not as its expressions and labels.
+  // A described plant's model is stored resolved (the whole description): its name is one row,
+  // its expressions and labels rows under it (CompareParameters shows those only where two
+  // descriptions differ).
   json* plant = shared.contains("plant") ? &shared["plant"] : nullptr;
+  json model;
   if (plant && plant->is_object() && plant->contains("model") && (*plant)["model"].is_object()) {
-    (*plant)["model"] = (*plant)["model"].value("name", "");
+    model = std::move((*plant)["model"]);
+    (*plant)["model"] = model.value("name", "");
   }
   AppendLeaves(shared, "", out);
+  if (model.is_object()) AppendLeaves(model, std::string(kModel), out);
   const json& controllers = scenario.at("controllers");
   if (controller_index >= 0 && static_cast<std::size_t>(controller_index) < controllers.size()) {
     AppendLeaves(controllers[static_cast<std::size_t>(controller_index)], "/controller", out);
@@ -164,7 +172,14 @@ json CompareParameters(const std::vector<std::vector<std::pair<std::string, json
       values.push_back(it == lookup[r].end() ? json(nullptr) : it->second);
       if (r > 0 && values[r] != values[0]) differs = true;
     }
-    if (all || differs) {
+    // A description's own fields: only where every run has one and they differ (the same
+    // description, or runs of other plants, compare by the name alone).
+    const bool model_field = pointer.size() > kModel.size() && pointer.starts_with(kModel) &&
+                             pointer[kModel.size()] == '/';
+    const bool shown = model_field ? differs && std::find(values.begin(), values.end(),
+                                                          json(nullptr)) == values.end()
+                                   : all || differs;
+    if (shown) {
       rows.push_back({{"pointer", pointer}, {"values", std::move(values)}, {"differs", differs}});
     }
   }

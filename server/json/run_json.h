@@ -42,12 +42,15 @@ nlohmann::json EncodeJob(const JobRecord& job, const std::vector<RunRecord>& run
 /// One run's resolved parameters for comparison: the scenario's shared fields at their own
 /// JSON pointers ("/plant/m", "/simulation/duration", ...) and the run's own controller under
 /// "/controller/..." ("/controller/K/0"). Arrays are flattened to their elements; a described
-/// plant's resolved model (its whole description) is one row "/plant/model", its name.
+/// plant's resolved model (its whole description) is the row "/plant/model" (its name) and its
+/// fields under "/plant/model/..." ("/plant/model/friction/3").
 std::vector<std::pair<std::string, nlohmann::json>> RunParameters(const nlohmann::json& scenario,
                                                                   int controller_index);
 
 /// The compare table: for every pointer of any run, the value per run (null where a run has
-/// none) and whether they differ; only differing rows unless `all`.
+/// none) and whether they differ; only differing rows unless `all`. A description's fields
+/// ("/plant/model/...") only where every run has a description and they differ: runs of one
+/// plant or of different plants compare by its name, two versions of one by what was edited.
 nlohmann::json CompareParameters(
     const std::vector<std::vector<std::pair<std::string, nlohmann::json>>>& per_run, bool all);
 

@@ -204,7 +204,7 @@ describe('your own plant', () => {
     await screenshot(page, 'plants-trailer-compare');
   }));
 
-  test('a robot run beside a trailer run: metrics side by side, the plants\' differences, channels overlaid where their names match', withPlants(async () => {
+  test('a robot run beside a trailer run: metrics side by side, the plants\' differences, channels overlaid where their names match; two versions of a description by what was edited', withPlants(async () => {
     const short = async (name, controllers = [0]) => {
       const preset = await server.get(`/api/presets/${name}`);
       return {
@@ -275,6 +275,25 @@ describe('your own plant', () => {
     await page.setViewportSize(PHONE);
     await assertNoHorizontalOverflow(page);
     await screenshot(page, 'plants-robot-trailer-compare-phone');
+
+    // Two versions of one description (your own trailer with the trailer's friction doubled):
+    // the same name, and the one expression that differs as a row of its own.
+    const scenario = await short('tractor-trailer');
+    const description = await server.get('/api/plants/tractor-trailer');
+    description.friction[3] = `2*${description.friction[3]}`;
+    const [own] = await server.runJob({
+      ...scenario,
+      plant: { ...scenario.plant, model: description },
+    });
+    assert.equal(own.status, 'succeeded', JSON.stringify(own.error));
+    const edited = await server.get(`/api/compare?runs=${trailer.id},${own.id}`);
+    assert.deepEqual(
+      edited.parameters.filter((p) => p.pointer.startsWith('/plant/model')),
+      [{ pointer: '/plant/model/friction/3', values: ['ct*th1_dot', '2*ct*th1_dot'], differs: true }],
+    );
+    await page.goto(`${server.base}/compare?runs=${trailer.id},${own.id}`);
+    await page.locator('table.parameters tr[data-pointer="/plant/model/friction/3"]').waitFor();
+    assert.deepEqual(await cells('/plant/model/friction/3'), ['ct*th1_dot', '2*ct*th1_dot']);
   }));
 
   test("the assumption panel: M̄'s eigenvalue range and condition number, and the domain that ended a run", withPlants(async () => {
