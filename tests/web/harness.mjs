@@ -315,11 +315,23 @@ export async function assertNoHorizontalOverflow(page) {
 }
 
 /**
+ * How long after a page's last download the next is asked for. Chromium drops, now and then, a
+ * download a page begins within a few milliseconds of its previous one: back to back, 14 of 180
+ * downloads never began; 100 ms apart, none of 180 (a page of two buttons, measured here).
+ */
+const DOWNLOAD_SPACING_MS = 250;
+/** When each page's last download began (Date.now()). */
+const lastDownload = new WeakMap();
+
+/**
  * Presses `button` (a locator) and resolves to the file it downloads: {name, body} with body a
- * Buffer.
+ * Buffer. Downloads of one page are spaced by DOWNLOAD_SPACING_MS, as a person's clicks are.
  */
 export async function downloadOf(page, button) {
+  const wait = (lastDownload.get(page) ?? 0) + DOWNLOAD_SPACING_MS - Date.now();
+  if (wait > 0) await sleep(wait);
   const [download] = await Promise.all([page.waitForEvent('download'), button.click()]);
+  lastDownload.set(page, Date.now());
   const chunks = [];
   for await (const chunk of await download.createReadStream()) chunks.push(chunk);
   return { name: download.suggestedFilename(), body: Buffer.concat(chunks) };

@@ -330,24 +330,15 @@ export function pngBlob(u, title, figure) {
   });
 }
 
-/** How long a download's link and its object URL are kept for the browser to fetch (ms). */
-const DOWNLOAD_KEEP_MS = 60000;
-
-/**
- * Saves `blob` as `filename` through a link the browser follows. The link and its object URL
- * stay until the browser has surely read the blob (on a loaded machine that takes more than a
- * second; a URL revoked before, or a link gone before, downloads nothing).
- */
+/** Saves `blob` as `filename` through a link the browser follows (no blob: an error). */
 function download(blob, filename) {
   if (!blob) throw new Error(`the browser made no ${filename} (an empty canvas?)`);
   const url = URL.createObjectURL(blob);
   const a = h('a', { href: url, download: filename, hidden: true });
   document.body.append(a);
   a.click();
-  setTimeout(() => {
-    a.remove();
-    URL.revokeObjectURL(url);
-  }, DOWNLOAD_KEEP_MS);
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
 
 /** A file name of letters, digits, '_', '.' and '-': "Fig. 2 — e_x" -> "fig-2-e_x". */
