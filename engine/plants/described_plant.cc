@@ -10,8 +10,31 @@ namespace nonholo {
 namespace {
 
 using Field = DescriptionLocation::Field;
-/// A value and its partials with respect to q (kMaxDof of them; those beyond n stay zero).
-using Ad = Eigen::AutoDiffScalar<Eigen::Matrix<double, kMaxDof, 1>>;
+/// A value and its N partials with respect to q (N = n: the AutoDiff pass carries no partial of
+/// a coordinate the plant does not have).
+template <int N>
+using AdN = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
+
+/// Calls f.template operator()<N>() with N = n, 1 <= n <= kMaxDof (ValidateDescription bounds a
+/// model's n): the one place where a run-time n selects the fixed-size code.
+template <class F>
+decltype(auto) WithDof(int n, F&& f) {
+  static_assert(kMaxDof == 6, "one case per n");
+  switch (n) {
+    case 1:
+      return f.template operator()<1>();
+    case 2:
+      return f.template operator()<2>();
+    case 3:
+      return f.template operator()<3>();
+    case 4:
+      return f.template operator()<4>();
+    case 5:
+      return f.template operator()<5>();
+    default:
+      return f.template operator()<6>();
+  }
+}
 
 DescriptionLocation Loc(Field field, int row = -1, int col = -1, std::string member = "") {
   DescriptionLocation where;
@@ -35,6 +58,22 @@ std::span<T> ThreadWorkspace(std::size_t size) {
   thread_local std::vector<T> w;
   if (w.size() < size) w.resize(size);
   return {w.data(), size};
+}
+
+/// Calls f.template operator()<N, R>() with N = n and R = r, 1 <= r <= n <= kMaxDof (the sizes
+/// ValidateDescription allows): the reduction's matrices then have sizes fixed at compile time.
+template <int N = 1, int R = 1, class F>
+decltype(auto) WithSizes(int n, int r, F&& f) {
+  if constexpr (N == kMaxDof && R == kMaxDof) {
+    return f.template operator()<N, R>();
+  } else {
+    if (n == N && r == R) return f.template operator()<N, R>();
+    if constexpr (R < N) {
+      return WithSizes<N, R + 1>(n, r, f);
+    } else {
+      return WithSizes<N + 1, 1>(n, r, f);
+    }
+  }
 }
 
 /// Parses the expressions of a description into one graph, remembering the problems.
@@ -66,41 +105,41 @@ class Parser {
   std::vector<DescriptionIssue>* issues_;
 };
 
-/// Values of the outputs `outs` of a tape, row-major into a rows x cols matrix.
+/// The values of the outputs `outs` of a tape, row-major into *out (already sized).
+template <class T, class Out>
+void ReadValues(const Tape& tape, std::span<const T> w, const std::vector<int>& outs, Out* out) {
+  const auto rows = out->rows(), cols = out->cols();
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      (*out)(i, j) = expression_math::Value(w[static_cast<std::size_t>(
+          tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]);
+    }
+  }
+}
+
+/// The values of the outputs `outs` of a tape as a rows x cols matrix.
 template <class T>
 Mat Values(const Tape& tape, std::span<const T> w, const std::vector<int>& outs, int rows,
            int cols) {
   Mat out(rows, cols);
-  for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < cols; ++j) {
-      out(i, j) = expression_math::Value(w[static_cast<std::size_t>(
-          tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]);
-    }
-  }
+  ReadValues(tape, w, outs, &out);
   return out;
 }
 
 /// The directional derivative sum_k dX/dq_k q'_k of the outputs `outs` (rows x cols) from their
-/// AutoDiff partials, and optionally each partial dX/dq_k.
-Mat Directional(const Tape& tape, std::span<const Ad> w, const std::vector<int>& outs, int rows,
-                int cols, const Vec& qdot, std::array<Mat, kMaxDof>* partials = nullptr) {
-  const int n = static_cast<int>(qdot.size());
-  Mat out(rows, cols);
-  if (partials) {
-    for (int k = 0; k < n; ++k) (*partials)[static_cast<std::size_t>(k)].resize(rows, cols);
-  }
-  for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < cols; ++j) {
-      const auto& d = w[static_cast<std::size_t>(
-                            tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]
-                          .derivatives();
-      out(i, j) = d.head(n).dot(qdot);
-      if (partials) {
-        for (int k = 0; k < n; ++k) (*partials)[static_cast<std::size_t>(k)](i, j) = d(k);
-      }
+/// N AutoDiff partials, into *out (already rows x cols).
+template <int N, class Out>
+void Directional(const Tape& tape, std::span<const AdN<N>> w, const std::vector<int>& outs,
+                 const Eigen::Matrix<double, N, 1>& qdot, Out* out) {
+  const auto rows = out->rows(), cols = out->cols();
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      (*out)(i, j) = w[static_cast<std::size_t>(
+                           tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]
+                         .derivatives()
+                         .dot(qdot);
     }
   }
-  return out;
 }
 
 }  // namespace
@@ -338,8 +377,8 @@ std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
   std::span<T> w = ThreadWorkspace<T>(static_cast<std::size_t>(tape.workspace_size()));
   const int n = model_->n_;
   for (int i = 0; i < n; ++i) {
-    if constexpr (std::is_same_v<T, Ad>) {
-      w[static_cast<std::size_t>(i)] = Ad(q(i), kMaxDof, i);
+    if constexpr (!std::is_same_v<T, double>) {
+      w[static_cast<std::size_t>(i)] = T(q(i), T::DerType::RowsAtCompileTime, i);
     } else {
       w[static_cast<std::size_t>(i)] = q(i);
     }
@@ -351,34 +390,60 @@ std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
   return w;
 }
 
-DescribedTerms DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, bool with_bf) const {
+/// DescribedTerms with N = n and R = r fixed at compile time.
+template <int N, int R>
+struct DescribedTermsN {
+  using MatN = Eigen::Matrix<double, N, N>;
+  using MatNR = MatT<N, R>;
+  MatN M, Mdot, C;
+  Eigen::Matrix<double, N, 1> G, F;
+  MatNR B, S, Sdot;
+
+  DescribedTerms General() const { return {M, Mdot, C, G, F, B, S, Sdot}; }
+};
+
+template <int N, int R>
+DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, bool with_bf) const {
+  using Terms = DescribedTermsN<N, R>;
   const DescribedModel& md = *model_;
   const Tape& tape = *md.tape_;
-  const int n = md.n_, r = md.r_;
-  DescribedTerms t;
+  const Eigen::Matrix<double, N, 1> v = qdot;
+  Terms t;
   {
-    std::span<Ad> w = Workspace<Ad>(q, qdot);
-    tape.Evaluate<Ad>(md.group_ad_, w);
-    const std::span<const Ad> cw = w;
-    std::array<Mat, kMaxDof> dM;
-    t.M = Values(tape, cw, md.out_M_, n, n);
-    t.Mdot = Directional(tape, cw, md.out_M_, n, n, qdot, &dM);
-    // C = 1/2 (M' + W - W^T) with column j of W = dM/dq_j q': the Christoffel symbols.
-    Mat W(n, n);
-    for (int j = 0; j < n; ++j) W.col(j) = dM[static_cast<std::size_t>(j)] * qdot;
+    std::span<AdN<N>> w = Workspace<AdN<N>>(q, qdot);
+    tape.Evaluate<AdN<N>>(md.group_ad_, w);
+    const std::span<const AdN<N>> cw = w;
+    // C = 1/2 (M' + W - W^T) with W_ij = sum_k dM_ik/dq_j q'_k: the Christoffel symbols.
+    typename Terms::MatN W = Terms::MatN::Zero();
+    for (int i = 0; i < N; ++i) {
+      for (int k = 0; k < N; ++k) {
+        const AdN<N>& m_ik = cw[static_cast<std::size_t>(
+            tape.output_slot(md.out_M_[static_cast<std::size_t>(i * N + k)]))];
+        t.M(i, k) = m_ik.value();
+        t.Mdot(i, k) = m_ik.derivatives().dot(v);
+        W.row(i) += v(k) * m_ik.derivatives().transpose();
+      }
+    }
     t.C = 0.5 * (t.Mdot + W - W.transpose());
-    t.S = Values(tape, cw, md.out_S_, n, r);
-    t.Sdot = Directional(tape, cw, md.out_S_, n, r, qdot);
-    t.G = w[static_cast<std::size_t>(tape.output_slot(md.out_V_))].derivatives().head(n);
+    ReadValues(tape, cw, md.out_S_, &t.S);
+    Directional<N>(tape, cw, md.out_S_, v, &t.Sdot);
+    t.G = w[static_cast<std::size_t>(tape.output_slot(md.out_V_))].derivatives();
   }
+  t.F.setZero();
+  t.B.setZero();
   if (with_bf) {
     std::span<double> w = Workspace<double>(q, qdot);
     tape.Evaluate<double>(md.group_bf_, w);
     const std::span<const double> cw = w;
-    t.B = Values(tape, cw, md.out_B_, n, r);
-    t.F = friction_ ? Vec(Values(tape, cw, md.out_F_, n, 1)) : Vec(Vec::Zero(n));
+    ReadValues(tape, cw, md.out_B_, &t.B);
+    if (friction_) ReadValues(tape, cw, md.out_F_, &t.F);
   }
   return t;
+}
+
+DescribedTerms DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, bool with_bf) const {
+  return WithSizes(n(), r(),
+                   [&]<int N, int R>() { return TermsAt<N, R>(q, qdot, with_bf).General(); });
 }
 
 DescribedTerms DescribedPlant::Terms(const Vec& q, const Vec& qdot) const {
@@ -415,9 +480,14 @@ Mat DescribedPlant::A(const Vec& q) const {
 }
 
 Mat DescribedPlant::Adot(const Vec& q, const Vec& qdot) const {
-  std::span<Ad> w = Workspace<Ad>(q, qdot);
-  model_->tape_->Evaluate<Ad>(model_->group_a_, w);
-  return Directional(*model_->tape_, std::span<const Ad>(w), model_->out_A_, m(), n(), qdot);
+  return WithDof(n(), [&]<int N>() {
+    std::span<AdN<N>> w = Workspace<AdN<N>>(q, qdot);
+    model_->tape_->Evaluate<AdN<N>>(model_->group_a_, w);
+    Mat out(m(), n());
+    Directional<N>(*model_->tape_, std::span<const AdN<N>>(w), model_->out_A_,
+                   Eigen::Matrix<double, N, 1>(qdot), &out);
+    return out;
+  });
 }
 
 Mat DescribedPlant::ReducedInputMatrix(const Vec& q) const {
@@ -428,10 +498,11 @@ Mat DescribedPlant::ReducedInputMatrix(const Vec& q) const {
          Values(*model_->tape_, cw, model_->out_B_, n(), r());
 }
 
-ReducedDynamics DescribedPlant::Reduce(const Vec& q, const Vec& qdot) const {
-  const DescribedTerms t = TermsAt(q, qdot, true);
+template <int N, int R>
+ReducedDynamics DescribedPlant::ReduceAt(const Vec& q, const Vec& qdot) const {
+  const DescribedTermsN<N, R> t = TermsAt<N, R>(q, qdot, true);
   ReducedDynamics red;
-  const Mat St = t.S.transpose();
+  const MatT<R, N> St = t.S.transpose();
   red.S = t.S;
   red.Mbar = St * t.M * t.S;
   red.Cbar = St * (t.M * t.Sdot + t.C * t.S);
@@ -439,6 +510,10 @@ ReducedDynamics DescribedPlant::Reduce(const Vec& q, const Vec& qdot) const {
   red.Fbar = St * t.F;
   red.Bbar = St * t.B;
   return red;
+}
+
+ReducedDynamics DescribedPlant::Reduce(const Vec& q, const Vec& qdot) const {
+  return WithSizes(n(), r(), [&]<int N, int R>() { return ReduceAt<N, R>(q, qdot); });
 }
 
 double DescribedPlant::Potential(const Vec& q) const {

@@ -49,6 +49,10 @@ struct DescribedTerms {
   Mat Sdot;  ///< S' = sum_i dS/dq_i q'_i
 };
 
+/// DescribedTerms in matrices of sizes N = n, R = r fixed at compile time (described_plant.cc).
+template <int N, int R>
+struct DescribedTermsN;
+
 /// The compiled form of a description: one ExpressionGraph and one Tape of every term (M, S, V, B,
 /// F, A, T, points, domains) with shared subexpressions, and the tape's groups that a right-hand
 /// side evaluates. Immutable; shared by every DescribedPlant of the description.
@@ -133,7 +137,8 @@ class DescribedPlant final : public Plant {
   Mat A(const Vec& q) const override;
   Mat S(const Vec& q) const override;
   Mat Sdot(const Vec& q, const Vec& qdot) const override;
-  /// One AutoDiff pass (M, S, V) and one double pass (B, F) of the tape, then the reduction.
+  /// One AutoDiff pass (M, S, V; n partials) and one double pass (B, F) of the tape, then the
+  /// reduction, in matrices whose sizes n and r are fixed at compile time (one instance per n, r).
   ReducedDynamics Reduce(const Vec& q, const Vec& qdot) const override;
   Mat ReducedInputMatrix(const Vec& q) const override;
 
@@ -162,7 +167,15 @@ class DescribedPlant final : public Plant {
   /// and the parameters in place.
   template <class T>
   std::span<T> Workspace(const Vec& q, const Vec& qdot) const;
+  /// The terms at (q, q') in matrices of sizes N = n, R = r fixed at compile time, from an
+  /// AutoDiff pass with N partials (and a double pass for B and F when `with_bf`; else B = F = 0).
+  template <int N, int R>
+  DescribedTermsN<N, R> TermsAt(const Vec& q, const Vec& qdot, bool with_bf) const;
+  /// TermsAt<n, r>.
   DescribedTerms TermsAt(const Vec& q, const Vec& qdot, bool with_bf) const;
+  /// Reduce with N = n and R = r fixed at compile time.
+  template <int N, int R>
+  ReducedDynamics ReduceAt(const Vec& q, const Vec& qdot) const;
 
   std::shared_ptr<const DescribedModel> model_;
   std::vector<double> parameters_;

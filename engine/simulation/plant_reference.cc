@@ -121,7 +121,13 @@ ReferenceSample PlantReference::Evaluate(double t, const double* xr) const {
   s.u(pose_.turn_rate) = p.u(1);
   s.udot(pose_.speed) = p.udot(0);
   s.udot(pose_.turn_rate) = p.udot(1);
-  s.qdot = plant_.S(s.q) * s.u;
+  // The rows of S(q_d) u_d beyond the pose are those of the integrated coordinates; without
+  // any (the pose is all of q) the shape gives q_d' whole.
+  if (integrated_count_ > 0) {
+    s.qdot = plant_.S(s.q) * s.u;
+  } else {
+    s.qdot.resize(n_);
+  }
   s.qdot(pose_.x) = p.qdot(0);
   s.qdot(pose_.y) = p.qdot(1);
   s.qdot(pose_.heading) = p.qdot(2);

@@ -17,6 +17,8 @@
 #include "engine/plants/plant_checks.h"
 #include "engine/plants/wmr.h"
 #include "engine/scenario/scenario_fields.h"
+#include "engine/simulation/plant_reference.h"
+#include "engine/simulation/registry.h"
 #include "engine/simulation/simulation.h"
 #include "server/json/plant_json.h"
 #include "server/json/scenario_json.h"
@@ -389,8 +391,10 @@ TEST(DescribedPlant, FullOrderDynamicsWithMultipliersAgreeWithTheReducedOnes) {
 }
 
 TEST(DescribedPlant, FeedForwardTracksTheReferenceExactly) {
-  // u_d(t) smooth, q_d' = S(q_d) u_d from q_d(0); tau_ff = Bbar^-1 (Mbar u_d' + Cbar u_d + Gbar +
-  // Fbar) at the reference's state makes the plant started on the reference stay on it.
+  // The engine's kinematic reference (MakePlantReference, as the closed loop gets it): u_d(t)
+  // smooth expressions of t, q_d' = S(q_d) u_d integrated from q_d(0) in the state; tau_ff =
+  // Bbar^-1 (Mbar u_d' + Cbar u_d + Gbar + Fbar) at the reference's sample makes the plant
+  // started on the reference stay on it.
   for (const char* name : kBuiltIns) {
     SCOPED_TRACE(name);
     const DescribedPlant plant = DescribedPlant::True(Model(name));
@@ -400,50 +404,51 @@ TEST(DescribedPlant, FeedForwardTracksTheReferenceExactly) {
     // above it would amplify round-off by e^(4 s * 3.8/s).
     std::vector<bool> joint(static_cast<std::size_t>(r), false);
     for (const Joint& j : plant.joints()) joint[static_cast<std::size_t>(j.velocity)] = true;
-    const auto ud = [r, &joint](double t, bool derivative) {
-      Vec v(r);
-      for (int i = 0; i < r; ++i) {
-        if (joint[static_cast<std::size_t>(i)]) {
-          v(i) = derivative ? -0.3 * std::sin(t + i) : 0.3 * std::cos(t + i);
-        } else {
-          v(i) = derivative ? 0.3 * std::cos(t + i) : 0.5 + 0.3 * std::sin(t + i);
-        }
-      }
-      return v;
-    };
+    auto [q0, u0] = InitialState(plant);
+    for (const Joint& j : plant.joints()) q0(j.coordinate) -= 1.7;  // th1 = 0.4 - 1.7: hanging
+    Scenario s;
+    s.reference.type = "kinematic";
+    s.initial.q.assign(q0.data(), q0.data() + n);
+    const std::vector<std::string> velocities = plant.velocity_names();
+    for (int i = 0; i < r; ++i) {
+      const std::string phase = "t + " + std::to_string(i);
+      s.reference.velocities[velocities[static_cast<std::size_t>(i)]] =
+          joint[static_cast<std::size_t>(i)] ? "0.3*cos(" + phase + ")"
+                                             : "0.5 + 0.3*sin(" + phase + ")";
+    }
+    const std::unique_ptr<PlantReference> reference =
+        MakePlantReference(s, plant, MakeVelocityProfiles(s.reference, plant));
+    ASSERT_EQ(reference->state_size(), n);  // kinematic: every coordinate integrated
+    // x = [q, u, the reference's integrated q_d].
     const auto rhs = [&](const State& x, State& dxdt, double t) {
       const Vec q = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
       const Vec u = Eigen::Map<const Eigen::VectorXd>(x.data() + n, r);
-      const Vec qr = Eigen::Map<const Eigen::VectorXd>(x.data() + n + r, n);
-      const Vec ur = ud(t, false);
-      const ReducedDynamics ref = plant.Reduce(qr, plant.S(qr) * ur);
-      const Vec tau = ref.Bbar.partialPivLu().solve(ref.Mbar * ud(t, true) + ref.Cbar * ur +
-                                                    ref.Gbar + ref.Fbar);
+      const ReferenceSample ref = reference->Evaluate(t, x.data() + n + r);
+      const ReducedDynamics at_ref = plant.Reduce(ref.q, ref.qdot);
+      const Vec tau = at_ref.Bbar.partialPivLu().solve(
+          at_ref.Mbar * ref.udot + at_ref.Cbar * ref.u + at_ref.Gbar + at_ref.Fbar);
       const ReducedDynamics red = plant.Reduce(q, plant.S(q) * u);
       const Vec udot = red.Mbar.ldlt().solve(red.Bbar * tau - red.Cbar * u - red.Gbar - red.Fbar);
-      const Vec qd = red.S * u, qrd = ref.S * ur;
-      for (int i = 0; i < n; ++i) {
-        dxdt[static_cast<std::size_t>(i)] = qd(i);
-        dxdt[static_cast<std::size_t>(n + r + i)] = qrd(i);
-      }
+      const Vec qd = red.S * u;
+      for (int i = 0; i < n; ++i) dxdt[static_cast<std::size_t>(i)] = qd(i);
       for (int i = 0; i < r; ++i) dxdt[static_cast<std::size_t>(n + i)] = udot(i);
+      reference->Derivative(ref, dxdt.data() + n + r);
     };
-    auto [q0, u0] = InitialState(plant);
-    for (const Joint& j : plant.joints()) q0(j.coordinate) -= 1.7;  // th1 = 0.4 - 1.7: hanging
     State x(static_cast<std::size_t>(2 * n + r));
-    const Vec u_start = ud(0.0, false);
-    for (int i = 0; i < n; ++i) {
-      x[static_cast<std::size_t>(i)] = x[static_cast<std::size_t>(n + r + i)] = q0(i);
-    }
-    for (int i = 0; i < r; ++i) x[static_cast<std::size_t>(n + i)] = u_start(i);
-    double worst = 0.0;
-    Integrate(rhs, x, 4.0, [&](const State& s, double) {
+    reference->InitialState(x.data() + n + r);
+    const ReferenceSample start = reference->Evaluate(0.0, x.data() + n + r);
+    for (int i = 0; i < n; ++i) x[static_cast<std::size_t>(i)] = start.q(i);
+    for (int i = 0; i < r; ++i) x[static_cast<std::size_t>(n + i)] = start.u(i);
+    double worst = 0.0, moved = 0.0;
+    Integrate(rhs, x, 4.0, [&](const State& xs, double t) {
+      const ReferenceSample ref = reference->Evaluate(t, xs.data() + n + r);
       for (int i = 0; i < n; ++i) {
-        worst = std::max(worst, std::abs(s[static_cast<std::size_t>(i)] -
-                                         s[static_cast<std::size_t>(n + r + i)]));
+        worst = std::max(worst, std::abs(xs[static_cast<std::size_t>(i)] - ref.q(i)));
+        moved = std::max(moved, std::abs(ref.q(i) - q0(i)));
       }
     });
     EXPECT_LT(worst, 1e-6);
+    EXPECT_GT(moved, 0.5);  // the reference moved: not a resting state tracked
   }
 }
 
