@@ -105,37 +105,35 @@ class Parser {
   std::vector<DescriptionIssue>* issues_;
 };
 
-/// The values of the outputs `outs` of a tape, row-major into *out (already sized).
+/// The values at the workspace slots `slots` (row-major) into *out (already sized).
 template <class T, class Out>
-void ReadValues(const Tape& tape, std::span<const T> w, const std::vector<int>& outs, Out* out) {
+void ReadValues(std::span<const T> w, const std::vector<int>& slots, Out* out) {
   const auto rows = out->rows(), cols = out->cols();
   for (Eigen::Index i = 0; i < rows; ++i) {
     for (Eigen::Index j = 0; j < cols; ++j) {
-      (*out)(i, j) = expression_math::Value(w[static_cast<std::size_t>(
-          tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]);
+      (*out)(i, j) = expression_math::Value(
+          w[static_cast<std::size_t>(slots[static_cast<std::size_t>(i * cols + j)])]);
     }
   }
 }
 
-/// The values of the outputs `outs` of a tape as a rows x cols matrix.
+/// The values at the workspace slots `slots` as a rows x cols matrix.
 template <class T>
-Mat Values(const Tape& tape, std::span<const T> w, const std::vector<int>& outs, int rows,
-           int cols) {
+Mat Values(std::span<const T> w, const std::vector<int>& slots, int rows, int cols) {
   Mat out(rows, cols);
-  ReadValues(tape, w, outs, &out);
+  ReadValues(w, slots, &out);
   return out;
 }
 
-/// The directional derivative sum_k dX/dq_k q'_k of the outputs `outs` (rows x cols) from their
-/// N AutoDiff partials, into *out (already rows x cols).
+/// The directional derivative sum_k dX/dq_k q'_k of the outputs at the workspace slots `slots`
+/// (rows x cols) from their N AutoDiff partials, into *out (already rows x cols).
 template <int N, class Out>
-void Directional(const Tape& tape, std::span<const AdN<N>> w, const std::vector<int>& outs,
+void Directional(std::span<const AdN<N>> w, const std::vector<int>& slots,
                  const Eigen::Matrix<double, N, 1>& qdot, Out* out) {
   const auto rows = out->rows(), cols = out->cols();
   for (Eigen::Index i = 0; i < rows; ++i) {
     for (Eigen::Index j = 0; j < cols; ++j) {
-      (*out)(i, j) = w[static_cast<std::size_t>(
-                           tape.output_slot(outs[static_cast<std::size_t>(i * cols + j)]))]
+      (*out)(i, j) = w[static_cast<std::size_t>(slots[static_cast<std::size_t>(i * cols + j)])]
                          .derivatives()
                          .dot(qdot);
     }
@@ -300,6 +298,17 @@ std::shared_ptr<const DescribedModel> DescribedModel::Compile(PlantDescription d
   model->group_t_ = model->out_T_ >= 0 ? t.AddGroup({model->out_T_}) : Tape::kAll;
   model->group_points_ = t.AddGroup(model->out_points_);
   model->group_domain_ = t.AddGroup(model->out_domain_);
+  const auto slots = [&tape](const std::vector<int>& outs) {
+    std::vector<int> out;
+    for (int o : outs) out.push_back(tape.output_slot(o));
+    return out;
+  };
+  model->slot_M_ = slots(model->out_M_);
+  model->slot_S_ = slots(model->out_S_);
+  model->slot_B_ = slots(model->out_B_);
+  model->slot_A_ = slots(model->out_A_);
+  model->slot_F_ = slots(model->out_F_);
+  model->slot_V_ = tape.output_slot(model->out_V_);
   return model;
 }
 
@@ -417,17 +426,17 @@ DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, boo
     typename Terms::MatN W = Terms::MatN::Zero();
     for (int i = 0; i < N; ++i) {
       for (int k = 0; k < N; ++k) {
-        const AdN<N>& m_ik = cw[static_cast<std::size_t>(
-            tape.output_slot(md.out_M_[static_cast<std::size_t>(i * N + k)]))];
+        const AdN<N>& m_ik =
+            cw[static_cast<std::size_t>(md.slot_M_[static_cast<std::size_t>(i * N + k)])];
         t.M(i, k) = m_ik.value();
         t.Mdot(i, k) = m_ik.derivatives().dot(v);
         W.row(i) += v(k) * m_ik.derivatives().transpose();
       }
     }
     t.C = 0.5 * (t.Mdot + W - W.transpose());
-    ReadValues(tape, cw, md.out_S_, &t.S);
-    Directional<N>(tape, cw, md.out_S_, v, &t.Sdot);
-    t.G = w[static_cast<std::size_t>(tape.output_slot(md.out_V_))].derivatives();
+    ReadValues(cw, md.slot_S_, &t.S);
+    Directional<N>(cw, md.slot_S_, v, &t.Sdot);
+    t.G = w[static_cast<std::size_t>(md.slot_V_)].derivatives();
   }
   t.F.setZero();
   t.B.setZero();
@@ -435,8 +444,8 @@ DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, boo
     std::span<double> w = Workspace<double>(q, qdot);
     tape.Evaluate<double>(md.group_bf_, w);
     const std::span<const double> cw = w;
-    ReadValues(tape, cw, md.out_B_, &t.B);
-    if (friction_) ReadValues(tape, cw, md.out_F_, &t.F);
+    ReadValues(cw, md.slot_B_, &t.B);
+    if (friction_) ReadValues(cw, md.slot_F_, &t.F);
   }
   return t;
 }
@@ -464,19 +473,31 @@ Mat DescribedPlant::Sdot(const Vec& q, const Vec& qdot) const {
 Mat DescribedPlant::B(const Vec& q) const {
   std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
   model_->tape_->Evaluate<double>(model_->group_sb_, w);
-  return Values(*model_->tape_, std::span<const double>(w), model_->out_B_, n(), r());
+  return Values(std::span<const double>(w), model_->slot_B_, n(), r());
 }
 
 Mat DescribedPlant::S(const Vec& q) const {
   std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
   model_->tape_->Evaluate<double>(model_->group_s_, w);
-  return Values(*model_->tape_, std::span<const double>(w), model_->out_S_, n(), r());
+  return WithSizes(n(), r(), [&]<int N, int R>() {
+    MatT<N, R> s;
+    ReadValues(std::span<const double>(w), model_->slot_S_, &s);
+    return Mat(s);
+  });
+}
+
+Vec DescribedPlant::InternalVelocity(const Mat& S, const Vec& qdot) const {
+  return WithSizes(n(), r(), [&]<int N, int R>() {
+    const MatT<N, R> s = S;
+    const MatT<R, N> st = s.transpose();
+    return Vec(SolveSmall(MatT<R, R>(st * s), VecT<R>(st * VecT<N>(qdot))));
+  });
 }
 
 Mat DescribedPlant::A(const Vec& q) const {
   std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
   model_->tape_->Evaluate<double>(model_->group_a_, w);
-  return Values(*model_->tape_, std::span<const double>(w), model_->out_A_, m(), n());
+  return Values(std::span<const double>(w), model_->slot_A_, m(), n());
 }
 
 Mat DescribedPlant::Adot(const Vec& q, const Vec& qdot) const {
@@ -484,8 +505,8 @@ Mat DescribedPlant::Adot(const Vec& q, const Vec& qdot) const {
     std::span<AdN<N>> w = Workspace<AdN<N>>(q, qdot);
     model_->tape_->Evaluate<AdN<N>>(model_->group_a_, w);
     Mat out(m(), n());
-    Directional<N>(*model_->tape_, std::span<const AdN<N>>(w), model_->out_A_,
-                   Eigen::Matrix<double, N, 1>(qdot), &out);
+    Directional<N>(std::span<const AdN<N>>(w), model_->slot_A_, Eigen::Matrix<double, N, 1>(qdot),
+                   &out);
     return out;
   });
 }
@@ -494,8 +515,12 @@ Mat DescribedPlant::ReducedInputMatrix(const Vec& q) const {
   std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
   model_->tape_->Evaluate<double>(model_->group_sb_, w);
   const std::span<const double> cw = w;
-  return Values(*model_->tape_, cw, model_->out_S_, n(), r()).transpose() *
-         Values(*model_->tape_, cw, model_->out_B_, n(), r());
+  return WithSizes(n(), r(), [&]<int N, int R>() {
+    MatT<N, R> s, b;
+    ReadValues(cw, model_->slot_S_, &s);
+    ReadValues(cw, model_->slot_B_, &b);
+    return Mat(MatT<R, N>(s.transpose()) * b);
+  });
 }
 
 template <int N, int R>
@@ -519,7 +544,7 @@ ReducedDynamics DescribedPlant::Reduce(const Vec& q, const Vec& qdot) const {
 double DescribedPlant::Potential(const Vec& q) const {
   std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
   model_->tape_->Evaluate<double>(model_->group_v_, w);
-  return w[static_cast<std::size_t>(model_->tape_->output_slot(model_->out_V_))];
+  return w[static_cast<std::size_t>(model_->slot_V_)];
 }
 
 double DescribedPlant::KineticEnergy(const Vec& q, const Vec& qdot) const {

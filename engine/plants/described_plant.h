@@ -92,15 +92,18 @@ class DescribedModel {
   std::vector<int> out_M_;  ///< n x n (from T: the upper triangle mirrored)
   std::vector<int> out_S_, out_B_, out_A_, out_F_, out_points_, out_domain_;
   int out_V_ = -1, out_T_ = -1;  ///< out_T_ < 0 when M is given as `inertia`
-  int group_ad_ = 0;             ///< M, S, V on AutoDiff
-  int group_bf_ = 0;             ///< B, F on doubles
-  int group_sb_ = 0;             ///< S and B (Bbar = S^T B)
-  int group_s_ = 0;              ///< S alone, on doubles
-  int group_a_ = 0;              ///< A (on AutoDiff for A')
-  int group_t_ = 0;              ///< T (the polarization check)
-  int group_v_ = 0;              ///< V alone, on doubles
-  int group_points_ = 0;         ///< the points
-  int group_domain_ = 0;         ///< the domains
+  // Their workspace slots, for the terms a right-hand side reads.
+  std::vector<int> slot_M_, slot_S_, slot_B_, slot_A_, slot_F_;
+  int slot_V_ = -1;
+  int group_ad_ = 0;      ///< M, S, V on AutoDiff
+  int group_bf_ = 0;      ///< B, F on doubles
+  int group_sb_ = 0;      ///< S and B (Bbar = S^T B)
+  int group_s_ = 0;       ///< S alone, on doubles
+  int group_a_ = 0;       ///< A (on AutoDiff for A')
+  int group_t_ = 0;       ///< T (the polarization check)
+  int group_v_ = 0;       ///< V alone, on doubles
+  int group_points_ = 0;  ///< the points
+  int group_domain_ = 0;  ///< the domains
 };
 
 /// A plant instance over a shared DescribedModel, with its own parameter values; with
@@ -141,6 +144,8 @@ class DescribedPlant final : public Plant {
   /// reduction, in matrices whose sizes n and r are fixed at compile time (one instance per n, r).
   ReducedDynamics Reduce(const Vec& q, const Vec& qdot) const override;
   Mat ReducedInputMatrix(const Vec& q) const override;
+  /// u = (S^T S)^-1 S^T q' (8), in matrices of sizes n, r fixed at compile time.
+  Vec InternalVelocity(const Mat& S, const Vec& qdot) const override;
 
   /// Every term and derivative at (q, q'): one AutoDiff and one double pass.
   DescribedTerms Terms(const Vec& q, const Vec& qdot) const;

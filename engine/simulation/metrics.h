@@ -85,16 +85,17 @@ class SignalRecorder {
   /// Adds the sample at the next grid point. No heap allocation.
   template <class Derived>
   void Add(const Eigen::MatrixBase<Derived>& e) {
-    constexpr int kSize = Derived::SizeAtCompileTime;
-    using Components = Eigen::Map<Eigen::Array<double, kSize, 1>>;
     const double norm2 = e.squaredNorm();
-    const Eigen::Array<double, kSize, 1, Eigen::ColMajor, MaxSize(kSize), 1> a = e.array().abs();
-    Components(sum_abs_.data(), e.size()) += a;
-    Components(last_abs_.data(), e.size()) = a;
-    // A maximum is a number or NaN after a NaN sample; Compute() makes it NaN where a sum says a
+    // Per component, in a plain loop (as cheap for a run-time size as for a fixed one). A
+    // maximum is a number or NaN after a NaN sample; Compute() makes it NaN where a sum says a
     // NaN came (a sum of values >= 0 is NaN exactly then).
-    Components max_abs(max_abs_.data(), e.size());
-    max_abs = max_abs.max(a);
+    for (Eigen::Index i = 0; i < e.size(); ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double a = std::abs(e(i));
+      sum_abs_[k] += a;
+      last_abs_[k] = a;
+      max_abs_[k] = std::max(max_abs_[k], a);
+    }
     if (count_ == 0) {
       first_ = norm2;
       first_abs_ = last_abs_;
