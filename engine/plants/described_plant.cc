@@ -290,7 +290,9 @@ std::shared_ptr<const DescribedModel> DescribedModel::Compile(PlantDescription d
   const std::vector<int> v = {model->out_V_};
   Tape& t = *model->tape_;
   model->group_ad_ = t.AddGroup(join({&model->out_M_, &model->out_S_, &v}));
-  model->group_bf_ = t.AddGroup(join({&model->out_B_, &model->out_F_}));
+  // B and F on doubles after the AutoDiff pass, from its values (only their own instructions).
+  const std::vector<int> bf = join({&model->out_B_, &model->out_F_}), ad = {model->group_ad_};
+  model->group_bf_ = t.AddGroup(bf, ad);
   model->group_sb_ = t.AddGroup(join({&model->out_S_, &model->out_B_}));
   model->group_s_ = t.AddGroup(model->out_S_);
   model->group_a_ = t.AddGroup(model->out_A_);
@@ -418,34 +420,39 @@ DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, boo
   const Tape& tape = *md.tape_;
   const Eigen::Matrix<double, N, 1> v = qdot;
   Terms t;
-  {
-    std::span<AdN<N>> w = Workspace<AdN<N>>(q, qdot);
-    tape.Evaluate<AdN<N>>(md.group_ad_, w);
-    const std::span<const AdN<N>> cw = w;
-    // C = 1/2 (M' + W - W^T) with W_ij = sum_k dM_ik/dq_j q'_k: the Christoffel symbols.
-    typename Terms::MatN W = Terms::MatN::Zero();
-    for (int i = 0; i < N; ++i) {
-      for (int k = 0; k < N; ++k) {
-        const AdN<N>& m_ik =
-            cw[static_cast<std::size_t>(md.slot_M_[static_cast<std::size_t>(i * N + k)])];
-        t.M(i, k) = m_ik.value();
-        t.Mdot(i, k) = m_ik.derivatives().dot(v);
-        W.row(i) += v(k) * m_ik.derivatives().transpose();
-      }
+  std::span<AdN<N>> w = Workspace<AdN<N>>(q, qdot);
+  tape.Evaluate<AdN<N>>(md.group_ad_, w);
+  const std::span<const AdN<N>> cw = w;
+  // C = 1/2 (M' + W - W^T) with W_ij = sum_k dM_ik/dq_j q'_k: the Christoffel symbols.
+  typename Terms::MatN W = Terms::MatN::Zero();
+  for (int i = 0; i < N; ++i) {
+    for (int k = 0; k < N; ++k) {
+      const AdN<N>& m_ik =
+          cw[static_cast<std::size_t>(md.slot_M_[static_cast<std::size_t>(i * N + k)])];
+      t.M(i, k) = m_ik.value();
+      t.Mdot(i, k) = m_ik.derivatives().dot(v);
+      W.row(i) += v(k) * m_ik.derivatives().transpose();
     }
-    t.C = 0.5 * (t.Mdot + W - W.transpose());
-    ReadValues(cw, md.slot_S_, &t.S);
-    Directional<N>(cw, md.slot_S_, v, &t.Sdot);
-    t.G = w[static_cast<std::size_t>(md.slot_V_)].derivatives();
   }
+  t.C = 0.5 * (t.Mdot + W - W.transpose());
+  ReadValues(cw, md.slot_S_, &t.S);
+  Directional<N>(cw, md.slot_S_, v, &t.Sdot);
+  t.G = w[static_cast<std::size_t>(md.slot_V_)].derivatives();
   t.F.setZero();
   t.B.setZero();
   if (with_bf) {
-    std::span<double> w = Workspace<double>(q, qdot);
-    tape.Evaluate<double>(md.group_bf_, w);
-    const std::span<const double> cw = w;
-    ReadValues(cw, md.slot_B_, &t.B);
-    if (friction_) ReadValues(cw, md.slot_F_, &t.F);
+    // The AutoDiff pass's values (the inputs and every slot it wrote) seed the double pass.
+    std::span<double> wd = ThreadWorkspace<double>(static_cast<std::size_t>(tape.workspace_size()));
+    for (int i = 0; i < tape.input_count(); ++i) {
+      wd[static_cast<std::size_t>(i)] = cw[static_cast<std::size_t>(i)].value();
+    }
+    for (int slot : tape.written(md.group_ad_)) {
+      wd[static_cast<std::size_t>(slot)] = cw[static_cast<std::size_t>(slot)].value();
+    }
+    tape.Evaluate<double>(md.group_bf_, wd);
+    const std::span<const double> cwd = wd;
+    ReadValues(cwd, md.slot_B_, &t.B);
+    if (friction_) ReadValues(cwd, md.slot_F_, &t.F);
   }
   return t;
 }

@@ -189,11 +189,19 @@ Tape::Tape(const ExpressionGraph& graph, std::span<const NodeId> outputs)
   operands_ = std::move(operands);
   GroupCode& all = groups_.emplace_back();  // kAll
   all.code = std::move(code);
-  for (const TapeInstruction& in : all.code) Count(in, &all.cost);
+  Summarize(&all);
 }
 
 void Tape::Count(const TapeInstruction& in, TapeCost* cost) {
   ++(IsTranscendental(in.code) ? cost->transcendental : cost->arithmetic);
+}
+
+void Tape::Summarize(GroupCode* group) {
+  for (const TapeInstruction& in : group->code) {
+    Count(in, &group->cost);
+    group->written.push_back(in.dst);
+    if (in.code == Code(TapeCode::kSinCos)) group->written.push_back(in.c);
+  }
 }
 
 int Tape::AddGroup(std::span<const int> outputs, std::span<const int> evaluated_before) {
@@ -217,10 +225,9 @@ int Tape::AddGroup(std::span<const int> outputs, std::span<const int> evaluated_
     }
   }
   for (std::size_t i = 0; i < all.size(); ++i) {
-    if (!needed[i]) continue;
-    group.code.push_back(all[i]);
-    Count(all[i], &group.cost);
+    if (needed[i]) group.code.push_back(all[i]);
   }
+  Summarize(&group);
   groups_.push_back(std::move(group));
   return static_cast<int>(groups_.size()) - 1;
 }

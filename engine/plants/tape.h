@@ -86,6 +86,8 @@ class Tape {
   std::vector<int> Dependencies(int output) const;
   /// What one evaluation of `group` costs.
   TapeCost cost(int group = kAll) const { return Group(group).cost; }
+  /// The slots an evaluation of `group` writes (its instructions' results), in instruction order.
+  const std::vector<int>& written(int group) const { return Group(group).written; }
 
   /// Evaluates `group` with the inputs already in workspace[0, input_count()). workspace holds
   /// workspace_size() scalars; afterwards workspace[output_slot(i)] is output i of the group.
@@ -100,7 +102,10 @@ class Tape {
   struct GroupCode {
     std::vector<TapeInstruction> code;
     TapeCost cost;
+    std::vector<int> written;  ///< result slots of `code`
   };
+  /// Counts the cost of `group.code` and lists the slots it writes.
+  static void Summarize(GroupCode* group);
   const GroupCode& Group(int group) const { return groups_.at(static_cast<std::size_t>(group)); }
   void CheckWorkspace(std::size_t size) const {
     if (size < static_cast<std::size_t>(slot_count_)) ThrowWorkspaceTooSmall();
