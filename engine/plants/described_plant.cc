@@ -493,14 +493,6 @@ Mat DescribedPlant::S(const Vec& q) const {
   });
 }
 
-Vec DescribedPlant::InternalVelocity(const Mat& S, const Vec& qdot) const {
-  return WithSizes(n(), r(), [&]<int N, int R>() {
-    const MatT<N, R> s = S;
-    const MatT<R, N> st = s.transpose();
-    return Vec(SolveSmall(MatT<R, R>(st * s), VecT<R>(st * VecT<N>(qdot))));
-  });
-}
-
 Mat DescribedPlant::A(const Vec& q) const {
   std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
   model_->tape_->Evaluate<double>(model_->group_a_, w);
@@ -522,12 +514,8 @@ Mat DescribedPlant::ReducedInputMatrix(const Vec& q) const {
   std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
   model_->tape_->Evaluate<double>(model_->group_sb_, w);
   const std::span<const double> cw = w;
-  return WithSizes(n(), r(), [&]<int N, int R>() {
-    MatT<N, R> s, b;
-    ReadValues(cw, model_->slot_S_, &s);
-    ReadValues(cw, model_->slot_B_, &b);
-    return Mat(MatT<R, N>(s.transpose()) * b);
-  });
+  return Values(cw, model_->slot_S_, n(), r()).transpose() *
+         Values(cw, model_->slot_B_, n(), r());
 }
 
 template <int N, int R>

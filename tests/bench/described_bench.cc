@@ -1,16 +1,20 @@
 // Described plants: loading a built-in description (decode, parse, tape, checks), one Reduce()
-// (the reduced dynamics of one right-hand side) on each built-in, and the paper preset run on the
-// robot written as a description against the compiled robot (whole run in process).
+// (the reduced dynamics of one right-hand side) on each built-in, the paper preset run on the
+// robot written as a description against the compiled robot, and the tractor-trailer preset
+// (whole runs in process, metrics only, both controllers) with one closed-loop right-hand side.
 //   build/tests/bench/described_bench
 #include <benchmark/benchmark.h>
 
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include "engine/plants/plant_checks.h"
+#include "engine/simulation/registry.h"
 #include "engine/simulation/simulation.h"
 #include "server/json/plant_json.h"
 #include "server/json/scenario_json.h"
+#include "tests/bench/rhs_loop.h"
 
 namespace nonholo {
 namespace {
@@ -55,15 +59,10 @@ void BM_Reduce(benchmark::State& state) {
 }
 BENCHMARK(BM_Reduce)->DenseRange(0, 2);
 
-/// The paper preset, controller range(0), on the compiled robot (range(1) = 0) or on the robot
-/// written as a description (range(1) = 1), metrics only.
-void BM_PaperRun(benchmark::State& state) {
-  nlohmann::json doc = ReadJson("data/presets/paper-cdc2022.json");
-  const bool described = state.range(1) == 1;
-  if (described) {
-    doc["plant"] = {{"type", "described"}, {"model", "wmr"}};
-    doc.erase("nominal");
-  }
+/// Runs controller `index` of the scenario `doc` (metrics only, whole run in process) in the
+/// benchmark loop, labelled `what`.
+void RunPreset(benchmark::State& state, const nlohmann::json& doc, std::size_t index,
+               const std::string& what) {
   const DecodeResult decoded =
       DecodeScenario(doc, PresetFiles(std::string(NONHOLO_SOURCE_DIR) + "/data/plants"));
   if (!decoded.issues.empty()) {
@@ -72,12 +71,46 @@ void BM_PaperRun(benchmark::State& state) {
   }
   RunOptions options;
   options.record_series = false;
-  const auto index = static_cast<std::size_t>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(Simulate(decoded.scenario, index, options));
-  state.SetLabel(ControllerType(decoded.scenario.controllers[index]) +
-                 (described ? " described" : " compiled"));
+  state.SetLabel(ControllerType(decoded.scenario.controllers[index]) + " " + what);
+}
+
+/// The paper preset, controller range(0), on the compiled robot (range(1) = 0) or on the robot
+/// written as a description (range(1) = 1).
+void BM_PaperRun(benchmark::State& state) {
+  nlohmann::json doc = ReadJson("data/presets/paper-cdc2022.json");
+  const bool described = state.range(1) == 1;
+  if (described) {
+    doc["plant"] = {{"type", "described"}, {"model", "wmr"}};
+    doc.erase("nominal");
+  }
+  RunPreset(state, doc, static_cast<std::size_t>(state.range(0)),
+            described ? "described" : "compiled");
 }
 BENCHMARK(BM_PaperRun)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+
+/// The tractor-trailer preset (4 s), controller range(0).
+void BM_TractorTrailerRun(benchmark::State& state) {
+  RunPreset(state, ReadJson("data/presets/tractor-trailer.json"),
+            static_cast<std::size_t>(state.range(0)), "tractor-trailer");
+}
+BENCHMARK(BM_TractorTrailerRun)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+
+/// One closed-loop right-hand side x' = f(t, x) of the tractor-trailer preset (the plant's
+/// reduction, the controller range(0), the reference and its integrated coordinate), at x(0).
+void BM_TractorTrailerRhs(benchmark::State& state) {
+  const DecodeResult decoded =
+      DecodeScenario(ReadJson("data/presets/tractor-trailer.json"),
+                     PresetFiles(std::string(NONHOLO_SOURCE_DIR) + "/data/plants"));
+  const Scenario& s = decoded.scenario;
+  const auto index = static_cast<std::size_t>(state.range(0));
+  VisitClosedLoop(s, index, false, [&](const auto& loop) {
+    TimeRightHandSide(state, loop, s.initial);
+    return 0;
+  });
+  state.SetLabel(ControllerType(s.controllers[index]) + " tractor-trailer");
+}
+BENCHMARK(BM_TractorTrailerRhs)->DenseRange(0, 1);
 
 }  // namespace
 }  // namespace nonholo

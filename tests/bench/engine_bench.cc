@@ -11,6 +11,7 @@
 #include "engine/simulation/registry.h"
 #include "engine/simulation/simulation.h"
 #include "tests/bench/paper_kernel.h"
+#include "tests/bench/rhs_loop.h"
 #include "tests/engine/paper_scenario.h"
 
 namespace nonholo {
@@ -32,13 +33,7 @@ void WithPaperLoop(benchmark::State& state, Body&& body) {
 
 void BM_RightHandSide(benchmark::State& state) {
   WithPaperLoop(state, [&state](const auto& loop, const Scenario& s) {
-    auto x = loop.InitialState(s.initial), dxdt = x;
-    double t = 0.0;
-    for (auto _ : state) {
-      loop.Derivative(t, x.data(), dxdt.data());
-      benchmark::DoNotOptimize(dxdt.data());
-      t += 1e-6;
-    }
+    TimeRightHandSide(state, loop, s.initial);
   });
 }
 BENCHMARK(BM_RightHandSide)->ArgsProduct({{0, 1}, {1, 0}});

@@ -98,7 +98,9 @@ INSTANTIATE_TEST_SUITE_P(Registry, EveryReference, ::testing::ValuesIn(PlanarSha
 TEST(CircleReference, IsThePapers) {
   const CircleReference circle(0.0, 0.0, 2.0, 1.0);
   for (double t : {0.0, 0.7, 3.9}) {
-    const ReferenceSample r = circle.Evaluate(t);
+    // The shape's own fixed-size sample (a copy into run-time sizes would leave the unused tail
+    // of its storage unset, which GCC 12 reports as maybe uninitialized inside Eigen's norm).
+    const UnicycleSample r = circle.Evaluate(t);
     EXPECT_DOUBLE_EQ(r.q(0), 2 * std::sin(t));
     EXPECT_DOUBLE_EQ(r.q(1), -2 * std::cos(t));
     EXPECT_DOUBLE_EQ(r.q(2), t);
