@@ -106,7 +106,7 @@ class DoubleStageLaw {
 
     const VecT<kR> rhs =
         red.Mbar * (u_c_dot + k4_.cwiseProduct(u_c - u)) + red.Cbar * u + red.Gbar + red.Fbar;
-    out->tau = model_.ReducedInputSolver(y.q).Solve(rhs);
+    out->tau = Solver(y.q, red.Bbar).Solve(rhs);
     out->zdot.resize(0);
     out->diag.resize(2);
     out->diag << u_c(p.speed), u_c(p.turn_rate);
@@ -120,6 +120,16 @@ class DoubleStageLaw {
       return kPose;
     } else {
       return pose_;
+    }
+  }
+
+  /// Bhat(q) prepared for solving: a fixed-size model's own (the robot's is constant), else from
+  /// the Bbar of the reduction just computed (a general model would evaluate S and B again).
+  decltype(auto) Solver(const VecT<kN>& q, const MatT<kR, kR>& bbar) const {
+    if constexpr (kN != kDynamic) {
+      return model_.ReducedInputSolver(q);
+    } else {
+      return SmallSolver<kR>(bbar);
     }
   }
 
