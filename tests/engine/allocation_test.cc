@@ -49,29 +49,36 @@ TEST(RightHandSide, AllocatesNothing) {
   });
 }
 
+/// Observing 1,000 grid samples of `loop` (every tenth recorded) into the metric accumulators
+/// allocates nothing once the loop's vectors are sized.
+template <class Loop>
+void ExpectObserverAllocatesNothing(const Loop& loop, const Scenario& s, const std::string& label) {
+  const auto x = loop.InitialState(s.initial);
+  typename Loop::Sample sample;
+  const int n = loop.plant().n(), r = loop.plant().r();
+  SignalRecorder e_q(n, 1e-4, 0.05, 0), e_u(r, 1e-4, 0.05, 0), tau(r, 1e-4, 0.05, 0);
+  LoopGridReference grid(loop, 1e-4);
+  // Sizes the general loop's vectors.
+  loop.template Observe<true>(0.0, x.data(), grid.At(0, x.data()), &sample);
+  const long before = g_allocations.load();
+  for (std::size_t k = 0; k < 1000; ++k) {
+    const auto ref = grid.At(k, x.data());
+    if (k % 10 == 0) {
+      loop.template Observe<true>(1e-4 * k, x.data(), ref, &sample);
+    } else {
+      loop.template Observe<false>(1e-4 * k, x.data(), ref, &sample);
+    }
+    e_q.Add(sample.e_q);
+    e_u.Add(sample.e_u);
+    tau.Add(sample.control.tau);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0) << label;
+  EXPECT_EQ(tau.size(), 1000u);
+}
+
 TEST(Observer, AllocatesNothing) {
   ForEveryLoop([](const auto& loop, const Scenario& s, const std::string& label) {
-    const auto x = loop.InitialState(s.initial);
-    typename std::decay_t<decltype(loop)>::Sample sample;
-    const int n = loop.plant().n(), r = loop.plant().r();
-    SignalRecorder e_q(n, 1e-4, 0.05, 0), e_u(r, 1e-4, 0.05, 0), tau(r, 1e-4, 0.05, 0);
-    LoopGridReference grid(loop, 1e-4);
-    // Sizes the general loop's vectors.
-    loop.template Observe<true>(0.0, x.data(), grid.At(0, x.data()), &sample);
-    const long before = g_allocations.load();
-    for (std::size_t k = 0; k < 1000; ++k) {
-      const auto ref = grid.At(k, x.data());
-      if (k % 10 == 0) {
-        loop.template Observe<true>(1e-4 * k, x.data(), ref, &sample);
-      } else {
-        loop.template Observe<false>(1e-4 * k, x.data(), ref, &sample);
-      }
-      e_q.Add(sample.e_q);
-      e_u.Add(sample.e_u);
-      tau.Add(sample.control.tau);
-    }
-    EXPECT_EQ(g_allocations.load() - before, 0) << label;
-    EXPECT_EQ(tau.size(), 1000u);
+    ExpectObserverAllocatesNothing(loop, s, label);
   });
 }
 
@@ -106,7 +113,7 @@ PlantDescription RobotDescription() {
   return d;
 }
 
-TEST(RightHandSide, AllocatesNothingOnADescribedPlant) {
+TEST(RightHandSideAndObserver, AllocatesNothingOnADescribedPlant) {
   Scenario s = PaperScenario();
   s.plant.type = kDescribedPlantType;
   s.plant.model = DescribedModel::Compile(RobotDescription());
@@ -120,6 +127,8 @@ TEST(RightHandSide, AllocatesNothingOnADescribedPlant) {
       const long before = g_allocations.load();
       for (int k = 0; k < 1000; ++k) loop.Derivative(1e-3 * k, x.data(), dxdt.data());
       EXPECT_EQ(g_allocations.load() - before, 0) << ControllerType(s.controllers[i]);
+      // The grid samples: each evaluates the controller (the double-stage law's reduction).
+      ExpectObserverAllocatesNothing(loop, s, ControllerType(s.controllers[i]) + " described");
       return 0;
     });
   }
