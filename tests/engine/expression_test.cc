@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -584,6 +585,41 @@ TEST(TapeGroups, EvaluateOnlyWhatTheirOutputsNeed) {
                std::invalid_argument);
   std::vector<double> small(1);
   EXPECT_THROW(tape.Evaluate<double>(Tape::kAll, small), std::invalid_argument);
+}
+
+TEST(TapeGroups, ARestOnDoublesRunsOnTheValuesOfAnAutoDiffPass) {
+  // As a described plant's reduction does: the AutoDiff group first, then the rest on doubles in
+  // another workspace seeded with the inputs and the slots the first group wrote.
+  ExpressionGraph g;
+  for (const char* n : {"q", "v", "p"}) g.DeclareVariable(n);
+  const std::vector<NodeId> out = {g.Parse("cos(q)*p"), g.Parse("sin(q)/p + v"),
+                                   g.Parse("sin(q)*v^2")};
+  Tape tape(g, out);
+  const int ad = tape.AddGroup({0});
+  const int rest = tape.AddGroup({1, 2}, {ad});
+  // written() lists each result slot of the group once: the sincos writes two.
+  const std::vector<int>& written = tape.written(ad);
+  EXPECT_EQ(written.size(), static_cast<std::size_t>(tape.size(ad) + 1));  // sincos: 2 slots
+  EXPECT_TRUE(std::find(written.begin(), written.end(), tape.output_slot(0)) != written.end());
+  EXPECT_EQ(tape.size(rest) + tape.size(ad), tape.size());  // sin(q) is not taken again
+  const std::vector<double> p = {0.4, -1.2, 0.7};
+  std::vector<Ad4> ad_ws(static_cast<std::size_t>(tape.workspace_size()));
+  const std::vector<Ad4> ad_p = {Ad4(0.4, 4, 0), Ad4(-1.2, 4, 1), Ad4(0.7, 4, 2)};
+  tape.Evaluate<Ad4>(ad, ad_p, ad_ws);
+  std::vector<double> ws(ad_ws.size(), std::nan("")), all(ad_ws.size());
+  for (int i = 0; i < tape.input_count(); ++i) {
+    ws[static_cast<std::size_t>(i)] = ad_ws[static_cast<std::size_t>(i)].value();
+  }
+  for (int slot : written) {
+    ws[static_cast<std::size_t>(slot)] = ad_ws[static_cast<std::size_t>(slot)].value();
+  }
+  tape.Evaluate<double>(rest, ws);
+  tape.Evaluate<double>(Tape::kAll, p, all);
+  for (int i = 0; i < tape.output_count(); ++i) {
+    EXPECT_EQ(ws[static_cast<std::size_t>(tape.output_slot(i))],
+              all[static_cast<std::size_t>(tape.output_slot(i))])
+        << i;
+  }
 }
 
 TEST(TapeEvaluation, ThreadsWithTheirOwnWorkspacesShareOneTape) {
