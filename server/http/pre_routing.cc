@@ -132,6 +132,18 @@ int HttpServer::Impl::ExpectContinue(const httplib::Request& req, httplib::Respo
   return 100;
 }
 
+/// Whether `req` is one of the API's questions asked with a body (a route marked `query`).
+bool HttpServer::Impl::IsQuery(const httplib::Request& req) {
+  std::vector<std::string> captures;
+  for (const Route& route : Table()) {
+    if (route.query && route.method == req.method &&
+        MatchTemplate(route.path, req.path, captures)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Request& req,
                                                             httplib::Response& res) {
   using R = httplib::Server::HandlerResponse;
@@ -147,7 +159,7 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
                       "this server answers only requests addressed to a loopback host name");
       }
     }
-    if (!options.token.empty() && IsMutating(req.method)) {
+    if (!options.token.empty() && IsMutating(req.method) && !IsQuery(req)) {
       const std::string auth = req.get_header_value("Authorization");
       if (!ConstantTimeEquals(BearerToken(auth), options.token)) {
         throw Problem(ProblemKind::kUnauthorized, "send Authorization: Bearer <token>")
@@ -180,9 +192,10 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
       if (route.takes_body) {
         const std::string type = Lower(Trim(Split(req.get_header_value("Content-Type"), ';')[0]));
         if (type != kJson) {
-          const std::string body = std::string_view(route.path).starts_with("/api/studies")
-                                       ? "the study document"
-                                       : "the scenario";
+          const std::string_view path = route.path;
+          const std::string body = path.starts_with("/api/studies")  ? "the study document"
+                                   : path.starts_with("/api/plants") ? "the plant description"
+                                                                     : "the scenario";
           throw Problem(ProblemKind::kUnsupportedMediaType,
                         "send " + body + " as Content-Type: application/json");
         }

@@ -68,9 +68,14 @@ struct HttpServer::Impl {
     const char* path;
     bool takes_body;
     Handler handler;
+    /// A POST whose body is a question (what a scenario's fields are, whether a description
+    /// checks): it changes nothing, so a server's token does not guard it.
+    bool query;
   };
   /// Every API route, in registration order (http_server.cc).
   static const std::vector<Route>& Table();
+  /// Whether `req` is one of the API's questions asked with a body (a route marked `query`).
+  static bool IsQuery(const httplib::Request& req);
 
   Impl(RunService& s, StudyService& studies_, Store& st, HttpOptions o)
       : service(s), studies(studies_), store(st), options(std::move(o)) {}

@@ -616,6 +616,11 @@ TEST(ApiSecurity, ATokenGuardsEveryMutatingRequest) {
       c.Post("/api/runs", {{"Authorization", "Basic s3cret"}}, Paper(0.2), "application/json"), 401,
       "unauthorized");
   EXPECT_EQ(c.Get("/api/runs")->status, 200);  // reading needs no token
+  // Nor do the questions asked with a body: the fields of a scenario, whether a description
+  // checks (the New run page and the description editor ask them before anything is sent).
+  EXPECT_EQ(c.Post("/api/scenario-fields", Paper(0.2), "application/json")->status, 200);
+  const httplib::Result check = c.Post("/api/plants/check", R"({"name": "x"})", "application/json");
+  EXPECT_NE(check->status, 401) << check->body;
 }
 
 TEST(ApiSecurity, NonLoopbackNeedsAToken) {
