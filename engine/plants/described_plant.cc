@@ -1,6 +1,8 @@
 #include "engine/plants/described_plant.h"
 
 #include <array>
+#include <atomic>
+#include <cstdint>
 #include <span>
 #include <unsupported/Eigen/AutoDiff>
 #include <utility>
@@ -52,12 +54,38 @@ std::string JoinIssues(const std::vector<DescriptionIssue>& issues) {
   return out;
 }
 
-/// The per-thread workspace of scalars T: grown to `size` on first use by a thread, then reused.
+/// A thread's workspace of scalars T and the identity of the DescribedPlant whose parameter
+/// values it holds in its parameter slots (0: none yet).
 template <class T>
-std::span<T> ThreadWorkspace(std::size_t size) {
-  thread_local std::vector<T> w;
-  if (w.size() < size) w.resize(size);
-  return {w.data(), size};
+struct ThreadWorkspaceState {
+  std::vector<T> values;
+  std::uint64_t parameters_of = 0;
+};
+
+/// The calling thread's workspace of scalars T, grown to `size` on its first use by a thread
+/// (growing keeps the values, and so the parameters it holds), then reused.
+template <class T>
+ThreadWorkspaceState<T>& ThreadWorkspace(std::size_t size) {
+  thread_local ThreadWorkspaceState<T> w;
+  if (w.values.size() < size) w.values.resize(size);
+  return w;
+}
+
+/// Writes `values` into `slots` (a workspace's parameter slots) unless `state` already holds
+/// those of the plant `identity`: evaluations write only the slots after the inputs, so the
+/// parameter slots keep the values of the last plant that filled them.
+template <class T>
+void HoldParameters(std::uint64_t identity, const std::vector<double>& values, std::span<T> slots,
+                    ThreadWorkspaceState<T>* state) {
+  if (state->parameters_of == identity) return;
+  for (std::size_t k = 0; k < values.size(); ++k) slots[k] = T(values[k]);
+  state->parameters_of = identity;
+}
+
+/// A new DescribedPlant identity: unique in the process, never 0.
+std::uint64_t NewPlantIdentity() {
+  static std::atomic<std::uint64_t> last{0};
+  return last.fetch_add(1, std::memory_order_relaxed) + 1;
 }
 
 /// Calls f.template operator()<N, R>() with N = n and R = r, 1 <= r <= n <= kMaxDof (the sizes
@@ -332,7 +360,10 @@ std::vector<double> DescribedModel::NominalParameters(std::vector<double> true_v
 
 DescribedPlant::DescribedPlant(std::shared_ptr<const DescribedModel> model,
                                std::vector<double> parameters, bool friction)
-    : model_(std::move(model)), parameters_(std::move(parameters)), friction_(friction) {
+    : model_(std::move(model)),
+      parameters_(std::move(parameters)),
+      friction_(friction),
+      identity_(NewPlantIdentity()) {
   if (parameters_.size() != model_->d_.parameters.size()) {
     throw std::invalid_argument("DescribedPlant: expected " +
                                 std::to_string(model_->d_.parameters.size()) +
@@ -384,8 +415,9 @@ std::vector<std::string> DescribedPlant::input_units() const {
 
 template <class T>
 std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
-  const Tape& tape = *model_->tape_;
-  std::span<T> w = ThreadWorkspace<T>(static_cast<std::size_t>(tape.workspace_size()));
+  const auto size = static_cast<std::size_t>(model_->tape_->workspace_size());
+  ThreadWorkspaceState<T>& state = ThreadWorkspace<T>(size);
+  const std::span<T> w(state.values.data(), size);
   const int n = model_->n_;
   for (int i = 0; i < n; ++i) {
     if constexpr (!std::is_same_v<T, double>) {
@@ -395,9 +427,7 @@ std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
     }
     w[static_cast<std::size_t>(n + i)] = T(qdot(i));
   }
-  for (std::size_t k = 0; k < parameters_.size(); ++k) {
-    w[static_cast<std::size_t>(2 * n) + k] = T(parameters_[k]);
-  }
+  HoldParameters(identity_, parameters_, w.subspan(static_cast<std::size_t>(2 * n)), &state);
   return w;
 }
 
@@ -442,10 +472,11 @@ DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, boo
   t.B.setZero();
   if (with_bf) {
     // The AutoDiff pass's values (the inputs and every slot it wrote) seed the double pass.
-    std::span<double> wd = ThreadWorkspace<double>(static_cast<std::size_t>(tape.workspace_size()));
-    for (int i = 0; i < tape.input_count(); ++i) {
-      wd[static_cast<std::size_t>(i)] = cw[static_cast<std::size_t>(i)].value();
-    }
+    const auto size = static_cast<std::size_t>(tape.workspace_size());
+    ThreadWorkspaceState<double>& state = ThreadWorkspace<double>(size);
+    const std::span<double> wd(state.values.data(), size);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(2 * N); ++i) wd[i] = cw[i].value();
+    HoldParameters(identity_, parameters_, wd.subspan(static_cast<std::size_t>(2 * N)), &state);
     for (int slot : tape.written(md.group_ad_)) {
       wd[static_cast<std::size_t>(slot)] = cw[static_cast<std::size_t>(slot)].value();
     }
@@ -514,8 +545,7 @@ Mat DescribedPlant::ReducedInputMatrix(const Vec& q) const {
   std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
   model_->tape_->Evaluate<double>(model_->group_sb_, w);
   const std::span<const double> cw = w;
-  return Values(cw, model_->slot_S_, n(), r()).transpose() *
-         Values(cw, model_->slot_B_, n(), r());
+  return Values(cw, model_->slot_S_, n(), r()).transpose() * Values(cw, model_->slot_B_, n(), r());
 }
 
 template <int N, int R>

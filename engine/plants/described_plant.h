@@ -12,6 +12,7 @@
 /// then the generic reduction of SPEC section 1.
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -183,6 +184,9 @@ class DescribedPlant final : public Plant {
   std::shared_ptr<const DescribedModel> model_;
   std::vector<double> parameters_;
   bool friction_;
+  /// Unique per constructed instance (a copy shares it with its equal parameters): a thread's
+  /// workspace that holds this identity's parameter values is not filled with them again.
+  std::uint64_t identity_;
 };
 
 }  // namespace nonholo

@@ -13,6 +13,8 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <thread>
+#include <tuple>
 
 #include "engine/plants/plant_checks.h"
 #include "engine/plants/wmr.h"
@@ -168,6 +170,37 @@ Mat RobotBbar(double R, double L) {
   Mat out(2, 2);
   out << 1.0, 1.0, L, -L;
   return out / R;
+}
+
+/// Evaluates two robots of one model with different parameters, interleaved on the calling
+/// thread (as the true plant and the nominal model alternate in a run), and checks each against
+/// its own reduced model: a workspace must not keep the parameters the other plant left there.
+void ExpectInterleavedPlantsKeepTheirParameters(
+    const std::shared_ptr<const DescribedModel>& model) {
+  const DescribedPlant a = WithParameters(model, {{"m", 10.0}, {"R", 0.15}});
+  const DescribedPlant b = WithParameters(model, {{"m", 25.0}, {"R", 0.3}});
+  const DescribedPlant a_copy = a;
+  const double Ic = Param(*model, "Ic"), L = Param(*model, "L");
+  RandomStates states;
+  for (int k = 0; k < 20; ++k) {
+    for (const auto& [plant, m, R] :
+         {std::tuple{&a, 10.0, 0.15}, std::tuple{&b, 25.0, 0.3}, std::tuple{&a_copy, 10.0, 0.15}}) {
+      const auto [q, qdot] = states.Draw(*plant);
+      const ReducedDynamics red = plant->Reduce(q, qdot);  // AutoDiff, then double workspace
+      EXPECT_LE(MaxAbs(red.Mbar - RobotMbar(m, Ic)), 1e-14) << "m = " << m;
+      EXPECT_LE(MaxAbs(red.Bbar - RobotBbar(R, L)), 1e-13) << "R = " << R;
+      EXPECT_LE(MaxAbs(plant->ReducedInputMatrix(q) - RobotBbar(R, L)), 1e-13) << "R = " << R;
+    }
+  }
+}
+
+TEST(DescribedPlant, InstancesOfOneModelKeepTheirParametersOnEachThread) {
+  const auto model = Model("wmr");
+  ExpectInterleavedPlantsKeepTheirParameters(model);
+  // Worker threads (a study's samples) each have their own workspaces.
+  std::thread worker([&] { ExpectInterleavedPlantsKeepTheirParameters(model); });
+  ExpectInterleavedPlantsKeepTheirParameters(model);
+  worker.join();
 }
 
 TEST(DescribedPlant, TrailerWithTheHitchOnTheAxle) {
