@@ -82,6 +82,45 @@ void HoldParameters(std::uint64_t identity, const std::vector<double>& values, s
   state->parameters_of = identity;
 }
 
+/// sum_{k < N} a_k b_k, summed in the order of Eigen's vectorized reduction of a run-time
+/// length (Redux.h, LinearVectorizedTraversal without unrolling), which computes each coefficient
+/// of a run-time-size product: lane l of two packet sums of P products takes the products
+/// l, l + 2P, ... and l + P, l + 3P, ...; the two are added, then the remaining whole packet,
+/// then the lanes (halving, as predux does), then the tail one by one.
+template <int N>
+double PacketOrderDot(const double* a, const double* b) {
+  constexpr int P = Eigen::internal::packet_traits<double>::size;
+  constexpr int kAligned = N / P * P, kAligned2 = N / (2 * P) * (2 * P);
+  if constexpr (kAligned == 0) {
+    double sum = a[0] * b[0];
+    for (int k = 1; k < N; ++k) sum += a[k] * b[k];
+    return sum;
+  } else {
+    std::array<double, P> p0;
+    for (int l = 0; l < P; ++l) p0[l] = a[l] * b[l];
+    if constexpr (kAligned > P) {
+      std::array<double, P> p1;
+      for (int l = 0; l < P; ++l) p1[l] = a[P + l] * b[P + l];
+      for (int k = 2 * P; k < kAligned2; k += 2 * P) {
+        for (int l = 0; l < P; ++l) {
+          p0[l] += a[k + l] * b[k + l];
+          p1[l] += a[k + P + l] * b[k + P + l];
+        }
+      }
+      for (int l = 0; l < P; ++l) p0[l] += p1[l];
+      if constexpr (kAligned > kAligned2) {
+        for (int l = 0; l < P; ++l) p0[l] += a[kAligned2 + l] * b[kAligned2 + l];
+      }
+    }
+    for (int half = P / 2; half >= 1; half /= 2) {
+      for (int l = 0; l < half; ++l) p0[l] += p0[l + half];
+    }
+    double sum = p0[0];
+    for (int k = kAligned; k < N; ++k) sum += a[k] * b[k];
+    return sum;
+  }
+}
+
 /// A new DescribedPlant identity: unique in the process, never 0.
 std::uint64_t NewPlantIdentity() {
   static std::atomic<std::uint64_t> last{0};
@@ -546,6 +585,20 @@ Mat DescribedPlant::ReducedInputMatrix(const Vec& q) const {
   model_->tape_->Evaluate<double>(model_->group_sb_, w);
   const std::span<const double> cw = w;
   return Values(cw, model_->slot_S_, n(), r()).transpose() * Values(cw, model_->slot_B_, n(), r());
+}
+
+Vec DescribedPlant::InternalVelocity(const Mat& S, const Vec& qdot) const {
+  return WithSizes(n(), r(), [&]<int N, int R>() {
+    // S is column-major with n rows: column j starts at S.data() + j n.
+    const double* s = S.data();
+    Mat StS(R, R);
+    Vec Stqdot(R);
+    for (int i = 0; i < R; ++i) {
+      for (int j = 0; j < R; ++j) StS(i, j) = PacketOrderDot<N>(s + i * N, s + j * N);
+      Stqdot(i) = PacketOrderDot<N>(s + i * N, qdot.data());
+    }
+    return SolveSmall(StS, Stqdot);
+  });
 }
 
 template <int N, int R>

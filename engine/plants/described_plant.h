@@ -145,6 +145,10 @@ class DescribedPlant final : public Plant {
   /// reduction, in matrices whose sizes n and r are fixed at compile time (one instance per n, r).
   ReducedDynamics Reduce(const Vec& q, const Vec& qdot) const override;
   Mat ReducedInputMatrix(const Vec& q) const override;
+  /// u = (S^T S)^-1 S^T q' (8), with the n-term sums unrolled for the model's n and summed in
+  /// the order of the generic form's run-time-size products (equal to GenericInternalVelocity
+  /// bit for bit).
+  Vec InternalVelocity(const Mat& S, const Vec& qdot) const override;
 
   /// Every term and derivative at (q, q'): one AutoDiff and one double pass.
   DescribedTerms Terms(const Vec& q, const Vec& qdot) const;

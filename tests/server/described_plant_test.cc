@@ -203,6 +203,24 @@ TEST(DescribedPlant, InstancesOfOneModelKeepTheirParametersOnEachThread) {
   worker.join();
 }
 
+TEST(DescribedPlant, InternalVelocityIsTheGenericFormBitForBit) {
+  // Random S and q' (any n x r S: the form does not need S(q)), so that every sum's order counts.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (const char* name : kBuiltIns) {
+    const DescribedPlant plant = DescribedPlant::True(Model(name));
+    for (int k = 0; k < 200; ++k) {
+      Mat S(plant.n(), plant.r());
+      Vec qdot(plant.n());
+      for (Eigen::Index i = 0; i < S.size(); ++i) S.data()[i] = unit(rng);
+      for (Eigen::Index i = 0; i < qdot.size(); ++i) qdot(i) = unit(rng);
+      const Vec u = plant.InternalVelocity(S, qdot), generic = GenericInternalVelocity(S, qdot);
+      ASSERT_EQ(u.size(), generic.size()) << name;
+      for (Eigen::Index i = 0; i < u.size(); ++i) EXPECT_EQ(u(i), generic(i)) << name << " " << i;
+    }
+  }
+}
+
 TEST(DescribedPlant, TrailerWithTheHitchOnTheAxle) {
   // a = 0: the trailer adds m1 cos^2 psi + J sin^2 psi to the tractor's mass, psi = th0 - th1,
   // J = (I1 + m1 (L1 - c1)^2) / L1^2 (derived by hand from T with th1' = v sin psi / L1).
