@@ -378,6 +378,14 @@ std::shared_ptr<const DescribedModel> DescribedModel::Compile(PlantDescription d
   model->slot_A_ = slots(model->out_A_);
   model->slot_F_ = slots(model->out_F_);
   model->slot_V_ = tape.output_slot(model->out_V_);
+  for (std::size_t e = 0; e < model->out_M_.size(); ++e) {
+    for (int i = 0; i < n; ++i) {
+      if (tape.DependsOn(model->out_M_[e], i)) {
+        model->varying_M_.push_back(static_cast<int>(e));
+        break;
+      }
+    }
+  }
   return model;
 }
 
@@ -493,15 +501,16 @@ DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, boo
   tape.Evaluate<AdN<N>>(md.group_ad_, w);
   const std::span<const AdN<N>> cw = w;
   // C = 1/2 (M' + W - W^T) with W_ij = sum_k dM_ik/dq_j q'_k: the Christoffel symbols.
+  // An entry of M that depends on no coordinate has zero partials: its terms of M' and W are
+  // zeros, which change no sum (W starts at +0), so only the varying entries are summed.
   typename Terms::MatN W = Terms::MatN::Zero();
-  for (int i = 0; i < N; ++i) {
-    for (int k = 0; k < N; ++k) {
-      const AdN<N>& m_ik =
-          cw[static_cast<std::size_t>(md.slot_M_[static_cast<std::size_t>(i * N + k)])];
-      t.M(i, k) = m_ik.value();
-      t.Mdot(i, k) = m_ik.derivatives().dot(v);
-      W.row(i) += v(k) * m_ik.derivatives().transpose();
-    }
+  ReadValues(cw, md.slot_M_, &t.M);
+  t.Mdot.setZero();
+  for (const int e : md.varying_M_) {
+    const int i = e / N, k = e % N;
+    const AdN<N>& m_ik = cw[static_cast<std::size_t>(md.slot_M_[static_cast<std::size_t>(e)])];
+    t.Mdot(i, k) = m_ik.derivatives().dot(v);
+    W.row(i) += v(k) * m_ik.derivatives().transpose();
   }
   t.C = 0.5 * (t.Mdot + W - W.transpose());
   ReadValues(cw, md.slot_S_, &t.S);
@@ -591,13 +600,16 @@ Vec DescribedPlant::InternalVelocity(const Mat& S, const Vec& qdot) const {
   return WithSizes(n(), r(), [&]<int N, int R>() {
     // S is column-major with n rows: column j starts at S.data() + j n.
     const double* s = S.data();
-    Mat StS(R, R);
-    Vec Stqdot(R);
+    // R <= 2 solves by Cramer's rule in fixed sizes as in run-time sizes; larger R by the LU of
+    // the generic form (a fixed-size LU may order its sums differently).
+    using Small = std::conditional_t<(R <= 2), MatT<R, R>, Mat>;
+    Small StS(R, R);
+    VecT<Small::RowsAtCompileTime> Stqdot(R);
     for (int i = 0; i < R; ++i) {
       for (int j = 0; j < R; ++j) StS(i, j) = PacketOrderDot<N>(s + i * N, s + j * N);
       Stqdot(i) = PacketOrderDot<N>(s + i * N, qdot.data());
     }
-    return SolveSmall(StS, Stqdot);
+    return Vec(SolveSmall(StS, Stqdot));
   });
 }
 

@@ -96,6 +96,8 @@ class DescribedModel {
   // Their workspace slots, for the terms a right-hand side reads.
   std::vector<int> slot_M_, slot_S_, slot_B_, slot_A_, slot_F_;
   int slot_V_ = -1;
+  /// The entries of M (row-major indices into slot_M_) that depend on a coordinate.
+  std::vector<int> varying_M_;
   int group_ad_ = 0;      ///< M, S, V on AutoDiff
   int group_bf_ = 0;      ///< B, F on doubles
   int group_sb_ = 0;      ///< S and B (Bbar = S^T B)
