@@ -360,6 +360,7 @@ std::shared_ptr<const DescribedModel> DescribedModel::Compile(PlantDescription d
   // B and F on doubles after the AutoDiff pass, from its values (only their own instructions).
   const std::vector<int> bf = join({&model->out_B_, &model->out_F_}), ad = {model->group_ad_};
   model->group_bf_ = t.AddGroup(bf, ad);
+  model->group_b_ = t.AddGroup(model->out_B_, ad);
   model->group_sb_ = t.AddGroup(join({&model->out_S_, &model->out_B_}));
   model->group_s_ = t.AddGroup(model->out_S_);
   model->group_a_ = t.AddGroup(model->out_A_);
@@ -528,7 +529,7 @@ DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, boo
     for (int slot : tape.written(md.group_ad_)) {
       wd[static_cast<std::size_t>(slot)] = cw[static_cast<std::size_t>(slot)].value();
     }
-    tape.Evaluate<double>(md.group_bf_, wd);
+    tape.Evaluate<double>(friction_ ? md.group_bf_ : md.group_b_, wd);
     const std::span<const double> cwd = wd;
     ReadValues(cwd, md.slot_B_, &t.B);
     if (friction_) ReadValues(cwd, md.slot_F_, &t.F);

@@ -71,8 +71,8 @@ class DescribedModel {
   int m() const { return n_ - r_; }
   /// The tape of the whole description.
   const Tape& tape() const { return *tape_; }
-  /// Instructions one right-hand side evaluates: the AutoDiff pass (M, S, V) and the double pass
-  /// (B, F).
+  /// Instructions one right-hand side of the true plant evaluates: the AutoDiff pass (M, S, V)
+  /// and the double pass (B, F; a plant without friction evaluates B alone).
   TapeCost rhs_cost_ad() const { return tape_->cost(group_ad_); }
   TapeCost rhs_cost_double() const { return tape_->cost(group_bf_); }
   /// Parameter values of the true plant, in description order.
@@ -100,6 +100,7 @@ class DescribedModel {
   std::vector<int> varying_M_;
   int group_ad_ = 0;      ///< M, S, V on AutoDiff
   int group_bf_ = 0;      ///< B, F on doubles
+  int group_b_ = 0;       ///< B alone on doubles (a model without friction)
   int group_sb_ = 0;      ///< S and B (Bbar = S^T B)
   int group_s_ = 0;       ///< S alone, on doubles
   int group_a_ = 0;       ///< A (on AutoDiff for A')
