@@ -62,13 +62,30 @@ struct ThreadWorkspaceState {
   std::uint64_t parameters_of = 0;
 };
 
-/// The calling thread's workspace of scalars T, grown to `size` on its first use by a thread
-/// (growing keeps the values, and so the parameters it holds), then reused.
+/// A few workspaces of scalars T per thread, so that the plants a run alternates between (the
+/// true plant and the nominal model) each keep their own parameters in place.
 template <class T>
-ThreadWorkspaceState<T>& ThreadWorkspace(std::size_t size) {
-  thread_local ThreadWorkspaceState<T> w;
-  if (w.values.size() < size) w.values.resize(size);
-  return w;
+struct ThreadWorkspaces {
+  std::array<ThreadWorkspaceState<T>, 4> states;
+  std::size_t next = 0;  ///< the workspace a plant that holds none takes (round robin)
+};
+
+/// The calling thread's workspace of scalars T for the plant `identity`: the one that holds its
+/// parameters, else the next in turn (the caller fills it). Grown to `size` on first use (growing
+/// keeps the values, and so the parameters it holds), then reused.
+template <class T>
+ThreadWorkspaceState<T>& ThreadWorkspace(std::size_t size, std::uint64_t identity) {
+  thread_local ThreadWorkspaces<T> w;
+  ThreadWorkspaceState<T>* state = nullptr;
+  for (ThreadWorkspaceState<T>& s : w.states) {
+    if (s.parameters_of == identity) state = &s;
+  }
+  if (state == nullptr) {
+    state = &w.states[w.next];
+    w.next = (w.next + 1) % w.states.size();
+  }
+  if (state->values.size() < size) state->values.resize(size);
+  return *state;
 }
 
 /// Writes `values` into `slots` (a workspace's parameter slots) unless `state` already holds
@@ -464,7 +481,7 @@ std::vector<std::string> DescribedPlant::input_units() const {
 template <class T>
 std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
   const auto size = static_cast<std::size_t>(model_->tape_->workspace_size());
-  ThreadWorkspaceState<T>& state = ThreadWorkspace<T>(size);
+  ThreadWorkspaceState<T>& state = ThreadWorkspace<T>(size, identity_);
   const std::span<T> w(state.values.data(), size);
   const int n = model_->n_;
   for (int i = 0; i < n; ++i) {
@@ -522,7 +539,7 @@ DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, boo
   if (with_bf) {
     // The AutoDiff pass's values (the inputs and every slot it wrote) seed the double pass.
     const auto size = static_cast<std::size_t>(tape.workspace_size());
-    ThreadWorkspaceState<double>& state = ThreadWorkspace<double>(size);
+    ThreadWorkspaceState<double>& state = ThreadWorkspace<double>(size, identity_);
     const std::span<double> wd(state.values.data(), size);
     for (std::size_t i = 0; i < static_cast<std::size_t>(2 * N); ++i) wd[i] = cw[i].value();
     HoldParameters(identity_, parameters_, wd.subspan(static_cast<std::size_t>(2 * N)), &state);

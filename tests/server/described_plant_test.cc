@@ -14,7 +14,6 @@
 #include <random>
 #include <sstream>
 #include <thread>
-#include <tuple>
 
 #include "engine/plants/plant_checks.h"
 #include "engine/plants/wmr.h"
@@ -172,24 +171,32 @@ Mat RobotBbar(double R, double L) {
   return out / R;
 }
 
-/// Evaluates two robots of one model with different parameters, interleaved on the calling
-/// thread (as the true plant and the nominal model alternate in a run), and checks each against
-/// its own reduced model: a workspace must not keep the parameters the other plant left there.
+/// Evaluates robots of one model with different parameters (more of them than a thread keeps
+/// workspaces for) and a copy, interleaved on the calling thread as the true plant and the
+/// nominal model alternate in a run, and checks each against its own reduced model: a workspace
+/// must not keep the parameters another plant left there.
 void ExpectInterleavedPlantsKeepTheirParameters(
     const std::shared_ptr<const DescribedModel>& model) {
-  const DescribedPlant a = WithParameters(model, {{"m", 10.0}, {"R", 0.15}});
-  const DescribedPlant b = WithParameters(model, {{"m", 25.0}, {"R", 0.3}});
-  const DescribedPlant a_copy = a;
+  struct Robot {
+    DescribedPlant plant;
+    double m, R;
+  };
+  std::vector<Robot> robots;
+  for (int i = 0; i < 6; ++i) {
+    const double m = 10.0 + 3.0 * i, R = 0.15 + 0.02 * i;
+    robots.push_back({WithParameters(model, {{"m", m}, {"R", R}}), m, R});
+  }
+  robots.push_back(robots[1]);
   const double Ic = Param(*model, "Ic"), L = Param(*model, "L");
   RandomStates states;
-  for (int k = 0; k < 20; ++k) {
-    for (const auto& [plant, m, R] :
-         {std::tuple{&a, 10.0, 0.15}, std::tuple{&b, 25.0, 0.3}, std::tuple{&a_copy, 10.0, 0.15}}) {
-      const auto [q, qdot] = states.Draw(*plant);
-      const ReducedDynamics red = plant->Reduce(q, qdot);  // AutoDiff, then double workspace
-      EXPECT_LE(MaxAbs(red.Mbar - RobotMbar(m, Ic)), 1e-14) << "m = " << m;
-      EXPECT_LE(MaxAbs(red.Bbar - RobotBbar(R, L)), 1e-13) << "R = " << R;
-      EXPECT_LE(MaxAbs(plant->ReducedInputMatrix(q) - RobotBbar(R, L)), 1e-13) << "R = " << R;
+  for (int k = 0; k < 10; ++k) {
+    for (const Robot& robot : robots) {
+      const auto [q, qdot] = states.Draw(robot.plant);
+      const ReducedDynamics red = robot.plant.Reduce(q, qdot);  // AutoDiff, then double pass
+      EXPECT_LE(MaxAbs(red.Mbar - RobotMbar(robot.m, Ic)), 1e-14) << "m = " << robot.m;
+      EXPECT_LE(MaxAbs(red.Bbar - RobotBbar(robot.R, L)), 1e-13) << "R = " << robot.R;
+      EXPECT_LE(MaxAbs(robot.plant.ReducedInputMatrix(q) - RobotBbar(robot.R, L)), 1e-13)
+          << "R = " << robot.R;
     }
   }
 }
