@@ -12,6 +12,7 @@
 /// chosen operand's derivatives.
 
 #include <Eigen/Core>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <unsupported/Eigen/AutoDiff>
@@ -98,16 +99,27 @@ Eigen::AutoDiffScalar<Der> PowConstant(const Eigen::AutoDiffScalar<Der>& x, doub
   return {std::pow(v, k), Scaled(x.derivatives(), k * std::pow(v, k - 1.0))};
 }
 
-/// s = sin x and c = cos x together (one libm sincos for double; for AutoDiff ds = cos x dx,
-/// dc = -sin x dx).
+/// s = sin x and c = cos x together (one libm sincos), remembered for the last x (bit for bit:
+/// -0 is not +0) on the calling thread: the plants a run alternates between (the true plant's
+/// S(q), then the nominal model's reduction at the same q) take sin and cos of one coordinate in
+/// turn.
 inline void SinCos(double x, double* s, double* c) {
-  *s = std::sin(x);
-  *c = std::cos(x);
+  struct Last {
+    std::uint64_t x_bits = 0;  // x = +0: sin = +0, cos = 1
+    double s = 0.0, c = 1.0;
+  };
+  thread_local Last last;
+  const auto x_bits = std::bit_cast<std::uint64_t>(x);
+  if (x_bits != last.x_bits) last = {x_bits, std::sin(x), std::cos(x)};
+  *s = last.s;
+  *c = last.c;
 }
+/// For AutoDiff, with ds = cos x dx and dc = -sin x dx.
 template <class Der>
 void SinCos(const Eigen::AutoDiffScalar<Der>& x, Eigen::AutoDiffScalar<Der>* s,
             Eigen::AutoDiffScalar<Der>* c) {
-  const double sv = std::sin(x.value()), cv = std::cos(x.value());
+  double sv = 0.0, cv = 0.0;
+  SinCos(x.value(), &sv, &cv);
   s->value() = sv;
   s->derivatives() = x.derivatives() * cv;
   c->value() = cv;
