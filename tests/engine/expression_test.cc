@@ -710,5 +710,23 @@ TEST(TapeEvaluation, AllocatesNothing) {
   EXPECT_EQ(g_allocations.load() - again, 1) << v.size();
 }
 
+TEST(ExpressionMath, SinCosOfTheLastArgumentIsRememberedBitForBit) {
+  // The per-thread memory of the last argument tells -0 from +0 (sin -0 = -0) and follows each
+  // new argument, on doubles and on AutoDiff.
+  double s = 1.0, c = 0.0;
+  for (const double x : {0.0, -0.0, 0.0, 1.25, 1.25, -2.5, -0.0}) {
+    expression_math::SinCos(x, &s, &c);
+    EXPECT_EQ(std::signbit(s), std::signbit(std::sin(x))) << x;
+    EXPECT_EQ(s, std::sin(x)) << x;
+    EXPECT_EQ(c, std::cos(x)) << x;
+    using Ad = Eigen::AutoDiffScalar<Eigen::Matrix<double, 1, 1>>;
+    Ad as, ac;
+    expression_math::SinCos(Ad(x, 1, 0), &as, &ac);
+    EXPECT_EQ(as.value(), std::sin(x)) << x;
+    EXPECT_EQ(as.derivatives()(0), std::cos(x)) << x;
+    EXPECT_EQ(ac.derivatives()(0), -std::sin(x)) << x;
+  }
+}
+
 }  // namespace
 }  // namespace nonholo
