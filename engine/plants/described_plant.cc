@@ -105,7 +105,7 @@ void HoldParameters(std::uint64_t identity, const std::vector<double>& values, s
 /// l, l + 2P, ... and l + P, l + 3P, ...; the two are added, then the remaining whole packet,
 /// then the lanes (halving, as predux does), then the tail one by one.
 template <int N>
-double PacketOrderDot(const double* a, const double* b) {
+[[gnu::always_inline]] inline double PacketOrderDot(const double* a, const double* b) {
   constexpr int P = Eigen::internal::packet_traits<double>::size;
   constexpr int kAligned = N / P * P, kAligned2 = N / (2 * P) * (2 * P);
   if constexpr (kAligned == 0) {
@@ -479,7 +479,7 @@ std::vector<std::string> DescribedPlant::input_units() const {
 }
 
 template <class T>
-std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
+std::span<T> DescribedPlant::Workspace(const Vec& q) const {
   const auto size = static_cast<std::size_t>(model_->tape_->workspace_size());
   ThreadWorkspaceState<T>& state = ThreadWorkspace<T>(size, identity_);
   const std::span<T> w(state.values.data(), size);
@@ -490,9 +490,16 @@ std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
     } else {
       w[static_cast<std::size_t>(i)] = q(i);
     }
-    w[static_cast<std::size_t>(n + i)] = T(qdot(i));
   }
   HoldParameters(identity_, parameters_, w.subspan(static_cast<std::size_t>(2 * n)), &state);
+  return w;
+}
+
+template <class T>
+std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
+  const std::span<T> w = Workspace<T>(q);
+  const int n = model_->n_;
+  for (int i = 0; i < n; ++i) w[static_cast<std::size_t>(n + i)] = T(qdot(i));
   return w;
 }
 
@@ -575,13 +582,13 @@ Mat DescribedPlant::Sdot(const Vec& q, const Vec& qdot) const {
 }
 
 Mat DescribedPlant::B(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_sb_, w);
   return Values(std::span<const double>(w), model_->slot_B_, n(), r());
 }
 
 Mat DescribedPlant::S(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_s_, w);
   return WithSizes(n(), r(), [&]<int N, int R>() {
     MatT<N, R> s;
@@ -591,7 +598,7 @@ Mat DescribedPlant::S(const Vec& q) const {
 }
 
 Mat DescribedPlant::A(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_a_, w);
   return Values(std::span<const double>(w), model_->slot_A_, m(), n());
 }
@@ -608,7 +615,7 @@ Mat DescribedPlant::Adot(const Vec& q, const Vec& qdot) const {
 }
 
 Mat DescribedPlant::ReducedInputMatrix(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_sb_, w);
   const std::span<const double> cw = w;
   return Values(cw, model_->slot_S_, n(), r()).transpose() * Values(cw, model_->slot_B_, n(), r());
@@ -624,7 +631,9 @@ Vec DescribedPlant::InternalVelocity(const Mat& S, const Vec& qdot) const {
     Small StS(R, R);
     VecT<Small::RowsAtCompileTime> Stqdot(R);
     for (int i = 0; i < R; ++i) {
-      for (int j = 0; j < R; ++j) StS(i, j) = PacketOrderDot<N>(s + i * N, s + j * N);
+      // S^T S is symmetric bit for bit: the same products summed in the same order.
+      for (int j = 0; j < i; ++j) StS(i, j) = StS(j, i);
+      for (int j = i; j < R; ++j) StS(i, j) = PacketOrderDot<N>(s + i * N, s + j * N);
       Stqdot(i) = PacketOrderDot<N>(s + i * N, qdot.data());
     }
     return Vec(SolveSmall(StS, Stqdot));
@@ -650,7 +659,7 @@ ReducedDynamics DescribedPlant::Reduce(const Vec& q, const Vec& qdot) const {
 }
 
 double DescribedPlant::Potential(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_v_, w);
   return w[static_cast<std::size_t>(model_->slot_V_)];
 }
@@ -688,7 +697,7 @@ std::vector<std::string> DescribedPlant::point_names() const {
 }
 
 void DescribedPlant::PointPositions(const Vec& q, std::span<double> xy) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_points_, w);
   for (std::size_t i = 0; i < model_->out_points_.size() && i < xy.size(); ++i) {
     xy[i] = w[static_cast<std::size_t>(model_->tape_->output_slot(model_->out_points_[i]))];

@@ -178,6 +178,10 @@ class DescribedPlant final : public Plant {
   /// and the parameters in place.
   template <class T>
   std::span<T> Workspace(const Vec& q, const Vec& qdot) const;
+  /// The same for a group that reads no velocity (V, B, A, S, the points): its q' slots are left
+  /// as they are.
+  template <class T>
+  std::span<T> Workspace(const Vec& q) const;
   /// The terms at (q, q') in matrices of sizes N = n, R = r fixed at compile time, from an
   /// AutoDiff pass with N partials (and a double pass for B and F when `with_bf`; else B = F = 0).
   template <int N, int R>
