@@ -1,6 +1,8 @@
 #include "engine/plants/described_plant.h"
 
 #include <array>
+#include <atomic>
+#include <cstdint>
 #include <span>
 #include <unsupported/Eigen/AutoDiff>
 #include <utility>
@@ -52,12 +54,94 @@ std::string JoinIssues(const std::vector<DescriptionIssue>& issues) {
   return out;
 }
 
-/// The per-thread workspace of scalars T: grown to `size` on first use by a thread, then reused.
+/// A thread's workspace of scalars T and the identity of the DescribedPlant whose parameter
+/// values it holds in its parameter slots (0: none yet).
 template <class T>
-std::span<T> ThreadWorkspace(std::size_t size) {
-  thread_local std::vector<T> w;
-  if (w.size() < size) w.resize(size);
-  return {w.data(), size};
+struct ThreadWorkspaceState {
+  std::vector<T> values;
+  std::uint64_t parameters_of = 0;
+};
+
+/// A few workspaces of scalars T per thread, so that the plants a run alternates between (the
+/// true plant and the nominal model) each keep their own parameters in place.
+template <class T>
+struct ThreadWorkspaces {
+  std::array<ThreadWorkspaceState<T>, 4> states;
+  std::size_t next = 0;  ///< the workspace a plant that holds none takes (round robin)
+};
+
+/// The calling thread's workspace of scalars T for the plant `identity`: the one that holds its
+/// parameters, else the next in turn (the caller fills it). Grown to `size` on first use (growing
+/// keeps the values, and so the parameters it holds), then reused.
+template <class T>
+ThreadWorkspaceState<T>& ThreadWorkspace(std::size_t size, std::uint64_t identity) {
+  thread_local ThreadWorkspaces<T> w;
+  ThreadWorkspaceState<T>* state = nullptr;
+  for (ThreadWorkspaceState<T>& s : w.states) {
+    if (s.parameters_of == identity) state = &s;
+  }
+  if (state == nullptr) {
+    state = &w.states[w.next];
+    w.next = (w.next + 1) % w.states.size();
+  }
+  if (state->values.size() < size) state->values.resize(size);
+  return *state;
+}
+
+/// Writes `values` into `slots` (a workspace's parameter slots) unless `state` already holds
+/// those of the plant `identity`: evaluations write only the slots after the inputs, so the
+/// parameter slots keep the values of the last plant that filled them.
+template <class T>
+void HoldParameters(std::uint64_t identity, const std::vector<double>& values, std::span<T> slots,
+                    ThreadWorkspaceState<T>* state) {
+  if (state->parameters_of == identity) return;
+  for (std::size_t k = 0; k < values.size(); ++k) slots[k] = T(values[k]);
+  state->parameters_of = identity;
+}
+
+/// sum_{k < N} a_k b_k, summed in the order of Eigen's vectorized reduction of a run-time
+/// length (Redux.h, LinearVectorizedTraversal without unrolling), which computes each coefficient
+/// of a run-time-size product: lane l of two packet sums of P products takes the products
+/// l, l + 2P, ... and l + P, l + 3P, ...; the two are added, then the remaining whole packet,
+/// then the lanes (halving, as predux does), then the tail one by one.
+template <int N>
+[[gnu::always_inline]] inline double PacketOrderDot(const double* a, const double* b) {
+  constexpr int P = Eigen::internal::packet_traits<double>::size;
+  constexpr int kAligned = N / P * P, kAligned2 = N / (2 * P) * (2 * P);
+  if constexpr (kAligned == 0) {
+    double sum = a[0] * b[0];
+    for (int k = 1; k < N; ++k) sum += a[k] * b[k];
+    return sum;
+  } else {
+    std::array<double, P> p0;
+    for (int l = 0; l < P; ++l) p0[l] = a[l] * b[l];
+    if constexpr (kAligned > P) {
+      std::array<double, P> p1;
+      for (int l = 0; l < P; ++l) p1[l] = a[P + l] * b[P + l];
+      for (int k = 2 * P; k < kAligned2; k += 2 * P) {
+        for (int l = 0; l < P; ++l) {
+          p0[l] += a[k + l] * b[k + l];
+          p1[l] += a[k + P + l] * b[k + P + l];
+        }
+      }
+      for (int l = 0; l < P; ++l) p0[l] += p1[l];
+      if constexpr (kAligned > kAligned2) {
+        for (int l = 0; l < P; ++l) p0[l] += a[kAligned2 + l] * b[kAligned2 + l];
+      }
+    }
+    for (int half = P / 2; half >= 1; half /= 2) {
+      for (int l = 0; l < half; ++l) p0[l] += p0[l + half];
+    }
+    double sum = p0[0];
+    for (int k = kAligned; k < N; ++k) sum += a[k] * b[k];
+    return sum;
+  }
+}
+
+/// A new DescribedPlant identity: unique in the process, never 0.
+std::uint64_t NewPlantIdentity() {
+  static std::atomic<std::uint64_t> last{0};
+  return last.fetch_add(1, std::memory_order_relaxed) + 1;
 }
 
 /// Calls f.template operator()<N, R>() with N = n and R = r, 1 <= r <= n <= kMaxDof (the sizes
@@ -293,6 +377,7 @@ std::shared_ptr<const DescribedModel> DescribedModel::Compile(PlantDescription d
   // B and F on doubles after the AutoDiff pass, from its values (only their own instructions).
   const std::vector<int> bf = join({&model->out_B_, &model->out_F_}), ad = {model->group_ad_};
   model->group_bf_ = t.AddGroup(bf, ad);
+  model->group_b_ = t.AddGroup(model->out_B_, ad);
   model->group_sb_ = t.AddGroup(join({&model->out_S_, &model->out_B_}));
   model->group_s_ = t.AddGroup(model->out_S_);
   model->group_a_ = t.AddGroup(model->out_A_);
@@ -311,6 +396,14 @@ std::shared_ptr<const DescribedModel> DescribedModel::Compile(PlantDescription d
   model->slot_A_ = slots(model->out_A_);
   model->slot_F_ = slots(model->out_F_);
   model->slot_V_ = tape.output_slot(model->out_V_);
+  for (std::size_t e = 0; e < model->out_M_.size(); ++e) {
+    for (int i = 0; i < n; ++i) {
+      if (tape.DependsOn(model->out_M_[e], i)) {
+        model->varying_M_.push_back(static_cast<int>(e));
+        break;
+      }
+    }
+  }
   return model;
 }
 
@@ -332,7 +425,10 @@ std::vector<double> DescribedModel::NominalParameters(std::vector<double> true_v
 
 DescribedPlant::DescribedPlant(std::shared_ptr<const DescribedModel> model,
                                std::vector<double> parameters, bool friction)
-    : model_(std::move(model)), parameters_(std::move(parameters)), friction_(friction) {
+    : model_(std::move(model)),
+      parameters_(std::move(parameters)),
+      friction_(friction),
+      identity_(NewPlantIdentity()) {
   if (parameters_.size() != model_->d_.parameters.size()) {
     throw std::invalid_argument("DescribedPlant: expected " +
                                 std::to_string(model_->d_.parameters.size()) +
@@ -383,9 +479,10 @@ std::vector<std::string> DescribedPlant::input_units() const {
 }
 
 template <class T>
-std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
-  const Tape& tape = *model_->tape_;
-  std::span<T> w = ThreadWorkspace<T>(static_cast<std::size_t>(tape.workspace_size()));
+std::span<T> DescribedPlant::Workspace(const Vec& q) const {
+  const auto size = static_cast<std::size_t>(model_->tape_->workspace_size());
+  ThreadWorkspaceState<T>& state = ThreadWorkspace<T>(size, identity_);
+  const std::span<T> w(state.values.data(), size);
   const int n = model_->n_;
   for (int i = 0; i < n; ++i) {
     if constexpr (!std::is_same_v<T, double>) {
@@ -393,11 +490,16 @@ std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
     } else {
       w[static_cast<std::size_t>(i)] = q(i);
     }
-    w[static_cast<std::size_t>(n + i)] = T(qdot(i));
   }
-  for (std::size_t k = 0; k < parameters_.size(); ++k) {
-    w[static_cast<std::size_t>(2 * n) + k] = T(parameters_[k]);
-  }
+  HoldParameters(identity_, parameters_, w.subspan(static_cast<std::size_t>(2 * n)), &state);
+  return w;
+}
+
+template <class T>
+std::span<T> DescribedPlant::Workspace(const Vec& q, const Vec& qdot) const {
+  const std::span<T> w = Workspace<T>(q);
+  const int n = model_->n_;
+  for (int i = 0; i < n; ++i) w[static_cast<std::size_t>(n + i)] = T(qdot(i));
   return w;
 }
 
@@ -424,15 +526,16 @@ DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, boo
   tape.Evaluate<AdN<N>>(md.group_ad_, w);
   const std::span<const AdN<N>> cw = w;
   // C = 1/2 (M' + W - W^T) with W_ij = sum_k dM_ik/dq_j q'_k: the Christoffel symbols.
+  // An entry of M that depends on no coordinate has zero partials: its terms of M' and W are
+  // zeros, which change no sum (W starts at +0), so only the varying entries are summed.
   typename Terms::MatN W = Terms::MatN::Zero();
-  for (int i = 0; i < N; ++i) {
-    for (int k = 0; k < N; ++k) {
-      const AdN<N>& m_ik =
-          cw[static_cast<std::size_t>(md.slot_M_[static_cast<std::size_t>(i * N + k)])];
-      t.M(i, k) = m_ik.value();
-      t.Mdot(i, k) = m_ik.derivatives().dot(v);
-      W.row(i) += v(k) * m_ik.derivatives().transpose();
-    }
+  ReadValues(cw, md.slot_M_, &t.M);
+  t.Mdot.setZero();
+  for (const int e : md.varying_M_) {
+    const int i = e / N, k = e % N;
+    const AdN<N>& m_ik = cw[static_cast<std::size_t>(md.slot_M_[static_cast<std::size_t>(e)])];
+    t.Mdot(i, k) = m_ik.derivatives().dot(v);
+    W.row(i) += v(k) * m_ik.derivatives().transpose();
   }
   t.C = 0.5 * (t.Mdot + W - W.transpose());
   ReadValues(cw, md.slot_S_, &t.S);
@@ -442,14 +545,15 @@ DescribedTermsN<N, R> DescribedPlant::TermsAt(const Vec& q, const Vec& qdot, boo
   t.B.setZero();
   if (with_bf) {
     // The AutoDiff pass's values (the inputs and every slot it wrote) seed the double pass.
-    std::span<double> wd = ThreadWorkspace<double>(static_cast<std::size_t>(tape.workspace_size()));
-    for (int i = 0; i < tape.input_count(); ++i) {
-      wd[static_cast<std::size_t>(i)] = cw[static_cast<std::size_t>(i)].value();
-    }
+    const auto size = static_cast<std::size_t>(tape.workspace_size());
+    ThreadWorkspaceState<double>& state = ThreadWorkspace<double>(size, identity_);
+    const std::span<double> wd(state.values.data(), size);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(2 * N); ++i) wd[i] = cw[i].value();
+    HoldParameters(identity_, parameters_, wd.subspan(static_cast<std::size_t>(2 * N)), &state);
     for (int slot : tape.written(md.group_ad_)) {
       wd[static_cast<std::size_t>(slot)] = cw[static_cast<std::size_t>(slot)].value();
     }
-    tape.Evaluate<double>(md.group_bf_, wd);
+    tape.Evaluate<double>(friction_ ? md.group_bf_ : md.group_b_, wd);
     const std::span<const double> cwd = wd;
     ReadValues(cwd, md.slot_B_, &t.B);
     if (friction_) ReadValues(cwd, md.slot_F_, &t.F);
@@ -478,13 +582,13 @@ Mat DescribedPlant::Sdot(const Vec& q, const Vec& qdot) const {
 }
 
 Mat DescribedPlant::B(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_sb_, w);
   return Values(std::span<const double>(w), model_->slot_B_, n(), r());
 }
 
 Mat DescribedPlant::S(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_s_, w);
   return WithSizes(n(), r(), [&]<int N, int R>() {
     MatT<N, R> s;
@@ -494,7 +598,7 @@ Mat DescribedPlant::S(const Vec& q) const {
 }
 
 Mat DescribedPlant::A(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_a_, w);
   return Values(std::span<const double>(w), model_->slot_A_, m(), n());
 }
@@ -511,11 +615,29 @@ Mat DescribedPlant::Adot(const Vec& q, const Vec& qdot) const {
 }
 
 Mat DescribedPlant::ReducedInputMatrix(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_sb_, w);
   const std::span<const double> cw = w;
-  return Values(cw, model_->slot_S_, n(), r()).transpose() *
-         Values(cw, model_->slot_B_, n(), r());
+  return Values(cw, model_->slot_S_, n(), r()).transpose() * Values(cw, model_->slot_B_, n(), r());
+}
+
+Vec DescribedPlant::InternalVelocity(const Mat& S, const Vec& qdot) const {
+  return WithSizes(n(), r(), [&]<int N, int R>() {
+    // S is column-major with n rows: column j starts at S.data() + j n.
+    const double* s = S.data();
+    // R <= 2 solves by Cramer's rule in fixed sizes as in run-time sizes; larger R by the LU of
+    // the generic form (a fixed-size LU may order its sums differently).
+    using Small = std::conditional_t<(R <= 2), MatT<R, R>, Mat>;
+    Small StS(R, R);
+    VecT<Small::RowsAtCompileTime> Stqdot(R);
+    for (int i = 0; i < R; ++i) {
+      // S^T S is symmetric bit for bit: the same products summed in the same order.
+      for (int j = 0; j < i; ++j) StS(i, j) = StS(j, i);
+      for (int j = i; j < R; ++j) StS(i, j) = PacketOrderDot<N>(s + i * N, s + j * N);
+      Stqdot(i) = PacketOrderDot<N>(s + i * N, qdot.data());
+    }
+    return Vec(SolveSmall(StS, Stqdot));
+  });
 }
 
 template <int N, int R>
@@ -537,7 +659,7 @@ ReducedDynamics DescribedPlant::Reduce(const Vec& q, const Vec& qdot) const {
 }
 
 double DescribedPlant::Potential(const Vec& q) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_v_, w);
   return w[static_cast<std::size_t>(model_->slot_V_)];
 }
@@ -575,7 +697,7 @@ std::vector<std::string> DescribedPlant::point_names() const {
 }
 
 void DescribedPlant::PointPositions(const Vec& q, std::span<double> xy) const {
-  std::span<double> w = Workspace<double>(q, Vec::Zero(n()));
+  std::span<double> w = Workspace<double>(q);
   model_->tape_->Evaluate<double>(model_->group_points_, w);
   for (std::size_t i = 0; i < model_->out_points_.size() && i < xy.size(); ++i) {
     xy[i] = w[static_cast<std::size_t>(model_->tape_->output_slot(model_->out_points_[i]))];

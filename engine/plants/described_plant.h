@@ -12,6 +12,7 @@
 /// then the generic reduction of SPEC section 1.
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -70,8 +71,8 @@ class DescribedModel {
   int m() const { return n_ - r_; }
   /// The tape of the whole description.
   const Tape& tape() const { return *tape_; }
-  /// Instructions one right-hand side evaluates: the AutoDiff pass (M, S, V) and the double pass
-  /// (B, F).
+  /// Instructions one right-hand side of the true plant evaluates: the AutoDiff pass (M, S, V)
+  /// and the double pass (B, F; a plant without friction evaluates B alone).
   TapeCost rhs_cost_ad() const { return tape_->cost(group_ad_); }
   TapeCost rhs_cost_double() const { return tape_->cost(group_bf_); }
   /// Parameter values of the true plant, in description order.
@@ -95,8 +96,11 @@ class DescribedModel {
   // Their workspace slots, for the terms a right-hand side reads.
   std::vector<int> slot_M_, slot_S_, slot_B_, slot_A_, slot_F_;
   int slot_V_ = -1;
+  /// The entries of M (row-major indices into slot_M_) that depend on a coordinate.
+  std::vector<int> varying_M_;
   int group_ad_ = 0;      ///< M, S, V on AutoDiff
   int group_bf_ = 0;      ///< B, F on doubles
+  int group_b_ = 0;       ///< B alone on doubles (a model without friction)
   int group_sb_ = 0;      ///< S and B (Bbar = S^T B)
   int group_s_ = 0;       ///< S alone, on doubles
   int group_a_ = 0;       ///< A (on AutoDiff for A')
@@ -144,6 +148,10 @@ class DescribedPlant final : public Plant {
   /// reduction, in matrices whose sizes n and r are fixed at compile time (one instance per n, r).
   ReducedDynamics Reduce(const Vec& q, const Vec& qdot) const override;
   Mat ReducedInputMatrix(const Vec& q) const override;
+  /// u = (S^T S)^-1 S^T q' (8), with the n-term sums unrolled for the model's n and summed in
+  /// the order of the generic form's run-time-size products (equal to GenericInternalVelocity
+  /// bit for bit).
+  Vec InternalVelocity(const Mat& S, const Vec& qdot) const override;
 
   /// Every term and derivative at (q, q'): one AutoDiff and one double pass.
   DescribedTerms Terms(const Vec& q, const Vec& qdot) const;
@@ -170,6 +178,10 @@ class DescribedPlant final : public Plant {
   /// and the parameters in place.
   template <class T>
   std::span<T> Workspace(const Vec& q, const Vec& qdot) const;
+  /// The same for a group that reads no velocity (V, B, A, S, the points): its q' slots are left
+  /// as they are.
+  template <class T>
+  std::span<T> Workspace(const Vec& q) const;
   /// The terms at (q, q') in matrices of sizes N = n, R = r fixed at compile time, from an
   /// AutoDiff pass with N partials (and a double pass for B and F when `with_bf`; else B = F = 0).
   template <int N, int R>
@@ -183,6 +195,9 @@ class DescribedPlant final : public Plant {
   std::shared_ptr<const DescribedModel> model_;
   std::vector<double> parameters_;
   bool friction_;
+  /// Unique per constructed instance (a copy shares it with its equal parameters): a thread's
+  /// workspace that holds this identity's parameter values is not filled with them again.
+  std::uint64_t identity_;
 };
 
 }  // namespace nonholo

@@ -13,6 +13,7 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "engine/plants/plant_checks.h"
 #include "engine/plants/wmr.h"
@@ -168,6 +169,63 @@ Mat RobotBbar(double R, double L) {
   Mat out(2, 2);
   out << 1.0, 1.0, L, -L;
   return out / R;
+}
+
+/// Evaluates robots of one model with different parameters (more of them than a thread keeps
+/// workspaces for) and a copy, interleaved on the calling thread as the true plant and the
+/// nominal model alternate in a run, and checks each against its own reduced model: a workspace
+/// must not keep the parameters another plant left there.
+void ExpectInterleavedPlantsKeepTheirParameters(
+    const std::shared_ptr<const DescribedModel>& model) {
+  struct Robot {
+    DescribedPlant plant;
+    double m, R;
+  };
+  std::vector<Robot> robots;
+  for (int i = 0; i < 6; ++i) {
+    const double m = 10.0 + 3.0 * i, R = 0.15 + 0.02 * i;
+    robots.push_back({WithParameters(model, {{"m", m}, {"R", R}}), m, R});
+  }
+  robots.push_back(robots[1]);
+  const double Ic = Param(*model, "Ic"), L = Param(*model, "L");
+  RandomStates states;
+  for (int k = 0; k < 10; ++k) {
+    for (const Robot& robot : robots) {
+      const auto [q, qdot] = states.Draw(robot.plant);
+      const ReducedDynamics red = robot.plant.Reduce(q, qdot);  // AutoDiff, then double pass
+      EXPECT_LE(MaxAbs(red.Mbar - RobotMbar(robot.m, Ic)), 1e-14) << "m = " << robot.m;
+      EXPECT_LE(MaxAbs(red.Bbar - RobotBbar(robot.R, L)), 1e-13) << "R = " << robot.R;
+      EXPECT_LE(MaxAbs(robot.plant.ReducedInputMatrix(q) - RobotBbar(robot.R, L)), 1e-13)
+          << "R = " << robot.R;
+    }
+  }
+}
+
+TEST(DescribedPlant, InstancesOfOneModelKeepTheirParametersOnEachThread) {
+  const auto model = Model("wmr");
+  ExpectInterleavedPlantsKeepTheirParameters(model);
+  // Worker threads (a study's samples) each have their own workspaces.
+  std::thread worker([&] { ExpectInterleavedPlantsKeepTheirParameters(model); });
+  ExpectInterleavedPlantsKeepTheirParameters(model);
+  worker.join();
+}
+
+TEST(DescribedPlant, InternalVelocityIsTheGenericFormBitForBit) {
+  // Random S and q' (any n x r S: the form does not need S(q)), so that every sum's order counts.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (const char* name : kBuiltIns) {
+    const DescribedPlant plant = DescribedPlant::True(Model(name));
+    for (int k = 0; k < 200; ++k) {
+      Mat S(plant.n(), plant.r());
+      Vec qdot(plant.n());
+      for (Eigen::Index i = 0; i < S.size(); ++i) S.data()[i] = unit(rng);
+      for (Eigen::Index i = 0; i < qdot.size(); ++i) qdot(i) = unit(rng);
+      const Vec u = plant.InternalVelocity(S, qdot), generic = GenericInternalVelocity(S, qdot);
+      ASSERT_EQ(u.size(), generic.size()) << name;
+      for (Eigen::Index i = 0; i < u.size(); ++i) EXPECT_EQ(u(i), generic(i)) << name << " " << i;
+    }
+  }
 }
 
 TEST(DescribedPlant, TrailerWithTheHitchOnTheAxle) {
