@@ -139,12 +139,15 @@ inline constexpr FieldRange kBhatFactor = {
 
 inline constexpr Field<PlantConfig> kPlant[] = {
     {"m", &PlantConfig::m, Positive(Linear("true mass m", kKg))},
-    {"Ic", &PlantConfig::Ic, Positive(Linear("true inertia I_c", kKgM2))},
+    {"Ic", &PlantConfig::Ic,
+     Positive(Linear("true moment of inertia I_c about the vertical axis at P_c", kKgM2))},
     {"d", &PlantConfig::d, NonNegative(Linear("true axle-to-mass-centre offset d", kM, 0.5))},
     {"R", &PlantConfig::R, Positive(Linear("true wheel radius R", kM))},
     {"L", &PlantConfig::L, Positive(Linear("true half axle length L", kM))},
     {"friction", &PlantConfig::friction,
-     NonNegative(Linear("friction [cx, cy, cphi]", kFriction, 0.2))}};
+     NonNegative(
+         Linear("friction [cx, cy, cphi] of F = [cx (x' + sin x), cy y', cphi (phi' - sin phi)]",
+                kFriction, 0.2))}};
 
 inline constexpr Field<NominalConfig> kNominal[] = {
     {"m", &NominalConfig::m, Positive(Linear("nominal mass mhat", kKg))},
@@ -159,9 +162,9 @@ inline constexpr Field<InitialConfig> kInitial[] = {
 
 inline constexpr Field<DisturbanceConfig> kDisturbance[] = {
     {"enabled", &DisturbanceConfig::enabled},
-    {"amplitude", &DisturbanceConfig::amplitude, Linear("disturbance amplitude a", kForce)},
+    {"amplitude", &DisturbanceConfig::amplitude, Linear("disturbance amplitudes a_i", kForce)},
     {"omega", &DisturbanceConfig::omega, Linear("disturbance rate w", kRadPerS, 0.01)},
-    {"phase", &DisturbanceConfig::phase, Offset("disturbance phase p", kRad, 3.14159)}};
+    {"phase", &DisturbanceConfig::phase, Offset("disturbance phases p_i", kRad, 3.14159)}};
 
 inline constexpr Field<SimulationConfig> kSimulation[] = {
     {"duration", &SimulationConfig::duration,
@@ -172,7 +175,7 @@ inline constexpr Field<SimulationConfig> kSimulation[] = {
     {"atol", &SimulationConfig::atol, Positive(Log("dopri5 absolute tolerance", kMixed))},
     {"dt", &SimulationConfig::dt, Positive(Log("rk4 step h", kS))},
     {"max_step", &SimulationConfig::max_step,
-     NonNegative(Linear("dopri5 largest step (0: none)", kS, 0.01))},
+     NonNegative(Linear("dopri5 largest step (0: unbounded)", kS, 0.01))},
     {"record_rate", &SimulationConfig::record_rate,
      Positive(Linear("rate of the stored series", kHz))},
     {"metrics_rate", &SimulationConfig::metrics_rate,
@@ -180,7 +183,7 @@ inline constexpr Field<SimulationConfig> kSimulation[] = {
     {"settling_tol", &SimulationConfig::settling_tol,
      Positive(Linear("settling tube radius", kMixed))},
     {"state_bound", &SimulationConfig::state_bound,
-     Positive(Log("divergence bound on the state", kMixed))},
+     Positive(Log("divergence bound on the magnitude of each state entry", kMixed))},
     // The largest budget is far beyond any run, and every count up to it fits an int64.
     {"max_rhs_evals",
      &SimulationConfig::max_rhs_evals,
@@ -201,7 +204,8 @@ inline constexpr Field<ReferenceConfig> kKinematicReference[] = {kReferenceIniti
 inline constexpr Field<ReferenceConfig> kCircle[] = {
     {"center", &ReferenceConfig::center, Offset("circle centre", kM, 1.0)},
     {"radius", &ReferenceConfig::radius, Positive(Linear("circle radius rho", kM))},
-    {"rate", &ReferenceConfig::rate, Within(Linear("circle angular rate w", kRadPerS), kNonZero)},
+    {"rate", &ReferenceConfig::rate,
+     Within(Linear("circle angular rate w (negative: clockwise)", kRadPerS), kNonZero)},
     kReferenceInitial,
     kReferenceVelocities};
 inline constexpr Field<ReferenceConfig> kLine[] = {
@@ -220,7 +224,8 @@ inline constexpr Field<ReferenceConfig> kSinusoid[] = {
     {"amplitude", &ReferenceConfig::amplitude, NonNegative(Linear("sinusoid amplitude A", kM))},
     {"wavelength", &ReferenceConfig::wavelength,
      Positive(Linear("sinusoid wavelength lambda", kM))},
-    {"speed", &ReferenceConfig::speed, Positive(Linear("sinusoid forward speed", kMPerS))},
+    {"speed", &ReferenceConfig::speed,
+     Positive(Linear("sinusoid forward speed v along x", kMPerS))},
     kReferenceInitial,
     kReferenceVelocities};
 
@@ -238,14 +243,18 @@ inline constexpr ReferenceShape kReferenceShapes[] = {{"circle", kCircle},
 inline constexpr Field<SingleStageConfig> kSingleStage[] = {
     {"K", &SingleStageConfig::K, Positive(Log("gain K (diagonal)", kGainK))},
     {"P", &SingleStageConfig::P, Positive(Log("gain P (diagonal)", kGainP))},
-    {"alpha", &SingleStageConfig::alpha, Positive(Log("adaptation leakage alpha", kPerS))},
+    {"alpha", &SingleStageConfig::alpha,
+     Positive(Log("adaptation leakages alpha_0, alpha_1", kPerS))},
     {"eps0", &SingleStageConfig::eps0, Positive(Log("epsilon_0 of (15b)", kMixed))},
     {"eps1", &SingleStageConfig::eps1, Positive(Log("epsilon_1 of (15b)", kMixed))},
-    {"eps", &SingleStageConfig::eps, Positive(Log("saturation width epsilon", kMixed))},
+    {"eps", &SingleStageConfig::eps,
+     Positive(Log("saturation width epsilon of sat(e_u, epsilon)", kMixed))},
     {"Tbar", &SingleStageConfig::Tbar,
-     Within(Capped(Linear("Assumption 2 bound Tbar", kOne, 0.5), 0.95), {0.0, 1.0, false, true})},
-    {"theta0", &SingleStageConfig::theta0, NonNegative(Log("initial th_0, th_1", kMixed, 0.01))},
-    {"gamma0", &SingleStageConfig::gamma0, NonNegative(Log("initial gamma", kMixed, 0.01))}};
+     Within(Capped(Linear("known bound Tbar of Assumption 2", kOne, 0.5), 0.95),
+            {0.0, 1.0, false, true})},
+    {"theta0", &SingleStageConfig::theta0,
+     NonNegative(Log("initial estimates th_0(0), th_1(0)", kMixed, 0.01))},
+    {"gamma0", &SingleStageConfig::gamma0, NonNegative(Log("initial gamma(0)", kMixed, 0.01))}};
 
 inline constexpr Field<DoubleStageConfig> kDoubleStage[] = {
     {"k", &DoubleStageConfig::k, Positive(Log("kinematic gains k1, k2, k3", kKinematic))},

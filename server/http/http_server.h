@@ -68,7 +68,9 @@ class HttpServer {
 bool IsLoopbackHost(const std::string& host);
 
 /// The OpenAPI 3.1 document describing every route of Routes(), its `servers` entry naming
-/// `server_url` (e.g. "http://127.0.0.1:8080", the address a request came in on).
+/// `server_url` (e.g. "http://127.0.0.1:8080", the address a request came in on): openapi.json
+/// with the scenario schemas' field facts written from the engine's field table
+/// (WriteFieldFacts, server/json/field_schema_json.h).
 std::string OpenApiDocument(const std::string& server_url);
 
 }  // namespace nonholo

@@ -1,11 +1,14 @@
 // GET /api/openapi.json: the OpenAPI 3.1 description in openapi.json, embedded at build time
 // (CMakeLists.txt, nonholo_embed), with its servers entry naming the address the request came
-// in on. Tests check that it is valid, that its operations are exactly HttpServer::Routes() and
-// that every answer of the API test suites conforms to it.
+// in on, and the scenario schemas' field facts (description, default, bounds, integer type)
+// written from the engine's field table (WriteFieldFacts). Tests check that it is valid, that its
+// operations are exactly HttpServer::Routes() and that every answer of the API test suites conforms
+// to it.
 #include <string>
 #include <string_view>
 
 #include "server/http/route_context.h"
+#include "server/json/field_schema_json.h"
 
 namespace nonholo {
 
@@ -25,7 +28,11 @@ std::string ServerUrl(const httplib::Request& req) {
 
 std::string OpenApiDocument(const std::string& server_url) {
   // Ordered, so that the document keeps the order of the file (openapi, info, servers, ...).
-  static const nlohmann::ordered_json document = nlohmann::ordered_json::parse(kOpenApiJson);
+  static const nlohmann::ordered_json document = [] {
+    nlohmann::ordered_json parsed = nlohmann::ordered_json::parse(kOpenApiJson);
+    WriteFieldFacts(&parsed.at("components").at("schemas"));
+    return parsed;
+  }();
   nlohmann::ordered_json served = document;
   served["servers"] = {{{"url", server_url}, {"description", "this server"}}};
   return served.dump();

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "server/http/problem.h"
+#include "server/json/field_schema_json.h"
 #include "test_server.h"
 
 namespace nonholo {
@@ -98,7 +99,7 @@ TEST_F(ApiTest, RangeRequestsGetTheWholeDocument) {
   }
 }
 
-TEST_F(ApiTest, OpenApiIsTheDescriptionInTheTreeWithVersionAndServerFilledIn) {
+TEST_F(ApiTest, OpenApiIsTheDescriptionInTheTreeWithVersionServerAndFieldFactsFilledIn) {
   const httplib::Result r = client_.Get("/api/openapi.json");
   ASSERT_EQ(r->status, 200);
   EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
@@ -108,7 +109,10 @@ TEST_F(ApiTest, OpenApiIsTheDescriptionInTheTreeWithVersionAndServerFilledIn) {
   const std::size_t at = file.find(placeholder);
   ASSERT_NE(at, std::string::npos);
   file.replace(at, placeholder.size(), NONHOLO_VERSION);
-  json expected = json::parse(file);
+  // The scenario schemas' field facts are the field table's (field_table_agreement_test).
+  nlohmann::ordered_json with_facts = nlohmann::ordered_json::parse(file);
+  WriteFieldFacts(&with_facts.at("components").at("schemas"));
+  json expected = json::parse(with_facts.dump());
   const json served = Body(r);
   EXPECT_EQ(served["info"]["version"], NONHOLO_VERSION);
   // The servers entry is the address the request came in on.

@@ -1,13 +1,14 @@
-// The engine's field table (engine/scenario/scenario_fields.h) and the OpenAPI document
-// (server/http/openapi.json) agree field by field: every schema of a scenario part has exactly
-// the table's fields (besides "type" and "label"); every numeric field's description names the
-// table's unit ("(kg)", or one per entry "(m, m, rad)" or "k1 (1/s), k2 (1/m^2), ..."), its
-// default is the member's initializer, its bounds (minimum, exclusiveMinimum, maximum,
-// exclusiveMaximum, "not": {"const": 0}, of each entry for an array) are the values the table
-// allows, and it is an "integer" exactly when the table says so. tests/api/openapi_test.sh
-// holds the schema to the server's behaviour (every bound just inside and just outside gets the
-// same verdict from the schema and from the server), and the engine's scenario_fields_test the
-// validation to the table.
+// The engine's field table (engine/scenario/scenario_fields.h) and the served OpenAPI document
+// (OpenApiDocument: server/http/openapi.json with the facts WriteFieldFacts writes) agree field
+// by field, for every schema of ForEachScenarioSchema: each has exactly the table's fields
+// (besides "type" and "label"); every numeric field's description is the table's with its unit
+// ("(kg)", or one per entry "(m, m, rad)"), its default is the member's initializer, its bounds
+// (minimum, exclusiveMinimum, maximum, exclusiveMaximum, "not": {"const": 0}, of each entry for an
+// array) are the values the table allows, and it is an "integer" exactly when the table says so.
+// The file itself carries none of these facts for those fields: their one home is the table.
+// tests/api/openapi_test.sh holds the schema to the server's behaviour (every bound just inside and
+// just outside gets the same verdict from the schema and from the server), and the engine's
+// scenario_fields_test the validation to the table.
 
 #include <gtest/gtest.h>
 
@@ -18,17 +19,27 @@
 #include <set>
 #include <span>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <variant>
 
 #include "engine/scenario/scenario_fields.h"
+#include "server/http/http_server.h"
+#include "server/json/field_schema_json.h"
 
 namespace nonholo {
 namespace {
 
 using nlohmann::json;
 
+/// The schemas of the served document.
 const json& Schemas() {
+  static const json doc = json::parse(OpenApiDocument("http://127.0.0.1:8080"));
+  return doc.at("components").at("schemas");
+}
+
+/// The schemas of server/http/openapi.json as written.
+const json& FileSchemas() {
   static const json doc = [] {
     std::ifstream in(std::filesystem::path(NONHOLO_SOURCE_DIR) / "server/http/openapi.json");
     return json::parse(in);
@@ -120,7 +131,8 @@ void ExpectBoundsAndDefault(const Field<T>& f, const json& property) {
 }
 
 template <class T>
-void ExpectAgreement(const std::string& schema, std::span<const Field<T>> table) {
+void ExpectAgreement(std::string_view schema_name, std::span<const Field<T>> table) {
+  const std::string schema(schema_name);
   SCOPED_TRACE(schema);
   const json& properties = Schemas().at(schema).at("properties");
   std::set<std::string> in_schema;
@@ -138,6 +150,9 @@ void ExpectAgreement(const std::string& schema, std::span<const Field<T>> table)
       units += units.empty() ? "" : ", ";
       units += u;
     }
+    EXPECT_TRUE(description.starts_with(f.info.description))
+        << "/" << f.name << ": \"" << description << "\" is not the table's \""
+        << f.info.description << "\"";
     EXPECT_TRUE(NamesUnits(description, f.info))
         << "/" << f.name << ": the table's units (" << units << ") are not in \"" << description
         << "\"";
@@ -147,19 +162,34 @@ void ExpectAgreement(const std::string& schema, std::span<const Field<T>> table)
   }
 }
 
-TEST(FieldTableAgreementTest, TheOpenApiSchemaHasTheTablesFieldsAndUnits) {
-  namespace t = scenario_fields;
-  ExpectAgreement<PlantConfig>("WmrPlant", t::kPlant);
-  ExpectAgreement<NominalConfig>("WmrNominal", t::kNominal);
-  ExpectAgreement<InitialConfig>("Initial", t::kInitial);
-  ExpectAgreement<DisturbanceConfig>("Disturbance", t::kDisturbance);
-  ExpectAgreement<SimulationConfig>("Simulation", t::kSimulation);
-  ExpectAgreement<ReferenceConfig>("CircleReference", t::kCircle);
-  ExpectAgreement<ReferenceConfig>("LineReference", t::kLine);
-  ExpectAgreement<ReferenceConfig>("FigureEightReference", t::kFigureEight);
-  ExpectAgreement<ReferenceConfig>("SinusoidReference", t::kSinusoid);
-  ExpectAgreement<SingleStageConfig>("SingleStageController", t::kSingleStage);
-  ExpectAgreement<DoubleStageConfig>("DoubleStageController", t::kDoubleStage);
+/// The facts of a field that are the table's: none of them may be written in the file.
+template <class T>
+void ExpectNoFactsInFile(std::string_view schema_name, std::span<const Field<T>> table) {
+  const std::string schema(schema_name);
+  SCOPED_TRACE(schema);
+  const json& properties = FileSchemas().at(schema).at("properties");
+  for (const Field<T>& f : table) {
+    if (f.info.scale == FieldScale::kNotNumeric) continue;
+    const json& property = properties.at(f.name);
+    const json items = property.value("items", json::object());
+    for (const json* s : {&property, &items}) {
+      for (const char* fact : {"description", "default", "minimum", "exclusiveMinimum", "maximum",
+                               "exclusiveMaximum", "not"}) {
+        EXPECT_FALSE(s->contains(fact)) << "/" << f.name << " writes its " << fact;
+      }
+      EXPECT_NE(s->value("type", ""), "integer") << "/" << f.name << " writes its integer type";
+    }
+  }
+}
+
+TEST(FieldTableAgreementTest, TheServedSchemasHaveTheTablesFieldsAndFacts) {
+  ForEachScenarioSchema(
+      [](std::string_view schema, auto table) { ExpectAgreement(schema, table); });
+}
+
+TEST(FieldTableAgreementTest, TheFileLeavesTheTablesFactsToTheTable) {
+  ForEachScenarioSchema(
+      [](std::string_view schema, auto table) { ExpectNoFactsInFile(schema, table); });
 }
 
 TEST(FieldTableAgreementTest, EveryReferenceShapeHasItsSchema) {
