@@ -205,7 +205,7 @@ inline constexpr Field<ReferenceConfig> kCircle[] = {
     {"center", &ReferenceConfig::center, Offset("circle centre", kM, 1.0)},
     {"radius", &ReferenceConfig::radius, Positive(Linear("circle radius rho", kM))},
     {"rate", &ReferenceConfig::rate,
-     Within(Linear("circle angular rate w (negative: clockwise)", kRadPerS), kNonZero)},
+     Within(Linear("circle angular rate w, negative for clockwise", kRadPerS), kNonZero)},
     kReferenceInitial,
     kReferenceVelocities};
 inline constexpr Field<ReferenceConfig> kLine[] = {
