@@ -25,35 +25,35 @@ std::string Dump(const json& value) {
 
 const std::vector<HttpServer::Impl::Route>& HttpServer::Impl::Table() {
   static const std::vector<Route> table = {
-      {"GET", "/api/health", false, &Impl::Health, false},
-      {"GET", "/api/presets", false, &Impl::ListPresets, false},
-      {"GET", "/api/presets/{name}", false, &Impl::GetPreset, false},
-      {"POST", "/api/runs", true, &Impl::CreateRuns, false},
-      {"GET", "/api/runs", false, &Impl::ListRuns, false},
-      {"GET", "/api/jobs/{id}", false, &Impl::GetJob, false},
-      {"GET", "/api/runs/{id}", false, &Impl::GetRun, false},
-      {"DELETE", "/api/runs/{id}", false, &Impl::DeleteRun, false},
-      {"GET", "/api/runs/{id}/series", false, &Impl::GetSeries, false},
-      {"POST", "/api/runs/{id}/cancel", false, &Impl::CancelRun, false},
-      {"GET", "/api/compare", false, &Impl::Compare, false},
-      {"POST", "/api/studies", true, &Impl::CreateStudy, false},
-      {"GET", "/api/studies", false, &Impl::ListStudies, false},
-      {"GET", "/api/studies/compare", false, &Impl::CompareStudies, false},
-      {"GET", "/api/studies/{id}", false, &Impl::GetStudy, false},
-      {"DELETE", "/api/studies/{id}", false, &Impl::DeleteStudy, false},
-      {"GET", "/api/studies/{id}/samples", false, &Impl::GetStudySamples, false},
-      {"GET", "/api/studies/{id}/scatter", false, &Impl::GetStudyScatter, false},
-      {"POST", "/api/studies/{id}/samples/{k}/runs", false, &Impl::RerunStudySample, false},
-      {"POST", "/api/studies/{id}/cancel", false, &Impl::CancelStudy, false},
-      {"POST", "/api/studies/{id}/resume", false, &Impl::ResumeStudy, false},
-      {"GET", "/api/study-presets", false, &Impl::ListStudyPresets, false},
-      {"GET", "/api/study-presets/{name}", false, &Impl::GetStudyPreset, false},
-      {"GET", "/api/plants", false, &Impl::ListPlants, false},
-      {"GET", "/api/plants/{name}", false, &Impl::GetPlant, false},
-      {"POST", "/api/plants/check", true, &Impl::CheckPlant, true},
-      {"GET", "/api/scenario-fields", false, &Impl::GetScenarioFields, false},
-      {"POST", "/api/scenario-fields", true, &Impl::PostScenarioFields, true},
-      {"GET", "/api/openapi.json", false, &Impl::OpenApi, false},
+      {"GET", "/api/health", nullptr, &Impl::Health, false},
+      {"GET", "/api/presets", nullptr, &Impl::ListPresets, false},
+      {"GET", "/api/presets/{name}", nullptr, &Impl::GetPreset, false},
+      {"POST", "/api/runs", "the scenario", &Impl::CreateRuns, false},
+      {"GET", "/api/runs", nullptr, &Impl::ListRuns, false},
+      {"GET", "/api/jobs/{id}", nullptr, &Impl::GetJob, false},
+      {"GET", "/api/runs/{id}", nullptr, &Impl::GetRun, false},
+      {"DELETE", "/api/runs/{id}", nullptr, &Impl::DeleteRun, false},
+      {"GET", "/api/runs/{id}/series", nullptr, &Impl::GetSeries, false},
+      {"POST", "/api/runs/{id}/cancel", nullptr, &Impl::CancelRun, false},
+      {"GET", "/api/compare", nullptr, &Impl::Compare, false},
+      {"POST", "/api/studies", "the study document", &Impl::CreateStudy, false},
+      {"GET", "/api/studies", nullptr, &Impl::ListStudies, false},
+      {"GET", "/api/studies/compare", nullptr, &Impl::CompareStudies, false},
+      {"GET", "/api/studies/{id}", nullptr, &Impl::GetStudy, false},
+      {"DELETE", "/api/studies/{id}", nullptr, &Impl::DeleteStudy, false},
+      {"GET", "/api/studies/{id}/samples", nullptr, &Impl::GetStudySamples, false},
+      {"GET", "/api/studies/{id}/scatter", nullptr, &Impl::GetStudyScatter, false},
+      {"POST", "/api/studies/{id}/samples/{k}/runs", nullptr, &Impl::RerunStudySample, false},
+      {"POST", "/api/studies/{id}/cancel", nullptr, &Impl::CancelStudy, false},
+      {"POST", "/api/studies/{id}/resume", nullptr, &Impl::ResumeStudy, false},
+      {"GET", "/api/study-presets", nullptr, &Impl::ListStudyPresets, false},
+      {"GET", "/api/study-presets/{name}", nullptr, &Impl::GetStudyPreset, false},
+      {"GET", "/api/plants", nullptr, &Impl::ListPlants, false},
+      {"GET", "/api/plants/{name}", nullptr, &Impl::GetPlant, false},
+      {"POST", "/api/plants/check", "the plant description", &Impl::CheckPlant, true},
+      {"GET", "/api/scenario-fields", nullptr, &Impl::GetScenarioFields, false},
+      {"POST", "/api/scenario-fields", "the scenario", &Impl::PostScenarioFields, true},
+      {"GET", "/api/openapi.json", nullptr, &Impl::OpenApi, false},
   };
   return table;
 }
@@ -77,7 +77,7 @@ void HttpServer::Impl::Configure() {
         return ExpectContinue(req, res);
       });
   for (const Route& route : Table()) {
-    if (!route.takes_body) continue;
+    if (route.body == nullptr) continue;
     const Handler handler = route.handler;
     server.Post(route.path, [this, handler](const httplib::Request& req, httplib::Response& res) {
       Exchange ex{req, res, {}};

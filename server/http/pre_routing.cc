@@ -189,15 +189,11 @@ httplib::Server::HandlerResponse HttpServer::Impl::PreRoute(const httplib::Reque
         if (std::string_view(route.method) == "GET") allow += ", HEAD";
         continue;
       }
-      if (route.takes_body) {
+      if (route.body != nullptr) {
         const std::string type = Lower(Trim(Split(req.get_header_value("Content-Type"), ';')[0]));
         if (type != kJson) {
-          const std::string_view path = route.path;
-          const std::string body = path.starts_with("/api/studies")  ? "the study document"
-                                   : path.starts_with("/api/plants") ? "the plant description"
-                                                                     : "the scenario";
           throw Problem(ProblemKind::kUnsupportedMediaType,
-                        "send " + body + " as Content-Type: application/json");
+                        std::string("send ") + route.body + " as Content-Type: application/json");
         }
         const std::string coding = Lower(Trim(req.get_header_value("Content-Encoding")));
         if (!coding.empty() && coding != "identity") {

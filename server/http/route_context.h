@@ -66,7 +66,9 @@ struct HttpServer::Impl {
   struct Route {
     const char* method;
     const char* path;
-    bool takes_body;
+    /// What the route's JSON body is ("the scenario"), for the 415 that asks for it; nullptr
+    /// for a route that takes no body.
+    const char* body;
     Handler handler;
     /// A POST whose body is a question (what a scenario's fields are, whether a description
     /// checks): it changes nothing, so a server's token does not guard it.

@@ -93,6 +93,8 @@ check "a description over 64 KB is 422" test "$(cat "$WORK/status")" = 422
 check "over 64 KB names the bound" jq -e '.errors[0].message | contains("65536")' "$WORK/body" >/dev/null
 check "text/plain is 415" test "$(recorded_curl -X POST -H 'Content-Type: text/plain' \
   --data-binary @"$trailer" "$BASE/api/plants/check")" = 415
+check "the 415 speaks of a plant description" \
+  jq -e '.detail == "send the plant description as Content-Type: application/json"' "$WORK/body" >/dev/null
 
 check_recorded_answers
 check "nothing was stored" test "$(curl -fsS "$BASE/api/health" | jq .runs.total)" = 0
